@@ -1,0 +1,1 @@
+"""Pure numpy mathematics of the paper: no rclpy import anywhere below this package."""
