@@ -89,8 +89,12 @@ class DriveParams:
         0.03, 'DC motor mechanical time constant [s]; [chosen]', 1e-5, 10.0)
     voltage_max: float = param(
         6.0, 'motor supply voltage limit [V]; [chosen]: 48 rad/s no-load speed', 1e-3, 1e3)
-    pi_kp: float = param(0.3, 'PI proportional gain [V/(rad/s)]; [chosen]', 0.0, 1e3)
-    pi_ki: float = param(6.0, 'PI integral gain [V/rad]; [chosen]', 0.0, 1e5)
+    pi_kp: float = param(
+        0.35, 'PI proportional gain [V/(rad/s)]; [chosen]: closed-loop time constant '
+        'tau/(K kp) = 11 ms', 0.0, 1e3)
+    pi_ki: float = param(
+        11.7, 'PI integral gain [V/rad]; [chosen] ki = kp/tau cancels the motor pole: a '
+        'first-order loop, overshoot below 0.2 %', 0.0, 1e5)
     transport_delay: float = param(
         0.022, 'command link transport delay [s] (paper: upper bound 22 ms)', 0.0, 10.0)
     delay_jitter: float = param(0.0, 'uniform jitter added to the delay [s]', 0.0, 10.0)

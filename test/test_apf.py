@@ -1,0 +1,97 @@
+"""APF of eq. (2-5, 10): limits, smoothness, gradient and Hessian against differences."""
+
+import math
+
+from hypothesis import given, settings, strategies as st
+import numpy as np
+import pytest
+
+from vfo_avoid_ros.core.apf import apf_terms, barrier, Obstacles, potential_derivatives
+
+
+def one(x=0.0, y=0.0, r=0.1, R=0.3):
+    return Obstacles.from_array(np.array([[x, y, r, R]]))
+
+
+def test_barrier_limits():
+    r, R = 1.0, 2.0
+    assert barrier(np.array(1.0), r, R) == pytest.approx(1.0)
+    assert barrier(np.array(2.0 - 1e-9), r, R) == pytest.approx(0.0, abs=1e-12)
+    assert barrier(np.array(2.5), r, R) == 0.0
+    assert math.isnan(float(barrier(np.array(0.5), r, R)))
+    inside = np.linspace(1.0, 2.0, 50, endpoint=False)
+    assert np.all(np.diff(barrier(inside, r, R)) < 0.0)
+
+
+def test_potential_limits_and_smoothness_at_R():
+    r, R = 1.0, 2.0
+    V, dV, ddV = potential_derivatives(np.array([1.0 + 1e-6, 2.0 - 1e-3]), r, R)
+    assert V[0] > 1e5                      # V -> +inf as l -> r+
+    assert V[1] < 1e-100 and abs(dV[1]) < 1e-90 and abs(ddV[1]) < 1e-80  # smooth at R
+    l = np.linspace(1.001, 1.999, 400)
+    V, dV, _ = potential_derivatives(l, r, R)
+    assert np.all(V >= 0.0) and np.all(dV <= 0.0) and np.all(dV[:-40] < 0.0)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.floats(0.02, 0.98), st.floats(-math.pi, math.pi),
+       st.floats(0.05, 1.0), st.floats(0.05, 2.0))
+def test_gradient_and_hessian_match_differences(frac, angle, r, width):
+    R = r + width
+    l = r + frac * width
+    obs = one(0.3, -0.2, r, R)
+    x, y = 0.3 + l * math.cos(angle), -0.2 + l * math.sin(angle)
+    terms = apf_terms(x, y, obs)
+    h = 1e-6 * width
+
+    def V(px, py):
+        d = math.hypot(px - 0.3, py + 0.2)
+        return float(potential_derivatives(np.array(d), r, R)[0]) if d < R else 0.0
+
+    def w(px, py):
+        t = apf_terms(px, py, obs)
+        return np.array([t.wx, t.wy])
+
+    grad = np.array([(V(x + h, y) - V(x - h, y)) / (2 * h), (V(x, y + h) - V(x, y - h)) / (2 * h)])
+    scale = 1.0 + np.abs(grad).max()
+    assert np.allclose([terms.wx, terms.wy], grad, rtol=1e-4, atol=1e-5 * scale)
+    jac = np.column_stack([(w(x + h, y) - w(x - h, y)) / (2 * h),
+                           (w(x, y + h) - w(x, y - h)) / (2 * h)])
+    hess = np.array([[terms.hxx, terms.hxy], [terms.hxy, terms.hyy]])
+    hscale = 1.0 + np.abs(jac).max()
+    assert np.allclose(hess, jac, rtol=1e-4, atol=1e-5 * hscale)
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.floats(-3, 3), st.floats(-3, 3))
+def test_w_zero_outside_every_D(x, y):
+    obs = Obstacles.from_array(np.array([[0.0, 0.0, 0.1, 0.3], [1.0, 1.0, 0.2, 0.5]]))
+    terms = apf_terms(x, y, obs)
+    l = obs.distances(x, y)
+    if np.all(l >= obs.R):
+        assert (terms.wx, terms.wy) == (0.0, 0.0) and not terms.in_gamma
+    elif np.any(l <= obs.r):
+        assert terms.in_delta
+    else:
+        assert terms.in_gamma and terms.potential >= 0.0
+        # w points towards the obstacle centre (V decreases outwards), E = e - w repels.
+        i = int(terms.active[0])
+        toward = np.array([obs.x[i] - x, obs.y[i] - y])
+        assert np.dot(toward, [terms.wx, terms.wy]) >= 0.0
+
+
+def test_vectorised_sum_equals_single_obstacle_terms():
+    rows = np.array([[0.0, 0.0, 0.1, 0.3], [2.0, 0.0, 0.1, 0.3], [0.0, 2.0, 0.2, 0.4]])
+    many = Obstacles.from_array(rows)
+    x, y = 0.15, 0.1
+    single = apf_terms(x, y, Obstacles.from_array(rows[:1]))
+    combined = apf_terms(x, y, many)
+    assert combined.wx == pytest.approx(single.wx) and combined.hxy == pytest.approx(single.hxy)
+    assert list(combined.active) == [0]
+
+
+@pytest.mark.parametrize('row', [[0, 0, 0.0, 0.3], [0, 0, 0.3, 0.3], [0, 0, 0.2, 0.1],
+                                 [0, float('nan'), 0.1, 0.3]])
+def test_invalid_obstacles_rejected(row):
+    with pytest.raises(ValueError):
+        Obstacles.from_array(np.array([row], dtype=float))

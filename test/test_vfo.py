@@ -1,0 +1,163 @@
+"""The VFO law (eq. 8-12), Atan2c, the wheel scaling (eq. 37-39) and reference freezing."""
+
+import math
+
+from hypothesis import given, settings, strategies as st
+import numpy as np
+import pytest
+
+from vfo_avoid_ros.core.angles import atan2c, wrap
+from vfo_avoid_ros.core.apf import ZERO_TERMS
+from vfo_avoid_ros.core.controller import VfoController
+from vfo_avoid_ros.core.freeze import ReferenceSchedule
+from vfo_avoid_ros.core.params import ControllerParams
+from vfo_avoid_ros.core.reference_types import ReferenceSample
+from vfo_avoid_ros.core.trace import FIELD_INDEX
+from vfo_avoid_ros.core.vfo import vfo_law
+from vfo_avoid_ros.core.wheels import scale_wheels, unicycle_to_wheels
+
+
+class Ramp:
+    """x_d = v t along the x axis (a minimal analytic reference for unit tests)."""
+
+    duration = math.inf
+
+    def __init__(self, v=0.1):
+        self.v = v
+
+    def sample(self, t):
+        return ReferenceSample(self.v * t, 0.0, self.v, 0.0, 0.0, 0.0, 0.0, 1.0)
+
+    def positions(self, t):
+        t = np.asarray(t, dtype=float)
+        return np.column_stack([self.v * t, np.zeros_like(t)])
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.floats(-1e3, 1e3), st.floats(-1e3, 1e3), st.floats(0.1, 100.0))
+def test_scaling_limits_and_keeps_curvature(wR, wL, wmax):
+    cR, cL, s = scale_wheels(wR, wL, wmax)
+    assert abs(cR) <= wmax * (1 + 1e-12) and abs(cL) <= wmax * (1 + 1e-12)
+    assert s >= 1.0
+    assert cR * s == pytest.approx(wR) and cL * s == pytest.approx(wL)
+    if max(abs(wR), abs(wL)) <= wmax:
+        assert s == 1.0 and (cR, cL) == (wR, wL)
+
+
+def test_wheels_eq37():
+    wR, wL = unicycle_to_wheels(1.0, 0.2, 0.05, 0.3)
+    assert wR == pytest.approx((0.2 + 0.15) / 0.05) and wL == pytest.approx((0.2 - 0.15) / 0.05)
+
+
+def test_atan2c_follows_many_turns_without_jumps():
+    phi = np.linspace(0.0, 40 * math.pi, 20001)
+    out, prev = [], None
+    for a in phi:
+        prev = atan2c(math.sin(a), math.cos(a), prev)
+        out.append(prev)
+    out = np.array(out)
+    assert np.max(np.abs(np.diff(out))) < 0.01
+    assert np.allclose(out, phi, atol=1e-9)
+
+
+@given(st.floats(-100, 100))
+def test_wrap_range(a):
+    w = wrap(a)
+    assert -math.pi < w <= math.pi and math.isclose(math.cos(w), math.cos(a), abs_tol=1e-9)
+
+
+def test_remark_4_2_keeps_theta_a_when_h_vanishes():
+    ref = ReferenceSample(1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0)
+    out = vfo_law(1.0, 1.0, 0.3, ref, ZERO_TERMS, 2.0, 1.0, theta_a_prev=2.5)
+    assert out.theta_a == 2.5 and out.dtheta_a == 0.0 and out.u2 == 0.0
+
+
+def test_backward_reference_points_theta_a_backwards():
+    ref = ReferenceSample(0.0, 0.0, -0.2, 0.0, 0.0, 0.0, 0.0, -1.0)  # moving -x, facing +x
+    out = vfo_law(0.0, 0.0, 0.0, ref, ZERO_TERMS, 2.0, 1.0, None)
+    assert out.theta_a == pytest.approx(0.0) and out.u2 == pytest.approx(-0.2)
+
+
+def _simulate(controller, pose, steps, dt=1 / 200, sub=10):
+    x, y, th = pose
+    rows = []
+    for k in range(steps):
+        row = controller.step(k * dt, x, y, th).row
+        rows.append(row)
+        u1, u2 = row[FIELD_INDEX['u1']], row[FIELD_INDEX['u2']]
+        h = dt / sub
+        for _ in range(sub):  # midpoint integration of the kinematics (1)
+            mid = th + 0.5 * u1 * h
+            x += u2 * math.cos(mid) * h
+            y += u2 * math.sin(mid) * h
+            th += u1 * h
+    return np.array(rows)
+
+
+def test_exact_dtheta_a_matches_finite_difference_along_a_run():
+    c = VfoController(ControllerParams(omega_wheel_max=1e9, saddle_escape=False,
+                                     freeze_mode='none'))  # no jumps of q_d
+    c.set_reference(Ramp(0.15))
+    c.set_obstacles(np.array([[0.6, 0.05, 0.1, 0.3]]))  # the robot passes through Gamma
+    rows = _simulate(c, (-0.2, 0.2, 1.0), 6000, dt=1 / 1000, sub=4)
+    theta_a, d = rows[:, FIELD_INDEX['theta_a']], rows[:, FIELD_INDEX['dtheta_a']]
+    fd = np.gradient(theta_a, 1 / 1000)
+    assert rows[:, FIELD_INDEX['in_gamma']].any()
+    err = np.abs(fd[5:-5] - d[5:-5])
+    assert np.max(err) < 0.05 * (1 + np.max(np.abs(d)))
+    assert np.median(err) < 1e-3
+
+
+def test_e_a_decays_as_exp_minus_k1_t():
+    c = VfoController(ControllerParams(k1=2.0, omega_wheel_max=1e9))
+    c.set_reference(Ramp(0.1))
+    rows = _simulate(c, (0.0, -0.3, 2.0), 200)
+    e_a = rows[:, FIELD_INDEX['e_a']]
+    t = np.arange(200) / 200
+    assert np.allclose(e_a, e_a[0] * np.exp(-2.0 * t), atol=0.01 * abs(e_a[0]))
+
+
+def test_schedule_modes():
+    for mode, expect_after in (('none', 0.1 * 3.0), ('jump', 0.1 * 3.0), ('resume', 0.1 * 2.0)):
+        sched = ReferenceSchedule(Ramp(0.1), 0.0, mode)
+        sched(0.0, False)
+        held = sched(1.0, True)
+        during = sched(2.0, True)
+        after = sched(3.0, False)
+        if mode == 'none':
+            assert not held.frozen and during.sample.x == pytest.approx(0.2)
+        else:
+            assert held.frozen and during.frozen
+            assert during.sample.x == pytest.approx(0.1) and during.sample.dx == 0.0
+        assert not after.frozen
+        assert after.sample.x == pytest.approx(expect_after)
+
+
+def test_inside_delta_and_nan_pose_give_exact_zeros():
+    c = VfoController(ControllerParams())
+    c.set_reference(Ramp())
+    c.set_obstacles(np.array([[0.0, 0.0, 0.1, 0.3]]))
+    out = c.step(0.0, 0.05, 0.0, 0.0)
+    assert (out.omega_R, out.omega_L) == (0.0, 0.0) and 'Delta' in out.reason
+    assert out.row[FIELD_INDEX['in_delta']] == 1.0
+    out = c.step(0.0, float('nan'), 0.0, 0.0)
+    assert (out.omega_R, out.omega_L) == (0.0, 0.0) and out.stopped
+
+
+def test_no_reference_gives_zeros():
+    out = VfoController(ControllerParams()).step(0.0, 0.0, 0.0, 0.0)
+    assert (out.omega_R, out.omega_L) == (0.0, 0.0) and out.reason == 'no reference'
+
+
+def test_saddle_point_is_left():
+    """A robot behind the obstacle on the line to a frozen reference (Fig. 4) gets round."""
+    params = ControllerParams(omega_wheel_max=1e9, freeze_mode='jump')
+    c = VfoController(params)
+    c.set_reference(Ramp(0.0 + 1e-9))       # a (nearly) still reference at the origin
+    c.set_obstacles(np.array([[0.5, 0.0, 0.1, 0.3]]))
+    rows = _simulate(c, (0.9, 0.0, math.pi), 200 * 40)
+    assert c.saddle.events, 'the saddle point was not detected'
+    e = np.hypot(rows[:, FIELD_INDEX['ex']], rows[:, FIELD_INDEX['ey']])
+    assert e[-1] < 0.01
+    l = np.hypot(rows[:, 1] - 0.5, rows[:, 2])
+    assert l.min() > 0.1

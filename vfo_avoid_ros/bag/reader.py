@@ -1,0 +1,138 @@
+"""Read rosbag2 MCAP bags two independent ways: rosbags' AnyReader and mcap-ros2-support.
+
+Both yield :class:`BagMessage` tuples in log-time order; :func:`to_plain` turns a
+decoded message of either library (or an rclpy message) into plain dicts and
+lists so that the two paths can be compared field by field.
+
+rclpy's ``serialize_message`` may leave more trailing padding than rosbags'
+strict size check accepts (an empty ``float64[]`` gets 4 extra bytes).  Such a
+message is decoded again with the same rosbags deserialiser but without the
+trailing-size check; a message that still does not decode is skipped, and both
+cases are counted in :class:`ReadStats` and logged.
+"""
+
+from __future__ import annotations
+
+import array
+import dataclasses
+import logging
+from collections.abc import Collection, Iterator
+from pathlib import Path
+from typing import Any, NamedTuple
+
+import numpy as np
+import yaml
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+from rosbags.highlevel import AnyReader
+from rosbags.serde import SerdeError
+from rosbags.typesys import Stores, get_typestore
+from rosbags.typesys.store import Typestore
+
+LOG = logging.getLogger(__name__)
+
+
+class BagMessage(NamedTuple):
+    """One decoded message of a bag."""
+
+    topic: str
+    msgtype: str
+    log_time: int
+    msg: Any
+
+
+@dataclasses.dataclass
+class ReadStats:
+    """What :func:`read_messages` had to work around."""
+
+    lenient: int = 0
+    skipped: int = 0
+
+
+def mcap_files(bag_path: Path | str) -> list[Path]:
+    """The MCAP files of a bag folder (from metadata.yaml when present) or a bare file."""
+    path = Path(bag_path)
+    if path.is_file():
+        return [path]
+    meta = path / 'metadata.yaml'
+    if meta.exists():
+        info = yaml.safe_load(meta.read_text())['rosbag2_bagfile_information']
+        return [path / Path(name).name for name in info['relative_file_paths']]
+    return sorted(path.glob('*.mcap'))
+
+
+def decode_cdr(
+    typestore: Typestore, raw: bytes, msgtype: str, stats: ReadStats | None = None
+) -> Any | None:
+    """Deserialize CDR with rosbags, tolerating excess trailing padding; None if undecodable."""
+    stats = stats if stats is not None else ReadStats()
+    try:
+        return typestore.deserialize_cdr(raw, msgtype)
+    except SerdeError as err:
+        first_error = err
+    try:
+        msgdef = typestore.get_msgdef(msgtype)
+        func = msgdef.deserialize_cdr_le if raw[1] == 1 else msgdef.deserialize_cdr_be
+        msg, _ = func(raw[4:], 0, msgdef.cls, typestore)
+    except Exception as err:  # noqa: BLE001 - any failure means the bytes are unusable
+        stats.skipped += 1
+        LOG.warning('skipping undecodable %s message (%s; %s)', msgtype, first_error, err)
+        return None
+    stats.lenient += 1
+    LOG.warning('%s message has excess trailing bytes (%s); decoded anyway', msgtype, first_error)
+    return msg
+
+
+def read_messages(
+    bag_path: Path | str,
+    topics: Collection[str] | None = None,
+    *,
+    stats: ReadStats | None = None,
+) -> Iterator[BagMessage]:
+    """Decode a bag (folder or .mcap) with rosbags' AnyReader and the Jazzy typestore."""
+    default = get_typestore(Stores.ROS2_JAZZY)
+    with AnyReader([Path(bag_path)], default_typestore=default) as reader:
+        connections = [c for c in reader.connections if topics is None or c.topic in topics]
+        if not connections:
+            return
+        for conn, log_time, raw in reader.messages(connections=connections):
+            msg = decode_cdr(reader.typestore, raw, conn.msgtype, stats)
+            if msg is not None:
+                yield BagMessage(conn.topic, conn.msgtype, log_time, msg)
+
+
+def read_messages_mcap(
+    bag_path: Path | str, topics: Collection[str] | None = None
+) -> Iterator[BagMessage]:
+    """Decode a bag (folder or .mcap) with the mcap reader and mcap-ros2-support."""
+    for path in mcap_files(bag_path):
+        with path.open('rb') as stream:
+            reader = make_reader(stream, decoder_factories=[DecoderFactory()])
+            wanted = None if topics is None else list(topics)
+            for schema, channel, message, decoded in reader.iter_decoded_messages(
+                topics=wanted, log_time_order=True
+            ):
+                yield BagMessage(channel.topic, schema.name, message.log_time, decoded)
+
+
+def to_plain(value: Any) -> Any:
+    """Turn a rosbags, mcap-ros2 or rclpy message into nested dicts/lists of scalars."""
+    if value is None or isinstance(value, (bool, int, float, str)):
+        return value
+    if isinstance(value, (bytes, bytearray, memoryview)):
+        return list(bytes(value))
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, (list, tuple, array.array)):
+        return [to_plain(item) for item in value]
+    if dataclasses.is_dataclass(value):
+        names = [f.name for f in dataclasses.fields(value) if not f.name.startswith('__')]
+    elif hasattr(value, 'get_fields_and_field_types'):
+        names = list(value.get_fields_and_field_types())
+    elif hasattr(type(value), '__slots__'):
+        names = list(type(value).__slots__)
+    else:
+        raise TypeError(f'cannot convert {type(value).__name__} to plain data')
+    return {name: to_plain(getattr(value, name)) for name in names}

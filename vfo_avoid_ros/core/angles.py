@@ -1,0 +1,35 @@
+"""Angle helpers: wrapping to S^1 (f_theta of eq. 6) and the continuous Atan2c of eq. (11)."""
+
+from __future__ import annotations
+
+import math
+from typing import Optional
+
+TWO_PI = 2.0 * math.pi
+
+
+def wrap(angle: float) -> float:
+    """Map an angle to (-pi, pi] (the f_theta of eq. 6)."""
+    a = math.fmod(angle + math.pi, TWO_PI)
+    if a <= 0.0:
+        a += TWO_PI
+    return a - math.pi
+
+
+def atan2c(y: float, x: float, previous: Optional[float]) -> float:
+    """Continuous Atan2: the value of atan2(y, x) + 2 k pi closest to ``previous``.
+
+    Atan2c of eq. (11) (defined in the paper's ref. [29]): it follows the angle over any
+    number of turns, so it never jumps by 2 pi. With no previous value it is atan2(y, x).
+    """
+    a = math.atan2(y, x)
+    if previous is None:
+        return a
+    return previous + wrap(a - previous)
+
+
+def unwrap_towards(angle: float, previous: Optional[float]) -> float:
+    """The representative of ``angle`` (mod 2 pi) closest to ``previous``."""
+    if previous is None:
+        return angle
+    return previous + wrap(angle - previous)

@@ -1,0 +1,142 @@
+"""One control step of the VFO+APF controller, from a measured pose to wheel commands.
+
+This is the object both the offline simulator and the ROS controller node call: it owns
+the controller's state (the previous theta_a, the unwrapped orientation, the reference
+schedule of A2, the saddle-point escape) and turns each pose into saturated wheel speeds
+[omega_R, omega_L] (eq. 37-39) plus the row of quantities in ``trace.STATE_FIELDS``.
+Anything the law cannot handle (no reference, a non-finite pose, the robot inside Delta
+where the APF is undefined) yields exact zeros with ``stopped`` set and a reason.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+from typing import Optional, Tuple
+
+import numpy as np
+
+from .angles import unwrap_towards
+from .apf import apf_terms, Obstacles
+from .freeze import ReferenceSchedule
+from .params import ControllerParams
+from .reference_types import Reference
+from .saddle import SaddleEscape
+from .trace import STATE_FIELDS
+from .vfo import vfo_law
+from .wheels import scale_wheels, unicycle_to_wheels
+
+NAN = float('nan')
+
+
+@dataclass(frozen=True, slots=True)
+class ControlOutput:
+    """Wheel commands of one step, the state row and why the robot was stopped, if so."""
+
+    omega_R: float
+    omega_L: float
+    row: Tuple[float, ...]
+    reason: Optional[str] = None
+
+    @property
+    def stopped(self) -> bool:
+        return self.reason is not None
+
+
+class VfoController:
+    """The VFO tracking controller with APF obstacle avoidance (paper Sec. 3 and 5)."""
+
+    def __init__(self, params: ControllerParams) -> None:
+        self.params = params
+        self.obstacles = Obstacles.empty()
+        self.schedule: Optional[ReferenceSchedule] = None
+        self.saddle = SaddleEscape()
+        self._theta_a: Optional[float] = None
+        self._theta: Optional[float] = None
+        self._at_goal = False
+        self.set_params(params)
+
+    # -- configuration -------------------------------------------------------------------
+    def set_params(self, params: ControllerParams) -> None:
+        """Apply new gains and limits; the controller state is kept (live retuning)."""
+        self.params = params
+        self.saddle.speed = params.saddle_speed
+        self.saddle.hold_time = params.saddle_time
+        self.saddle.offset = params.saddle_offset
+        self.saddle.enabled = params.saddle_escape
+        if self.schedule is not None:
+            self.schedule.mode = params.freeze_mode
+
+    def set_reference(self, reference: Reference, start_time: float = 0.0) -> None:
+        """Track a new reference whose time 0 is clock time ``start_time``."""
+        self.schedule = ReferenceSchedule(reference, start_time, self.params.freeze_mode)
+        self._at_goal = False
+
+    def set_obstacles(self, obstacles: np.ndarray) -> None:
+        """Replace the obstacle list by an (M, 4) array of rows [x, y, r, R]."""
+        self.obstacles = Obstacles.from_array(obstacles)
+
+    def reset(self) -> None:
+        """Forget the orientation history (theta_a, unwrapped theta)."""
+        self._theta_a = None
+        self._theta = None
+
+    # -- the step ------------------------------------------------------------------------
+    def zero(self, t: float, pose: Tuple[float, float, float], reason: str,
+             in_delta: bool = False) -> ControlOutput:
+        """An exact zero command with a state row that says why."""
+        row = [NAN] * len(STATE_FIELDS)
+        row[0] = t
+        row[1:4] = pose
+        for name, value in (('omega_R', 0.0), ('omega_L', 0.0), ('s', 1.0),
+                            ('omega_R_cmd', 0.0), ('omega_L_cmd', 0.0), ('u1', 0.0),
+                            ('u2', 0.0), ('in_delta', float(in_delta)), ('stopped', 1.0)):
+            row[STATE_FIELDS.index(name)] = value
+        return ControlOutput(0.0, 0.0, tuple(row), reason)
+
+    def step(self, t: float, x: float, y: float, theta: float) -> ControlOutput:
+        """Compute the wheel commands for the pose (x, y, theta) measured at time t."""
+        pose = (x, y, theta)
+        if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(theta)):
+            return self.zero(t, pose, 'non-finite pose')
+        if self.schedule is None:
+            return self.zero(t, pose, 'no reference')
+        p = self.params
+        apf = apf_terms(x, y, self.obstacles)
+        if apf.in_delta:
+            return self.zero(t, pose, 'robot inside an obstacle collision area Delta',
+                             in_delta=True)
+        theta_c = unwrap_towards(theta, self._theta)
+        scheduled = self.schedule(t, apf.in_gamma)
+        ref = scheduled.sample
+        active = None
+        if apf.in_gamma:
+            i = int(apf.active[0])
+            active = (i, float(self.obstacles.x[i]), float(self.obstacles.y[i]))
+        law = vfo_law(x, y, theta_c, ref, apf, p.k1, p.kp, self._theta_a, p.h_epsilon)
+        ox, oy = self.saddle.update(t, x, y, apf.in_gamma, law.h_norm, active, ref.x, ref.y)
+        if ox or oy:
+            ref = ref.shifted(ox, oy)
+            law = vfo_law(x, y, theta_c, ref, apf, p.k1, p.kp, self._theta_a, p.h_epsilon)
+        u1, u2 = law.u1, law.u2
+        reason = None
+        if scheduled.finished and not scheduled.frozen:
+            # End of a finite reference: come to rest at the final point (hysteresis 2x).
+            e_norm = math.hypot(law.ex, law.ey)
+            limit = p.goal_tolerance * (2.0 if self._at_goal else 1.0)
+            self._at_goal = e_norm < limit
+            if self._at_goal:
+                u1 = u2 = 0.0
+                reason = 'reference finished: at the final point'
+        wR, wL = unicycle_to_wheels(u1, u2, p.wheel_radius, p.wheel_base)
+        cR, cL, s = scale_wheels(wR, wL, p.omega_wheel_max)
+        if not (math.isfinite(cR) and math.isfinite(cL)):
+            return self.zero(t, pose, 'non-finite control')
+        self._theta = theta_c
+        self._theta_a = law.theta_a
+        w_norm = math.hypot(apf.wx, apf.wy)
+        row = (t, x, y, theta, ref.x, ref.y, ref.theta, law.ex, law.ey, law.e_theta,
+               law.e_a, law.theta_a, law.dtheta_a, u1, u2, wR, wL, s, cR, cL, apf.wx,
+               apf.wy, w_norm, float(apf.in_gamma), 0.0, float(scheduled.frozen),
+               float(self.saddle.active), float(reason is not None))
+        return ControlOutput(cR, cL, row, reason)

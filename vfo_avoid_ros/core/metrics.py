@@ -1,0 +1,250 @@
+"""Scalar measures of one run, computed from a trace and the obstacle list.
+
+Geometry (clearance, Delta, Gamma, D of paper Sec. 2.2) is recomputed from the
+trace's ``x``, ``y`` and the obstacles instead of trusting the logged flags.
+
+Time integrals use a zero-order hold: sample ``i`` lasts ``t[i+1] - t[i]`` and the
+last sample lasts zero, so the durations add up to ``duration_s = t[-1] - t[0]``.
+Every value returned is JSON-safe: undefined quantities are ``None``, never NaN/inf.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
+
+import numpy as np
+
+#: Keys every summary.json must hold.
+SUMMARY_KEYS: Tuple[str, ...] = (
+    'min_clearance_m', 'collisions', 'time_in_gamma_s', 'final_error_m',
+    'rms_error_outside_m', 'convergence_time_s', 'saturation_fraction', 'duration_s',
+)
+
+#: All keys of compute_metrics, in table order.
+METRIC_KEYS: Tuple[str, ...] = (
+    'duration_s', 'samples', 'min_clearance_m', 'min_clearance_per_obstacle_m',
+    'collisions', 'gamma_entries', 'time_in_gamma_s', 'ise', 'iae',
+    'rms_error_outside_m', 'final_error_m', 'converged', 'convergence_time_s',
+    'control_effort', 'wheel_effort', 'saturation_fraction', 'max_wheel_speed',
+    'wheel_limit_violations', 'u1_sign_changes_per_s', 'wheel_total_variation',
+    'peak_w_norm',
+)
+
+#: Scaling factors above 1 + this count as saturated steps (eq. 39).
+SATURATION_TOL = 1e-12
+
+
+def summary_keys() -> List[str]:
+    """The keys a summary.json is required to contain."""
+    return list(SUMMARY_KEYS)
+
+
+def obstacle_array(obstacles: Any) -> np.ndarray:
+    """Obstacles as an (M, 4) float array of rows [x, y, r, R] (None -> no obstacles)."""
+    if obstacles is None:
+        return np.zeros((0, 4))
+    return np.asarray(obstacles, dtype=float).reshape(-1, 4)
+
+
+def distances(x: np.ndarray, y: np.ndarray, obstacles: Any) -> np.ndarray:
+    """(N, M) distances l_i between the points (x, y) and the obstacle centres."""
+    obs = obstacle_array(obstacles)
+    px = np.asarray(x, dtype=float).reshape(-1, 1)
+    py = np.asarray(y, dtype=float).reshape(-1, 1)
+    return np.hypot(px - obs[:, 0], py - obs[:, 1])
+
+
+def clearances(x: np.ndarray, y: np.ndarray, obstacles: Any) -> np.ndarray:
+    """(N, M) clearances l_i - r_i (negative inside an obstacle)."""
+    return distances(x, y, obstacles) - obstacle_array(obstacles)[:, 2]
+
+
+def delta_mask(x: np.ndarray, y: np.ndarray, obstacles: Any) -> np.ndarray:
+    """(N,) True where the point lies in Delta = union of l_i <= r_i (a collision)."""
+    dist = distances(x, y, obstacles)
+    return np.any(dist <= obstacle_array(obstacles)[:, 2], axis=1)
+
+
+def gamma_mask(x: np.ndarray, y: np.ndarray, obstacles: Any) -> np.ndarray:
+    """(N,) True where the point lies in Gamma = union of r_i < l_i < R_i."""
+    obs = obstacle_array(obstacles)
+    dist = distances(x, y, obs)
+    return np.any((dist > obs[:, 2]) & (dist < obs[:, 3]), axis=1)
+
+
+def outside_d_mask(x: np.ndarray, y: np.ndarray, obstacles: Any) -> np.ndarray:
+    """(N,) True where l_i >= R_i for every obstacle (outside D = Delta u Gamma)."""
+    dist = distances(x, y, obstacles)
+    return np.all(dist >= obstacle_array(obstacles)[:, 3], axis=1)
+
+
+def sample_durations(t: np.ndarray) -> np.ndarray:
+    """Zero-order-hold duration of each sample; the last one lasts zero."""
+    t = np.asarray(t, dtype=float)
+    return np.append(np.diff(t), 0.0) if t.size else t.copy()
+
+
+def runs(mask: np.ndarray) -> List[Tuple[int, int]]:
+    """Index ranges [start, stop) of the maximal runs of True in ``mask``."""
+    m = np.concatenate(([False], np.asarray(mask, dtype=bool), [False])).astype(np.int8)
+    edges = np.flatnonzero(np.diff(m))
+    return [(int(a), int(b)) for a, b in zip(edges[::2], edges[1::2], strict=True)]
+
+
+def intervals(t: np.ndarray, mask: np.ndarray) -> List[Tuple[float, float]]:
+    """Time intervals of the runs of ``mask`` (a run holds until the next sample)."""
+    t = np.asarray(t, dtype=float)
+    return [(float(t[a]), float(t[min(b, t.size - 1)])) for a, b in runs(mask)]
+
+
+def convergence_index(err: np.ndarray, eps: float, start: int = 0) -> Optional[int]:
+    """First index k >= start with err[j] < eps for every j >= k, or None."""
+    err = np.asarray(err, dtype=float)
+    bad = np.flatnonzero(~(err[start:] < eps))
+    k = start if bad.size == 0 else start + int(bad[-1]) + 1
+    return k if k < err.size else None
+
+
+def sign_changes(u: np.ndarray, deadband: float) -> int:
+    """Sign changes of ``u`` between consecutive samples with |u| > deadband."""
+    u = np.asarray(u, dtype=float)
+    signs = np.sign(u[np.abs(u) > deadband])
+    return int(np.count_nonzero(signs[1:] != signs[:-1]))
+
+
+def _num(value: Any) -> Optional[float]:
+    """A plain float, or None when undefined (NaN, inf, missing)."""
+    if value is None:
+        return None
+    value = float(value)
+    return value if math.isfinite(value) else None
+
+
+def _col(trace: Mapping[str, np.ndarray], name: str) -> Optional[np.ndarray]:
+    """The column as a float array, or None when the trace lacks it."""
+    return np.asarray(trace[name], dtype=float) if name in trace else None
+
+
+def _integral(values: Optional[np.ndarray], dt: np.ndarray) -> Optional[float]:
+    return None if values is None else _num(np.sum(values * dt))
+
+
+def _sum_sq(*cols: Optional[np.ndarray]) -> Optional[np.ndarray]:
+    if any(c is None for c in cols):
+        return None
+    return np.sum([c ** 2 for c in cols], axis=0)
+
+
+def _geometry_metrics(x: np.ndarray, y: np.ndarray, obs: np.ndarray, err: np.ndarray,
+                      dt: np.ndarray) -> Dict[str, Any]:
+    clear = clearances(x, y, obs)
+    per_obstacle = [_num(v) for v in clear.min(axis=0)] if clear.shape[1] else []
+    finite = [v for v in per_obstacle if v is not None]
+    gamma = gamma_mask(x, y, obs)
+    outside = outside_d_mask(x, y, obs)
+    return {
+        'min_clearance_per_obstacle_m': per_obstacle,
+        'min_clearance_m': min(finite) if finite else None,
+        'collisions': int(np.count_nonzero(delta_mask(x, y, obs))),
+        'gamma_entries': len(runs(gamma)),
+        'time_in_gamma_s': float(np.sum(dt[gamma])),
+        'rms_error_outside_m': (_num(np.sqrt(np.mean(err[outside] ** 2)))
+                                if outside.any() else None),
+        '_gamma': gamma,
+    }
+
+
+def _wheel_metrics(trace: Mapping[str, np.ndarray], dt: np.ndarray,
+                   omega_max: Optional[float]) -> Dict[str, Any]:
+    wr, wl = _col(trace, 'omega_R_cmd'), _col(trace, 'omega_L_cmd')
+    s = _col(trace, 's')
+    peak = None if wr is None or wl is None else _num(np.max(np.abs([wr, wl])))
+    violations = None
+    if omega_max is not None and peak is not None:
+        violations = int(np.count_nonzero(np.maximum(np.abs(wr), np.abs(wl))
+                                          > omega_max * (1.0 + 1e-9)))
+    tv = None if peak is None else _num(np.sum(np.abs(np.diff(wr))) +
+                                        np.sum(np.abs(np.diff(wl))))
+    return {
+        'wheel_effort': _integral(_sum_sq(wr, wl), dt),
+        'saturation_fraction': (None if s is None else
+                                float(np.mean(s > 1.0 + SATURATION_TOL))),
+        'max_wheel_speed': peak,
+        'wheel_limit_violations': violations,
+        'wheel_total_variation': tv,
+    }
+
+
+def compute_metrics(trace: Mapping[str, np.ndarray], obstacles: Any,
+                    converge_eps: float = 0.01, omega_max: Optional[float] = None,
+                    deadband: float = 1e-3) -> Dict[str, Any]:
+    """Scalar measures of one run (see the module docstring for conventions).
+
+    ``control_effort`` is the integral of u1^2 + u2^2 over time, adding rad^2/s and
+    m^2/s numerically (a unitless comparison figure); ``wheel_effort`` is the integral
+    of omega_R_cmd^2 + omega_L_cmd^2 [rad^2/s]. ``convergence_time_s`` is measured from
+    the start of the run and only counts samples after the last exit from Gamma.
+    ``wheel_limit_violations`` (only with ``omega_max``) counts steps whose commanded
+    wheel speed exceeds omega_max. Columns missing from the trace give None.
+    """
+    t = _col(trace, 't')
+    if t is None or t.size == 0:
+        raise ValueError('compute_metrics needs a non-empty trace with a t column')
+    x, y = _col(trace, 'x'), _col(trace, 'y')
+    err = np.hypot(_col(trace, 'ex'), _col(trace, 'ey'))
+    dt = sample_durations(t)
+    duration = float(t[-1] - t[0])
+    out: Dict[str, Any] = {'duration_s': duration, 'samples': int(t.size)}
+    out.update(_geometry_metrics(x, y, obstacle_array(obstacles), err, dt))
+    gamma = out.pop('_gamma')
+    in_gamma = np.flatnonzero(gamma)
+    start = int(in_gamma[-1]) + 1 if in_gamma.size else 0
+    k = convergence_index(err, converge_eps, start)
+    out.update({
+        'ise': _integral(err ** 2, dt),
+        'iae': _integral(err, dt),
+        'final_error_m': _num(err[-1]),
+        'converged': k is not None,
+        'convergence_time_s': None if k is None else float(t[k] - t[0]),
+        'control_effort': _integral(_sum_sq(_col(trace, 'u1'), _col(trace, 'u2')), dt),
+    })
+    out.update(_wheel_metrics(trace, dt, omega_max))
+    u1 = _col(trace, 'u1')
+    out['u1_sign_changes_per_s'] = (None if u1 is None or duration <= 0.0 else
+                                    sign_changes(u1, deadband) / duration)
+    w_norm = _col(trace, 'w_norm')
+    out['peak_w_norm'] = None if w_norm is None else _num(np.nanmax(w_norm))
+    return {key: out[key] for key in METRIC_KEYS}
+
+
+def _cell(value: Any) -> str:
+    if value is None:
+        return '-'
+    if isinstance(value, (bool, np.bool_)):
+        return 'yes' if value else 'no'
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if isinstance(value, (list, tuple)):
+        return ', '.join(_cell(v) for v in value) or '-'
+    if isinstance(value, (float, np.floating)):
+        return f'{float(value):.4g}'
+    return str(value)
+
+
+def format_table(rows: Mapping[str, Mapping[str, Any]],
+                 keys: Optional[Sequence[str]] = None) -> str:
+    """An aligned text table: one line per metric, one column per labelled run."""
+    labels = list(rows)
+    if keys is None:
+        present = {k for metrics in rows.values() for k in metrics}
+        keys = [k for k in METRIC_KEYS if k in present]
+        keys += sorted(present - set(keys))
+    table = [['metric'] + labels]
+    table += [[k] + [_cell(rows[label].get(k)) for label in labels] for k in keys]
+    widths = [max(len(line[i]) for line in table) for i in range(len(table[0]))]
+    lines = ['  '.join([line[0].ljust(widths[0])] + [
+        c.rjust(w) for c, w in zip(line[1:], widths[1:], strict=True)]).rstrip()
+        for line in table]
+    lines.insert(1, '  '.join('-' * w for w in widths))
+    return '\n'.join(lines)

@@ -1,0 +1,71 @@
+"""Leaving the saddle point of Remark 4.1 (Fig. 4).
+
+Behind each circular obstacle, on the line from the held reference through the obstacle
+centre, lies one saddle point of the closed loop where E = e - w = 0 and so h* = 0: a
+non-attracting equilibrium at which the robot can still get stuck. When the robot has
+stayed in Gamma with ||h*|| below a threshold for long enough, the reference is shifted
+sideways (perpendicular to the line robot-obstacle) until the robot leaves Gamma.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+import math
+from typing import List, Optional, Tuple
+
+
+@dataclass
+class SaddleEvent:
+    """One detected stay at the saddle point."""
+
+    t: float
+    x: float
+    y: float
+    obstacle: int
+
+
+@dataclass
+class SaddleEscape:
+    """Detects a robot stuck near the saddle point and perturbs its reference."""
+
+    speed: float = 0.01
+    hold_time: float = 0.5
+    offset: float = 0.05
+    enabled: bool = True
+    events: List[SaddleEvent] = field(default_factory=list)
+    _since: Optional[float] = None
+    _shift: Optional[Tuple[float, float]] = None
+
+    @property
+    def active(self) -> bool:
+        return self._shift is not None
+
+    def update(self, t: float, x: float, y: float, in_gamma: bool, h_norm: float,
+               obstacle: Optional[Tuple[int, float, float]], xd: float,
+               yd: float) -> Tuple[float, float]:
+        """Return the reference shift (ox, oy) to apply at time t (0, 0 when none).
+
+        ``obstacle`` is (index, x_o, y_o) of the obstacle whose Gamma holds p.
+        """
+        if not (self.enabled and in_gamma and obstacle is not None):
+            self._since = None
+            self._shift = None
+            return 0.0, 0.0
+        if self._shift is not None:
+            return self._shift
+        if h_norm >= self.speed:
+            self._since = None
+            return 0.0, 0.0
+        if self._since is None:
+            self._since = t
+        if t - self._since < self.hold_time:
+            return 0.0, 0.0
+        index, xo, yo = obstacle
+        nx, ny = x - xo, y - yo
+        norm = math.hypot(nx, ny) or 1.0
+        px, py = -ny / norm, nx / norm
+        # Push towards the side the reference already lies on (any side when collinear).
+        side = 1.0 if (px * (xd - xo) + py * (yd - yo)) >= 0.0 else -1.0
+        self._shift = (side * self.offset * px, side * self.offset * py)
+        self.events.append(SaddleEvent(t, x, y, index))
+        return self._shift

@@ -1,0 +1,23 @@
+"""Wheel level: eq. (37) and the curvature-preserving scaling of eq. (38-39)."""
+
+from __future__ import annotations
+
+from typing import Tuple
+
+
+def unicycle_to_wheels(u1: float, u2: float, wheel_radius: float,
+                       wheel_base: float) -> Tuple[float, float]:
+    """omega_R, omega_L of eq. (37) from the angular u1 and longitudinal u2 controls."""
+    half = 0.5 * wheel_base * u1
+    return (u2 + half) / wheel_radius, (u2 - half) / wheel_radius
+
+
+def scale_wheels(omega_R: float, omega_L: float,
+                 omega_max: float) -> Tuple[float, float, float]:
+    """Scaled wheel speeds omega / s and s = max(1, |omega_R|/wmax, |omega_L|/wmax).
+
+    Eq. (38-39): dividing both wheels by the same s >= 1 keeps the direction of the
+    wheel-speed vector and so the curvature u1 / u2 of the commanded motion.
+    """
+    s = max(1.0, abs(omega_R) / omega_max, abs(omega_L) / omega_max)
+    return omega_R / s, omega_L / s, s
