@@ -14,20 +14,20 @@ cases are counted in :class:`ReadStats` and logged.
 from __future__ import annotations
 
 import array
+from collections.abc import Collection, Iterator
 import dataclasses
 import logging
-from collections.abc import Collection, Iterator
 from pathlib import Path
 from typing import Any, NamedTuple
 
-import numpy as np
-import yaml
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
+import numpy as np
 from rosbags.highlevel import AnyReader
 from rosbags.serde import SerdeError
 from rosbags.typesys import Stores, get_typestore
 from rosbags.typesys.store import Typestore
+import yaml
 
 LOG = logging.getLogger(__name__)
 
@@ -74,7 +74,7 @@ def decode_cdr(
         msgdef = typestore.get_msgdef(msgtype)
         func = msgdef.deserialize_cdr_le if raw[1] == 1 else msgdef.deserialize_cdr_be
         msg, _ = func(raw[4:], 0, msgdef.cls, typestore)
-    except Exception as err:  # noqa: BLE001 - any failure means the bytes are unusable
+    except Exception as err:  # any failure means the bytes are unusable
         stats.skipped += 1
         LOG.warning('skipping undecodable %s message (%s; %s)', msgtype, first_error, err)
         return None

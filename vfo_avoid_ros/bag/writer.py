@@ -18,21 +18,21 @@ that sees an exception.  This writer drives ``mcap.writer.Writer`` directly:
 
 from __future__ import annotations
 
-import os
-import threading
-import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+import os
 from pathlib import Path
+import threading
+import time
 from types import TracebackType
 
-import yaml
 from mcap.writer import CompressionType, IndexType
 from mcap.writer import Writer as McapWriter
 from rosbags.interfaces import Qos
 from rosbags.rosbag2.metadata import dump_qos_v9
 from rosbags.typesys import Stores, get_typestore
 from rosbags.typesys.store import Typestore
+import yaml
 
 from vfo_avoid_ros import __version__
 

@@ -11,8 +11,8 @@ whole stretches of drive steps between two link deliveries in one tight loop.
 
 from __future__ import annotations
 
-import math
 from collections import deque
+import math
 from typing import Deque, List, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np

@@ -8,8 +8,8 @@ own ticks (a late poll captures once, at the poll time).
 
 from __future__ import annotations
 
-import math
 from collections import deque
+import math
 from typing import Deque, List, NamedTuple, Optional, Sequence
 
 import numpy as np

@@ -1,0 +1,123 @@
+"""Offline multi-rate closed loop of Sec. 5: 45 Hz vision and control, 512 Hz drive, delays.
+
+Event order per vision frame (as on the MTV3 set-up, Fig. 5b): the drive runs its PI
+loops up to the frame's release time; the frame (captured from the true pose, with noise
+and latency as configured) reaches the controller, which computes [omega_R, omega_L]
+at once and sends them over the radio link; the link delivers them ``transport_delay``
+later, unless the frame is lost. The same controller object runs in the ROS node.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable, Dict, List, Optional, Tuple
+
+import numpy as np
+
+from .controller import VfoController
+from .drive import Mtv3Drive
+from .experiment import obstacle_table
+from .kinematics import integrate_unicycle, wheels_to_unicycle
+from .params import DriveParams, Experiment
+from .references import make_reference
+from .saddle import SaddleEvent
+from .scene import check_scene, SceneIssue
+from .trace import rows_to_trace
+from .vision import VisionSensor
+
+
+class IdealDrive:
+    """A drive that realises every command at once and exactly: no delay, loss or lag."""
+
+    def __init__(self, params: DriveParams) -> None:
+        self.params = params
+        self._pose = tuple(float(v) for v in params.initial_pose)
+        self._time = 0.0
+        self._omega = (0.0, 0.0)
+
+    def send_command(self, t: float, omega_r: float, omega_l: float) -> float:
+        self.advance_to(t)
+        self._omega = (omega_r, omega_l)
+        return t
+
+    def advance_to(self, t: float) -> None:
+        dt = t - self._time
+        if dt > 0.0:
+            u1, u2 = wheels_to_unicycle(*self._omega, self.params.wheel_radius,
+                                        self.params.wheel_base)
+            self._pose = integrate_unicycle(*self._pose, u1, u2, dt)
+            self._time = t
+
+    @property
+    def pose(self) -> Tuple[float, float, float]:
+        return self._pose
+
+
+@dataclass
+class SimResult:
+    """Time series of one run (one row per control step) and what happened."""
+
+    trace: Dict[str, np.ndarray]
+    true_pose: np.ndarray           # (N, 4): t, x, y, theta of the robot at each step
+    obstacles: np.ndarray           # (M, 4)
+    issues: List[SceneIssue] = field(default_factory=list)
+    saddle_events: List[SaddleEvent] = field(default_factory=list)
+    frames_sent: int = 0
+    frames_lost: int = 0
+
+
+def build_controller(experiment: Experiment) -> VfoController:
+    """A controller configured with the experiment's gains, reference and obstacles."""
+    controller = VfoController(experiment.controller)
+    controller.set_obstacles(obstacle_table(experiment.scenario))
+    controller.set_reference(make_reference(experiment.scenario),
+                             experiment.scenario.start_time)
+    return controller
+
+
+def scene_issues(experiment: Experiment, duration: float) -> List[SceneIssue]:
+    """The scene checks of core.scene for an experiment."""
+    c, d = experiment.controller, experiment.drive
+    return check_scene(build_controller(experiment).obstacles,
+                       make_reference(experiment.scenario), d.initial_pose,
+                       c.omega_wheel_max, c.wheel_radius, d.vision_rate, d.transport_delay,
+                       horizon=duration)
+
+
+def simulate(experiment: Experiment, duration: Optional[float] = None, ideal: bool = False,
+             progress: Optional[Callable[[float], None]] = None) -> SimResult:
+    """Run the closed loop for ``duration`` seconds (default: the experiment's).
+
+    ``ideal`` replaces the MTV3 drive by :class:`IdealDrive` (the paper's theory: no
+    delay, no motor dynamics). ``progress`` is called with the simulated time now and
+    then (for a progress bar).
+    """
+    T = experiment.duration if duration is None else float(duration)
+    issues = scene_issues(experiment, T)
+    controller = build_controller(experiment)
+    drive = IdealDrive(experiment.drive) if ideal else Mtv3Drive(experiment.drive)
+    vision = VisionSensor(experiment.drive)
+    rows: List[tuple] = []
+    truth: List[tuple] = []
+    step = controller.step
+    next_report = 1.0
+    while True:
+        t = vision.next_event_time()
+        if t > T + 1e-9:
+            break
+        drive.advance_to(t)
+        true = drive.pose
+        for m in vision.poll(t, true):
+            out = step(m.stamp, m.x, m.y, m.theta)
+            drive.send_command(t, out.omega_R, out.omega_L)
+            rows.append(out.row)
+            truth.append((t,) + true)
+        if progress is not None and t >= next_report:
+            progress(t)
+            next_report += 1.0
+    link = getattr(drive, 'link', None)
+    return SimResult(
+        trace=rows_to_trace(rows), true_pose=np.asarray(truth, dtype=float).reshape(-1, 4),
+        obstacles=obstacle_table(experiment.scenario), issues=issues,
+        saddle_events=list(controller.saddle.events),
+        frames_sent=getattr(link, 'sent', len(rows)), frames_lost=getattr(link, 'lost', 0))

@@ -1,0 +1,241 @@
+"""``recorder`` node: record topics as raw CDR into a crash-safe rosbag2 MCAP bag.
+
+Parameters
+----------
+output : str
+    Bag folder to create (default ``rosbag2_<date>-<time>`` in the working directory).
+topics : string array
+    Topic names; relative names resolve in the node's namespace.  Defaults to every
+    topic of this package plus ``/clock``.  Types of the package topics are known;
+    other topics are subscribed once they appear in the ROS graph.
+compression : str
+    ``'none'`` or ``'zstd'`` (MCAP chunk compression).
+flush_period : float
+    Seconds after which a received message is on disk (chunk closed, file fsync'ed).
+
+SIGINT and SIGTERM shut the context down; the spin loop ends and the bag is
+closed (summary + metadata.yaml) before the process exits.  After SIGKILL or a
+power loss at most ``flush_period`` of messages is missing from the MCAP file;
+``vfo_avoid_ros.bag.recover.recover_bag`` turns it into a valid bag.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+import importlib
+import signal
+import time
+from typing import Any
+
+import rclpy
+from rclpy.clock import Clock, ClockType
+from rclpy.duration import Duration
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rosbags.interfaces import (
+    Qos,
+    QosDurability,
+    QosHistory,
+    QosLiveliness,
+    QosReliability,
+    QosTime,
+)
+
+from vfo_avoid_ros.bag.writer import BagWriter
+
+PACKAGE_TOPICS: dict[str, str] = {
+    'pose': 'geometry_msgs/msg/PoseStamped',
+    'reference': 'nav_msgs/msg/Path',
+    'obstacles': 'std_msgs/msg/Float64MultiArray',
+    'wheel_velocities': 'std_msgs/msg/Float64MultiArray',
+    'controller_state': 'std_msgs/msg/Float64MultiArray',
+    'joint_states': 'sensor_msgs/msg/JointState',
+    'obstacle_markers': 'visualization_msgs/msg/MarkerArray',
+    '/clock': 'rosgraph_msgs/msg/Clock',
+}
+LATCHED_TOPICS = frozenset({'reference', 'obstacles', 'obstacle_markers'})
+BEST_EFFORT_TOPICS = frozenset({'/clock'})
+DEPTH = 100
+DISCOVERY_PERIOD = 0.5
+
+
+def message_class(msgtype: str) -> type:
+    """Import the Python class of ``pkg/msg/Name``."""
+    package, kind, name = msgtype.split('/')
+    return getattr(importlib.import_module(f'{package}.{kind}'), name)
+
+
+def _qos_time(duration: Duration) -> QosTime:
+    sec, nsec = divmod(duration.nanoseconds, 10**9)
+    return QosTime(sec, nsec)
+
+
+def _enum(enum: Any, name: str) -> Any:
+    return enum.__members__.get(name, enum.UNKNOWN)
+
+
+def to_bag_qos(profile: QoSProfile) -> Qos:
+    """Convert an rclpy QoS profile into the rosbags QoS record stored in the bag."""
+    return Qos(
+        _enum(QosHistory, profile.history.name),
+        profile.depth,
+        _enum(QosReliability, profile.reliability.name),
+        _enum(QosDurability, profile.durability.name),
+        _qos_time(profile.deadline),
+        _qos_time(profile.lifespan),
+        _enum(QosLiveliness, profile.liveliness.name),
+        _qos_time(profile.liveliness_lease_duration),
+        profile.avoid_ros_namespace_conventions,
+    )
+
+
+def adapted_qos(default: QoSProfile, offered: Sequence[QoSProfile]) -> QoSProfile:
+    """A subscription profile compatible with every offered one (``default`` if none)."""
+    if not offered:
+        return default
+    reliable = all(p.reliability == ReliabilityPolicy.RELIABLE for p in offered)
+    latched = all(p.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in offered)
+    return QoSProfile(
+        depth=DEPTH,
+        reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
+    )
+
+
+def default_output() -> str:
+    """rosbag2's default bag name for now."""
+    return time.strftime('rosbag2_%Y_%m_%d-%H_%M_%S')
+
+
+class Recorder(Node):
+    """Subscribe raw to the configured topics and write every message to a bag."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__('recorder', **kwargs)
+        output = self.declare_parameter('output', '').value or default_output()
+        names = self.declare_parameter('topics', list(PACKAGE_TOPICS)).value
+        compression = self.declare_parameter('compression', 'none').value
+        flush_period = self.declare_parameter('flush_period', 0.5).value
+        self._known = {self.resolve_topic_name(k): v for k, v in PACKAGE_TOPICS.items()}
+        self._latched = {self.resolve_topic_name(k) for k in LATCHED_TOPICS}
+        self._best_effort = {self.resolve_topic_name(k) for k in BEST_EFFORT_TOPICS}
+        self._writer = BagWriter(output, compression=compression, flush_period=flush_period)
+        self._writer.open()
+        self._subscriptions_by_topic: dict[str, Any] = {}
+        self._pending: set[str] = set()
+        for name in dict.fromkeys(self.resolve_topic_name(n) for n in names):
+            if name in self._known:
+                self._subscribe(name, self._known[name])
+            else:
+                self._pending.add(name)
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(flush_period, self._writer.flush, clock=steady)
+        self._discovery = self.create_timer(DISCOVERY_PERIOD, self._discover, clock=steady)
+        self._discover()
+        self.get_logger().info(
+            f'recording {sorted(self._subscriptions_by_topic)} to {self._writer.path}'
+            + (f', waiting for {sorted(self._pending)}' if self._pending else '')
+        )
+
+    @property
+    def writer(self) -> BagWriter:
+        """The bag being written."""
+        return self._writer
+
+    @property
+    def subscribed_topics(self) -> list[str]:
+        """Fully qualified names of the topics subscribed so far."""
+        return sorted(self._subscriptions_by_topic)
+
+    def _default_qos(self, topic: str) -> QoSProfile:
+        if topic in self._latched:
+            return QoSProfile(
+                depth=DEPTH,
+                reliability=ReliabilityPolicy.RELIABLE,
+                durability=DurabilityPolicy.TRANSIENT_LOCAL,
+            )
+        reliability = ReliabilityPolicy.RELIABLE
+        if topic in self._best_effort:
+            reliability = ReliabilityPolicy.BEST_EFFORT
+        return QoSProfile(
+            depth=DEPTH, reliability=reliability, durability=DurabilityPolicy.VOLATILE
+        )
+
+    def _offered(self, topic: str) -> list[QoSProfile]:
+        return [info.qos_profile for info in self.get_publishers_info_by_topic(topic)]
+
+    def _subscribe(self, topic: str, msgtype: str) -> None:
+        qos = adapted_qos(self._default_qos(topic), self._offered(topic))
+
+        def callback(data: bytes, info: dict) -> None:
+            self._on_message(topic, msgtype, data, info)
+
+        self._subscriptions_by_topic[topic] = self.create_subscription(
+            message_class(msgtype), topic, callback, qos, raw=True
+        )
+
+    def _discover(self) -> None:
+        if not self._pending:
+            self._discovery.cancel()
+            return
+        for topic, types in self.get_topic_names_and_types():
+            if topic not in self._pending:
+                continue
+            self._pending.discard(topic)
+            msgtype = types[0]
+            if len(types) > 1:
+                self.get_logger().warning(f'{topic} has several types {types}; using {msgtype}')
+            if not self._writer.knows_type(msgtype):
+                self.get_logger().error(f'cannot record {topic}: unknown type {msgtype}')
+                continue
+            self._subscribe(topic, msgtype)
+            self.get_logger().info(f'discovered {topic} [{msgtype}]')
+
+    def _on_message(self, topic: str, msgtype: str, data: bytes, info: dict) -> None:
+        if self._writer.closed:
+            return
+        if not self._writer.has_topic(topic):
+            offered = [to_bag_qos(p) for p in self._offered(topic)]
+            self._writer.add_topic(topic, msgtype, offered_qos=offered)
+        stamp = self.get_clock().now().nanoseconds
+        self._writer.write(topic, data, stamp, publish_time=info.get('source_timestamp', stamp))
+
+    def close(self) -> None:
+        """Close the bag (idempotent)."""
+        self._writer.close()
+
+    def destroy_node(self) -> None:
+        """Close the bag, then destroy the node."""
+        self.close()
+        super().destroy_node()
+
+
+def _sigint_after_rclpy(signum: int, frame: object) -> None:
+    """Python-level SIGINT handler; rclpy's own handler has already shut the context down."""
+
+
+def main(args: list[str] | None = None) -> None:
+    """Console entry point.
+
+    SIGINT gets a no-op Python handler *before* ``rclpy.init`` so that rclpy's handler
+    (which chains to it) only shuts the context down: the default KeyboardInterrupt
+    could fire in the middle of an MCAP write and corrupt the chunk being built.
+    Both SIGINT and SIGTERM therefore end ``spin`` with ExternalShutdownException.
+    """
+    signal.signal(signal.SIGINT, _sigint_after_rclpy)
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = Recorder()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()
