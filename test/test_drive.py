@@ -8,6 +8,7 @@ from hypothesis import strategies as st
 import numpy as np
 import pytest
 
+from vfo_avoid_ros.core.angles import wrap as wrap_angle
 from vfo_avoid_ros.core.drive import (
     LINK_STREAM,
     CommandLink,
@@ -15,9 +16,10 @@ from vfo_avoid_ros.core.drive import (
     Mtv3Drive,
     random_stream,
 )
-from vfo_avoid_ros.core.kinematics import integrate_unicycle, wheels_to_unicycle, wrap_angle
+from vfo_avoid_ros.core.kinematics import integrate_unicycle
 from vfo_avoid_ros.core.params import DriveParams, replace
 from vfo_avoid_ros.core.vision import VisionSensor
+from vfo_avoid_ros.core.wheels import wheels_to_unicycle
 
 P = DriveParams()
 NO_LOSS = replace(P, frame_loss=0.0)

@@ -56,7 +56,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser('simulate', help='offline multi-rate simulation of a parameter file')
     p.add_argument('config', help='experiment parameter file (config/experimentN.yaml)')
     p.add_argument('--out', required=True, help='output folder')
-    p.add_argument('--duration', type=float, help='simulated seconds (default: the file\'s)')
+    p.add_argument('--duration', type=float, help="simulated seconds (default: the file's)")
     p.set_defaults(func=cmd_simulate)
     return parser
 

@@ -17,7 +17,8 @@ from typing import Deque, List, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .kinematics import arc_step, wrap_angle
+from .angles import wrap as wrap_angle
+from .kinematics import arc_step
 from .params import DriveParams
 
 LINK_STREAM = 0

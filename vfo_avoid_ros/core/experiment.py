@@ -15,7 +15,7 @@ from typing import Any, Dict, Mapping, Union
 import numpy as np
 import yaml
 
-from .params import ControllerParams, DriveParams, Experiment, from_mapping, ScenarioParams
+from .params import ControllerParams, DriveParams, Experiment, ScenarioParams, from_mapping
 
 #: Parameters that belong to a node but not to the core's parameter sets.
 NODE_ONLY_KEYS: Dict[str, frozenset] = {

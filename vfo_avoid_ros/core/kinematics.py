@@ -1,4 +1,4 @@
-"""Unicycle kinematics of eq. (1) and the wheel/unicycle velocity maps of eq. (37).
+"""Exact integration of the unicycle kinematics of eq. (1).
 
 Pure ``math`` on floats: these functions run once per 512 Hz drive step.
 """
@@ -8,20 +8,9 @@ from __future__ import annotations
 import math
 from typing import Tuple
 
-TWO_PI = 2.0 * math.pi
-
 #: below this half turn angle sin(h)/h is evaluated by its Taylor series [rad]
 _SERIES_LIMIT = 1e-3
 
-
-def wrap_angle(a: float) -> float:
-    """Wrap an angle to (-pi, pi]."""
-    w = math.fmod(a, TWO_PI)
-    if w > math.pi:
-        w -= TWO_PI
-    elif w <= -math.pi:
-        w += TWO_PI
-    return w
 
 
 def sinc(h: float) -> float:
@@ -52,18 +41,3 @@ def integrate_unicycle(x: float, y: float, theta: float, u1: float, u2: float,
     theta is not wrapped, so that steps compose exactly.
     """
     return arc_step(x, y, theta, u2 * dt, u1 * dt)
-
-
-def wheels_to_unicycle(omega_r: float, omega_l: float, wheel_radius: float,
-                       wheel_base: float) -> Tuple[float, float]:
-    """Inverse of eq. (37): (u1, u2) from the right and left wheel speeds."""
-    u1 = wheel_radius * (omega_r - omega_l) / wheel_base
-    u2 = 0.5 * wheel_radius * (omega_r + omega_l)
-    return u1, u2
-
-
-def unicycle_to_wheels(u1: float, u2: float, wheel_radius: float,
-                       wheel_base: float) -> Tuple[float, float]:
-    """Eq. (37): right and left wheel speeds from (u1, u2)."""
-    half = 0.5 * wheel_base * u1
-    return (u2 + half) / wheel_radius, (u2 - half) / wheel_radius

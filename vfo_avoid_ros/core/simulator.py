@@ -17,13 +17,14 @@ import numpy as np
 from .controller import VfoController
 from .drive import Mtv3Drive
 from .experiment import obstacle_table
-from .kinematics import integrate_unicycle, wheels_to_unicycle
+from .kinematics import integrate_unicycle
 from .params import DriveParams, Experiment
 from .references import make_reference
 from .saddle import SaddleEvent
-from .scene import check_scene, SceneIssue
+from .scene import SceneIssue, check_scene
 from .trace import rows_to_trace
 from .vision import VisionSensor
+from .wheels import wheels_to_unicycle
 
 
 class IdealDrive:

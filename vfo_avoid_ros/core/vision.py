@@ -14,8 +14,8 @@ from typing import Deque, List, NamedTuple, Optional, Sequence
 
 import numpy as np
 
+from .angles import wrap as wrap_angle
 from .drive import TIME_EPS, VISION_STREAM, random_stream
-from .kinematics import wrap_angle
 from .params import DriveParams
 
 

@@ -12,6 +12,13 @@ def unicycle_to_wheels(u1: float, u2: float, wheel_radius: float,
     return (u2 + half) / wheel_radius, (u2 - half) / wheel_radius
 
 
+def wheels_to_unicycle(omega_R: float, omega_L: float, wheel_radius: float,
+                       wheel_base: float) -> Tuple[float, float]:
+    """Inverse of eq. (37): (u1, u2) from the right and left wheel speeds."""
+    return (wheel_radius * (omega_R - omega_L) / wheel_base,
+            0.5 * wheel_radius * (omega_R + omega_L))
+
+
 def scale_wheels(omega_R: float, omega_L: float,
                  omega_max: float) -> Tuple[float, float, float]:
     """Scaled wheel speeds omega / s and s = max(1, |omega_R|/wmax, |omega_L|/wmax).
