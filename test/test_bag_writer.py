@@ -7,12 +7,13 @@ import shutil
 
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PoseStamped
+from mcap.exceptions import EndOfFile
 from mcap.records import Chunk
 from mcap.stream_reader import StreamReader
 from nav_msgs.msg import Path as PathMsg
 import pytest
 from rclpy.serialization import serialize_message
-from rosbags.highlevel import AnyReader
+from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.interfaces import (
     Qos,
     QosDurability,
@@ -23,6 +24,7 @@ from rosbags.interfaces import (
 )
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 from rosbags.rosbag2.metadata import parse_qos
+from rosbags.serde import SerdeError
 from rosbags.typesys import Stores, get_typestore
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
@@ -41,6 +43,19 @@ LATCHED = Qos(
     INF, INF, QosLiveliness.AUTOMATIC, INF, False,
 )
 VOLATILE = LATCHED._replace(depth=100, durability=QosDurability.VOLATILE)
+
+
+def chunks_of(path: Path) -> list[Chunk]:
+    """The complete chunk records of an MCAP file, footer or not."""
+    chunks = []
+    with path.open('rb') as stream:
+        try:
+            for record in StreamReader(stream, emit_chunks=True).records:
+                if isinstance(record, Chunk):
+                    chunks.append(record)
+        except EndOfFile:
+            pass
+    return chunks
 
 
 def sample_messages() -> list[tuple[str, str, object]]:
@@ -183,13 +198,11 @@ def test_same_content_as_rosbags_writer(tmp_path: Path) -> None:
 def test_compression_is_per_chunk(tmp_path: Path, compression: str) -> None:
     bag = tmp_path / 'bag'
     write_samples(bag, compression)
-    with (bag / 'bag_0.mcap').open('rb') as stream:
-        chunks = [r for r in StreamReader(stream, emit_chunks=True).records
-                  if isinstance(r, Chunk)]
+    chunks = chunks_of(bag / 'bag_0.mcap')
     assert chunks
     assert {c.compression for c in chunks} == {'' if compression == 'none' else 'zstd'}
     with Reader(bag) as reader:
-        assert reader.compression_mode is None  # no message compression
+        assert not reader.compression_mode  # no message compression
         first = next(iter(reader.messages()))[2]
     assert bytes(first[:4]) == b'\x00\x01\x00\x00'  # plain CDR, not zstd frames
 
@@ -198,7 +211,7 @@ def test_empty_float64_array_from_rclpy_is_read(tmp_path: Path) -> None:
     """rclpy pads an empty float64[] with 4 extra bytes; rosbags alone rejects that."""
     bag = tmp_path / 'bag'
     raw = serialize_message(Float64MultiArray(data=[]))
-    with pytest.raises(Exception, match='size mismatch'):
+    with pytest.raises(SerdeError, match='size mismatch'):
         TYPESTORE.deserialize_cdr(raw, 'std_msgs/msg/Float64MultiArray')
     with BagWriter(bag) as writer:
         writer.add_topic('/controller_state', 'std_msgs/msg/Float64MultiArray')
@@ -337,7 +350,7 @@ def crashed_bag(tmp_path: Path, messages: int = 60, per_chunk: int = 6) -> tuple
 
 def test_recover_bag_of_killed_writer(tmp_path: Path) -> None:
     bag, written = crashed_bag(tmp_path)
-    with pytest.raises(Exception):  # noqa: B017 - any reader error: the file has no footer
+    with pytest.raises(AnyReaderError, match='magic'):  # no summary, no footer
         list(read_messages(bag))
     report = recover_bag(bag, tmp_path / 'out')
     assert report.messages == len(written)
@@ -371,9 +384,7 @@ def test_recover_truncated_anywhere_gives_a_prefix(tmp_path: Path) -> None:
 def test_recover_stops_at_a_corrupt_chunk(tmp_path: Path) -> None:
     bag, written = crashed_bag(tmp_path)
     path = bag / 'crashed_0.mcap'
-    with path.open('rb') as stream:
-        chunks = [r for r in StreamReader(stream, emit_chunks=True).records
-                  if isinstance(r, Chunk)]
+    chunks = chunks_of(path)
     assert len(chunks) == 10
     data = bytearray(path.read_bytes())
     fourth = data.find(chunks[3].data)
@@ -393,7 +404,4 @@ def test_recover_complete_bag_is_lossless(tmp_path: Path) -> None:
     assert report.messages == len(written)
     with Reader(tmp_path / 'out') as reader:
         assert [(c.topic, t, bytes(d)) for c, t, d in reader.messages()] == written
-    with (tmp_path / 'out' / 'out_0.mcap').open('rb') as stream:
-        kinds = {r.compression for r in StreamReader(stream, emit_chunks=True).records
-                 if isinstance(r, Chunk)}
-    assert kinds == {'zstd'}
+    assert {c.compression for c in chunks_of(tmp_path / 'out' / 'out_0.mcap')} == {'zstd'}

@@ -128,7 +128,12 @@ def to_plain(value: Any) -> Any:
     if isinstance(value, (list, tuple, array.array)):
         return [to_plain(item) for item in value]
     if dataclasses.is_dataclass(value):
-        names = [f.name for f in dataclasses.fields(value) if not f.name.startswith('__')]
+        # rosbags lists constants (UPPER_CASE by ROS rules) and __msgtype__ as fields too
+        names = [
+            f.name
+            for f in dataclasses.fields(value)
+            if not f.name.startswith('__') and not f.name.isupper()
+        ]
     elif hasattr(value, 'get_fields_and_field_types'):
         names = list(value.get_fields_and_field_types())
     elif hasattr(type(value), '__slots__'):

@@ -1,0 +1,94 @@
+"""Random scenes that satisfy the paper's assumptions, for property tests and Monte-Carlo.
+
+A scene is a Lissajous-type reference (figure eights and ellipses, top speed below the
+wheel limit), 1 to N circular obstacles placed so that the reference stays outside every
+D_i (A1) and the D_i are pairwise disjoint (A3), and a start pose outside Delta.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Optional
+
+import numpy as np
+
+from .params import ControllerParams, DriveParams, Experiment, ScenarioParams
+from .references import make_reference
+
+#: (frequency ratio, phase of y) of the reference families drawn from.
+FAMILIES = (((1.0, 2.0), 0.0), ((2.0, 1.0), 0.0), ((1.0, 1.0), np.pi / 2))
+
+
+def random_reference(rng: np.random.Generator, top_speed: float,
+                     direction: int = 1) -> ScenarioParams:
+    """A periodic reference centred near the origin with speed at most ``top_speed``."""
+    (a, b), phase = FAMILIES[rng.integers(len(FAMILIES))]
+    ax, ay = rng.uniform(0.3, 0.9, size=2)
+    peak = np.hypot(a * ax, b * ay)          # |p'| <= w * hypot(a ax, b ay)
+    w = rng.uniform(0.5, 1.0) * top_speed / peak
+    return ScenarioParams(trajectory='lissajous', center=(0.0, 0.0),
+                          amplitude=(float(ax), float(ay)),
+                          frequency=(float(a * w), float(b * w)),
+                          phase=(0.0, float(phase + rng.uniform(-0.3, 0.3))),
+                          direction=direction)
+
+
+def place_obstacles(rng: np.random.Generator, scenario: ScenarioParams, count: int,
+                    horizon: float, margin: float = 0.02, tries: int = 2000) -> np.ndarray:
+    """Up to ``count`` obstacles off the reference (A1) and apart from each other (A3)."""
+    ref = make_reference(scenario)
+    pts = ref.positions(np.arange(0.0, horizon, 0.05))
+    lo, hi = pts.min(axis=0) - 0.4, pts.max(axis=0) + 0.4
+    rows = []
+    for _ in range(tries):
+        if len(rows) == count:
+            break
+        r = rng.uniform(0.05, 0.15)
+        R = r + rng.uniform(0.15, 0.3)
+        c = rng.uniform(lo, hi)
+        if np.min(np.hypot(*(pts - c).T)) < R + margin:
+            continue
+        if any(np.hypot(*(c - row[:2])) < R + row[3] for row in rows):
+            continue
+        rows.append(np.array([c[0], c[1], r, R]))
+    return np.array(rows).reshape(-1, 4)
+
+
+def random_start(rng: np.random.Generator, scenario: ScenarioParams,
+                 obstacles: np.ndarray) -> tuple:
+    """A start pose outside every Delta_i, mostly behind an obstacle seen from p_d(0).
+
+    Starting behind the obstacle nearest to the reference's first point (as experiment 1
+    does near the saddle point) makes the robot pass through Gamma on its way.
+    """
+    p0 = make_reference(scenario).sample(0.0)
+    while True:
+        if len(obstacles) and rng.random() < 0.8:
+            ox, oy, r, R = obstacles[np.argmin(np.hypot(obstacles[:, 0] - p0.x,
+                                                        obstacles[:, 1] - p0.y))]
+            away = np.arctan2(oy - p0.y, ox - p0.x) + rng.uniform(-0.6, 0.6)
+            dist = rng.uniform(r + 0.02, R + 0.25)
+            x, y = ox + dist * np.cos(away), oy + dist * np.sin(away)
+        else:
+            x, y = p0.x + rng.uniform(-0.5, 0.5), p0.y + rng.uniform(-0.5, 0.5)
+        l = np.hypot(obstacles[:, 0] - x, obstacles[:, 1] - y)
+        if np.all(l > obstacles[:, 2] + 0.01):
+            return (float(x), float(y), float(rng.uniform(-np.pi, np.pi)))
+
+
+def random_experiment(rng: np.random.Generator, base: Optional[Experiment] = None,
+                      max_obstacles: int = 3, duration: float = 25.0,
+                      freeze_mode: Optional[str] = None) -> Experiment:
+    """A random experiment satisfying A1 and A3, built on ``base``'s gains and drive."""
+    base = base or Experiment(ControllerParams(), DriveParams(), ScenarioParams())
+    c = base.controller
+    top_speed = 0.7 * c.omega_wheel_max * c.wheel_radius
+    scenario = random_reference(rng, top_speed, int(rng.choice([-1, 1])))
+    obstacles = place_obstacles(rng, scenario, int(rng.integers(1, max_obstacles + 1)),
+                                duration)
+    scenario = dataclasses.replace(scenario, obstacles=tuple(obstacles.ravel().tolist()))
+    drive = dataclasses.replace(base.drive, initial_pose=random_start(rng, scenario, obstacles),
+                                seed=int(rng.integers(2**31)))
+    if freeze_mode is not None:
+        c = dataclasses.replace(c, freeze_mode=freeze_mode)
+    return Experiment(c, drive, scenario, duration)
