@@ -178,7 +178,7 @@ def test_finite_references_rest_at_both_ends(ref: object) -> None:
     last, moving = ref.sample(d - 1e-9), ref.sample(d)
     for t in (d, d + 0.5, 1e9, math.inf):
         s = ref.sample(t)
-        assert all(math.isfinite(v) for v in dataclasses.astuple(s))
+        assert all(math.isfinite(v) for v in tuple(s))
         assert (s.dx, s.dy, s.ddx, s.ddy) == (0.0, 0.0, 0.0, 0.0)
         assert s.u2d == 0.0 and s.u1d == 0.0
         assert (s.x, s.y) == pytest.approx((last.x, last.y), abs=1e-8)

@@ -7,13 +7,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from vfo_avoid_ros.core.apf import Obstacles
 from vfo_avoid_ros.core.experiment import load_experiment
 from vfo_avoid_ros.core.metrics import compute_metrics
 from vfo_avoid_ros.core.params import ControllerParams, DriveParams, Experiment, ScenarioParams
 from vfo_avoid_ros.core.random_scenes import random_experiment
-from vfo_avoid_ros.core.scene import check_scene
-from vfo_avoid_ros.core.apf import Obstacles
 from vfo_avoid_ros.core.references import make_reference
+from vfo_avoid_ros.core.scene import check_scene
 from vfo_avoid_ros.core.simulator import simulate
 
 CONFIG = Path(__file__).resolve().parents[1] / 'config'

@@ -13,7 +13,9 @@ every derivative of B vanish (the classic smooth bump), so V joins V = 0 smoothl
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -26,6 +28,10 @@ class Obstacles:
     y: np.ndarray
     r: np.ndarray
     R: np.ndarray
+    R2: np.ndarray = field(init=False, repr=False)  # R_i^2, for the screening pass
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, 'R2', self.R * self.R)
 
     @classmethod
     def from_array(cls, rows: np.ndarray) -> 'Obstacles':
@@ -64,29 +70,28 @@ def barrier(l: np.ndarray, r: np.ndarray, R: np.ndarray) -> np.ndarray:
     return np.where(l < r, np.nan, b)
 
 
-def potential_derivatives(l: np.ndarray, r: np.ndarray, R: np.ndarray):
+def potential_derivatives(l, r, R, exp=np.exp, expm1=np.expm1):
     """V(l) = B / (1 - B) of eq. (5) and its first two derivatives in l, for r < l < R.
 
     With z = (l - r) / (l - R): z' = -(R - r) / (l - R)^2, z'' = 2 (R - r) / (l - R)^3,
     B' = B z', V' = B' / (1 - B)^2 and
     V'' = B (z'^2 + z'') / (1 - B)^2 + 2 B^2 z'^2 / (1 - B)^3.
-    1 - B is computed as -expm1(z) to keep V accurate next to l = r.
+    1 - B is computed as -expm1(z) to keep V accurate next to l = r. Works on arrays
+    (the default numpy functions) and on floats (pass math.exp and math.expm1).
     """
     d = l - R
     z = (l - r) / d
     dz = -(R - r) / (d * d)
     ddz = -2.0 * dz / d
-    B = np.exp(z)
-    one_minus_b = -np.expm1(z)
-    inv = 1.0 / one_minus_b
+    B = exp(z)
+    inv = -1.0 / expm1(z)
     V = B * inv
     dV = B * dz * inv * inv
     ddV = B * (dz * dz + ddz) * inv * inv + 2.0 * B * B * dz * dz * inv * inv * inv
     return V, dV, ddV
 
 
-@dataclass(frozen=True)
-class ApfTerms:
+class ApfTerms(NamedTuple):
     """w of eq. (10), its Jacobian dw/dp (the sum of the Hessians of V_i) and the zones."""
 
     wx: float
@@ -107,7 +112,7 @@ def apf_terms(x: float, y: float, obstacles: Obstacles) -> ApfTerms:
     """Evaluate w = sum_i grad V_i (eq. 10) and its Jacobian at p = (x, y).
 
     Vectorised over the M obstacles: one screening pass finds those with l_i < R_i, and
-    only those are evaluated (under A3 at most one). grad V_i = V_i'(l) n_i with
+    only those few (under A3 at most one) are evaluated, as floats. grad V_i = V_i'(l) n_i with
     n_i = (p - p_oi) / l_i, and Hess V_i = V_i'' n n^T + V_i' / l (I - n n^T).
     Inside Delta (l_i <= r_i) the APF is undefined: ``in_delta`` is set and w is NaN.
     """
@@ -116,24 +121,26 @@ def apf_terms(x: float, y: float, obstacles: Obstacles) -> ApfTerms:
     dx = x - obstacles.x
     dy = y - obstacles.y
     l2 = dx * dx + dy * dy
-    near = np.flatnonzero(l2 < obstacles.R * obstacles.R)
+    near = np.flatnonzero(l2 < obstacles.R2)
     if near.size == 0:
         return ZERO_TERMS
-    dx = dx[near]
-    dy = dy[near]
-    r = obstacles.r[near]
-    l = np.sqrt(l2[near])
-    if np.any(l <= r):
-        nan = float('nan')
-        return ApfTerms(nan, nan, nan, nan, nan, False, True, near, float('inf'))
-    V, dV, ddV = potential_derivatives(l, r, obstacles.R[near])
-    nx = dx / l
-    ny = dy / l
-    tangential = dV / l
-    radial = ddV - tangential
-    return ApfTerms(
-        wx=float(np.dot(dV, nx)), wy=float(np.dot(dV, ny)),
-        hxx=float(np.sum(radial * nx * nx + tangential)),
-        hxy=float(np.sum(radial * nx * ny)),
-        hyy=float(np.sum(radial * ny * ny + tangential)),
-        in_gamma=True, in_delta=False, active=near, potential=float(np.sum(V)))
+    # Under A3 at most one zone holds p: evaluate the few near obstacles as floats.
+    wx = wy = hxx = hxy = hyy = potential = 0.0
+    for i in near.tolist():
+        ex, ey = float(dx[i]), float(dy[i])
+        l = math.sqrt(ex * ex + ey * ey)
+        r = float(obstacles.r[i])
+        if l <= r:
+            nan = float('nan')
+            return ApfTerms(nan, nan, nan, nan, nan, False, True, near, float('inf'))
+        V, dV, ddV = potential_derivatives(l, r, float(obstacles.R[i]), math.exp, math.expm1)
+        nx, ny = ex / l, ey / l
+        tangential = dV / l
+        radial = ddV - tangential
+        wx += dV * nx
+        wy += dV * ny
+        hxx += radial * nx * nx + tangential
+        hxy += radial * nx * ny
+        hyy += radial * ny * ny + tangential
+        potential += V
+    return ApfTerms(wx, wy, hxx, hxy, hyy, True, False, near, potential)

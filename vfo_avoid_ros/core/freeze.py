@@ -9,15 +9,13 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Optional
+from typing import NamedTuple, Optional
 
 from .params import FREEZE_MODES
 from .reference_types import Reference, ReferenceSample
 
 
-@dataclass(frozen=True, slots=True)
-class ScheduledSample:
+class ScheduledSample(NamedTuple):
     """The reference sample to use now, its reference time and whether it is held."""
 
     sample: ReferenceSample

@@ -2,15 +2,13 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 import math
-from typing import Protocol
+from typing import NamedTuple, Protocol
 
 import numpy as np
 
 
-@dataclass(frozen=True, slots=True)
-class ReferenceSample:
+class ReferenceSample(NamedTuple):
     """q_d = [theta_d, x_d, y_d] at one instant with p_d' and p_d'' (Definition 1).
 
     ``sigma`` is sigma_d = sgn(u_2d) of eq. (11): +1 when the reference moves along its

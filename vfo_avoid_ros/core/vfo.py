@@ -12,17 +12,15 @@ has no algebraic loop.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 import math
-from typing import Optional
+from typing import NamedTuple, Optional
 
 from .angles import atan2c, wrap
 from .apf import ApfTerms
 from .reference_types import ReferenceSample
 
 
-@dataclass(frozen=True, slots=True)
-class VfoOutput:
+class VfoOutput(NamedTuple):
     """Controls and every intermediate quantity of one evaluation of the law."""
 
     u1: float

@@ -1,0 +1,82 @@
+"""Benchmark of the control core: one control step and an offline experiment.
+
+Prints a table and writes benchmarks/core.json with
+step_us_m1, step_us_m10000: median microseconds of one control step (controller.step on a
+    pose of experiment 1 in Gamma of its obstacle) with 1 and 10,000 obstacles;
+sim_s_30s: seconds to simulate 30 s of experiment 1 offline (best of 5).
+Run: python benchmarks/core.py
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+import platform
+import statistics
+import time
+
+import numpy as np
+
+from vfo_avoid_ros.core.experiment import load_experiment
+from vfo_avoid_ros.core.simulator import build_controller, simulate
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIG = ROOT / 'config' / 'experiment1.yaml'
+
+
+def many_obstacles(first: np.ndarray, count: int, seed: int = 0) -> np.ndarray:
+    """The experiment's obstacle plus count - 1 small ones far away (A3 kept)."""
+    rng = np.random.default_rng(seed)
+    k = count - 1
+    side = int(np.ceil(np.sqrt(k)))
+    gx, gy = np.meshgrid(np.arange(side), np.arange(side))
+    centres = np.column_stack([gx.ravel(), gy.ravel()])[:k] * 0.1 + np.array([5.0, 5.0])
+    r = rng.uniform(0.01, 0.02, size=k)
+    rest = np.column_stack([centres, r, r + 0.02])
+    return np.vstack([first, rest])
+
+
+def step_time_us(count: int, repeats: int = 20000) -> float:
+    """Median time of one control step over ``repeats`` calls, in microseconds."""
+    experiment = load_experiment(CONFIG)
+    controller = build_controller(experiment)
+    controller.set_obstacles(many_obstacles(controller.obstacles.as_array()[:1], count))
+    poses = [(0.70, -0.45 + 0.001 * (k % 50), 2.0) for k in range(repeats)]
+    samples = []
+    step = controller.step
+    for batch in range(0, repeats, 100):
+        t0 = time.perf_counter()
+        for k in range(batch, batch + 100):
+            step(k / 45.0, *poses[k])
+        samples.append((time.perf_counter() - t0) / 100 * 1e6)
+    return statistics.median(samples)
+
+
+def sim_time_s(runs: int = 5) -> float:
+    experiment = load_experiment(CONFIG)
+    best = float('inf')
+    for _ in range(runs):
+        t0 = time.perf_counter()
+        simulate(experiment, 30.0)
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def main() -> None:
+    results = {
+        'step_us_m1': round(step_time_us(1), 2),
+        'step_us_m10000': round(step_time_us(10000, 5000), 2),
+        'sim_s_30s': round(sim_time_s(), 4),
+    }
+    goals = {'step_us_m1': 20.0, 'step_us_m10000': 500.0, 'sim_s_30s': 0.2}
+    print(f'{"metric":<16}{"measured":>12}{"goal":>10}')
+    for key, value in results.items():
+        print(f'{key:<16}{value:>12}{goals[key]:>10}')
+    results['machine'] = f'{platform.machine()} {platform.processor() or ""}'.strip()
+    results['python'] = platform.python_version()
+    results['cpus'] = __import__('os').cpu_count()
+    (ROOT / 'benchmarks' / 'core.json').write_text(json.dumps(results, indent=2) + '\n')
+
+
+if __name__ == '__main__':
+    main()
