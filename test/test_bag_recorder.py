@@ -269,7 +269,7 @@ def test_sigkill_then_recover_loses_only_the_last_flush_period(
     assert len(got) >= len(old) > 0  # everything older than flush_period + margin survived
 
 
-@pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM])
+@pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
 def test_sigint_and_sigterm_leave_a_complete_bag(
     domain: int, tmp_path: Path, signum: signal.Signals
 ) -> None:

@@ -49,6 +49,49 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_analyse(args: argparse.Namespace) -> int:
+    """Metrics and figures of a recorded bag."""
+    from vfo_avoid_ros.bag.analysis import load_run
+    from vfo_avoid_ros.report import print_table, write_run
+
+    bag = Path(args.bag)
+    run = load_run(bag)
+    out = Path(args.out) if args.out else bag.parent / (bag.name + '_analysis')
+    omega_max = args.omega_max if args.omega_max is not None else run.omega_max
+    extra = {'messages': run.counts, 'source': str(bag),
+             'undecodable_messages': run.stats.skipped}
+    summary = write_run(out, run.trace, run.obstacles, omega_max, bag.name, extra)
+    print_table(bag.name, summary)
+    print(f'wrote {out / "summary.json"} and {out / "figures"}')
+    return 0
+
+
+def cmd_compare(args: argparse.Namespace) -> int:
+    """Several bags overlaid, with a metrics table."""
+    from vfo_avoid_ros.bag.analysis import load_run
+    from vfo_avoid_ros.core.metrics import compute_metrics, format_table
+    from vfo_avoid_ros.figures import compare_figures
+
+    runs = {Path(b).name: load_run(Path(b)) for b in args.bags}
+    table = {label: compute_metrics(r.trace, r.obstacles, omega_max=r.omega_max)
+             for label, r in runs.items()}
+    print(format_table(table))
+    if args.out:
+        first = next(iter(runs.values()))
+        compare_figures({k: r.trace for k, r in runs.items()}, first.obstacles, Path(args.out))
+        print(f'wrote figures to {args.out}')
+    return 0
+
+
+def cmd_recover(args: argparse.Namespace) -> int:
+    """Rebuild a valid bag from one left by a crash (SIGKILL, power loss)."""
+    from vfo_avoid_ros.bag.recover import recover_bag
+
+    report = recover_bag(Path(args.path), Path(args.out))
+    print(report.summary())
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog='vfo_avoid', description='VFO + APF trajectory tracking: experiments and tools')
@@ -58,6 +101,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--out', required=True, help='output folder')
     p.add_argument('--duration', type=float, help="simulated seconds (default: the file's)")
     p.set_defaults(func=cmd_simulate)
+    p = sub.add_parser('analyse', aliases=['analyze'], help='metrics and figures of a bag')
+    p.add_argument('bag', help='rosbag2 folder (or .mcap file)')
+    p.add_argument('--out', help='output folder (default: BAG_analysis beside the bag)')
+    p.add_argument('--omega-max', type=float, help='wheel limit for the figures [rad/s]')
+    p.set_defaults(func=cmd_analyse)
+    p = sub.add_parser('compare', help='overlay several bags with a metrics table')
+    p.add_argument('bags', nargs='+')
+    p.add_argument('--out', help='folder for the overlay figures')
+    p.set_defaults(func=cmd_compare)
+    p = sub.add_parser('recover', help='make a valid bag of what a crash left')
+    p.add_argument('path', help='bag folder or .mcap file left by a crash')
+    p.add_argument('--out', required=True, help='folder of the recovered bag')
+    p.set_defaults(func=cmd_recover)
     return parser
 
 
