@@ -1,0 +1,124 @@
+"""Scene checks (A1, A3, R - r, start pose), the experiment files and `vfo_avoid simulate`."""
+
+import dataclasses
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from vfo_avoid_ros.cli import main
+from vfo_avoid_ros.core.apf import Obstacles
+from vfo_avoid_ros.core.experiment import load_experiment, obstacle_table, parse_experiment
+from vfo_avoid_ros.core.metrics import SUMMARY_KEYS
+from vfo_avoid_ros.core.params import ScenarioParams
+from vfo_avoid_ros.core.references import make_reference
+from vfo_avoid_ros.core.scene import check_scene
+from vfo_avoid_ros.core.simulator import scene_issues, simulate
+
+CONFIG = Path(__file__).resolve().parents[1] / 'config'
+EXPERIMENTS = sorted(CONFIG.glob('experiment[1-5].yaml'))
+
+
+def codes(issues):
+    return sorted({i.code for i in issues})
+
+
+def test_overlapping_zones_violate_a3():
+    obs = Obstacles.from_array(np.array([[0, 0, 0.1, 0.3], [0.5, 0, 0.1, 0.3]]))
+    assert codes(check_scene(obs)) == ['A3']
+    apart = Obstacles.from_array(np.array([[0, 0, 0.1, 0.3], [0.61, 0, 0.1, 0.3]]))
+    assert check_scene(apart) == []
+
+
+def test_reference_through_a_zone_violates_a1():
+    ref = make_reference(ScenarioParams(trajectory='circle', amplitude=(0.5, 0.0),
+                                        frequency=(0.2, 0.0)))
+    crossing = Obstacles.from_array(np.array([[0.5, 0.0, 0.05, 0.2]]))
+    issues = check_scene(crossing, ref, horizon=40.0)
+    assert codes(issues) == ['A1'] and 'obstacle 0' in issues[0].message
+    clear = Obstacles.from_array(np.array([[2.0, 0.0, 0.05, 0.2]]))
+    assert check_scene(clear, ref, horizon=40.0) == []
+
+
+def test_small_margin_and_start_positions_are_reported():
+    obs = Obstacles.from_array(np.array([[0, 0, 0.1, 0.12]]))
+    assert 'margin' in codes(check_scene(obs, omega_wheel_max=40, wheel_radius=0.026,
+                                         delay=0.022))
+    assert [i.level for i in check_scene(obs, start=(0.05, 0))] == ['error']
+    assert [i.code for i in check_scene(obs, start=(0.11, 0))] == ['start-in-Gamma']
+
+
+@pytest.mark.parametrize('path', EXPERIMENTS, ids=lambda p: p.stem)
+def test_experiment_files_load_and_respect_a1_a3(path):
+    exp = load_experiment(path)
+    assert exp.controller.k1 == 2.0 and exp.controller.kp == 1.0
+    table = obstacle_table(exp.scenario)
+    assert np.allclose(table[0], [0.48, -0.3, 0.1, 0.3])
+    issues = scene_issues(exp, exp.duration)
+    assert not [i for i in issues if i.code in ('A1', 'A3') or i.level == 'error'], issues
+    doc = yaml.safe_load(path.read_text())
+    assert {'vfo_controller', 'mtv3_emulator', 'scenario'} <= set(doc)
+    assert all('ros__parameters' in doc[k] for k in ('vfo_controller', 'mtv3_emulator'))
+
+
+def test_paper_settings_per_experiment():
+    exps = {p.stem: load_experiment(p) for p in EXPERIMENTS}
+    assert [exps[f'experiment{n}'].controller.freeze_mode for n in range(1, 6)] == \
+        ['jump', 'none', 'jump', 'none', 'jump']
+    assert [len(exps[f'experiment{n}'].scenario.obstacles) // 4 for n in range(1, 6)] == \
+        [1, 1, 2, 2, 2]
+    assert exps['experiment5'].controller.omega_wheel_max == 40.0
+    assert all(exps[f'experiment{n}'].controller.omega_wheel_max == 10.0 for n in range(1, 5))
+
+
+def test_unknown_or_invalid_parameters_are_refused():
+    good = yaml.safe_load((CONFIG / 'experiment1.yaml').read_text())
+    typo = dict(good, vfo_controller={'ros__parameters': {'kq': 1.0}})
+    with pytest.raises(ValueError, match='kq'):
+        parse_experiment(typo)
+    bad = dict(good, vfo_controller={'ros__parameters': {'k1': -1.0}})
+    with pytest.raises(ValueError, match='k1'):
+        parse_experiment(bad)
+
+
+def test_freeze_modes_in_closed_loop():
+    """jump: the desired point jumps on leaving Gamma; resume: it continues; none: no hold."""
+    base = load_experiment(CONFIG / 'experiment1.yaml')
+    jumps = {}
+    for mode in ('jump', 'resume', 'none'):
+        exp = dataclasses.replace(
+            base, controller=dataclasses.replace(base.controller, freeze_mode=mode),
+            duration=20.0)
+        tr = simulate(exp).trace
+        step = np.hypot(np.diff(tr['xd']), np.diff(tr['yd']))
+        frozen = tr['frozen'].astype(bool)
+        jumps[mode] = step.max()
+        if mode == 'none':
+            assert not frozen.any()
+        else:
+            assert frozen.any() and np.all(step[frozen[1:] & frozen[:-1]] == 0.0)
+    typical = 0.2 / 45  # top reference speed times one control period
+    assert jumps['jump'] > 10 * typical
+    assert jumps['resume'] < 1.5 * typical and jumps['none'] < 1.5 * typical
+
+
+def test_simulate_command_writes_summary_and_figures(tmp_path):
+    out = tmp_path / 'sim'
+    assert main(['simulate', str(CONFIG / 'experiment1.yaml'), '--out', str(out),
+                 '--duration', '8']) == 0
+    summary = json.loads((out / 'summary.json').read_text())
+    assert set(SUMMARY_KEYS) <= set(summary)
+    assert summary['duration_s'] == pytest.approx(8.0, abs=0.05)
+    assert summary['collisions'] == 0
+    names = {p.name for p in (out / 'figures').glob('*.png')}
+    assert {'xy.png', 'position_errors.png', 'angle_errors.png', 'controls.png',
+            'avoidance.png'} <= names
+
+
+def test_simulate_command_reports_bad_file(tmp_path, capsys):
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text('vfo_controller:\n  ros__parameters:\n    k1: -2.0\n')
+    assert main(['simulate', str(bad), '--out', str(tmp_path / 'o')]) == 2
+    assert 'k1' in capsys.readouterr().err
