@@ -4,10 +4,12 @@ rosbags' own Writer keeps a whole 1 MiB chunk in memory, writes the summary and
 metadata.yaml only at close and deletes the bag when used as a context manager
 that sees an exception.  This writer drives ``mcap.writer.Writer`` directly:
 
-* chunks are closed when they reach ``chunk_size`` *or* when ``flush_period``
-  seconds have passed since the last flush (``mcap.writer.Writer.flush()`` is the
-  public way to finish the chunk in progress), and every flush is followed by
-  ``os.fsync`` so that a SIGKILL or power loss loses at most the last period;
+* chunks are closed when they reach ``chunk_size`` *or* when their oldest message
+  is ``flush_period`` seconds old: checked on every write, and by the owner
+  calling :meth:`BagWriter.flush` from a timer for low message rates.
+  ``mcap.writer.Writer.flush()`` (mcap >= 1.2) is the public way to finish the
+  chunk in progress; every flush is followed by ``os.fsync``, so a SIGKILL or a
+  power loss loses at most the last ``flush_period`` of messages;
 * ``metadata.yaml`` exists from the start (zero counts) and is rewritten
   atomically (temporary file, fsync, rename) whenever a topic is added and at
   close;

@@ -20,6 +20,7 @@ from .angles import unwrap_towards
 from .apf import Obstacles, apf_terms
 from .freeze import ReferenceSchedule
 from .params import ControllerParams
+from .predictor import DelayPredictor
 from .reference_types import Reference
 from .saddle import SaddleEscape
 from .trace import STATE_FIELDS
@@ -51,6 +52,8 @@ class VfoController:
         self.obstacles = Obstacles.empty()
         self.schedule: Optional[ReferenceSchedule] = None
         self.saddle = SaddleEscape()
+        self.predictor = DelayPredictor(params.expected_delay, params.wheel_radius,
+                                        params.wheel_base)
         self._theta_a: Optional[float] = None
         self._theta: Optional[float] = None
         self._at_goal = False
@@ -64,17 +67,28 @@ class VfoController:
         self.saddle.hold_time = params.saddle_time
         self.saddle.offset = params.saddle_offset
         self.saddle.enabled = params.saddle_escape
-        if self.schedule is not None:
-            self.schedule.mode = params.freeze_mode
+        self._configure_schedule()
+        if hasattr(self, 'predictor'):
+            self.predictor.delay = params.expected_delay
+            self.predictor.wheel_radius = params.wheel_radius
+            self.predictor.wheel_base = params.wheel_base
 
     def set_reference(self, reference: Reference, start_time: float = 0.0) -> None:
         """Track a new reference whose time 0 is clock time ``start_time``."""
         self.schedule = ReferenceSchedule(reference, start_time, self.params.freeze_mode)
         self._at_goal = False
+        self._configure_schedule()
+
+    def _configure_schedule(self) -> None:
+        if self.schedule is not None:
+            self.schedule.mode = self.params.freeze_mode
+            self.schedule.obstacles = (self.obstacles if self.params.advance_out_of_d
+                                       else None)
 
     def set_obstacles(self, obstacles: np.ndarray) -> None:
         """Replace the obstacle list by an (M, 4) array of rows [x, y, r, R]."""
         self.obstacles = Obstacles.from_array(obstacles)
+        self._configure_schedule()
 
     def reset(self) -> None:
         """Forget the orientation history (theta_a, unwrapped theta)."""
@@ -94,8 +108,15 @@ class VfoController:
             row[STATE_FIELDS.index(name)] = value
         return ControlOutput(0.0, 0.0, tuple(row), reason)
 
-    def step(self, t: float, x: float, y: float, theta: float) -> ControlOutput:
-        """Compute the wheel commands for the pose (x, y, theta) measured at time t."""
+    def step(self, t: float, x: float, y: float, theta: float,
+             now: Optional[float] = None) -> ControlOutput:
+        """Compute the wheel commands for the pose (x, y, theta) measured at time t.
+
+        ``now`` is the time the command is computed and sent (default: t). With
+        ``delay_compensation`` the law is evaluated at the pose predicted for
+        now + expected_delay, the time the command will act (core.predictor); the row
+        then holds the measured pose and the error of the predicted one.
+        """
         pose = (x, y, theta)
         if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(theta)):
             return self.zero(t, pose, 'non-finite pose')
@@ -106,15 +127,24 @@ class VfoController:
         if apf.in_delta:
             return self.zero(t, pose, 'robot inside an obstacle collision area Delta',
                              in_delta=True)
+        now = t if now is None else now
+        t_law = t
+        if p.delay_compensation:
+            t_law = now + p.expected_delay
+            x, y, theta = self.predictor.predict(t, pose, t_law)
+            apf = apf_terms(x, y, self.obstacles)
+            if apf.in_delta:
+                apf = apf_terms(*pose[:2], self.obstacles)
+                x, y, theta = pose
         theta_c = unwrap_towards(theta, self._theta)
-        scheduled = self.schedule(t, apf.in_gamma)
+        scheduled = self.schedule(t_law, apf.in_gamma)
         ref = scheduled.sample
         active = None
         if apf.in_gamma:
             i = int(apf.active[0])
             active = (i, float(self.obstacles.x[i]), float(self.obstacles.y[i]))
         law = vfo_law(x, y, theta_c, ref, apf, p.k1, p.kp, self._theta_a, p.h_epsilon)
-        ox, oy = self.saddle.update(t, x, y, apf.in_gamma, law.h_norm, active, ref.x, ref.y)
+        ox, oy = self.saddle.update(t_law, x, y, apf.in_gamma, law.h_norm, active, ref.x, ref.y)
         if ox or oy:
             ref = ref.shifted(ox, oy)
             law = vfo_law(x, y, theta_c, ref, apf, p.k1, p.kp, self._theta_a, p.h_epsilon)
@@ -134,8 +164,10 @@ class VfoController:
             return self.zero(t, pose, 'non-finite control')
         self._theta = theta_c
         self._theta_a = law.theta_a
+        if p.delay_compensation:
+            self.predictor.record(now, cR, cL)
         w_norm = math.hypot(apf.wx, apf.wy)
-        row = (t, x, y, theta, ref.x, ref.y, ref.theta, law.ex, law.ey, law.e_theta,
+        row = (t, *pose, ref.x, ref.y, ref.theta, law.ex, law.ey, law.e_theta,
                law.e_a, law.theta_a, law.dtheta_a, u1, u2, wR, wL, s, cR, cL, apf.wx,
                apf.wy, w_norm, float(apf.in_gamma), 0.0, float(scheduled.frozen),
                float(self.saddle.active), float(reason is not None))

@@ -65,6 +65,10 @@ class ControllerParams:
         0.5, 'saddle detection: condition held for this long [s]', 0.0, 60.0)
     saddle_offset: float = param(
         0.05, 'saddle escape: sideways shift of the held reference [m]', 0.0, 10.0)
+    advance_out_of_d: bool = param(
+        True, 'deadlock-free freezing: a held reference inside a zone D moves forward to '
+        'the first trajectory point outside every D (beyond the paper; no effect when A1 '
+        'holds)')
     delay_compensation: bool = param(
         False, 'predict the pose at the time the command acts (beyond the paper)')
     expected_delay: float = param(

@@ -109,7 +109,7 @@ def simulate(experiment: Experiment, duration: Optional[float] = None, ideal: bo
         drive.advance_to(t)
         true = drive.pose
         for m in vision.poll(t, true):
-            out = step(m.stamp, m.x, m.y, m.theta)
+            out = step(m.stamp, m.x, m.y, m.theta, t)
             drive.send_command(t, out.omega_R, out.omega_L)
             rows.append(out.row)
             truth.append((t,) + true)

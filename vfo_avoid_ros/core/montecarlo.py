@@ -1,0 +1,135 @@
+"""Monte-Carlo runs of the offline simulator over random scenes, with and without faults.
+
+Scene k of a campaign with seed S is drawn from ``numpy.random.default_rng([S, k])``, so
+any failure is reproduced by ``scene_experiment(S, k, ...)`` alone.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from typing import Any, Callable, Dict, Iterable, List, Optional
+
+import numpy as np
+
+from .apf import Obstacles
+from .metrics import convergence_index, gamma_mask
+from .params import FREEZE_MODES, Experiment
+from .random_scenes import random_experiment
+from .simulator import simulate
+
+#: ||e|| below this within ``CONVERGE_WINDOW`` s of the last exit from Gamma = converged.
+CONVERGE_EPS = 0.01
+CONVERGE_WINDOW = 20.0
+
+
+@dataclass
+class SceneOutcome:
+    """What one random scene did."""
+
+    seed: int
+    index: int
+    freeze_mode: str
+    obstacles: int
+    collisions: int
+    min_clearance: float
+    converged: bool
+    ends_in_gamma: bool
+    saddle_events: int
+
+
+@dataclass
+class CampaignReport:
+    """All outcomes of a campaign and their totals."""
+
+    outcomes: List[SceneOutcome] = field(default_factory=list)
+
+    @property
+    def scenes(self) -> int:
+        return len(self.outcomes)
+
+    @property
+    def collisions(self) -> int:
+        return sum(o.collisions for o in self.outcomes)
+
+    @property
+    def converged_fraction(self) -> float:
+        return sum(o.converged for o in self.outcomes) / max(1, self.scenes)
+
+    @property
+    def deadlocks(self) -> int:
+        """Runs that end at rest inside Gamma (a frozen reference held inside D)."""
+        return sum(o.ends_in_gamma for o in self.outcomes)
+
+    @property
+    def min_clearance(self) -> float:
+        return min((o.min_clearance for o in self.outcomes), default=float('inf'))
+
+    def failures(self) -> List[Dict[str, Any]]:
+        """Every scene that collided or did not converge, with what reproduces it."""
+        return [dataclasses.asdict(o) for o in self.outcomes
+                if o.collisions or not o.converged]
+
+
+def scene_experiment(seed: int, index: int, base: Optional[Experiment] = None,
+                     max_obstacles: int = 10, duration: float = 60.0) -> Experiment:
+    """Scene ``index`` of campaign ``seed``; freeze modes cycle none, jump, resume."""
+    rng = np.random.default_rng([seed, index])
+    mode = FREEZE_MODES[index % len(FREEZE_MODES)]
+    return random_experiment(rng, base, max_obstacles, duration, mode)
+
+
+def evaluate(experiment: Experiment, seed: int = 0, index: int = 0) -> SceneOutcome:
+    """Simulate one experiment and judge it against the true pose."""
+    result = simulate(experiment)
+    table = result.obstacles
+    obstacles = Obstacles.from_array(table)
+    truth = result.true_pose
+    l = np.hypot(truth[:, 1, None] - obstacles.x, truth[:, 2, None] - obstacles.y)
+    collisions = int(np.sum(l <= obstacles.r))
+    tr = result.trace
+    in_gamma = gamma_mask(truth[:, 1], truth[:, 2], table)
+    err = np.hypot(tr['ex'], tr['ey'])
+    t = tr['t']
+    last = int(np.flatnonzero(in_gamma)[-1]) + 1 if in_gamma.any() else 0
+    k = convergence_index(err, CONVERGE_EPS, start=min(last, len(err) - 1))
+    converged = (not in_gamma[-1] and k is not None
+                 and t[k] - (t[last] if last < len(t) else t[-1]) <= CONVERGE_WINDOW)
+    return SceneOutcome(seed, index, experiment.controller.freeze_mode, len(obstacles),
+                        collisions, float(np.min(l - obstacles.r)) if len(obstacles) else
+                        float('inf'), bool(converged), bool(in_gamma[-1]),
+                        len(result.saddle_events))
+
+
+def run_campaign(scenes: int, seed: int = 1, base: Optional[Experiment] = None,
+                 modify: Optional[Callable[[Experiment], Experiment]] = None,
+                 max_obstacles: int = 10, duration: float = 60.0,
+                 progress: Optional[Callable[[int], None]] = None) -> CampaignReport:
+    """Simulate ``scenes`` random scenes; ``modify`` may inject faults into each."""
+    report = CampaignReport()
+    for k in range(scenes):
+        experiment = scene_experiment(seed, k, base, max_obstacles, duration)
+        if modify is not None:
+            experiment = modify(experiment)
+        report.outcomes.append(evaluate(experiment, seed, k))
+        if progress is not None:
+            progress(k + 1)
+    return report
+
+
+def with_drive(**changes: Any) -> Callable[[Experiment], Experiment]:
+    """A ``modify`` that changes drive (fault) parameters of every scene."""
+    def modify(experiment: Experiment) -> Experiment:
+        return dataclasses.replace(experiment,
+                                   drive=dataclasses.replace(experiment.drive, **changes))
+    return modify
+
+
+#: Fault sweeps: parameter of DriveParams and the levels tried.
+FAULT_LEVELS: Dict[str, Iterable[float]] = {
+    'transport_delay': (0.0, 0.022, 0.05, 0.075, 0.1),
+    'frame_loss': (0.0, 0.01, 0.05, 0.1, 0.2),
+    'pose_noise_xy': (0.0, 0.002, 0.005, 0.01, 0.02),
+    'pose_latency': (0.0, 0.02, 0.05, 0.1),
+    'pose_drop': (0.0, 0.05, 0.1, 0.2, 0.4),
+}

@@ -1,0 +1,66 @@
+"""Delay compensation (beyond the paper): predict the pose at the time a command acts.
+
+The paper blames the loop delay for the chattering and the close approaches of
+experiments 1 and 5 (Sec. 5.2, 5.6). A command computed now from a pose measured at
+``stamp`` acts only after the transport delay. The predictor rolls the measured pose
+forward over [stamp, now + delay] with the kinematics (1), applying each wheel command
+already sent over the interval in which it acts (sent at t_k, it acts from t_k + delay
+until the next one takes over), so the law sees where the robot will be.
+"""
+
+from __future__ import annotations
+
+from bisect import bisect_right
+from collections import deque
+from typing import Deque, Tuple
+
+from .kinematics import integrate_unicycle
+from .wheels import wheels_to_unicycle
+
+Pose = Tuple[float, float, float]
+
+
+class DelayPredictor:
+    """Dead reckoning from the last pose through the commands still in the pipeline."""
+
+    def __init__(self, delay: float, wheel_radius: float, wheel_base: float,
+                 history: float = 2.0) -> None:
+        self.delay = float(delay)
+        self.wheel_radius = wheel_radius
+        self.wheel_base = wheel_base
+        self.history = history
+        self._times: Deque[float] = deque()
+        self._commands: Deque[Tuple[float, float]] = deque()
+
+    def record(self, t_sent: float, omega_R: float, omega_L: float) -> None:
+        """Remember a command sent at ``t_sent`` (it acts from t_sent + delay)."""
+        if self._times and t_sent < self._times[-1]:
+            self.clear()
+        self._times.append(t_sent)
+        self._commands.append((omega_R, omega_L))
+        while self._times and self._times[0] < t_sent - self.history:
+            self._times.popleft()
+            self._commands.popleft()
+
+    def clear(self) -> None:
+        self._times.clear()
+        self._commands.clear()
+
+    def predict(self, stamp: float, pose: Pose, t_act: float) -> Pose:
+        """The pose at ``t_act`` given the pose measured at ``stamp``."""
+        x, y, theta = pose
+        t = stamp
+        times = list(self._times)
+        commands = list(self._commands)
+        # the command acting at t was sent at or before t - delay
+        k = bisect_right(times, t - self.delay) - 1
+        while t < t_act:
+            t_next = t_act
+            if k + 1 < len(times):
+                t_next = min(t_act, times[k + 1] + self.delay)
+            if k >= 0:
+                u1, u2 = wheels_to_unicycle(*commands[k], self.wheel_radius, self.wheel_base)
+                x, y, theta = integrate_unicycle(x, y, theta, u1, u2, t_next - t)
+            t = t_next
+            k += 1
+        return x, y, theta

@@ -1,0 +1,288 @@
+"""Messages to numpy and back, with the checks a trusted node makes on its inputs.
+
+Python message classes check neither NaN nor array lengths, so every ``*_from_msg``
+function validates what it reads and raises ``InvalidMessageError`` with a short reason that
+the node logs (throttled) before dropping the message. Times are kept as integer
+nanoseconds where precision matters (wall-clock stamps are ~1.7e9 s).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Optional, Sequence, Tuple
+
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import Point, PoseStamped, Quaternion
+from nav_msgs.msg import Path
+import numpy as np
+from std_msgs.msg import ColorRGBA, Float64MultiArray, MultiArrayDimension
+from visualization_msgs.msg import Marker, MarkerArray
+
+from vfo_avoid_ros.core.references import SampledReference
+from vfo_avoid_ros.core.trace import STATE_FIELDS
+
+#: layout labels of the obstacles array: one row [x, y, r, R] per obstacle
+OBSTACLE_DIMS = ('obstacles', 'fields')
+OBSTACLE_FIELDS = ('x', 'y', 'r', 'R')
+#: separator of the field names in the controller_state layout label
+LABEL_SEPARATOR = ','
+#: points of an obstacle circle marker
+CIRCLE_POINTS = 72
+#: a quaternion whose norm is farther from 1 than this is refused
+QUATERNION_TOLERANCE = 0.1
+
+
+class InvalidMessageError(ValueError):
+    """An input message that a node refuses; the text says why."""
+
+
+# -- time -------------------------------------------------------------------------------
+def stamp_ns(stamp: Time) -> int:
+    """A builtin_interfaces/Time as integer nanoseconds."""
+    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+
+
+def stamp_seconds(stamp: Time) -> float:
+    """A builtin_interfaces/Time in seconds."""
+    return stamp_ns(stamp) * 1e-9
+
+
+def time_msg(ns: int) -> Time:
+    """Integer nanoseconds as a builtin_interfaces/Time (ns >= 0)."""
+    sec, nanosec = divmod(int(ns), 1_000_000_000)
+    return Time(sec=sec, nanosec=nanosec)
+
+
+def seconds_to_ns(t: float) -> int:
+    """Seconds as the nearest integer nanoseconds."""
+    return int(round(t * 1e9))
+
+
+# -- orientation ------------------------------------------------------------------------
+def yaw_from_quaternion(q: Quaternion) -> float:
+    """Rotation about z of a quaternion (ZYX yaw), in (-pi, pi]."""
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
+def quaternion_from_yaw(yaw: float) -> Quaternion:
+    """The planar rotation by ``yaw`` about z."""
+    return Quaternion(x=0.0, y=0.0, z=math.sin(0.5 * yaw), w=math.cos(0.5 * yaw))
+
+
+def _check_quaternion(q: Quaternion) -> Optional[str]:
+    values = (q.x, q.y, q.z, q.w)
+    if not all(math.isfinite(v) for v in values):
+        return 'orientation contains NaN or inf'
+    norm = math.sqrt(sum(v * v for v in values))
+    if abs(norm - 1.0) > QUATERNION_TOLERANCE:
+        return f'orientation quaternion is not unit (norm {norm:.3g})'
+    return None
+
+
+# -- pose -------------------------------------------------------------------------------
+def check_pose(msg: PoseStamped) -> Optional[str]:
+    """Why a PoseStamped cannot be used, or None."""
+    p = msg.pose.position
+    if not (math.isfinite(p.x) and math.isfinite(p.y) and math.isfinite(p.z)):
+        return 'position contains NaN or inf'
+    return _check_quaternion(msg.pose.orientation)
+
+
+def pose_from_msg(msg: PoseStamped) -> Tuple[float, float, float, float]:
+    """(stamp [s], x, y, yaw) of a PoseStamped; InvalidMessageError if it is unusable."""
+    reason = check_pose(msg)
+    if reason:
+        raise InvalidMessageError(reason)
+    p = msg.pose.position
+    return (stamp_seconds(msg.header.stamp), float(p.x), float(p.y),
+            yaw_from_quaternion(msg.pose.orientation))
+
+
+def pose_msg(ns: int, x: float, y: float, theta: float, frame_id: str) -> PoseStamped:
+    """A planar PoseStamped at time ``ns`` (integer nanoseconds)."""
+    msg = PoseStamped()
+    msg.header.stamp = time_msg(ns)
+    msg.header.frame_id = frame_id
+    msg.pose.position.x = float(x)
+    msg.pose.position.y = float(y)
+    msg.pose.orientation = quaternion_from_yaw(theta)
+    return msg
+
+
+# -- path -------------------------------------------------------------------------------
+def path_msg(stamps_ns: Sequence[int], x: Sequence[float], y: Sequence[float],
+             theta: Sequence[float], frame_id: str, header_ns: int = 0) -> Path:
+    """A time-parameterised nav_msgs/Path: pose k must be reached at stamps_ns[k]."""
+    msg = Path()
+    msg.header.frame_id = frame_id
+    msg.header.stamp = time_msg(header_ns)
+    msg.poses = [pose_msg(int(s), xi, yi, ti, frame_id)
+                 for s, xi, yi, ti in zip(stamps_ns, x, y, theta, strict=True)]
+    return msg
+
+
+def path_from_msg(msg: Path) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(stamps [int64 ns], x, y, yaw) of a Path; InvalidMessageError if it is unusable."""
+    n = len(msg.poses)
+    if n < 2:
+        raise InvalidMessageError(f'path needs at least 2 poses, got {n}')
+    stamps = np.empty(n, dtype=np.int64)
+    table = np.empty((n, 3))
+    for k, ps in enumerate(msg.poses):
+        reason = check_pose(ps)
+        if reason:
+            raise InvalidMessageError(f'path pose {k}: {reason}')
+        p = ps.pose.position
+        stamps[k] = stamp_ns(ps.header.stamp)
+        table[k] = (p.x, p.y, yaw_from_quaternion(ps.pose.orientation))
+    steps = np.diff(stamps)
+    if np.any(steps <= 0):
+        k = int(np.argmax(steps <= 0)) + 1
+        raise InvalidMessageError(f'path stamps must increase strictly (pose {k} is not after '
+                         f'pose {k - 1})')
+    return stamps, table[:, 0].copy(), table[:, 1].copy(), table[:, 2].copy()
+
+
+def reference_from_msg(msg: Path) -> Tuple[SampledReference, float]:
+    """The SampledReference of a Path and its start time (first stamp) [s]."""
+    stamps, x, y, theta = path_from_msg(msg)
+    rel = (stamps - stamps[0]).astype(float) * 1e-9
+    try:
+        reference = SampledReference(rel, x, y, theta)
+    except ValueError as err:
+        raise InvalidMessageError(str(err)) from err
+    return reference, int(stamps[0]) * 1e-9
+
+
+# -- obstacles --------------------------------------------------------------------------
+def _array_data(msg: Float64MultiArray) -> np.ndarray:
+    data = np.asarray(msg.data, dtype=float)
+    offset = int(msg.layout.data_offset)
+    if offset:
+        if offset > data.size:
+            raise InvalidMessageError(f'data_offset {offset} beyond {data.size} values')
+        data = data[offset:]
+    return data
+
+
+def check_obstacles(table: np.ndarray) -> Optional[str]:
+    """Why an (M, 4) obstacle table is unusable, or None."""
+    if not np.all(np.isfinite(table)):
+        return 'obstacles contain NaN or inf'
+    bad = np.flatnonzero(table[:, 2] <= 0.0)
+    if bad.size:
+        return f'obstacle {bad[0]}: radius r = {table[bad[0], 2]:g} must be > 0'
+    bad = np.flatnonzero(table[:, 3] <= table[:, 2])
+    if bad.size:
+        i = bad[0]
+        return f'obstacle {i}: APF radius R = {table[i, 3]:g} must be > r = {table[i, 2]:g}'
+    return None
+
+
+def obstacles_from_msg(msg: Float64MultiArray) -> np.ndarray:
+    """The (M, 4) table [x, y, r, R] of an obstacles array; InvalidMessageError if unusable."""
+    data = _array_data(msg)
+    if data.size % 4:
+        raise InvalidMessageError(f'obstacles need 4 values [x, y, r, R] each, got {data.size}')
+    dims = msg.layout.dim
+    if dims and (len(dims) != 2 or dims[1].size != 4 or dims[0].size * 4 != data.size):
+        shape = [(d.label, d.size) for d in dims]
+        raise InvalidMessageError(f'obstacles layout {shape} does not describe M x 4 rows '
+                         f'of {data.size} values')
+    table = data.reshape(-1, 4)
+    reason = check_obstacles(table)
+    if reason:
+        raise InvalidMessageError(reason)
+    return table
+
+
+def obstacles_msg(table: np.ndarray) -> Float64MultiArray:
+    """An obstacles array with the layout dims 'obstacles' x 'fields' [x, y, r, R]."""
+    table = np.asarray(table, dtype=float).reshape(-1, 4)
+    msg = Float64MultiArray()
+    m = table.shape[0]
+    msg.layout.dim = [MultiArrayDimension(label=OBSTACLE_DIMS[0], size=m, stride=4 * m),
+                      MultiArrayDimension(label=OBSTACLE_DIMS[1], size=4, stride=4)]
+    msg.data = table.ravel().tolist()
+    return msg
+
+
+# -- wheel commands and controller state ------------------------------------------------
+def wheels_msg(omega_r: float, omega_l: float) -> Float64MultiArray:
+    """wheel_velocities: [omega_R, omega_L] in rad/s."""
+    msg = Float64MultiArray()
+    msg.layout.dim = [MultiArrayDimension(label='wheels', size=2, stride=2)]
+    msg.data = [float(omega_r), float(omega_l)]
+    return msg
+
+
+def wheels_from_msg(msg: Float64MultiArray) -> Tuple[float, float]:
+    """(omega_R, omega_L) of a wheel_velocities array; InvalidMessageError if unusable."""
+    data = _array_data(msg)
+    if data.size != 2:
+        raise InvalidMessageError(f'wheel_velocities needs 2 values [omega_R, omega_L], '
+                         f'got {data.size}')
+    if not np.all(np.isfinite(data)):
+        raise InvalidMessageError('wheel_velocities contain NaN or inf')
+    return float(data[0]), float(data[1])
+
+
+def state_msg(row: Sequence[float]) -> Float64MultiArray:
+    """controller_state: one row of STATE_FIELDS; the layout label lists the names."""
+    if len(row) != len(STATE_FIELDS):
+        raise ValueError(f'state row needs {len(STATE_FIELDS)} values, got {len(row)}')
+    msg = Float64MultiArray()
+    n = len(STATE_FIELDS)
+    msg.layout.dim = [MultiArrayDimension(label=LABEL_SEPARATOR.join(STATE_FIELDS),
+                                          size=n, stride=n)]
+    msg.data = [float(v) for v in row]
+    return msg
+
+
+def state_labels(msg: Float64MultiArray) -> Tuple[str, ...]:
+    """The field names of a controller_state message (STATE_FIELDS if unlabelled)."""
+    if msg.layout.dim and msg.layout.dim[0].label:
+        return tuple(msg.layout.dim[0].label.split(LABEL_SEPARATOR))
+    return STATE_FIELDS
+
+
+def state_from_msg(msg: Float64MultiArray) -> Tuple[float, ...]:
+    """A controller_state row in STATE_FIELDS order, whatever order the labels give."""
+    labels = state_labels(msg)
+    data = _array_data(msg)
+    if len(labels) != data.size:
+        raise InvalidMessageError(f'controller_state has {data.size} values for '
+                                  f'{len(labels)} labels')
+    index = {name: i for i, name in enumerate(labels)}
+    return tuple(float(data[index[name]]) if name in index else math.nan
+                 for name in STATE_FIELDS)
+
+
+# -- markers ----------------------------------------------------------------------------
+def _circle(ns: str, i: int, x: float, y: float, radius: float, color: ColorRGBA,
+            width: float, frame_id: str) -> Marker:
+    m = Marker()
+    m.header.frame_id = frame_id  # stamp 0: shown with the latest transform
+    m.ns, m.id = ns, i
+    m.type, m.action = Marker.LINE_STRIP, Marker.ADD
+    m.pose.orientation.w = 1.0
+    m.scale.x = width
+    m.color = color
+    a = np.linspace(0.0, 2.0 * math.pi, CIRCLE_POINTS + 1)
+    m.points = [Point(x=float(x + radius * math.cos(v)), y=float(y + radius * math.sin(v)),
+                      z=0.0) for v in a]
+    return m
+
+
+def obstacle_markers(table: np.ndarray, frame_id: str) -> MarkerArray:
+    """A DELETEALL, then the collision circle r and the APF circle R of each obstacle."""
+    clear = Marker()
+    clear.header.frame_id = frame_id
+    clear.action = Marker.DELETEALL
+    red = ColorRGBA(r=0.85, g=0.1, b=0.1, a=1.0)
+    orange = ColorRGBA(r=1.0, g=0.55, b=0.0, a=0.8)
+    markers = [clear]
+    for i, (x, y, r, R) in enumerate(np.asarray(table, dtype=float).reshape(-1, 4)):
+        markers.append(_circle('obstacle_r', i, x, y, r, red, 0.01, frame_id))
+        markers.append(_circle('obstacle_R', i, x, y, R, orange, 0.005, frame_id))
+    return MarkerArray(markers=markers)

@@ -1,0 +1,71 @@
+"""QoS profiles of the package's topics and a subscription for latched inputs.
+
+DDS matching (checked in test_nodes_controller.py on this rmw): a TRANSIENT_LOCAL
+subscription matches only TRANSIENT_LOCAL publishers (a VOLATILE one is "incompatible
+QoS" and delivers nothing); a VOLATILE subscription matches both but receives no history.
+So ``subscribe_latched`` keeps two subscriptions on one topic: a TRANSIENT_LOCAL one
+(late joiners get the scenario's latched reference and obstacles; its QoS can be
+overridden with ``qos_overrides./<topic>.subscription.*`` parameters) and a VOLATILE one
+(a plain ``ros2 topic pub`` works). A latched publisher reaches both; the duplicate is
+dropped by its source timestamp: a message is used only when it was published after the
+last one used.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Callable
+
+from rclpy.event_handler import SubscriptionEventCallbacks
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos_overriding_options import QoSOverridingOptions
+
+#: reference, obstacles, obstacle_markers: the last message kept for late joiners
+LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                     reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+#: the VOLATILE companion of a latched input
+LATCHED_COMPANION = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                               reliability=ReliabilityPolicy.RELIABLE,
+                               durability=DurabilityPolicy.VOLATILE)
+#: wheel_velocities, controller_state, joint_states, pose publisher
+RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                      reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.VOLATILE)
+#: pose subscription: best effort matches reliable and best-effort publishers alike
+SENSOR = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                    reliability=ReliabilityPolicy.BEST_EFFORT,
+                    durability=DurabilityPolicy.VOLATILE)
+#: /clock publisher (rclpy's time source subscribes best effort, depth 1)
+CLOCK = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                   reliability=ReliabilityPolicy.BEST_EFFORT,
+                   durability=DurabilityPolicy.VOLATILE)
+
+
+def overridable() -> QoSOverridingOptions:
+    """Let users override history, depth, reliability and durability by parameters."""
+    return QoSOverridingOptions.with_default_policies()
+
+
+class LatchedSubscription:
+    """A TRANSIENT_LOCAL plus a VOLATILE subscription on one topic, deduplicated."""
+
+    def __init__(self, node: Node, msg_type: Any, topic: str,
+                 callback: Callable[[Any], None]) -> None:
+        self._callback = callback
+        self._last_stamp = -1
+        quiet = SubscriptionEventCallbacks(
+            incompatible_qos=lambda _event: node.get_logger().debug(
+                f'{topic}: a volatile publisher; served by the volatile subscription'))
+        self.latched = node.create_subscription(
+            msg_type, topic, self._on_message, LATCHED,
+            qos_overriding_options=overridable(), event_callbacks=quiet)
+        self.volatile = node.create_subscription(
+            msg_type, topic, self._on_message, LATCHED_COMPANION)
+
+    def _on_message(self, msg: Any, info: Any) -> None:
+        stamp = int(info.get('source_timestamp') or 0)
+        if stamp and stamp <= self._last_stamp:
+            return  # the same message through the other subscription, or an older one
+        self._last_stamp = max(self._last_stamp, stamp)
+        self._callback(msg)

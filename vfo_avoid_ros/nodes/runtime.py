@@ -1,0 +1,100 @@
+"""What every node executable shares: the standard main loop and once-per-episode logs."""
+
+from __future__ import annotations
+
+import signal
+import sys
+from typing import Any, Callable, Iterable, List, Optional, Set
+
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+
+from vfo_avoid_ros.core.scene import SceneIssue
+
+#: spin granularity of main(): how soon SIGINT/SIGTERM are noticed [s]
+SPIN_PERIOD = 0.1
+
+
+def _interrupt(_signum: int, _frame: Any) -> None:
+    raise KeyboardInterrupt
+
+
+def run_node(factory: Callable[[], Node], args: Optional[List[str]] = None) -> int:
+    """init, spin until SIGINT/SIGTERM, then the node's ``on_exit``, destroy, shutdown.
+
+    rclpy's own signal handlers are disabled so that the context is still valid when
+    ``on_exit`` runs (a controller publishes its last zero command there).
+    """
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    signal.signal(signal.SIGTERM, _interrupt)
+    node: Optional[Node] = None
+    status = 0
+    try:
+        node = factory()
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=SPIN_PERIOD)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ValueError as err:  # invalid parameters at start-up
+        print(f'error: {err}', file=sys.stderr)
+        status = 2
+    finally:
+        if node is not None:
+            on_exit = getattr(node, 'on_exit', None)
+            if on_exit is not None:
+                on_exit()
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return status
+
+
+class EpisodeLog:
+    """Log a condition once when it starts, and once more when it clears."""
+
+    def __init__(self, node: Node) -> None:
+        self._logger = node.get_logger()
+        self._active: Set[str] = set()
+
+    def start(self, key: str, message: str, level: str = 'warning') -> bool:
+        """Log ``message`` if ``key`` was not active; True when it was logged."""
+        if key in self._active:
+            return False
+        self._active.add(key)
+        getattr(self._logger, level)(message)
+        return True
+
+    def clear(self, key: str, message: Optional[str] = None) -> None:
+        """End the episode ``key``; log ``message`` (info) if it was active."""
+        if key in self._active:
+            self._active.discard(key)
+            if message:
+                self._logger.info(message)
+
+    def active(self, key: str) -> bool:
+        """True while the episode ``key`` runs."""
+        return key in self._active
+
+
+class SceneLog:
+    """Log each scene issue of core.scene once: errors as errors, the rest as warnings."""
+
+    def __init__(self, node: Node) -> None:
+        self._logger = node.get_logger()
+        self._seen: Set[str] = set()
+
+    def report(self, issues: Iterable[SceneIssue]) -> List[SceneIssue]:
+        """Log the issues not logged before; return them."""
+        new = []
+        for issue in issues:
+            key = str(issue)
+            if key in self._seen:
+                continue
+            self._seen.add(key)
+            new.append(issue)
+            log = self._logger.error if issue.level == 'error' else self._logger.warning
+            log(f'scene check {issue.code}: {issue.message}')
+        return new
