@@ -9,8 +9,8 @@
 Beyond the paper (deadlock-free freezing): when A1 is violated the held point can lie
 inside an obstacle's zone D, where the robot would rest for ever at an equilibrium in
 Gamma. With ``advance_out_of_d`` the held point is moved forward along the trajectory to
-its first point at least ``margin`` outside every D_i, and on release the reference never goes back behind
-it (the reference clock moves forward with it), so the robot goes round and carries on.
+its first point at least ``margin`` outside every D_i, and on release the reference never
+goes back behind it (its clock moves forward with it): the robot goes round, carries on.
 """
 
 from __future__ import annotations
