@@ -1,0 +1,79 @@
+"""Beyond the paper: the delay predictor and deadlock-free freezing."""
+
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vfo_avoid_ros.core.experiment import load_experiment
+from vfo_avoid_ros.core.kinematics import integrate_unicycle
+from vfo_avoid_ros.core.predictor import DelayPredictor
+from vfo_avoid_ros.core.scene import check_scene
+from vfo_avoid_ros.core.simulator import build_controller, simulate
+from vfo_avoid_ros.core.wheels import wheels_to_unicycle
+
+CONFIG = Path(__file__).resolve().parents[1] / 'config'
+
+
+def test_predictor_rolls_the_pose_through_commands_in_flight():
+    """Against an ideal drive that applies each command exactly ``delay`` after sending."""
+    delay, r, b = 0.05, 0.026, 0.066
+    pred = DelayPredictor(delay, r, b)
+    commands = [(0.00, 5.0, 5.0), (0.02, 8.0, 4.0), (0.04, -3.0, 6.0), (0.06, 2.0, 2.0)]
+    for t, wr, wl in commands:
+        pred.record(t, wr, wl)
+    # reference: piecewise exact integration over the times each command acts
+    pose, t = (0.1, 0.2, 0.3), 0.03
+    t_act = 0.06 + delay
+    acts = [(c[0] + delay, c[1], c[2]) for c in commands] + [(math.inf, 0, 0)]
+    x, y, th = pose
+    for (t0, wr, wl), (t1, _, _) in zip(acts[:-1], acts[1:]):
+        lo, hi = max(t0, t), min(t1, t_act)
+        if hi > lo:
+            u1, u2 = wheels_to_unicycle(wr, wl, r, b)
+            x, y, th = integrate_unicycle(x, y, th, u1, u2, hi - lo)
+    assert pred.predict(t, pose, t_act) == pytest.approx((x, y, th), abs=1e-12)
+    # nothing in flight: the pose stays
+    assert DelayPredictor(delay, r, b).predict(0.0, pose, 0.1) == pose
+
+
+def test_delay_compensation_reduces_the_close_approach_at_60ms():
+    base = load_experiment(CONFIG / 'experiment5.yaml')
+    clearance = {}
+    for comp in (False, True):
+        exp = dataclasses.replace(
+            base, drive=dataclasses.replace(base.drive, transport_delay=0.06),
+            controller=dataclasses.replace(base.controller, delay_compensation=comp,
+                                           expected_delay=0.06))
+        result = simulate(exp)
+        truth, obs = result.true_pose, result.obstacles
+        l = np.hypot(truth[:, 1, None] - obs[:, 0], truth[:, 2, None] - obs[:, 1]) - obs[:, 2]
+        clearance[comp] = l.min()
+    assert clearance[True] > clearance[False] + 0.02
+
+
+def test_deadlock_scene_is_reported_and_escaped():
+    exp = load_experiment(CONFIG / 'deadlock.yaml')
+    controller = build_controller(exp)
+    issues = check_scene(controller.obstacles, controller.schedule.reference, horizon=36.0)
+    assert [i.code for i in issues] == ['A1']
+    ends = {}
+    for advance in (False, True):
+        e = dataclasses.replace(exp, controller=dataclasses.replace(
+            exp.controller, advance_out_of_d=advance))
+        tr = simulate(e).trace
+        ends[advance] = (tr['in_gamma'][-1], np.hypot(tr['ex'][-1], tr['ey'][-1]),
+                         np.mean(tr['in_gamma']))
+    stuck, escaped = ends[False], ends[True]
+    assert stuck[0] == 1.0 and stuck[2] > 0.8       # rests in Gamma for the rest of the run
+    assert escaped[0] == 0.0 and escaped[1] < 0.01 and escaped[2] < 0.2
+
+
+def test_advance_has_no_effect_when_a1_holds():
+    exp = load_experiment(CONFIG / 'experiment3.yaml')
+    runs = [simulate(dataclasses.replace(exp, controller=dataclasses.replace(
+        exp.controller, advance_out_of_d=a)), 20.0).trace for a in (False, True)]
+    assert np.array_equal(runs[0]['omega_R_cmd'], runs[1]['omega_R_cmd'])
+
