@@ -72,11 +72,12 @@ class CampaignReport:
 
 
 def scene_experiment(seed: int, index: int, base: Optional[Experiment] = None,
-                     max_obstacles: int = 10, duration: float = 60.0) -> Experiment:
+                     max_obstacles: int = 10, duration: float = 60.0,
+                     start_outside_d: bool = False) -> Experiment:
     """Scene ``index`` of campaign ``seed``; freeze modes cycle none, jump, resume."""
     rng = np.random.default_rng([seed, index])
     mode = FREEZE_MODES[index % len(FREEZE_MODES)]
-    return random_experiment(rng, base, max_obstacles, duration, mode)
+    return random_experiment(rng, base, max_obstacles, duration, mode, start_outside_d)
 
 
 def evaluate(experiment: Experiment, seed: int = 0, index: int = 0) -> SceneOutcome:
@@ -104,11 +105,13 @@ def evaluate(experiment: Experiment, seed: int = 0, index: int = 0) -> SceneOutc
 def run_campaign(scenes: int, seed: int = 1, base: Optional[Experiment] = None,
                  modify: Optional[Callable[[Experiment], Experiment]] = None,
                  max_obstacles: int = 10, duration: float = 60.0,
-                 progress: Optional[Callable[[int], None]] = None) -> CampaignReport:
+                 progress: Optional[Callable[[int], None]] = None,
+                 start_outside_d: bool = False) -> CampaignReport:
     """Simulate ``scenes`` random scenes; ``modify`` may inject faults into each."""
     report = CampaignReport()
     for k in range(scenes):
-        experiment = scene_experiment(seed, k, base, max_obstacles, duration)
+        experiment = scene_experiment(seed, k, base, max_obstacles, duration,
+                                      start_outside_d)
         if modify is not None:
             experiment = modify(experiment)
         report.outcomes.append(evaluate(experiment, seed, k))

@@ -55,11 +55,13 @@ def place_obstacles(rng: np.random.Generator, scenario: ScenarioParams, count: i
 
 
 def random_start(rng: np.random.Generator, scenario: ScenarioParams,
-                 obstacles: np.ndarray) -> tuple:
+                 obstacles: np.ndarray, outside_d: bool = False) -> tuple:
     """A start pose outside every Delta_i, mostly behind an obstacle seen from p_d(0).
 
     Starting behind the obstacle nearest to the reference's first point (as experiment 1
     does near the saddle point) makes the robot pass through Gamma on its way.
+    ``outside_d`` keeps the start out of every D_i, so the closest approach is the
+    controller's doing and not the start's.
     """
     p0 = make_reference(scenario).sample(0.0)
     while True:
@@ -67,18 +69,19 @@ def random_start(rng: np.random.Generator, scenario: ScenarioParams,
             ox, oy, r, R = obstacles[np.argmin(np.hypot(obstacles[:, 0] - p0.x,
                                                         obstacles[:, 1] - p0.y))]
             away = np.arctan2(oy - p0.y, ox - p0.x) + rng.uniform(-0.6, 0.6)
-            dist = rng.uniform(r + 0.02, R + 0.25)
+            dist = rng.uniform(R if outside_d else r + 0.02, R + 0.25)
             x, y = ox + dist * np.cos(away), oy + dist * np.sin(away)
         else:
             x, y = p0.x + rng.uniform(-0.5, 0.5), p0.y + rng.uniform(-0.5, 0.5)
         l = np.hypot(obstacles[:, 0] - x, obstacles[:, 1] - y)
-        if np.all(l > obstacles[:, 2] + 0.01):
+        if np.all(l > (obstacles[:, 3] if outside_d else obstacles[:, 2] + 0.01)):
             return (float(x), float(y), float(rng.uniform(-np.pi, np.pi)))
 
 
 def random_experiment(rng: np.random.Generator, base: Optional[Experiment] = None,
                       max_obstacles: int = 3, duration: float = 25.0,
-                      freeze_mode: Optional[str] = None) -> Experiment:
+                      freeze_mode: Optional[str] = None,
+                      start_outside_d: bool = False) -> Experiment:
     """A random experiment satisfying A1 and A3, built on ``base``'s gains and drive."""
     base = base or Experiment(ControllerParams(), DriveParams(), ScenarioParams())
     c = base.controller
@@ -87,7 +90,8 @@ def random_experiment(rng: np.random.Generator, base: Optional[Experiment] = Non
     obstacles = place_obstacles(rng, scenario, int(rng.integers(1, max_obstacles + 1)),
                                 duration)
     scenario = dataclasses.replace(scenario, obstacles=tuple(obstacles.ravel().tolist()))
-    drive = dataclasses.replace(base.drive, initial_pose=random_start(rng, scenario, obstacles),
+    drive = dataclasses.replace(base.drive, initial_pose=random_start(rng, scenario, obstacles,
+                                                                 start_outside_d),
                                 seed=int(rng.integers(2**31)))
     if freeze_mode is not None:
         c = dataclasses.replace(c, freeze_mode=freeze_mode)
