@@ -49,6 +49,14 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_experiment(args: argparse.Namespace) -> int:
+    """An experiment through the ROS nodes, recorded to a bag, analysed."""
+    from vfo_avoid_ros.experiment_run import run_experiment
+
+    run_experiment(Path(args.config), Path(args.out), args.duration, args.real_time)
+    return 0
+
+
 def cmd_analyse(args: argparse.Namespace) -> int:
     """Metrics and figures of a recorded bag."""
     from vfo_avoid_ros.bag.analysis import load_run
@@ -101,6 +109,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--out', required=True, help='output folder')
     p.add_argument('--duration', type=float, help="simulated seconds (default: the file's)")
     p.set_defaults(func=cmd_simulate)
+    p = sub.add_parser('experiment', help='run an experiment file through the ROS nodes, '
+                       'record a bag, write summary.json and figures')
+    p.add_argument('config', help='experiment parameter file (config/experimentN.yaml)')
+    p.add_argument('--out', required=True, help='output folder (bag/, summary.json, figures/)')
+    p.add_argument('--duration', type=float, help="seconds to run (default: the file's)")
+    p.add_argument('--real-time', action='store_true',
+                   help='wall-clock time instead of lockstep simulated time')
+    p.set_defaults(func=cmd_experiment)
     p = sub.add_parser('analyse', aliases=['analyze'], help='metrics and figures of a bag')
     p.add_argument('bag', help='rosbag2 folder (or .mcap file)')
     p.add_argument('--out', help='output folder (default: BAG_analysis beside the bag)')

@@ -36,5 +36,7 @@ def write_run(out: Path, trace: Mapping[str, np.ndarray], obstacles: np.ndarray,
 
 
 def print_table(label: str, summary: Mapping[str, Any]) -> None:
-    """Print one run's metrics as an aligned table."""
-    print(format_table({label: summary}))
+    """Print one run's metrics as an aligned table (nested entries stay in the JSON)."""
+    flat = {k: v for k, v in summary.items() if not isinstance(v, (dict, list))
+            or k == 'min_clearance_per_obstacle_m'}
+    print(format_table({label: flat}))

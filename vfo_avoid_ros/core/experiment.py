@@ -21,7 +21,8 @@ from .params import ControllerParams, DriveParams, Experiment, ScenarioParams, f
 NODE_ONLY_KEYS: Dict[str, frozenset] = {
     'vfo_controller': frozenset({'use_sim_time', 'frame_id', 'trigger', 'qos_overrides'}),
     'mtv3_emulator': frozenset({'use_sim_time', 'frame_id', 'clock_mode', 'real_time_factor',
-                                'publish_clock', 'qos_overrides', 'child_frame_id'}),
+                                'publish_clock', 'qos_overrides', 'child_frame_id',
+                                'lockstep_timeout', 'pose_freeze'}),
     'scenario': frozenset({'use_sim_time', 'frame_id', 'qos_overrides'}),
 }
 

@@ -22,6 +22,7 @@ SIGTERM a last zero command is published.
 
 from __future__ import annotations
 
+from collections import Counter
 from dataclasses import dataclass
 import math
 from typing import Any, List, Optional, Tuple
@@ -97,6 +98,9 @@ class ControllerNode(Node):
         self.reference: Optional[Reference] = None
         self.obstacles_received = False
         self.steps = 0
+        #: refused messages per input topic; accepted references and obstacle lists
+        self.refused: Counter = Counter()
+        self.applied: Counter = Counter()
         self._pose: Optional[Tuple[float, float, float, float]] = None
         self._stop_reason: Optional[str] = None
         self._wheels_pub = self.create_publisher(
@@ -154,6 +158,7 @@ class ControllerNode(Node):
         try:
             self._pose = pose_from_msg(msg)
         except InvalidMessageError as err:
+            self.refused['pose'] += 1
             self.get_logger().warning(f'pose refused: {err}', throttle_duration_sec=THROTTLE)
             if self.trigger == 'pose':  # still answer, with zeros
                 self._publish(self.controller.zero(stamp_seconds(msg.header.stamp),
@@ -166,11 +171,13 @@ class ControllerNode(Node):
         try:
             reference, start = reference_from_msg(msg)
         except InvalidMessageError as err:
+            self.refused['reference'] += 1
             self.get_logger().warning(f'reference refused: {err}',
                                       throttle_duration_sec=THROTTLE)
             return
         self.controller.set_reference(reference, start)
         self.reference = reference
+        self.applied['reference'] += 1
         self.get_logger().info(f'reference: {len(msg.poses)} poses, {reference.duration:.2f} s'
                                f' from t = {start:.3f} s')
         self._check_scene()
@@ -179,11 +186,13 @@ class ControllerNode(Node):
         try:
             table = obstacles_from_msg(msg)
         except InvalidMessageError as err:
+            self.refused['obstacles'] += 1
             self.get_logger().warning(f'obstacles refused: {err}',
                                       throttle_duration_sec=THROTTLE)
             return
         self.controller.set_obstacles(table)
         self.obstacles_received = True
+        self.applied['obstacles'] += 1
         self.get_logger().info(f'obstacles: {len(table)}')
         self._publish_markers()
         self._check_scene()

@@ -34,6 +34,7 @@ from rcl_interfaces.msg import (
     ParameterType,
     SetParametersResult,
 )
+from rclpy.exceptions import ParameterException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
@@ -168,8 +169,11 @@ class ParameterSet(Generic[T]):
         self._on_change = on_change
         base = cls()
         for name, f in self._fields.items():
-            node.declare_parameter(name, to_ros_value(getattr(base, name)),
-                                   descriptor(f, name in read_only))
+            try:
+                node.declare_parameter(name, to_ros_value(getattr(base, name)),
+                                       descriptor(f, name in read_only))
+            except ParameterException as err:  # a bad override: type or range
+                raise ValueError(f'{name}: {err}') from err
         declared = {name: node.get_parameter(name).value for name in self._fields}
         self._value: T = self._candidate(base, declared)
         node.add_on_set_parameters_callback(self._on_set)

@@ -17,7 +17,13 @@ from typing import Any, Callable
 
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import (
+    DurabilityPolicy,
+    HistoryPolicy,
+    QoSPolicyKind,
+    QoSProfile,
+    ReliabilityPolicy,
+)
 from rclpy.qos_overriding_options import QoSOverridingOptions
 
 #: reference, obstacles, obstacle_markers: the last message kept for late joiners
@@ -42,9 +48,12 @@ CLOCK = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                    durability=DurabilityPolicy.VOLATILE)
 
 
-def overridable() -> QoSOverridingOptions:
-    """Let users override history, depth, reliability and durability by parameters."""
-    return QoSOverridingOptions.with_default_policies()
+def overridable(durability: bool = False) -> QoSOverridingOptions:
+    """Let users override history, depth, reliability (and durability) by parameters."""
+    if not durability:
+        return QoSOverridingOptions.with_default_policies()
+    return QoSOverridingOptions([QoSPolicyKind.HISTORY, QoSPolicyKind.DEPTH,
+                                 QoSPolicyKind.RELIABILITY, QoSPolicyKind.DURABILITY])
 
 
 class LatchedSubscription:
@@ -59,7 +68,7 @@ class LatchedSubscription:
                 f'{topic}: a volatile publisher; served by the volatile subscription'))
         self.latched = node.create_subscription(
             msg_type, topic, self._on_message, LATCHED,
-            qos_overriding_options=overridable(), event_callbacks=quiet)
+            qos_overriding_options=overridable(durability=True), event_callbacks=quiet)
         self.volatile = node.create_subscription(
             msg_type, topic, self._on_message, LATCHED_COMPANION)
 

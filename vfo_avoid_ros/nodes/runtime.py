@@ -17,8 +17,15 @@ from vfo_avoid_ros.core.scene import SceneIssue
 SPIN_PERIOD = 0.1
 
 
-def _interrupt(_signum: int, _frame: Any) -> None:
-    raise KeyboardInterrupt
+class _StopRequest:
+    """Set by SIGINT/SIGTERM. A flag, not an exception: an exception raised by a signal
+    handler can land inside an rclpy C++ call and surface as an unrelated RuntimeError."""
+
+    def __init__(self) -> None:
+        self.signal: Optional[int] = None
+
+    def __call__(self, signum: int, _frame: Any) -> None:
+        self.signal = signum
 
 
 def run_node(factory: Callable[[], Node], args: Optional[List[str]] = None) -> int:
@@ -28,18 +35,20 @@ def run_node(factory: Callable[[], Node], args: Optional[List[str]] = None) -> i
     ``on_exit`` runs (a controller publishes its last zero command there).
     """
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    signal.signal(signal.SIGTERM, _interrupt)
+    stop = _StopRequest()
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, stop)
     node: Optional[Node] = None
     status = 0
     try:
         node = factory()
         executor = SingleThreadedExecutor()
         executor.add_node(node)
-        while rclpy.ok():
+        while rclpy.ok() and stop.signal is None:
             executor.spin_once(timeout_sec=SPIN_PERIOD)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except ValueError as err:  # invalid parameters at start-up
+    except ValueError as err:  # invalid parameters at start-up (ParameterSet)
         print(f'error: {err}', file=sys.stderr)
         status = 2
     finally:

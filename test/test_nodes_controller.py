@@ -1,0 +1,406 @@
+"""The controller node: topics, safety contracts, bad input, parameters, QoS, shutdown."""
+
+from __future__ import annotations
+
+import math
+import os
+import signal
+import subprocess
+import sys
+
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Path
+from nodes_harness import Harness
+import numpy as np
+import pytest
+from rcl_interfaces.msg import ParameterType
+from rclpy.event_handler import SubscriptionEventCallbacks
+from rclpy.parameter import Parameter
+from rclpy.parameter_client import AsyncParameterClient
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+from visualization_msgs.msg import Marker, MarkerArray
+
+from vfo_avoid_ros.core.controller import VfoController
+from vfo_avoid_ros.core.params import ControllerParams, ScenarioParams, replace
+from vfo_avoid_ros.core.references import make_reference, path_samples
+from vfo_avoid_ros.core.trace import FIELD_INDEX, STATE_FIELDS
+from vfo_avoid_ros.nodes import qos
+from vfo_avoid_ros.nodes.controller import ControllerNode, limit_command
+from vfo_avoid_ros.nodes.convert import (
+    obstacles_msg,
+    path_msg,
+    pose_from_msg,
+    pose_msg,
+    reference_from_msg,
+    state_from_msg,
+    state_labels,
+    time_msg,
+)
+
+SEC = 1_000_000_000
+OBSTACLE = [0.48, -0.3, 0.1, 0.3]
+
+
+@pytest.fixture
+def h(ros_context):
+    harness = Harness(ros_context)
+    yield harness
+    harness.close()
+
+
+class Rig:
+    """A controller under test with the harness's publishers and collectors."""
+
+    def __init__(self, h: Harness, **params) -> None:
+        self.h = h
+        params.setdefault('trigger', 'pose')
+        self.node = h.add(ControllerNode, **params)
+        self.wheels = h.collect(Float64MultiArray, 'wheel_velocities')
+        self.states = h.collect(Float64MultiArray, 'controller_state')
+        self.pose_pub = h.publisher(PoseStamped, 'pose')
+        self.ref_pub = h.publisher(Path, 'reference', qos.LATCHED)
+        self.obs_pub = h.publisher(Float64MultiArray, 'obstacles', qos.LATCHED)
+        h.spin_until(lambda: h.matched(self.pose_pub), what='pose subscription')
+
+    def now_ns(self) -> int:
+        return self.node.get_clock().now().nanoseconds
+
+    def setup(self, start_ns: int, obstacles=OBSTACLE) -> Path:
+        """Publish a Lissajous reference starting at start_ns and the obstacles."""
+        path = lissajous_path(start_ns)
+        self.ref_pub.publish(path)
+        self.obs_pub.publish(obstacles_msg(np.array(obstacles, dtype=float).reshape(-1, 4)))
+        self.h.spin_until(lambda: self.node.ready, what='reference and obstacles')
+        return path
+
+    def step(self, ns: int, x: float, y: float, theta: float) -> tuple:
+        """Publish one pose; return (wheel command, state row) of the answer."""
+        return self.send(pose_msg(ns, x, y, theta, 'map'))
+
+    def send(self, msg: PoseStamped) -> tuple:
+        n = len(self.wheels)
+        self.pose_pub.publish(msg)
+        self.h.spin_until(lambda: len(self.wheels) > n and len(self.states) > n,
+                          what='the answer to a pose')
+        return tuple(self.wheels[-1].data), state_from_msg(self.states[-1])
+
+
+def lissajous_path(start_ns: int, horizon: float = 20.0) -> Path:
+    params = ScenarioParams(amplitude=(0.3, 0.8), frequency=(0.4, 0.2),
+                            phase=(0.0, math.pi / 8))
+    t, x, y, theta = path_samples(make_reference(params), horizon, 0.02)
+    return path_msg([start_ns + round(ti * SEC) for ti in t], x, y, theta, 'map')
+
+
+def stopped(row) -> bool:
+    return row[FIELD_INDEX['stopped']] == 1.0
+
+
+# -- the control law on topics ------------------------------------------------------------
+def test_no_reference_gives_exact_zeros(h):
+    rig = Rig(h)
+    cmd, row = rig.step(rig.now_ns(), 0.1, 0.2, 0.3)
+    assert cmd == (0.0, 0.0)
+    assert stopped(row)
+
+
+def test_rows_match_the_core_controller_step_for_step(h):
+    rig = Rig(h)
+    start = rig.now_ns()
+    path = rig.setup(start)
+    core = VfoController(ControllerParams())
+    core.set_reference(*reference_from_msg(path))
+    core.set_obstacles(np.array([OBSTACLE]))
+    limit = ControllerParams().omega_wheel_max
+    for k in range(8):
+        msg = pose_msg(start + k * SEC // 45, 0.68 - 0.01 * k, -0.55 + 0.01 * k, 2.2, 'map')
+        cmd, row = rig.send(msg)
+        expected = core.step(*pose_from_msg(msg))
+        np.testing.assert_array_equal(row, expected.row)
+        assert cmd == (expected.omega_R, expected.omega_L)
+        assert max(abs(v) for v in cmd) <= limit
+        assert row[0] == pytest.approx((start + k * SEC // 45) * 1e-9)  # t is the stamp
+    assert any(v != 0.0 for v in cmd)
+    assert state_labels(rig.states[-1]) == STATE_FIELDS
+
+
+def test_stale_pose_gives_zeros_then_control_resumes(h):
+    rig = Rig(h, use_sim_time=True)
+    clock = h.publisher(Clock, '/clock')
+    clock.publish(Clock(clock=time_msg(100 * SEC)))
+    h.spin_until(lambda: rig.now_ns() == 100 * SEC, what='sim time 100 s')
+    rig.setup(99 * SEC)
+    cmd, row = rig.step(99 * SEC, 0.0, 0.1, 0.0)  # 1 s old > pose_timeout 0.5 s
+    assert cmd == (0.0, 0.0) and stopped(row)
+    cmd, row = rig.step(101 * SEC, 0.0, 0.1, 0.0)  # 1 s ahead of the clock
+    assert cmd == (0.0, 0.0) and stopped(row)
+    cmd, row = rig.step(100 * SEC - SEC // 10, 0.0, 0.1, 0.0)  # fresh again
+    assert cmd != (0.0, 0.0) and not stopped(row)
+
+
+@pytest.mark.parametrize('field, value', [('x', math.nan), ('y', math.inf),
+                                          ('qz', math.nan), ('qw', 0.0)])
+def test_non_finite_or_invalid_pose_is_refused(h, field, value):
+    rig = Rig(h)
+    start = rig.now_ns()
+    rig.setup(start)
+    good = rig.step(start, 0.0, 0.1, 0.0)
+    assert good[0] != (0.0, 0.0)
+    theta_a = rig.node.controller._theta_a
+    msg = pose_msg(start + SEC // 45, 0.0, 0.1, 0.0, 'map')
+    if field in ('x', 'y'):
+        setattr(msg.pose.position, field, value)
+    else:
+        setattr(msg.pose.orientation, field[1], value)
+    cmd, row = rig.send(msg)
+    assert cmd == (0.0, 0.0) and stopped(row)
+    assert rig.node.refused['pose'] == 1
+    assert rig.node.controller._theta_a == theta_a  # the law never saw it
+
+
+def test_inside_delta_gives_zeros_and_an_error(h, capfd):
+    rig = Rig(h)
+    start = rig.now_ns()
+    rig.setup(start, obstacles=[0.0, 0.0, 0.1, 0.3])
+    cmd, row = rig.step(start, 0.05, 0.0, 0.0)
+    assert cmd == (0.0, 0.0) and stopped(row)
+    assert row[FIELD_INDEX['in_delta']] == 1.0
+    err = capfd.readouterr().err
+    assert 'ERROR' in err and 'Delta' in err
+
+
+def test_limit_command_is_the_last_guard():
+    assert limit_command(math.nan, 1.0, 10.0) == (0.0, 0.0)
+    assert limit_command(1.0, -math.inf, 10.0) == (0.0, 0.0)
+    assert limit_command(20.0, -10.0, 10.0) == (10.0, -5.0)
+    assert limit_command(3.0, -4.0, 10.0) == (3.0, -4.0)
+
+
+def test_timer_mode_publishes_zeros_without_pose_then_tracks(h):
+    rig = Rig(h, trigger='timer', control_rate=100.0, pose_timeout=0.2)
+    h.spin_until(lambda: len(rig.wheels) >= 3, what='timer commands')
+    assert all(tuple(m.data) == (0.0, 0.0) for m in rig.wheels)
+    rig.setup(rig.now_ns())
+    rig.pose_pub.publish(pose_msg(rig.now_ns(), 0.0, 0.1, 0.0, 'map'))
+    h.spin_until(lambda: tuple(rig.wheels[-1].data) != (0.0, 0.0), what='tracking')
+    # no more poses: after pose_timeout the commands are zeros again
+    h.spin_until(lambda: tuple(rig.wheels[-1].data) == (0.0, 0.0)
+                 and stopped(state_from_msg(rig.states[-1])), what='stale stop')
+
+
+# -- refused inputs -------------------------------------------------------------------------
+def _obstacles(values, dims=None) -> Float64MultiArray:
+    msg = Float64MultiArray(data=[float(v) for v in values])
+    if dims:
+        msg.layout.dim = [MultiArrayDimension(label=n, size=s, stride=s) for n, s in dims]
+    return msg
+
+
+@pytest.mark.parametrize('msg', [
+    _obstacles([0.5, 0.5, math.nan, 0.3]),
+    _obstacles([0.5, 0.5, 0.1, 0.3, 0.2]),
+    _obstacles([0.5, 0.5, 0.0, 0.3]),
+    _obstacles([0.5, 0.5, -0.1, 0.3]),
+    _obstacles([0.5, 0.5, 0.3, 0.3]),
+    _obstacles([0.5, 0.5, 0.3, 0.2]),
+    _obstacles([0.5, 0.5, 0.1, 0.3], dims=[('obstacles', 2), ('fields', 4)]),
+], ids=['nan', 'length', 'r=0', 'r<0', 'R=r', 'R<r', 'layout'])
+def test_bad_obstacles_are_refused(h, msg):
+    rig = Rig(h)
+    rig.setup(rig.now_ns())
+    before = rig.node.controller.obstacles.as_array().copy()
+    plain = h.publisher(Float64MultiArray, 'obstacles')  # like `ros2 topic pub`
+    h.spin_until(lambda: h.matched(plain), what='volatile match')
+    plain.publish(msg)
+    h.spin_until(lambda: rig.node.refused['obstacles'] == 1, what='refusal')
+    np.testing.assert_array_equal(rig.node.controller.obstacles.as_array(), before)
+    assert rig.node.applied['obstacles'] == 1
+
+
+def _path(stamps_ns) -> Path:
+    k = len(stamps_ns)
+    return path_msg(stamps_ns, np.linspace(0, 1, k), np.zeros(k), np.zeros(k), 'map')
+
+
+@pytest.mark.parametrize('make', [
+    lambda s: Path(),
+    lambda s: _path([s]),
+    lambda s: _path([s, s + SEC, s + SEC, s + 2 * SEC]),
+    lambda s: _path([s, s + 2 * SEC, s + SEC]),
+    lambda s: _nan_path(s),
+], ids=['empty', 'one-pose', 'equal-stamps', 'decreasing', 'nan'])
+def test_bad_paths_are_refused(h, make):
+    rig = Rig(h)
+    start = rig.now_ns()
+    rig.setup(start)
+    reference = rig.node.reference
+    rig.ref_pub.publish(make(start))
+    h.spin_until(lambda: rig.node.refused['reference'] == 1, what='refusal')
+    assert rig.node.reference is reference
+    assert rig.node.applied['reference'] == 1
+
+
+def _nan_path(s: int) -> Path:
+    msg = _path([s, s + SEC, s + 2 * SEC])
+    msg.poses[1].pose.position.y = math.nan
+    return msg
+
+
+# -- parameters -----------------------------------------------------------------------------
+def test_parameters_are_declared_from_the_dataclass(h):
+    rig = Rig(h)
+    names = set(rig.node._parameters)
+    assert set(ControllerParams.__dataclass_fields__) <= names
+    assert {'frame_id', 'trigger'} <= names
+    d = rig.node.describe_parameter('k1')
+    assert d.type == ParameterType.PARAMETER_DOUBLE and '[1/s]' in d.description
+    assert (d.floating_point_range[0].from_value, d.floating_point_range[0].to_value) == \
+        (1e-6, 1e3)
+    assert 'one of: none, jump, resume' in \
+        rig.node.describe_parameter('freeze_mode').additional_constraints
+    assert rig.node.describe_parameter('trigger').read_only
+    assert f'qos_overrides.{h.namespace}/pose.subscription.reliability' in names
+    assert f'qos_overrides.{h.namespace}/reference.subscription.durability' in names
+
+
+def test_k1_set_through_the_parameter_service(h):
+    rig = Rig(h)
+    start = rig.now_ns()
+    path = rig.setup(start)
+    client = AsyncParameterClient(h.node, f'{h.namespace}/vfo_controller')
+    assert client.wait_for_services(timeout_sec=5.0)
+
+    def set_param(name, value):
+        fut = client.set_parameters([Parameter(name, value=value)])
+        h.executor.spin_until_future_complete(fut, timeout_sec=5.0)
+        return fut.result().results[0]
+
+    refused = set_param('k1', -1.0)
+    assert not refused.successful and 'k1' in refused.reason
+    refused = set_param('k1', -1)  # an integer passes the descriptor, not the check
+    assert not refused.successful and 'k1' in refused.reason
+    assert rig.node.get_parameter('k1').value == 2.0
+    assert rig.node.controller.params.k1 == 2.0
+    assert not set_param('trigger', 'timer').successful  # read-only
+    assert not set_param('freeze_mode', 'sometimes').successful
+    accepted = set_param('k1', 3)  # `ros2 param set ... k1 3` sends an integer
+    assert accepted.successful
+    assert rig.node.controller.params.k1 == 3.0
+    # the next step uses k1 = 3: the same as a fresh core controller with k1 = 3
+    core = VfoController(replace(ControllerParams(), k1=3.0))
+    core.set_reference(*reference_from_msg(path))
+    core.set_obstacles(np.array([OBSTACLE]))
+    msg = pose_msg(start, 0.0, 0.1, 1.0, 'map')
+    _, row = rig.send(msg)
+    np.testing.assert_array_equal(row, core.step(*pose_from_msg(msg)).row)
+    base = VfoController(ControllerParams())
+    base.set_reference(*reference_from_msg(path))
+    base.set_obstacles(np.array([OBSTACLE]))
+    assert base.step(*pose_from_msg(msg)).row[FIELD_INDEX['u1']] != row[FIELD_INDEX['u1']]
+
+
+@pytest.mark.parametrize('name, value', [('k1', -2), ('k1', -2.0), ('k1', 'fast'),
+                                         ('trigger', 'sometimes'), ('pose_timeout', 0.0)])
+def test_invalid_start_up_parameters_raise(ros_context, name, value):
+    with pytest.raises(ValueError, match=name):
+        ControllerNode(context=ros_context, namespace='/bad',
+                       parameter_overrides=[Parameter(name, value=value)])
+
+
+def test_control_rate_change_retimes_the_loop(h):
+    rig = Rig(h, trigger='timer')
+    assert rig.node._timer.timer_period_ns == round(1e9 / 45.0)
+    assert rig.node.set_parameters([Parameter('control_rate', value=200.0)])[0].successful
+    assert rig.node._timer.timer_period_ns == 5_000_000
+    assert rig.node.controller.params.control_rate == 200.0
+
+
+def test_scene_issues_are_logged_once(h, capfd):
+    rig = Rig(h)
+    start = rig.now_ns()
+    obstacle = [0.0, 0.306, 0.05, 0.07]  # on p_d(0) (A1), with a thin APF ring (margin)
+    rig.setup(start, obstacles=obstacle)
+    rig.obs_pub.publish(obstacles_msg(np.array([obstacle])))
+    h.spin_until(lambda: rig.node.applied['obstacles'] == 2, what='republished obstacles')
+    err = capfd.readouterr().err
+    assert err.count('scene check A1') == 1
+    assert err.count('scene check margin') == 1
+
+
+# -- QoS ------------------------------------------------------------------------------------
+def test_transient_local_subscription_refuses_a_volatile_publisher(h):
+    events = []
+    h.node.create_subscription(
+        Float64MultiArray, 'qos_probe', lambda _m: None, qos.LATCHED,
+        event_callbacks=SubscriptionEventCallbacks(incompatible_qos=events.append))
+    h.publisher(Float64MultiArray, 'qos_probe', qos.RELIABLE)
+    h.spin_until(lambda: events, what='the incompatible-QoS event')
+
+
+def test_late_controller_gets_latched_inputs_once(h):
+    ref_pub = h.publisher(Path, 'reference', qos.LATCHED)
+    obs_pub = h.publisher(Float64MultiArray, 'obstacles', qos.LATCHED)
+    markers = h.collect(MarkerArray, 'obstacle_markers', qos.LATCHED)
+    start = h.node.get_clock().now().nanoseconds
+    ref_pub.publish(lissajous_path(start))
+    obs_pub.publish(obstacles_msg(np.array([OBSTACLE])))
+    node = h.add(ControllerNode, trigger='pose')
+    h.spin_until(lambda: node.ready and markers, what='latched inputs')
+    # a new latched message reaches both subscriptions; it is applied once
+    ref_pub.publish(lissajous_path(start + SEC))
+    h.spin_until(lambda: node.applied['reference'] == 2, what='second reference')
+    h.spin_for(0.2)
+    assert node.applied['reference'] == 2
+    assert node.controller.schedule.start_time == pytest.approx((start + SEC) * 1e-9)
+    kinds = [(m.ns, m.action) for m in markers[-1].markers]
+    assert kinds == [('', Marker.DELETEALL), ('obstacle_r', Marker.ADD),
+                     ('obstacle_R', Marker.ADD)]
+
+
+def test_volatile_publishers_are_accepted(h):
+    node = h.add(ControllerNode, trigger='pose')
+    ref_pub = h.publisher(Path, 'reference')
+    obs_pub = h.publisher(Float64MultiArray, 'obstacles')
+    h.spin_until(lambda: h.matched(ref_pub) and h.matched(obs_pub), what='matching')
+    ref_pub.publish(lissajous_path(h.node.get_clock().now().nanoseconds))
+    obs_pub.publish(Float64MultiArray(data=OBSTACLE))  # no layout, as typed by hand
+    h.spin_until(lambda: node.ready, what='volatile inputs')
+    assert node.applied == {'reference': 1, 'obstacles': 1}
+
+
+# -- shutdown -------------------------------------------------------------------------------
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
+def test_signal_publishes_a_last_zero_command(h, sig):
+    ref_pub = h.publisher(Path, 'reference', qos.LATCHED)
+    obs_pub = h.publisher(Float64MultiArray, 'obstacles', qos.LATCHED)
+    pose_pub = h.publisher(PoseStamped, 'pose')
+    wheels = h.collect(Float64MultiArray, 'wheel_velocities')
+    now = h.node.get_clock().now
+    ref_pub.publish(lissajous_path(now().nanoseconds))
+    obs_pub.publish(obstacles_msg(np.array([OBSTACLE])))
+    env = dict(os.environ, ROS_DOMAIN_ID=str(h.context.get_domain_id()))
+    proc = subprocess.Popen(
+        [sys.executable, '-m', 'vfo_avoid_ros.nodes.controller', '--ros-args', '-r',
+         f'__ns:={h.namespace}', '-p', 'control_rate:=100.0'],
+        env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    try:
+        def moving() -> bool:
+            pose_pub.publish(pose_msg(now().nanoseconds, 0.0, 0.1, 0.0, 'map'))
+            return bool(wheels) and tuple(wheels[-1].data) != (0.0, 0.0)
+
+        h.spin_until(moving, timeout=20.0, what='non-zero commands from the process')
+        proc.send_signal(sig)
+
+        def exited() -> bool:
+            pose_pub.publish(pose_msg(now().nanoseconds, 0.0, 0.1, 0.0, 'map'))
+            return proc.poll() is not None
+
+        h.spin_until(exited, timeout=10.0, what='the process to exit')
+        h.spin_for(0.3)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        stderr = proc.communicate(timeout=5)[1].decode()
+    assert proc.returncode == 0, stderr
+    assert tuple(wheels[-1].data) == (0.0, 0.0)

@@ -1,0 +1,93 @@
+"""Scenario + controller + emulator: lockstep equals the offline simulator; 45 Hz live."""
+
+from __future__ import annotations
+
+from pathlib import Path
+import time
+
+from nodes_harness import Harness
+import numpy as np
+import pytest
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Float64MultiArray
+import yaml
+
+from vfo_avoid_ros.core.experiment import load_experiment, obstacle_table, section
+from vfo_avoid_ros.core.metrics import compute_metrics
+from vfo_avoid_ros.core.simulator import simulate
+from vfo_avoid_ros.core.trace import FIELD_INDEX, trace_to_table
+from vfo_avoid_ros.nodes import qos
+from vfo_avoid_ros.nodes.controller import ControllerNode
+from vfo_avoid_ros.nodes.drive_emulator import EmulatorNode
+from vfo_avoid_ros.nodes.graph import run_lockstep
+from vfo_avoid_ros.nodes.params import parameter_overrides
+from vfo_avoid_ros.nodes.scenario import ScenarioNode
+
+CONFIG = Path(__file__).resolve().parents[1] / 'config' / 'experiment1.yaml'
+
+
+def test_lockstep_graph_reproduces_the_offline_simulator(ros_context):
+    experiment = load_experiment(CONFIG)
+    result = run_lockstep(CONFIG, 30.0, context=ros_context)
+    print(f'lockstep: 30 s of experiment 1 in {result.wall_time:.2f} s wall clock '
+          f'(+{result.setup_time:.2f} s set-up)')
+    offline = simulate(experiment, 30.0)
+    expected = trace_to_table(offline.trace)
+    assert result.rows.shape == expected.shape
+    assert result.lockstep_timeouts == 0
+    # the rows match nearly exactly: the reference is the Path's spline, not the formula
+    cols = [FIELD_INDEX[k] for k in ('t', 'x', 'y', 'xd', 'yd', 'ex', 'ey')]
+    np.testing.assert_allclose(result.rows[:, cols], expected[:, cols], rtol=0, atol=1e-6)
+    flags = [FIELD_INDEX[k] for k in ('in_gamma', 'frozen', 'stopped', 'saddle')]
+    np.testing.assert_array_equal(result.rows[:, flags], expected[:, flags])
+    np.testing.assert_allclose(result.rows[:, FIELD_INDEX['omega_R_cmd']],
+                               expected[:, FIELD_INDEX['omega_R_cmd']], atol=1e-4)
+    table = obstacle_table(experiment.scenario)
+    ours = compute_metrics(result.trace, table)
+    theirs = compute_metrics(offline.trace, table)
+    assert ours['min_clearance_m'] == pytest.approx(theirs['min_clearance_m'], abs=0.005)
+    assert ours['final_error_m'] == pytest.approx(theirs['final_error_m'], abs=0.005)
+    assert ours['collisions'] == theirs['collisions'] == 0
+    assert result.rows[:, FIELD_INDEX['in_gamma']].any()  # the avoidance was exercised
+
+
+def test_lockstep_graph_in_a_namespace_with_an_extra_node(ros_context):
+    ticks = []
+
+    def clock_listener(context, namespace) -> Node:
+        node = Node('clock_listener', context=context, namespace=namespace)
+        node.create_subscription(Clock, '/clock', ticks.append, qos.CLOCK)
+        return node
+
+    result = run_lockstep(CONFIG, 2.0, context=ros_context, namespace='/robot2',
+                          extra_nodes=[clock_listener],
+                          overrides={'vfo_controller': {'k1': 3}})
+    assert len(result.rows) == 91  # 2 s at 45 Hz, both ends included
+    assert ticks and ticks[-1].clock.sec >= 2
+    offline = simulate(load_experiment(CONFIG), 2.0)
+    assert not np.allclose(result.rows[:, FIELD_INDEX['u1']],
+                           offline.trace['u1'])  # k1 = 3 changed the law
+
+
+def test_wheel_velocities_at_45_hz_in_real_time(ros_context):
+    """Controller (timer mode) and emulator (system clock): 45 +- 0.5 Hz over 10 s."""
+    h = Harness(ros_context)
+    try:
+        doc = yaml.safe_load(CONFIG.read_text())
+        for cls, name in ((ScenarioNode, 'scenario'), (ControllerNode, 'vfo_controller'),
+                          (EmulatorNode, 'mtv3_emulator')):
+            h.add_node(cls(context=ros_context, namespace=h.namespace,
+                           parameter_overrides=parameter_overrides(section(doc, name))))
+        arrivals = []
+        h.collect(Float64MultiArray, 'wheel_velocities',
+                  callback=lambda _msg: arrivals.append(time.monotonic()))
+        h.spin_until(lambda: len(arrivals) >= 10, what='first commands')
+        start = arrivals[-1]
+        h.spin_until(lambda: arrivals[-1] > start + 10.0, timeout=15.0, what='10 s')
+        window = [t for t in arrivals if start < t <= start + 10.0]
+        rate = len(window) / 10.0
+        print(f'wheel_velocities: {rate:.2f} Hz over 10 s')
+        assert 44.5 <= rate <= 45.5
+    finally:
+        h.close()
