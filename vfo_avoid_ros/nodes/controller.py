@@ -102,7 +102,7 @@ class ControllerNode(Node):
         self.refused: Counter = Counter()
         self.applied: Counter = Counter()
         self._pose: Optional[Tuple[float, float, float, float]] = None
-        self._stop_reason: Optional[str] = None
+        self._stop_reason: Optional[str] = 'not started'  # logs the first running step
         self._wheels_pub = self.create_publisher(
             Float64MultiArray, 'wheel_velocities', qos.RELIABLE,
             qos_overriding_options=qos.overridable())
