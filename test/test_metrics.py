@@ -152,12 +152,15 @@ def test_no_obstacles_is_valid_json_with_summary_keys():
 
 
 def test_missing_columns_give_none_and_nan_becomes_none():
-    trace = {'t': np.arange(4.0), 'x': np.zeros(4), 'y': np.full(4, np.nan),
-             'ex': np.zeros(4), 'ey': np.zeros(4)}
+    trace = {'t': np.arange(4.0), 'x': np.zeros(4), 'y': np.zeros(4),
+             'ex': np.array([0.0, 0.0, 0.0, np.nan]), 'ey': np.zeros(4)}
     m = metrics.compute_metrics(trace, OBSTACLE)
     assert m['saturation_fraction'] is None and m['wheel_effort'] is None
-    assert m['min_clearance_m'] is None
+    assert m['final_error_m'] is None
     json.dumps(m, allow_nan=False)
+    trace['y'] = np.full(4, np.nan)            # no step had a pose: nothing to measure
+    with pytest.raises(ValueError):
+        metrics.compute_metrics(trace, OBSTACLE)
 
 
 def test_empty_trace_is_refused():
@@ -214,3 +217,13 @@ def test_time_in_gamma_is_bounded_by_duration(pts, rows, gaps):
     assert 0.0 <= m['time_in_gamma_s'] <= m['duration_s'] + 1e-12
     assert m['gamma_entries'] <= (len(pts) + 1) // 2
     json.dumps(m, allow_nan=False)
+
+
+def test_steps_without_a_pose_are_left_out():
+    t = np.arange(10) * 0.1
+    x = np.where(t < 0.25, np.nan, t)
+    trace = {'t': t, 'x': x, 'y': np.zeros(10), 'ex': np.where(t < 0.25, np.nan, 0.5),
+             'ey': np.zeros(10)}
+    m = metrics.compute_metrics(trace, np.array([[0.5, 0.2, 0.1, 0.3]]))
+    assert m['samples'] == 7 and m['min_clearance_m'] == pytest.approx(0.1)
+    assert m['iae'] == pytest.approx(0.5 * 0.6)

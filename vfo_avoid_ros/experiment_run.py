@@ -60,7 +60,8 @@ def run_experiment(config: Path, out: Path, duration: Optional[float] = None,
         return ClockProgress(bar, context=context, namespace=namespace)
 
     try:
-        result = run_lockstep(config, T, extra_nodes=[recorder, progress_node])
+        result = run_lockstep(config, T, extra_nodes=[recorder, progress_node],
+                              real_time=real_time)
     finally:
         bar.close()
     run = load_run(bag)

@@ -186,8 +186,15 @@ def compute_metrics(trace: Mapping[str, np.ndarray], obstacles: Any,
     of omega_R_cmd^2 + omega_L_cmd^2 [rad^2/s]. ``convergence_time_s`` is measured from
     the start of the run and only counts samples after the last exit from Gamma.
     ``wheel_limit_violations`` (only with ``omega_max``) counts steps whose commanded
-    wheel speed exceeds omega_max. Columns missing from the trace give None.
+    wheel speed exceeds omega_max. Columns missing from the trace give None. Steps
+    taken without a pose (x or y not finite: the controller's zero commands before the
+    first pose) carry no geometry and are left out.
     """
+    x = _col(trace, 'x')
+    if x is not None:
+        known = np.isfinite(x) & np.isfinite(_col(trace, 'y'))
+        if not known.all():
+            trace = {k: np.asarray(v)[known] for k, v in trace.items()}
     t = _col(trace, 't')
     if t is None or t.size == 0:
         raise ValueError('compute_metrics needs a non-empty trace with a t column')

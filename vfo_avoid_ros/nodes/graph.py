@@ -48,6 +48,13 @@ FORCED: Dict[str, Dict[str, Any]] = {
     'mtv3_emulator': {'use_sim_time': False, 'clock_mode': 'lockstep',
                       'publish_clock': True},
 }
+#: the same for a run on the wall clock (the controller on its own 45 Hz timer)
+FORCED_REAL_TIME: Dict[str, Dict[str, Any]] = {
+    'scenario': {'use_sim_time': False},
+    'vfo_controller': {'use_sim_time': False, 'trigger': 'timer'},
+    'mtv3_emulator': {'use_sim_time': False, 'clock_mode': 'system',
+                      'publish_clock': False},
+}
 
 
 @dataclass
@@ -102,7 +109,7 @@ def run_lockstep(config: Union[str, FilePath], duration: Optional[float] = None,
                  context: Optional[Context] = None, domain_id: Optional[int] = None,
                  namespace: str = '', extra_nodes: Sequence[NodeFactory] = (),
                  overrides: Optional[Mapping[str, Mapping[str, Any]]] = None,
-                 timeout: Optional[float] = None) -> GraphResult:
+                 timeout: Optional[float] = None, real_time: bool = False) -> GraphResult:
     """Run an experiment file through the three nodes in lockstep simulated time.
 
     Parameters
@@ -123,6 +130,9 @@ def run_lockstep(config: Union[str, FilePath], duration: Optional[float] = None,
         ``{node name: {parameter: value}}`` on top of the file.
     timeout
         Wall-clock limit [s] (default 30 + 2 duration); TimeoutError past it.
+    real_time
+        Run on the wall clock instead: no /clock, the controller on its control_rate
+        timer, the emulator paced by the system clock, for ``duration`` wall seconds.
     """
     experiment = load_experiment(config)  # validates the file
     T = experiment.duration if duration is None else float(duration)
@@ -130,7 +140,7 @@ def run_lockstep(config: Union[str, FilePath], duration: Optional[float] = None,
     horizon = float(values['scenario'].get('path_horizon', 60.0))
     if math.isinf(experiment.scenario.duration) and horizon < T + 1.0:
         values['scenario']['path_horizon'] = T + 1.0  # the Path must cover the run
-    for name, forced in FORCED.items():
+    for name, forced in (FORCED_REAL_TIME if real_time else FORCED).items():
         values[name].update(forced)
         values[name].update((overrides or {}).get(name, {}))
     own = context is None
@@ -161,11 +171,17 @@ def run_lockstep(config: Union[str, FilePath], duration: Optional[float] = None,
                     'the controller receiving the reference and the obstacles')
         t1 = time.monotonic()
         emulator = make(EmulatorNode, 'mtv3_emulator')
-        _spin_until(executor, lambda: collector.last_t > T + TIME_EPS, deadline,
-                    f'the simulated time reaching {T:g} s')
+        if real_time:
+            end = time.monotonic() + T
+            _spin_until(executor, lambda: time.monotonic() >= end, deadline + T,
+                        f'{T:g} s of wall-clock time passing')
+            kept = collector.rows
+        else:
+            _spin_until(executor, lambda: collector.last_t > T + TIME_EPS, deadline,
+                        f'the simulated time reaching {T:g} s')
+            kept = [r for r in collector.rows if r[0] <= T + TIME_EPS]
         t2 = time.monotonic()
-        rows = np.array([r for r in collector.rows if r[0] <= T + TIME_EPS],
-                        dtype=float).reshape(-1, len(STATE_FIELDS))
+        rows = np.array(kept, dtype=float).reshape(-1, len(STATE_FIELDS))
         link = emulator.drive.link
         return GraphResult(rows=rows, duration=T, wall_time=t2 - t1, setup_time=t1 - t0,
                            frames_sent=link.sent, frames_lost=link.lost,
