@@ -80,7 +80,12 @@ def cmd_compare(args: argparse.Namespace) -> int:
     from vfo_avoid_ros.core.metrics import compute_metrics, format_table
     from vfo_avoid_ros.figures import compare_figures
 
-    runs = {Path(b).name: load_run(Path(b)) for b in args.bags}
+    names = [Path(b).name for b in args.bags]
+    labels = names if len(set(names)) == len(names) else [
+        f'{Path(b).parent.name}/{Path(b).name}' for b in args.bags]
+    if len(set(labels)) != len(labels):
+        labels = list(args.bags)
+    runs = {label: load_run(Path(b)) for label, b in zip(labels, args.bags)}
     table = {label: compute_metrics(r.trace, r.obstacles, omega_max=r.omega_max)
              for label, r in runs.items()}
     print(format_table(table))
@@ -88,6 +93,30 @@ def cmd_compare(args: argparse.Namespace) -> int:
         first = next(iter(runs.values()))
         compare_figures({k: r.trace for k, r in runs.items()}, first.obstacles, Path(args.out))
         print(f'wrote figures to {args.out}')
+    return 0
+
+
+def cmd_replay(args: argparse.Namespace) -> int:
+    """Publish a bag with its timing, or re-run a fresh controller on it."""
+    bag = Path(args.bag)
+    if args.rerun_controller:
+        import yaml
+
+        from vfo_avoid_ros.bag.replay import rerun_controller
+        from vfo_avoid_ros.core.experiment import core_values
+
+        params_file = Path(args.params) if args.params else bag.parent / 'params.yaml'
+        if not params_file.exists():
+            raise FileNotFoundError(f'{params_file}: the controller parameters of the run '
+                                    '(give --params)')
+        doc = yaml.safe_load(params_file.read_text()) or {}
+        report = rerun_controller(bag, core_values(doc, 'vfo_controller'))
+        print(report.summary())
+        return 0
+    from vfo_avoid_ros.bag.replay import play
+
+    count = play(bag, args.rate)
+    print(f'published {count} messages')
     return 0
 
 
@@ -126,6 +155,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('bags', nargs='+')
     p.add_argument('--out', help='folder for the overlay figures')
     p.set_defaults(func=cmd_compare)
+    p = sub.add_parser('replay', help='publish a bag with its recorded timing')
+    p.add_argument('bag', help='rosbag2 folder (or .mcap file)')
+    p.add_argument('--rate', type=float, default=1.0, help='playback speed factor')
+    p.add_argument('--rerun-controller', action='store_true',
+                   help='feed the recorded pose, reference and obstacles to a fresh '
+                        'controller and report the largest difference of its commands')
+    p.add_argument('--params', help='parameter file of that controller (default: '
+                   'params.yaml beside the bag, as vfo_avoid experiment writes it)')
+    p.set_defaults(func=cmd_replay)
     p = sub.add_parser('recover', help='make a valid bag of what a crash left')
     p.add_argument('path', help='bag folder or .mcap file left by a crash')
     p.add_argument('--out', required=True, help='folder of the recovered bag')

@@ -49,6 +49,7 @@ def run_experiment(config: Path, out: Path, duration: Optional[float] = None,
     if bag.exists():
         shutil.rmtree(bag)
     out.mkdir(parents=True, exist_ok=True)
+    shutil.copyfile(config, out / 'params.yaml')  # what `replay --rerun-controller` reuses
     bar = tqdm(total=round(T), unit='s', desc=config.stem, leave=False,
                disable=not (progress and sys.stderr.isatty()))
 

@@ -1,0 +1,221 @@
+"""Replay a bag onto the ROS graph, and re-run a fresh controller on a recorded run.
+
+``play`` publishes every recorded message (the serialized bytes as stored) on its topic
+with the recorded timing, as ``ros2 bag play`` does: latched topics as transient local,
+/clock best effort, the rest reliable.
+
+``rerun_controller`` feeds the recorded reference, obstacles, /clock and poses to a new
+``vfo_controller`` node (trigger ``pose``, simulated time), one pose at a time, and
+compares each answer with the wheel_velocities recorded after that pose. A bag recorded
+in lockstep simulated time reproduces exactly.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+from pathlib import Path
+import time
+from typing import Any, Dict, Iterator, List, Mapping, NamedTuple, Optional, Tuple
+
+from mcap.reader import make_reader
+import numpy as np
+import rclpy
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.serialization import deserialize_message, serialize_message
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Float64MultiArray
+
+from vfo_avoid_ros.bag.reader import mcap_files
+from vfo_avoid_ros.nodes import qos
+from vfo_avoid_ros.nodes.recorder import LATCHED_TOPICS, message_class
+
+
+class RawMessage(NamedTuple):
+    """One stored message: topic, type, receive time [ns] and its CDR bytes."""
+
+    topic: str
+    msgtype: str
+    log_time: int
+    data: bytes
+
+
+def raw_messages(bag: Path) -> Iterator[RawMessage]:
+    """The bag's messages in receive-time order, undecoded."""
+    for path in mcap_files(bag):
+        with path.open('rb') as stream:
+            reader = make_reader(stream)
+            for schema, channel, message in reader.iter_messages(log_time_order=True):
+                yield RawMessage(channel.topic, schema.name, message.log_time,
+                                 bytes(message.data))
+
+
+def _leaf(topic: str) -> str:
+    return topic.rsplit('/', 1)[-1]
+
+
+def _profile(topic: str):
+    if topic == '/clock':
+        return qos.CLOCK
+    return qos.LATCHED if _leaf(topic) in LATCHED_TOPICS else qos.RELIABLE
+
+
+class BagPlayer(Node):
+    """Publishes raw messages on publishers made on first use."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__('bag_player', start_parameter_services=False, **kwargs)
+        self._by_topic: Dict[str, Any] = {}
+
+    def publish_raw(self, msg: RawMessage) -> None:
+        pub = self._by_topic.get(msg.topic)
+        if pub is None:
+            pub = self.create_publisher(message_class(msg.msgtype), msg.topic,
+                                        _profile(msg.topic))
+            self._by_topic[msg.topic] = pub
+        pub.publish(msg.data)
+
+
+def play(bag: Path, rate: float = 1.0, context: Optional[Context] = None,
+         topics: Optional[List[str]] = None) -> int:
+    """Publish the bag with its recorded timing scaled by 1 / rate; return the count."""
+    if rate <= 0.0 or not math.isfinite(rate):
+        raise ValueError('rate must be a positive number')
+    own = context is None
+    if own:
+        context = Context()
+        rclpy.init(context=context)
+    player = BagPlayer(context=context)
+    count = 0
+    try:
+        start_wall = time.monotonic()
+        first: Optional[int] = None
+        for msg in raw_messages(bag):
+            if topics and msg.topic not in topics and _leaf(msg.topic) not in topics:
+                continue
+            first = msg.log_time if first is None else first
+            delay = start_wall + (msg.log_time - first) * 1e-9 / rate - time.monotonic()
+            if delay > 0.0:
+                time.sleep(delay)
+            player.publish_raw(msg)
+            count += 1
+    finally:
+        player.destroy_node()
+        if own:
+            rclpy.try_shutdown(context=context)
+    return count
+
+
+@dataclass
+class RerunReport:
+    """How a fresh controller's commands compare with the recorded ones."""
+
+    compared: int
+    unanswered: int
+    max_abs_difference: float
+
+    def summary(self) -> str:
+        return (f'compared {self.compared} commands ({self.unanswered} poses unanswered); '
+                f'largest difference from the recorded wheel_velocities: '
+                f'{self.max_abs_difference:.3g} rad/s')
+
+
+def pose_command_pairs(messages: List[RawMessage]) -> List[Tuple[RawMessage, RawMessage,
+                                                                  Optional[RawMessage]]]:
+    """(pose, recorded command after it, latest /clock before it) in recorded order."""
+    pairs = []
+    clock = None
+    pending = None
+    for m in messages:
+        leaf = _leaf(m.topic)
+        if m.topic == '/clock':
+            clock = m
+        elif leaf == 'pose':
+            pending = (m, clock)
+        elif leaf == 'wheel_velocities' and pending is not None:
+            pairs.append((pending[0], m, pending[1]))
+            pending = None
+    return pairs
+
+
+class _Feeder(Node):
+    """Publishes the recorded inputs and keeps the controller's answers."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__('rerun_feeder', start_parameter_services=False, **kwargs)
+        self.player = BagPlayer(context=kwargs['context'], namespace=kwargs.get('namespace', ''))
+        self.answers: List[Tuple[float, float]] = []
+        self.create_subscription(Float64MultiArray, 'wheel_velocities', self._on_command,
+                                 qos.RELIABLE)
+
+    def _on_command(self, msg: Float64MultiArray) -> None:
+        self.answers.append(tuple(msg.data))
+
+
+def _spin_until(executor: SingleThreadedExecutor, done, timeout: float) -> bool:
+    end = time.monotonic() + timeout
+    while not done():
+        if time.monotonic() > end:
+            return False
+        executor.spin_once(timeout_sec=0.05)
+    return True
+
+
+def rerun_controller(bag: Path, controller_params: Mapping[str, Any],
+                     context: Optional[Context] = None, timeout: float = 2.0) -> RerunReport:
+    """Re-run a new controller node on the bag's inputs and compare its commands."""
+    from vfo_avoid_ros.nodes.controller import ControllerNode
+    from vfo_avoid_ros.nodes.params import parameter_overrides
+
+    messages = list(raw_messages(bag))
+    pairs = pose_command_pairs(messages)
+    own = context is None
+    if own:
+        context = Context()
+        rclpy.init(context=context)
+    params = dict(controller_params, use_sim_time=True, trigger='pose')
+    executor = SingleThreadedExecutor(context=context)
+    feeder = _Feeder(context=context)
+    controller = ControllerNode(context=context,
+                                parameter_overrides=parameter_overrides(params))
+    for node in (feeder, feeder.player, controller):
+        executor.add_node(node)
+    worst, unanswered = 0.0, 0
+    try:
+        for m in messages:
+            if _leaf(m.topic) in ('reference', 'obstacles'):
+                feeder.player.publish_raw(m)
+        if not _spin_until(executor, lambda: controller.ready, 10.0):
+            raise RuntimeError('the controller did not accept the recorded reference and '
+                               'obstacles')
+        clock_class = message_class('rosgraph_msgs/msg/Clock')
+        for pose, recorded, clock in pairs:
+            if clock is None:  # no /clock recorded: time the controller by the pose stamp
+                stamp = deserialize_message(pose.data, message_class(pose.msgtype)).header.stamp
+                clock = RawMessage('/clock', 'rosgraph_msgs/msg/Clock', 0,
+                                   serialize_message(Clock(clock=stamp)))
+            t = deserialize_message(clock.data, clock_class).clock
+            target = t.sec * 10**9 + t.nanosec
+            feeder.player.publish_raw(clock)
+            _spin_until(executor, lambda target=target:
+                        controller.get_clock().now().nanoseconds >= target, timeout)
+            before = len(feeder.answers)
+            feeder.player.publish_raw(pose)
+            if not _spin_until(executor, lambda before=before: len(feeder.answers) > before,
+                               timeout):
+                unanswered += 1
+                continue
+            ours = np.asarray(feeder.answers[before], dtype=float)
+            theirs = np.asarray(deserialize_message(recorded.data, Float64MultiArray).data)
+            worst = max(worst, float(np.max(np.abs(ours - theirs))))
+    finally:
+        for node in (controller, feeder.player, feeder):
+            executor.remove_node(node)
+            node.destroy_node()
+        executor.shutdown()
+        if own:
+            rclpy.try_shutdown(context=context)
+    return RerunReport(len(pairs) - unanswered, unanswered, worst)
+
