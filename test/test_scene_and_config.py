@@ -122,3 +122,14 @@ def test_simulate_command_reports_bad_file(tmp_path, capsys):
     bad.write_text('vfo_controller:\n  ros__parameters:\n    k1: -2.0\n')
     assert main(['simulate', str(bad), '--out', str(tmp_path / 'o')]) == 2
     assert 'k1' in capsys.readouterr().err
+
+
+def test_readme_documents_every_parameter():
+    from vfo_avoid_ros.docs import node_parameter_sets
+
+    readme = (CONFIG.parent / 'README.md').read_text()
+    for _, classes in node_parameter_sets():
+        for cls in classes:
+            for f in dataclasses.fields(cls):
+                if f.init:
+                    assert f'`{f.name}`' in readme, f.name

@@ -1,0 +1,58 @@
+"""Markdown tables of every node parameter, generated from the parameter dataclasses.
+
+``python -m vfo_avoid_ros.docs`` prints the tables that the README's Parameters section
+holds; a test checks that the README lists every parameter.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Iterable, List, Tuple, Type
+
+from vfo_avoid_ros.core.params import ControllerParams, DriveParams, ScenarioParams
+
+
+def node_parameter_sets() -> List[Tuple[str, Iterable[Type]]]:
+    """(node name, its parameter dataclasses) for every node of the package."""
+    from vfo_avoid_ros.nodes.controller import ControllerNodeParams
+    from vfo_avoid_ros.nodes.drive_emulator import EmulatorNodeParams
+    from vfo_avoid_ros.nodes.scenario import ScenarioNodeParams
+
+    return [('vfo_controller', (ControllerParams, ControllerNodeParams)),
+            ('mtv3_emulator', (DriveParams, EmulatorNodeParams)),
+            ('scenario', (ScenarioParams, ScenarioNodeParams))]
+
+
+def _default(f: dataclasses.Field) -> str:
+    value = f.default if f.default is not dataclasses.MISSING else f.default_factory()
+    return repr(list(value)) if isinstance(value, tuple) else repr(value)
+
+
+def _range(meta) -> str:
+    if meta.get('choices'):
+        return ', '.join(meta['choices'])
+    low, high = meta.get('low'), meta.get('high')
+    if low is None and high is None:
+        return ''
+    return f'[{low:g}, {high:g}]'
+
+
+def parameter_table(classes: Iterable[Type]) -> str:
+    lines = ['| parameter | default | range | description |', '| --- | --- | --- | --- |']
+    for cls in classes:
+        for f in dataclasses.fields(cls):
+            if not f.init:
+                continue
+            meta = f.metadata
+            desc = meta.get('description', '').replace('|', '\\|')
+            lines.append(f'| `{f.name}` | `{_default(f)}` | {_range(meta)} | {desc} |')
+    return '\n'.join(lines)
+
+
+def main() -> None:
+    for node, classes in node_parameter_sets():
+        print(f'#### `{node}`\n\n{parameter_table(classes)}\n')
+
+
+if __name__ == '__main__':
+    main()
