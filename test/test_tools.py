@@ -3,8 +3,10 @@
 import json
 from pathlib import Path
 import threading
+import time
 
 from conftest import next_domain_id
+from geometry_msgs.msg import PoseStamped
 import numpy as np
 import pytest
 import rclpy
@@ -107,12 +109,10 @@ def test_replay_publishes_every_message_with_its_timing(runs, ros_context):
     bag = runs[1] / 'bag'
     expected = sum(1 for m in raw_messages(bag) if m.topic == '/pose')
     node = rclpy.create_node('replay_listener', context=ros_context)
-    from geometry_msgs.msg import PoseStamped
     got = []
     node.create_subscription(PoseStamped, 'pose', got.append, qos.RELIABLE)
     executor = SingleThreadedExecutor(context=ros_context)
     executor.add_node(node)
-    done = threading.Event()
     stop = threading.Event()
 
     def spin():
@@ -122,10 +122,8 @@ def test_replay_publishes_every_message_with_its_timing(runs, ros_context):
     spinner = threading.Thread(target=spin)
     spinner.start()
     try:
-        import time
-        time.sleep(0.5)  # let discovery happen before the first message
-        count = play(bag, rate=4.0, context=ros_context, topics=['pose'])
-        done.set()
+        count = play(bag, rate=4.0, context=ros_context, topics=['pose'],
+                     wait_for_subscribers=5.0)
         deadline = time.monotonic() + 3.0
         while len(got) < expected and time.monotonic() < deadline:
             time.sleep(0.05)

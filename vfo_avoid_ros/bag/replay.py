@@ -69,18 +69,31 @@ class BagPlayer(Node):
         super().__init__('bag_player', start_parameter_services=False, **kwargs)
         self._by_topic: Dict[str, Any] = {}
 
-    def publish_raw(self, msg: RawMessage) -> None:
-        pub = self._by_topic.get(msg.topic)
+    def publisher_for(self, topic: str, msgtype: str) -> Any:
+        pub = self._by_topic.get(topic)
         if pub is None:
-            pub = self.create_publisher(message_class(msg.msgtype), msg.topic,
-                                        _profile(msg.topic))
-            self._by_topic[msg.topic] = pub
-        pub.publish(msg.data)
+            pub = self.create_publisher(message_class(msgtype), topic, _profile(topic))
+            self._by_topic[topic] = pub
+        return pub
+
+    def publish_raw(self, msg: RawMessage) -> None:
+        self.publisher_for(msg.topic, msg.msgtype).publish(msg.data)
+
+    def wait_for_subscribers(self, timeout: float) -> None:
+        """Give discovery up to ``timeout`` s to match every publisher with a subscriber."""
+        end = time.monotonic() + timeout
+        while time.monotonic() < end and any(
+                p.get_subscription_count() == 0 for p in self._by_topic.values()):
+            time.sleep(0.01)
 
 
 def play(bag: Path, rate: float = 1.0, context: Optional[Context] = None,
-         topics: Optional[List[str]] = None) -> int:
-    """Publish the bag with its recorded timing scaled by 1 / rate; return the count."""
+         topics: Optional[List[str]] = None, wait_for_subscribers: float = 1.0) -> int:
+    """Publish the bag with its recorded timing scaled by 1 / rate; return the count.
+
+    All publishers are made first; playback starts once each has a subscriber, or after
+    ``wait_for_subscribers`` seconds, so that the first messages are not lost to discovery.
+    """
     if rate <= 0.0 or not math.isfinite(rate):
         raise ValueError('rate must be a positive number')
     own = context is None
@@ -89,11 +102,19 @@ def play(bag: Path, rate: float = 1.0, context: Optional[Context] = None,
         rclpy.init(context=context)
     player = BagPlayer(context=context)
     count = 0
+
+    def wanted(msg: RawMessage) -> bool:
+        return not topics or msg.topic in topics or _leaf(msg.topic) in topics
+
     try:
+        for msg in raw_messages(bag):
+            if wanted(msg):
+                player.publisher_for(msg.topic, msg.msgtype)
+        player.wait_for_subscribers(wait_for_subscribers)
         start_wall = time.monotonic()
         first: Optional[int] = None
         for msg in raw_messages(bag):
-            if topics and msg.topic not in topics and _leaf(msg.topic) not in topics:
+            if not wanted(msg):
                 continue
             first = msg.log_time if first is None else first
             delay = start_wall + (msg.log_time - first) * 1e-9 / rate - time.monotonic()
