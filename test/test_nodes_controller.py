@@ -10,7 +10,6 @@ import sys
 
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path
-from nodes_harness import Harness
 import numpy as np
 import pytest
 from rcl_interfaces.msg import ParameterType
@@ -37,6 +36,8 @@ from vfo_avoid_ros.nodes.convert import (
     state_labels,
     time_msg,
 )
+
+from nodes_harness import Harness
 
 SEC = 1_000_000_000
 OBSTACLE = [0.48, -0.3, 0.1, 0.3]

@@ -5,7 +5,6 @@ from __future__ import annotations
 import math
 
 from geometry_msgs.msg import PoseStamped
-from nodes_harness import Harness
 import numpy as np
 import pytest
 from rclpy.parameter import Parameter
@@ -19,6 +18,8 @@ from vfo_avoid_ros.core.vision import VisionSensor
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.convert import pose_from_msg, stamp_ns, wheels_msg
 from vfo_avoid_ros.nodes.drive_emulator import JOINT_NAMES, EmulatorNode
+
+from nodes_harness import Harness
 
 DRIVE = {'frame_loss': 0.2, 'seed': 3, 'initial_pose': [0.1, -0.2, 0.5], 'pose_latency': 0.01}
 

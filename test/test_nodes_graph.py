@@ -5,7 +5,6 @@ from __future__ import annotations
 from pathlib import Path
 import time
 
-from nodes_harness import Harness
 import numpy as np
 import pytest
 from rclpy.node import Node
@@ -23,6 +22,8 @@ from vfo_avoid_ros.nodes.drive_emulator import EmulatorNode
 from vfo_avoid_ros.nodes.graph import run_lockstep
 from vfo_avoid_ros.nodes.params import parameter_overrides
 from vfo_avoid_ros.nodes.scenario import ScenarioNode
+
+from nodes_harness import Harness
 
 CONFIG = Path(__file__).resolve().parents[1] / 'config' / 'experiment1.yaml'
 

@@ -5,7 +5,6 @@ from pathlib import Path
 import threading
 import time
 
-from conftest import next_domain_id
 from geometry_msgs.msg import PoseStamped
 import numpy as np
 import pytest
@@ -19,6 +18,8 @@ from vfo_avoid_ros.bag.replay import play, raw_messages
 from vfo_avoid_ros.cli import main
 from vfo_avoid_ros.core.metrics import SUMMARY_KEYS
 from vfo_avoid_ros.nodes import qos
+
+from conftest import next_domain_id
 
 CONFIG = Path(__file__).resolve().parents[1] / 'config'
 
