@@ -1,0 +1,44 @@
+"""Delay compensation on experiment 5: 22 ms and 60 ms delay, with and without it.
+
+Prints a table and writes benchmarks/beyond.json: min clearance, peak ||w||, chattering
+(sign changes of u1 per second, total variation of the wheel commands), RMS tracking
+error outside D and final error. Run: python benchmarks/beyond.py
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+
+from vfo_avoid_ros.core.experiment import load_experiment
+from vfo_avoid_ros.core.metrics import compute_metrics
+from vfo_avoid_ros.core.simulator import simulate
+
+ROOT = Path(__file__).resolve().parents[1]
+KEYS = ('min_clearance_m', 'peak_w_norm', 'u1_sign_changes_per_s', 'wheel_total_variation',
+        'rms_error_outside_m', 'final_error_m')
+
+
+def run(delay: float, compensate: bool) -> dict:
+    base = load_experiment(ROOT / 'config' / 'experiment5.yaml')
+    exp = dataclasses.replace(
+        base, drive=dataclasses.replace(base.drive, transport_delay=delay),
+        controller=dataclasses.replace(base.controller, delay_compensation=compensate,
+                                       expected_delay=delay))
+    result = simulate(exp)
+    m = compute_metrics(result.trace, result.obstacles, omega_max=40.0)
+    return {k: m[k] for k in KEYS}
+
+
+def main() -> None:
+    rows = {f'{int(d * 1000)} ms, {"with" if c else "without"} compensation': run(d, c)
+            for d in (0.022, 0.06) for c in (False, True)}
+    print(f'{"run":<32}' + ''.join(f'{k:>24}' for k in KEYS))
+    for label, row in rows.items():
+        print(f'{label:<32}' + ''.join(f'{row[k]:>24.4g}' for k in KEYS))
+    (ROOT / 'benchmarks' / 'beyond.json').write_text(json.dumps(rows, indent=2) + '\n')
+
+
+if __name__ == '__main__':
+    main()
