@@ -89,7 +89,7 @@ def deadlocks(scenes: int, seed: int) -> Dict[str, Any]:
             exp = dataclasses.replace(exp, controller=dataclasses.replace(
                 exp.controller, advance_out_of_d=advance))
             outcome = evaluate(exp, seed, k)
-            count += outcome.ends_in_gamma
+            count += outcome.deadlocked
             collisions += outcome.collisions
         out['with' if advance else 'without'] = {'scenes': scenes, 'deadlocks': count,
                                                  'collisions': collisions}
@@ -102,7 +102,16 @@ def main() -> None:
     parser.add_argument('--sweep-scenes', type=int, default=60)
     parser.add_argument('--deadlock-scenes', type=int, default=100)
     parser.add_argument('--seed', type=int, default=1)
+    parser.add_argument('--only-deadlocks', action='store_true',
+                        help='rerun only the deadlock count and update montecarlo.json')
     args = parser.parse_args()
+    path = ROOT / 'benchmarks' / 'montecarlo.json'
+    if args.only_deadlocks:
+        results = json.loads(path.read_text())
+        results['deadlock_free_freezing'] = deadlocks(args.deadlock_scenes, args.seed + 2)
+        print(results['deadlock_free_freezing'])
+        path.write_text(json.dumps(results, indent=2) + '\n')
+        return
     results = campaign(args.scenes, args.seed)
     results['fault_sweep'] = sweep(args.sweep_scenes, args.seed + 1)
     results['deadlock_free_freezing'] = deadlocks(args.deadlock_scenes, args.seed + 2)

@@ -21,6 +21,8 @@ from .simulator import simulate
 #: ||e|| below this within ``CONVERGE_WINDOW`` s of the last exit from Gamma = converged.
 CONVERGE_EPS = 0.01
 CONVERGE_WINDOW = 20.0
+#: a run that ends after this long without leaving Gamma is a deadlock [s]
+DEADLOCK_TIME = 10.0
 
 
 @dataclass
@@ -35,6 +37,7 @@ class SceneOutcome:
     min_clearance: float
     converged: bool
     ends_in_gamma: bool
+    deadlocked: bool     # in Gamma for the last DEADLOCK_TIME seconds of the run
     saddle_events: int
 
 
@@ -58,8 +61,8 @@ class CampaignReport:
 
     @property
     def deadlocks(self) -> int:
-        """Runs that end at rest inside Gamma (a frozen reference held inside D)."""
-        return sum(o.ends_in_gamma for o in self.outcomes)
+        """Runs stuck in Gamma for their last DEADLOCK_TIME seconds (held inside D)."""
+        return sum(o.deadlocked for o in self.outcomes)
 
     @property
     def min_clearance(self) -> float:
@@ -96,9 +99,12 @@ def evaluate(experiment: Experiment, seed: int = 0, index: int = 0) -> SceneOutc
     k = convergence_index(err, CONVERGE_EPS, start=min(last, len(err) - 1))
     converged = (not in_gamma[-1] and k is not None
                  and t[k] - (t[last] if last < len(t) else t[-1]) <= CONVERGE_WINDOW)
+    outside = np.flatnonzero(~in_gamma)
+    stuck_since = t[outside[-1] + 1] if outside.size and outside[-1] + 1 < len(t) else t[0]
+    deadlocked = bool(in_gamma[-1] and t[-1] - stuck_since >= DEADLOCK_TIME)
     return SceneOutcome(seed, index, experiment.controller.freeze_mode, len(obstacles),
                         collisions, float(np.min(l - obstacles.r)) if len(obstacles) else
-                        float('inf'), bool(converged), bool(in_gamma[-1]),
+                        float('inf'), bool(converged), bool(in_gamma[-1]), deadlocked,
                         len(result.saddle_events))
 
 
