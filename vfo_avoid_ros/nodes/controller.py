@@ -236,7 +236,7 @@ class ControllerNode(Node):
                           f'the pose stamp is {-age:.3f} s ahead of the node clock (check '
                           'use_sim_time)')
         else:
-            self._publish(self.controller.step(t, x, y, theta))
+            self._publish(self.controller.step(t, x, y, theta, now))
 
     def _publish(self, out: ControlOutput, detail: str = '') -> None:
         """Guard, publish wheel_velocities and controller_state of one step."""
