@@ -1,5 +1,8 @@
 """Delay compensation on experiment 5: 22 ms and 60 ms delay, with and without it.
 
+Also with the sampled-data limit of the APF gain (core.vfo.limit_sampled_gain), alone
+and together with the compensation.
+
 Prints a table and writes benchmarks/beyond.json: min clearance, peak ||w||, chattering
 (sign changes of u1 per second, total variation of the wheel commands), RMS tracking
 error outside D and final error. Run: python benchmarks/beyond.py
@@ -20,12 +23,12 @@ KEYS = ('min_clearance_m', 'peak_w_norm', 'u1_sign_changes_per_s', 'wheel_total_
         'rms_error_outside_m', 'final_error_m')
 
 
-def run(delay: float, compensate: bool) -> dict:
+def run(delay: float, compensate: bool, limit: bool = False) -> dict:
     base = load_experiment(ROOT / 'config' / 'experiment5.yaml')
     exp = dataclasses.replace(
         base, drive=dataclasses.replace(base.drive, transport_delay=delay),
         controller=dataclasses.replace(base.controller, delay_compensation=compensate,
-                                       expected_delay=delay))
+                                       expected_delay=delay, sampled_apf_limit=limit))
     result = simulate(exp)
     m = compute_metrics(result.trace, result.obstacles, omega_max=40.0)
     return {k: m[k] for k in KEYS}
@@ -34,9 +37,12 @@ def run(delay: float, compensate: bool) -> dict:
 def main() -> None:
     rows = {f'{int(d * 1000)} ms, {"with" if c else "without"} compensation': run(d, c)
             for d in (0.022, 0.06) for c in (False, True)}
-    print(f'{"run":<32}' + ''.join(f'{k:>24}' for k in KEYS))
+    for d in (0.022, 0.06):
+        rows[f'{int(d * 1000)} ms, sampled-data limit only'] = run(d, False, True)
+        rows[f'{int(d * 1000)} ms, compensation + sampled-data limit'] = run(d, True, True)
+    print(f'{"run":<44}' + ''.join(f'{k:>24}' for k in KEYS))
     for label, row in rows.items():
-        print(f'{label:<32}' + ''.join(f'{row[k]:>24.4g}' for k in KEYS))
+        print(f'{label:<44}' + ''.join(f'{row[k]:>24.4g}' for k in KEYS))
     (ROOT / 'benchmarks' / 'beyond.json').write_text(json.dumps(rows, indent=2) + '\n')
 
 

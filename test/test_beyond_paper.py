@@ -7,11 +7,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from vfo_avoid_ros.core.apf import Obstacles, apf_terms
 from vfo_avoid_ros.core.experiment import load_experiment
 from vfo_avoid_ros.core.kinematics import integrate_unicycle
 from vfo_avoid_ros.core.predictor import DelayPredictor
 from vfo_avoid_ros.core.scene import check_scene
 from vfo_avoid_ros.core.simulator import build_controller, simulate
+from vfo_avoid_ros.core.vfo import limit_sampled_gain
 from vfo_avoid_ros.core.wheels import wheels_to_unicycle
 
 CONFIG = Path(__file__).resolve().parents[1] / 'config'
@@ -77,3 +79,29 @@ def test_advance_has_no_effect_when_a1_holds():
         exp.controller, advance_out_of_d=a)), 20.0).trace for a in (False, True)]
     assert np.array_equal(runs[0]['omega_R_cmd'], runs[1]['omega_R_cmd'])
 
+
+
+def test_sampled_gain_limit_caps_the_one_sample_gain():
+    obs = Obstacles.from_array(np.array([[0.0, 0.0, 0.1, 0.3]]))
+    near = apf_terms(0.105, 0.0, obs)             # stiff: V'' is huge next to r
+    theta = 0.0                                    # heading along the gradient
+    gain = (1.0 / 45.0) * 1.0 * (1.0 + near.hxx)
+    assert gain > 1.0
+    assert limit_sampled_gain(0.3, theta, near, 1.0, 1.0 / 45.0) == pytest.approx(0.3 / gain)
+    far = apf_terms(0.29, 0.0, obs)                # soft: the law is untouched
+    assert limit_sampled_gain(0.3, theta, far, 1.0, 1.0 / 45.0) == 0.3
+
+
+def test_compensation_with_sampled_limit_at_60ms_beats_the_paper_at_22ms():
+    """The goal of the delay-compensation work, on experiment 5 (benchmarks/beyond.py)."""
+    import sys
+    sys.path.insert(0, str(CONFIG.parent / 'benchmarks'))
+    from beyond import run
+
+    paper = run(0.022, False)
+    ours = run(0.06, True, True)
+    assert ours['min_clearance_m'] >= paper['min_clearance_m']
+    assert ours['peak_w_norm'] <= paper['peak_w_norm']
+    assert ours['u1_sign_changes_per_s'] <= paper['u1_sign_changes_per_s']
+    assert ours['wheel_total_variation'] <= paper['wheel_total_variation']
+    assert ours['rms_error_outside_m'] <= paper['rms_error_outside_m']

@@ -24,7 +24,7 @@ from .predictor import DelayPredictor
 from .reference_types import Reference
 from .saddle import SaddleEscape
 from .trace import STATE_FIELDS
-from .vfo import vfo_law
+from .vfo import limit_sampled_gain, vfo_law
 from .wheels import scale_wheels, unicycle_to_wheels
 
 NAN = float('nan')
@@ -149,6 +149,8 @@ class VfoController:
             ref = ref.shifted(ox, oy)
             law = vfo_law(x, y, theta_c, ref, apf, p.k1, p.kp, self._theta_a, p.h_epsilon)
         u1, u2 = law.u1, law.u2
+        if p.sampled_apf_limit and apf.in_gamma:
+            u2 = limit_sampled_gain(u2, theta_c, apf, p.kp, 1.0 / p.control_rate)
         reason = None
         if scheduled.finished and not scheduled.frozen:
             # End of a finite reference: come to rest at the final point (hysteresis 2x).

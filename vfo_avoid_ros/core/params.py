@@ -69,6 +69,10 @@ class ControllerParams:
         True, 'deadlock-free freezing: a held reference inside a zone D moves forward to '
         'the first trajectory point outside every D (beyond the paper; no effect when A1 '
         'holds)')
+    sampled_apf_limit: bool = param(
+        False, 'beyond the paper: in Gamma, scale u2 so that the one-sample gain '
+        'T kp (1 + n^T H n) of the position loop along the heading stays <= 1 (H: APF '
+        'Hessian), removing the chattering that the APF stiffness causes at 45 Hz')
     delay_compensation: bool = param(
         False, 'predict the pose at the time the command acts (beyond the paper)')
     expected_delay: float = param(

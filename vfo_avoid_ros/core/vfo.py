@@ -40,6 +40,23 @@ class VfoOutput(NamedTuple):
         return math.hypot(self.h2, self.h3)
 
 
+def limit_sampled_gain(u2: float, theta: float, apf: ApfTerms, kp: float,
+                       period: float) -> float:
+    """Scale u2 so the sampled position loop along the heading cannot overshoot.
+
+    Beyond the paper. Along the heading n = [cos theta, sin theta], one control period
+    of u2 = kp (E . n) + ... changes E . n by -period kp (1 + n^T H n) (E . n), with H the
+    APF Hessian (the Jacobian of w). Near an obstacle H grows like 1 / (l - r)^2, and
+    once that one-sample gain passes 2 the loop oscillates from sample to sample: the
+    chattering of experiments 1 and 5, which an ideal, delay-free drive shows too. Keeping
+    the gain <= 1 (no overshoot within a sample) removes it; outside Gamma H = 0 and the
+    law is untouched.
+    """
+    c, s = math.cos(theta), math.sin(theta)
+    gain = period * kp * (1.0 + apf.hxx * c * c + 2.0 * apf.hxy * c * s + apf.hyy * s * s)
+    return u2 / gain if gain > 1.0 else u2
+
+
 def vfo_law(x: float, y: float, theta: float, ref: ReferenceSample, apf: ApfTerms,
             k1: float, kp: float, theta_a_prev: Optional[float],
             h_epsilon: float = 1e-9) -> VfoOutput:
