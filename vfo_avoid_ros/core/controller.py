@@ -53,7 +53,7 @@ class VfoController:
         self.schedule: Optional[ReferenceSchedule] = None
         self.saddle = SaddleEscape()
         self.predictor = DelayPredictor(params.expected_delay, params.wheel_radius,
-                                        params.wheel_base)
+                                        params.wheel_base)  # configured by set_params
         self._theta_a: Optional[float] = None
         self._theta: Optional[float] = None
         self._at_goal = False
@@ -68,10 +68,9 @@ class VfoController:
         self.saddle.offset = params.saddle_offset
         self.saddle.enabled = params.saddle_escape
         self._configure_schedule()
-        if hasattr(self, 'predictor'):
-            self.predictor.delay = params.expected_delay
-            self.predictor.wheel_radius = params.wheel_radius
-            self.predictor.wheel_base = params.wheel_base
+        self.predictor.delay = params.expected_delay
+        self.predictor.wheel_radius = params.wheel_radius
+        self.predictor.wheel_base = params.wheel_base
 
     def set_reference(self, reference: Reference, start_time: float = 0.0) -> None:
         """Track a new reference whose time 0 is clock time ``start_time``."""
@@ -108,6 +107,16 @@ class VfoController:
             row[STATE_FIELDS.index(name)] = value
         return ControlOutput(0.0, 0.0, tuple(row), reason)
 
+    def _predicted(self, t: float, pose: Tuple[float, float, float], t_law: float,
+                   apf: ApfTerms) -> Tuple[float, float, float, ApfTerms]:
+        """The pose predicted for t_law and its APF terms (the measured ones if the
+        prediction falls inside Delta, where the APF is undefined)."""
+        x, y, theta = self.predictor.predict(t, pose, t_law)
+        predicted = apf_terms(x, y, self.obstacles)
+        if predicted.in_delta:
+            return (*pose, apf)
+        return x, y, theta, predicted
+
     def step(self, t: float, x: float, y: float, theta: float,
              now: Optional[float] = None) -> ControlOutput:
         """Compute the wheel commands for the pose (x, y, theta) measured at time t.
@@ -131,11 +140,7 @@ class VfoController:
         t_law = t
         if p.delay_compensation:
             t_law = now + p.expected_delay
-            x, y, theta = self.predictor.predict(t, pose, t_law)
-            apf = apf_terms(x, y, self.obstacles)
-            if apf.in_delta:
-                apf = apf_terms(*pose[:2], self.obstacles)
-                x, y, theta = pose
+            x, y, theta, apf = self._predicted(t, pose, t_law, apf)
         theta_c = unwrap_towards(theta, self._theta)
         scheduled = self.schedule(t_law, apf.in_gamma)
         ref = scheduled.sample
