@@ -17,7 +17,7 @@ from typing import Optional, Tuple
 import numpy as np
 
 from .angles import unwrap_towards
-from .apf import Obstacles, apf_terms
+from .apf import ApfTerms, Obstacles, apf_terms
 from .freeze import ReferenceSchedule
 from .params import ControllerParams
 from .predictor import DelayPredictor
