@@ -96,3 +96,10 @@ def test_vectorised_sum_equals_single_obstacle_terms():
 def test_invalid_obstacles_rejected(row):
     with pytest.raises(ValueError):
         Obstacles.from_array(np.array([row], dtype=float))
+
+
+def test_rim_of_delta_in_double_precision_counts_as_delta():
+    """(l - r) / (l - R) can underflow to 0 (found by the fuzzer): no division by zero."""
+    obs = Obstacles.from_array(np.array([[0.0, 0.0, 1.0, 1e308]]))
+    terms = apf_terms(math.nextafter(1.0, 2.0), 0.0, obs)
+    assert terms.in_delta

@@ -97,10 +97,8 @@ def test_ten_thousand_obstacle_rows(fuzzer):
     assert len(fuzzer.node.controller.obstacles) == 1
 
 
-# -- a known failure (strict: once fixed it turns into an error; then drop the marker) -----
-@pytest.mark.xfail(strict=True, reason='core.apf.potential_derivatives: expm1(z) underflows '
-                   'to 0 when (l - r) / (l - R) is below the smallest double: '
-                   'ZeroDivisionError escapes the pose callback')
+# -- found by the fuzzer: expm1(z) underflowed to 0 when (l - r) / (l - R) was below the
+# smallest double, and a ZeroDivisionError escaped the pose callback
 def test_a_pose_at_the_edge_of_an_enormous_zone_does_not_raise(fuzzer):
     fuzzer.restore()
     items = [ObstaclesInput((0.0, 0.0, 1.0, 1e308)), pose(math.nextafter(1.0, 2.0), 0.0)]

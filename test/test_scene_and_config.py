@@ -133,3 +133,19 @@ def test_readme_documents_every_parameter():
             for f in dataclasses.fields(cls):
                 if f.init:
                     assert f'`{f.name}`' in readme, f.name
+
+
+def test_scene_checks_summarise_large_obstacle_lists():
+    rng = np.random.default_rng(0)
+    rows = np.column_stack([rng.uniform(0, 10, (3000, 2)), np.full(3000, 0.1),
+                            np.full(3000, 0.3)])
+    obstacles = Obstacles.from_array(rows)
+    ref = make_reference(ScenarioParams(trajectory='circle', amplitude=(3.0, 0.0),
+                                        center=(5.0, 5.0), frequency=(0.05, 0.0)))
+    issues = check_scene(obstacles, ref, horizon=3600.0, omega_wheel_max=40.0,
+                         wheel_radius=0.026, delay=0.022)
+    assert sorted(i.code for i in issues) == ['A1', 'A3']   # one summary per finding
+    a3 = next(i for i in issues if i.code == 'A3')
+    d = np.hypot(rows[:, None, 0] - rows[None, :, 0], rows[:, None, 1] - rows[None, :, 1])
+    pairs = int(np.sum(np.triu(d < 0.6, k=1)))
+    assert f'for {pairs} obstacle pair(s)' in a3.message

@@ -31,7 +31,8 @@ class Obstacles:
     R2: np.ndarray = field(init=False, repr=False)  # R_i^2, for the screening pass
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, 'R2', self.R * self.R)
+        with np.errstate(over='ignore'):  # an absurd R squares to inf: still correct
+            object.__setattr__(self, 'R2', self.R * self.R)
 
     @classmethod
     def from_array(cls, rows: np.ndarray) -> 'Obstacles':
@@ -129,11 +130,11 @@ def apf_terms(x: float, y: float, obstacles: Obstacles) -> ApfTerms:
     for i in near.tolist():
         ex, ey = float(dx[i]), float(dy[i])
         l = math.sqrt(ex * ex + ey * ey)
-        r = float(obstacles.r[i])
-        if l <= r:
+        r, R = float(obstacles.r[i]), float(obstacles.R[i])
+        if l <= r or (l - r) / (l - R) == 0.0:  # in Delta, or on its rim to double precision
             nan = float('nan')
             return ApfTerms(nan, nan, nan, nan, nan, False, True, near, float('inf'))
-        V, dV, ddV = potential_derivatives(l, r, float(obstacles.R[i]), math.exp, math.expm1)
+        V, dV, ddV = potential_derivatives(l, r, R, math.exp, math.expm1)
         nx, ny = ex / l, ey / l
         tangential = dV / l
         radial = ddV - tangential

@@ -15,6 +15,7 @@ import math
 from typing import List, Optional, Sequence
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from .apf import Obstacles
 from .reference_types import Reference
@@ -35,53 +36,84 @@ class SceneIssue:
         return f'{self.level}: {self.code}: {self.message}'
 
 
+def _listed(indices: Sequence, limit: int = 10) -> str:
+    """'3, 7, 9' or '3, 7, ... (1200 in all)': findings are summarised, never flooded."""
+    items = [str(i) for i in list(indices)[:limit]]
+    more = len(indices) - limit
+    return ', '.join(items) + (f', ... ({len(indices)} in all)' if more > 0 else '')
+
+
+def overlapping_pairs(obstacles: Obstacles) -> np.ndarray:
+    """(K, 2) index pairs i < j whose zones overlap: ||p_oi - p_oj|| < R_i + R_j.
+
+    A k-d tree finds the candidates within 2 max(R), so 10,000 obstacles cost
+    milliseconds, not the M^2 distances of a dense comparison.
+    """
+    if len(obstacles) < 2:
+        return np.zeros((0, 2), dtype=int)
+    centres = np.column_stack([obstacles.x, obstacles.y])
+    pairs = cKDTree(centres).query_pairs(2.0 * float(obstacles.R.max()), output_type='ndarray')
+    if len(pairs) == 0:
+        return np.zeros((0, 2), dtype=int)
+    i, j = pairs[:, 0], pairs[:, 1]
+    d = np.hypot(obstacles.x[i] - obstacles.x[j], obstacles.y[i] - obstacles.y[j])
+    return pairs[d < obstacles.R[i] + obstacles.R[j]]
+
+
 def check_disjoint(obstacles: Obstacles) -> List[SceneIssue]:
     """A3: D_i and D_j do not overlap (||p_oi - p_oj|| >= R_i + R_j)."""
-    issues = []
-    if len(obstacles) < 2:
-        return issues
-    table = obstacles.as_array()
-    d = np.hypot(table[:, None, 0] - table[None, :, 0], table[:, None, 1] - table[None, :, 1])
-    gap = d - (table[:, None, 3] + table[None, :, 3])
-    for i, j in zip(*np.nonzero(np.triu(gap < 0.0, k=1))):
-        issues.append(SceneIssue(
-            'warning', 'A3', f'zones D of obstacles {i} and {j} overlap by '
-            f'{-gap[i, j]:.3f} m: the APF sum may have local minima (deadlock)'))
-    return issues
+    pairs = overlapping_pairs(obstacles)
+    if len(pairs) == 0:
+        return []
+    names = [f'{i}-{j}' for i, j in sorted(map(tuple, pairs.tolist()))]
+    return [SceneIssue('warning', 'A3', f'zones D overlap for {len(names)} obstacle pair(s) '
+                       f'({_listed(names)}): the APF sum may have local minima (deadlock)')]
 
 
 def check_reference(obstacles: Obstacles, reference: Reference, horizon: float,
                     resolution: float = 0.01) -> List[SceneIssue]:
-    """A1: the reference stays outside every D_i over [0, min(duration, horizon)]."""
+    """A1: the reference stays outside every D_i over [0, min(duration, horizon)].
+
+    The samples of p_d and the obstacle centres go into k-d trees; only pairs closer
+    than max(R) are measured, so an hour of reference against 10,000 obstacles takes
+    about a second and little memory.
+    """
     if len(obstacles) == 0:
         return []
     end = min(reference.duration, horizon)
     t = np.arange(0.0, end + resolution, resolution)
     pts = reference.positions(t)
-    l = np.hypot(pts[:, None, 0] - obstacles.x[None, :], pts[:, None, 1] - obstacles.y[None, :])
-    inside = l < obstacles.R[None, :]
-    issues = []
-    for i in np.flatnonzero(inside.any(axis=0)):
-        first = t[np.argmax(inside[:, i])]
-        issues.append(SceneIssue(
-            'warning', 'A1', f'the reference enters D of obstacle {i} (first at t = '
-            f'{first:.2f} s, closest {l[:, i].min():.3f} m from its centre, R = '
-            f'{obstacles.R[i]:.3f} m): tracking error cannot converge there and a frozen '
-            'reference may deadlock'))
-    return issues
+    centres = np.column_stack([obstacles.x, obstacles.y])
+    near = cKDTree(pts).sparse_distance_matrix(cKDTree(centres), float(obstacles.R.max()),
+                                               output_type='ndarray')
+    inside = near[near['v'] < obstacles.R[near['j']]]
+    if inside.size == 0:
+        return []
+    first = np.full(len(obstacles), np.inf)
+    np.minimum.at(first, inside['j'], t[inside['i']])
+    closest = np.full(len(obstacles), np.inf)
+    np.minimum.at(closest, inside['j'], inside['v'])
+    bad = np.flatnonzero(np.isfinite(first))
+    i = int(bad[np.argmin(first[bad])])
+    return [SceneIssue(
+        'warning', 'A1', f'the reference enters D of {bad.size} obstacle(s) ({_listed(bad)});'
+        f' first obstacle {i} at t = {first[i]:.2f} s, passing {closest[i]:.3f} m from its '
+        f'centre (R = {obstacles.R[i]:.3f} m): tracking error cannot converge there and a '
+        'frozen reference may deadlock')]
 
 
 def check_margin(obstacles: Obstacles, omega_wheel_max: float, wheel_radius: float,
                  control_rate: float, delay: float) -> List[SceneIssue]:
     """Sec. 5: R - r >> 0 compared with the distance covered in one loop at full speed."""
     reach = omega_wheel_max * wheel_radius * (1.0 / control_rate + delay)
-    issues = []
-    for i in np.flatnonzero(obstacles.R - obstacles.r < STOPPING_MARGIN * reach):
-        issues.append(SceneIssue(
-            'warning', 'margin', f'obstacle {i}: R - r = {obstacles.R[i] - obstacles.r[i]:.3f}'
-            f' m is small against {reach:.3f} m covered per control period plus delay at '
-            f'omega_max = {omega_wheel_max:g} rad/s: avoidance is not guaranteed'))
-    return issues
+    small = np.flatnonzero(obstacles.R - obstacles.r < STOPPING_MARGIN * reach)
+    if small.size == 0:
+        return []
+    gap = float(np.min(obstacles.R[small] - obstacles.r[small]))
+    return [SceneIssue(
+        'warning', 'margin', f'{small.size} obstacle(s) ({_listed(small)}) have R - r down '
+        f'to {gap:.3f} m, small against the {reach:.3f} m covered per control period plus '
+        f'delay at omega_max = {omega_wheel_max:g} rad/s: avoidance is not guaranteed')]
 
 
 def check_start(obstacles: Obstacles, x: float, y: float) -> List[SceneIssue]:

@@ -236,7 +236,16 @@ class ControllerNode(Node):
                           f'the pose stamp is {-age:.3f} s ahead of the node clock (check '
                           'use_sim_time)')
         else:
-            self._publish(self.controller.step(t, x, y, theta, now))
+            self._publish(self._step(t, x, y, theta, now))
+
+    def _step(self, t: float, x: float, y: float, theta: float, now: float) -> ControlOutput:
+        """The core's step; should it ever raise, the robot stops instead of the node."""
+        try:
+            return self.controller.step(t, x, y, theta, now)
+        except (ArithmeticError, ValueError) as err:
+            self.get_logger().error(f'control step failed ({err!r}): zero command',
+                                    throttle_duration_sec=THROTTLE)
+            return self.controller.zero(now, (x, y, theta), f'control step failed: {err}')
 
     def _publish(self, out: ControlOutput, detail: str = '') -> None:
         """Guard, publish wheel_velocities and controller_state of one step."""

@@ -12,7 +12,7 @@ import math
 from typing import Optional, Sequence, Tuple
 
 from builtin_interfaces.msg import Time
-from geometry_msgs.msg import Point, PoseStamped, Quaternion
+from geometry_msgs.msg import PoseStamped, Quaternion
 from nav_msgs.msg import Path
 import numpy as np
 from std_msgs.msg import ColorRGBA, Float64MultiArray, MultiArrayDimension
@@ -26,8 +26,6 @@ OBSTACLE_DIMS = ('obstacles', 'fields')
 OBSTACLE_FIELDS = ('x', 'y', 'r', 'R')
 #: separator of the field names in the controller_state layout label
 LABEL_SEPARATOR = ','
-#: points of an obstacle circle marker
-CIRCLE_POINTS = 72
 #: a quaternion whose norm is farther from 1 than this is refused
 QUATERNION_TOLERANCE = 0.1
 
@@ -259,30 +257,31 @@ def state_from_msg(msg: Float64MultiArray) -> Tuple[float, ...]:
 
 
 # -- markers ----------------------------------------------------------------------------
-def _circle(ns: str, i: int, x: float, y: float, radius: float, color: ColorRGBA,
-            width: float, frame_id: str) -> Marker:
+def _disk(ns: str, i: int, x: float, y: float, radius: float, color: ColorRGBA,
+          height: float, frame_id: str) -> Marker:
+    """A flat cylinder of the given radius: no point list, so 10,000 obstacles stay cheap."""
     m = Marker()
     m.header.frame_id = frame_id  # stamp 0: shown with the latest transform
     m.ns, m.id = ns, i
-    m.type, m.action = Marker.LINE_STRIP, Marker.ADD
+    m.type, m.action = Marker.CYLINDER, Marker.ADD
+    m.pose.position.x, m.pose.position.y = float(x), float(y)
+    m.pose.position.z = 0.5 * height
     m.pose.orientation.w = 1.0
-    m.scale.x = width
+    m.scale.x = m.scale.y = 2.0 * float(radius)
+    m.scale.z = height
     m.color = color
-    a = np.linspace(0.0, 2.0 * math.pi, CIRCLE_POINTS + 1)
-    m.points = [Point(x=float(x + radius * math.cos(v)), y=float(y + radius * math.sin(v)),
-                      z=0.0) for v in a]
     return m
 
 
 def obstacle_markers(table: np.ndarray, frame_id: str) -> MarkerArray:
-    """A DELETEALL, then the collision circle r and the APF circle R of each obstacle."""
+    """A DELETEALL, then the collision disk r and the (translucent) APF disk R of each."""
     clear = Marker()
     clear.header.frame_id = frame_id
     clear.action = Marker.DELETEALL
     red = ColorRGBA(r=0.85, g=0.1, b=0.1, a=1.0)
-    orange = ColorRGBA(r=1.0, g=0.55, b=0.0, a=0.8)
+    orange = ColorRGBA(r=1.0, g=0.55, b=0.0, a=0.25)
     markers = [clear]
     for i, (x, y, r, R) in enumerate(np.asarray(table, dtype=float).reshape(-1, 4)):
-        markers.append(_circle('obstacle_r', i, x, y, r, red, 0.01, frame_id))
-        markers.append(_circle('obstacle_R', i, x, y, R, orange, 0.005, frame_id))
+        markers.append(_disk('obstacle_r', i, x, y, r, red, 0.05, frame_id))
+        markers.append(_disk('obstacle_R', i, x, y, R, orange, 0.002, frame_id))
     return MarkerArray(markers=markers)
