@@ -142,3 +142,17 @@ def test_recover_of_a_complete_bag_keeps_every_message(runs, tmp_path, capsys):
     after = sum(1 for _ in raw_messages(tmp_path / 'r'))
     assert before == after > 0
     assert load_run(tmp_path / 'r').trace['t'].size == load_run(bag).trace['t'].size
+
+
+def test_experiment_in_real_time_records_and_analyses(tmp_path):
+    out = tmp_path / 'rt'
+    assert main(['experiment', str(CONFIG / 'experiment1.yaml'), '--out', str(out),
+                 '--duration', '3', '--real-time']) == 0
+    summary = json.loads((out / 'summary.json').read_text())
+    assert summary['collisions'] == 0 and summary['samples'] > 0
+    assert 'real time' in summary['source']
+    run = load_run(out / 'bag')
+    # the summary leaves out the zero commands sent before the first pose arrived
+    assert 0 < summary['samples'] <= run.trace['t'].size
+    assert np.isnan(run.trace['x'][:run.trace['t'].size - summary['samples']]).all()
+    assert np.all(np.abs(run.wheel_commands[:, 1:]) <= 10.0)
