@@ -103,3 +103,10 @@ def test_rim_of_delta_in_double_precision_counts_as_delta():
     obs = Obstacles.from_array(np.array([[0.0, 0.0, 1.0, 1e308]]))
     terms = apf_terms(math.nextafter(1.0, 2.0), 0.0, obs)
     assert terms.in_delta
+
+
+def test_outer_rim_in_double_precision_gives_zero_terms():
+    """l^2 < R^2 while sqrt(l^2) rounds to R (found in review): w = 0, no division."""
+    obs = Obstacles.from_array(np.array([[0.48, -0.3, 0.1, 0.3]]))
+    terms = apf_terms(0.7799994000002, -0.2994000003999999, obs)
+    assert (terms.wx, terms.wy) == (0.0, 0.0) and not terms.in_gamma and not terms.in_delta

@@ -38,7 +38,7 @@ class Ramp:
 @given(st.floats(-1e3, 1e3), st.floats(-1e3, 1e3), st.floats(0.1, 100.0))
 def test_scaling_limits_and_keeps_curvature(wR, wL, wmax):
     cR, cL, s = scale_wheels(wR, wL, wmax)
-    assert abs(cR) <= wmax * (1 + 1e-12) and abs(cL) <= wmax * (1 + 1e-12)
+    assert abs(cR) <= wmax and abs(cL) <= wmax
     assert s >= 1.0
     assert cR * s == pytest.approx(wR) and cL * s == pytest.approx(wL)
     if max(abs(wR), abs(wL)) <= wmax:

@@ -127,13 +127,17 @@ def apf_terms(x: float, y: float, obstacles: Obstacles) -> ApfTerms:
         return ZERO_TERMS
     # Under A3 at most one zone holds p: evaluate the few near obstacles as floats.
     wx = wy = hxx = hxy = hyy = potential = 0.0
+    active = []
     for i in near.tolist():
         ex, ey = float(dx[i]), float(dy[i])
         l = math.sqrt(ex * ex + ey * ey)
         r, R = float(obstacles.r[i]), float(obstacles.R[i])
+        if l >= R:  # l^2 < R^2 but sqrt rounded up to R: on the outer rim, where V = 0
+            continue
         if l <= r or (l - r) / (l - R) == 0.0:  # in Delta, or on its rim to double precision
             nan = float('nan')
             return ApfTerms(nan, nan, nan, nan, nan, False, True, near, float('inf'))
+        active.append(i)
         V, dV, ddV = potential_derivatives(l, r, R, math.exp, math.expm1)
         nx, ny = ex / l, ey / l
         tangential = dV / l
@@ -144,4 +148,7 @@ def apf_terms(x: float, y: float, obstacles: Obstacles) -> ApfTerms:
         hxy += radial * nx * ny
         hyy += radial * ny * ny + tangential
         potential += V
-    return ApfTerms(wx, wy, hxx, hxy, hyy, True, False, near, potential)
+    if not active:
+        return ZERO_TERMS
+    return ApfTerms(wx, wy, hxx, hxy, hyy, True, False, np.array(active, dtype=np.intp),
+                    potential)

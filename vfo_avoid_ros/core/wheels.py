@@ -27,4 +27,8 @@ def scale_wheels(omega_R: float, omega_L: float,
     wheel-speed vector and so the curvature u1 / u2 of the commanded motion.
     """
     s = max(1.0, abs(omega_R) / omega_max, abs(omega_L) / omega_max)
-    return omega_R / s, omega_L / s, s
+    if s == 1.0:
+        return omega_R, omega_L, s
+    # omega / s can land one ulp above omega_max: clamp the rounding away
+    return (min(max(omega_R / s, -omega_max), omega_max),
+            min(max(omega_L / s, -omega_max), omega_max), s)
