@@ -1,7 +1,8 @@
 """Delay compensation on experiment 5: 22 ms and 60 ms delay, with and without it.
 
-Also with the sampled-data limit of the APF gain (core.vfo.limit_sampled_gain), alone
-and together with the compensation.
+Also with the sampled-data limit of the APF gain (core.vfo.sampled_gain_factor), alone
+and together with the compensation. Each row is the mean over 10 frame-loss realisations
+(drive seeds 1-10); min clearance is the worst of the 10.
 
 Prints a table and writes benchmarks/beyond.json: min clearance, peak ||w||, chattering
 (sign changes of u1 per second, total variation of the wheel commands), RMS tracking
@@ -14,6 +15,8 @@ import dataclasses
 import json
 from pathlib import Path
 
+import numpy as np
+
 from vfo_avoid_ros.core.experiment import load_experiment
 from vfo_avoid_ros.core.metrics import compute_metrics
 from vfo_avoid_ros.core.simulator import simulate
@@ -23,15 +26,24 @@ KEYS = ('min_clearance_m', 'peak_w_norm', 'u1_sign_changes_per_s', 'wheel_total_
         'rms_error_outside_m', 'final_error_m')
 
 
-def run(delay: float, compensate: bool, limit: bool = False) -> dict:
+def run_once(delay: float, compensate: bool, limit: bool, seed: int) -> dict:
     base = load_experiment(ROOT / 'config' / 'experiment5.yaml')
     exp = dataclasses.replace(
-        base, drive=dataclasses.replace(base.drive, transport_delay=delay),
+        base, drive=dataclasses.replace(base.drive, transport_delay=delay, seed=seed),
         controller=dataclasses.replace(base.controller, delay_compensation=compensate,
                                        expected_delay=delay, sampled_apf_limit=limit))
     result = simulate(exp)
     m = compute_metrics(result.trace, result.obstacles, omega_max=40.0)
     return {k: m[k] for k in KEYS}
+
+
+def run(delay: float, compensate: bool, limit: bool = False, seeds: int = 10) -> dict:
+    """Means over ``seeds`` realisations of the frame losses (the chattering measures
+    are sensitive: one run alone can mislead); the min clearance is the worst one."""
+    runs = [run_once(delay, compensate, limit, seed) for seed in range(1, seeds + 1)]
+    out = {k: float(np.mean([r[k] for r in runs])) for k in KEYS}
+    out['min_clearance_m'] = float(min(r['min_clearance_m'] for r in runs))
+    return out
 
 
 def main() -> None:

@@ -24,7 +24,7 @@ from .predictor import DelayPredictor
 from .reference_types import Reference
 from .saddle import SaddleEscape
 from .trace import STATE_FIELDS
-from .vfo import limit_sampled_gain, vfo_law
+from .vfo import sampled_gain_factor, vfo_law
 from .wheels import scale_wheels, unicycle_to_wheels
 
 NAN = float('nan')
@@ -69,6 +69,8 @@ class VfoController:
         self.saddle.enabled = params.saddle_escape
         self._configure_schedule()
         self.predictor.delay = params.expected_delay
+        # keep every command that can still act on the oldest pose the law accepts
+        self.predictor.history = max(2.0, params.pose_timeout + params.expected_delay + 0.5)
         self.predictor.wheel_radius = params.wheel_radius
         self.predictor.wheel_base = params.wheel_base
 
@@ -123,9 +125,18 @@ class VfoController:
 
         ``now`` is the time the command is computed and sent (default: t). With
         ``delay_compensation`` the law is evaluated at the pose predicted for
-        now + expected_delay, the time the command will act (core.predictor); the row
-        then holds the measured pose and the error of the predicted one.
+        now + expected_delay, the time the command will act (core.predictor), and every
+        command sent, zeros included, goes into the predictor's history.
         """
+        now = t if now is None else now
+        out = self._step(t, x, y, theta, now)
+        if self.params.delay_compensation:
+            self.predictor.record(now, out.omega_R, out.omega_L)
+        return out
+
+    def _step(self, t: float, x: float, y: float, theta: float, now: float) -> ControlOutput:
+        """One step; with delay compensation the row holds the measured pose and the
+        error of the predicted one (the error expected when the command acts)."""
         pose = (x, y, theta)
         if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(theta)):
             return self.zero(t, pose, 'non-finite pose')
@@ -136,7 +147,6 @@ class VfoController:
         if apf.in_delta:
             return self.zero(t, pose, 'robot inside an obstacle collision area Delta',
                              in_delta=True)
-        now = t if now is None else now
         t_law = t
         if p.delay_compensation:
             t_law = now + p.expected_delay
@@ -148,14 +158,16 @@ class VfoController:
         if apf.in_gamma:
             i = int(apf.active[0])
             active = (i, float(self.obstacles.x[i]), float(self.obstacles.y[i]))
-        law = vfo_law(x, y, theta_c, ref, apf, p.k1, p.kp, self._theta_a, p.h_epsilon)
+        factor = 1.0
+        if p.sampled_apf_limit and apf.in_gamma:
+            factor = sampled_gain_factor(theta_c, apf, p.kp, 1.0 / p.control_rate)
+        law = vfo_law(x, y, theta_c, ref, apf, p.k1, p.kp, self._theta_a, p.h_epsilon, factor)
         ox, oy = self.saddle.update(t_law, x, y, apf.in_gamma, law.h_norm, active, ref.x, ref.y)
         if ox or oy:
             ref = ref.shifted(ox, oy)
-            law = vfo_law(x, y, theta_c, ref, apf, p.k1, p.kp, self._theta_a, p.h_epsilon)
+            law = vfo_law(x, y, theta_c, ref, apf, p.k1, p.kp, self._theta_a, p.h_epsilon,
+                          factor)
         u1, u2 = law.u1, law.u2
-        if p.sampled_apf_limit and apf.in_gamma:
-            u2 = limit_sampled_gain(u2, theta_c, apf, p.kp, 1.0 / p.control_rate)
         reason = None
         if scheduled.finished and not scheduled.frozen:
             # End of a finite reference: come to rest at the final point (hysteresis 2x).
@@ -171,8 +183,6 @@ class VfoController:
             return self.zero(t, pose, 'non-finite control')
         self._theta = theta_c
         self._theta_a = law.theta_a
-        if p.delay_compensation:
-            self.predictor.record(now, cR, cL)
         w_norm = math.hypot(apf.wx, apf.wy)
         row = (t, *pose, ref.x, ref.y, ref.theta, law.ex, law.ey, law.e_theta,
                law.e_a, law.theta_a, law.dtheta_a, u1, u2, wR, wL, s, cR, cL, apf.wx,

@@ -40,9 +40,8 @@ class VfoOutput(NamedTuple):
         return math.hypot(self.h2, self.h3)
 
 
-def limit_sampled_gain(u2: float, theta: float, apf: ApfTerms, kp: float,
-                       period: float) -> float:
-    """Scale u2 so the sampled position loop along the heading cannot overshoot.
+def sampled_gain_factor(theta: float, apf: ApfTerms, kp: float, period: float) -> float:
+    """The factor (<= 1) on u2 that keeps the sampled position loop from overshooting.
 
     Beyond the paper. Along the heading n = [cos theta, sin theta], one control period
     of u2 = kp (E . n) + ... changes E . n by -period kp (1 + n^T H n) (E . n), with H the
@@ -54,18 +53,20 @@ def limit_sampled_gain(u2: float, theta: float, apf: ApfTerms, kp: float,
     """
     c, s = math.cos(theta), math.sin(theta)
     gain = period * kp * (1.0 + apf.hxx * c * c + 2.0 * apf.hxy * c * s + apf.hyy * s * s)
-    return u2 / gain if gain > 1.0 else u2
+    return 1.0 / gain if gain > 1.0 else 1.0
 
 
 def vfo_law(x: float, y: float, theta: float, ref: ReferenceSample, apf: ApfTerms,
             k1: float, kp: float, theta_a_prev: Optional[float],
-            h_epsilon: float = 1e-9) -> VfoOutput:
+            h_epsilon: float = 1e-9, u2_factor: float = 1.0) -> VfoOutput:
     """Evaluate u = [u1, u2] of eq. (12) at the pose (x, y, theta).
 
     ``theta`` must be continuous (unwrapped) so that e_a = theta_a - theta never jumps by
     2 pi. ``theta_a_prev`` is the previous theta_a (None on the first step: then theta_a is
     taken within pi of theta). When ||h*|| <= h_epsilon, theta_a keeps its previous value
-    and its derivative is 0 (Remark 4.2).
+    and its derivative is 0 (Remark 4.2). ``u2_factor`` (beyond the paper, see
+    :func:`sampled_gain_factor`) scales u2; d(theta_a)/dt then follows the motion
+    actually commanded.
     """
     ex = ref.x - x
     ey = ref.y - y
@@ -74,7 +75,7 @@ def vfo_law(x: float, y: float, theta: float, ref: ReferenceSample, apf: ApfTerm
     n2 = h2 * h2 + h3 * h3
     c = math.cos(theta)
     s = math.sin(theta)
-    u2 = h2 * c + h3 * s               # eq. (12)
+    u2 = u2_factor * (h2 * c + h3 * s)  # eq. (12)
     if n2 > h_epsilon * h_epsilon:
         sigma = ref.sigma
         previous = theta if theta_a_prev is None else theta_a_prev
