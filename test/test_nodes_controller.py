@@ -106,6 +106,20 @@ def test_no_reference_gives_exact_zeros(h):
     assert stopped(row)
 
 
+def test_no_obstacle_list_gives_exact_zeros_until_one_arrives(h):
+    """Never drive blind: a reference alone does not move the robot; an empty list does."""
+    rig = Rig(h)
+    start = rig.now_ns()
+    rig.ref_pub.publish(lissajous_path(start))
+    h.spin_until(lambda: rig.node.reference is not None, what='the reference')
+    cmd, row = rig.step(rig.now_ns(), 0.1, 0.2, 0.3)
+    assert cmd == (0.0, 0.0) and stopped(row)
+    rig.obs_pub.publish(obstacles_msg(np.zeros((0, 4))))
+    h.spin_until(lambda: rig.node.obstacles_received, what='the empty obstacle list')
+    cmd, row = rig.step(rig.now_ns(), 0.1, 0.2, 0.3)
+    assert cmd != (0.0, 0.0) and not stopped(row)
+
+
 def test_rows_match_the_core_controller_step_for_step(h):
     rig = Rig(h)
     start = rig.now_ns()

@@ -225,6 +225,9 @@ class ControllerNode(Node):
         if self._pose is None:
             self._publish(self.controller.zero(now, (NAN, NAN, NAN), 'no pose yet'))
             return
+        if not self.obstacles_received:  # never drive blind: an empty list is a list
+            self._publish(self.controller.zero(now, self._pose[1:], 'no obstacle list yet'))
+            return
         t, x, y, theta = self._pose
         age = now - t
         if age > timeout:
