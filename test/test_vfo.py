@@ -162,3 +162,14 @@ def test_saddle_point_is_left():
     assert e[-1] < 0.01
     l = np.hypot(rows[:, 1] - 0.5, rows[:, 2])
     assert l.min() > 0.1
+
+
+@given(st.floats(-math.pi, math.pi), st.floats(0.5, 2.0))
+def test_yaw_from_quaternion_ignores_the_norm(yaw, scale):
+    from vfo_avoid_ros.core.angles import yaw_from_quaternion
+
+    w, z = scale * math.cos(yaw / 2), scale * math.sin(yaw / 2)
+    assert math.isclose(math.cos(yaw_from_quaternion(w, 0.0, 0.0, z)), math.cos(yaw),
+                        abs_tol=1e-9)
+    assert math.isclose(math.sin(yaw_from_quaternion(w, 0.0, 0.0, z)), math.sin(yaw),
+                        abs_tol=1e-9)

@@ -1,7 +1,9 @@
 """Turn a recorded bag back into the core's trace: the input of metrics and figures.
 
 The controller publishes one labelled ``controller_state`` row per control step (the
-labels are ``core.trace.STATE_FIELDS``); ``obstacles`` holds the scene. Topics are
+labels are ``core.trace.STATE_FIELDS``, read back by label); ``obstacles`` holds the
+scene (the last valid list is used). Messages are decoded with the nodes' own converters,
+so the analysis refuses exactly what the controller refuses. Topics are
 matched by their last name component, so a bag recorded under a namespace works too.
 """
 
@@ -15,6 +17,12 @@ import numpy as np
 
 from vfo_avoid_ros.bag.reader import ReadStats, read_messages
 from vfo_avoid_ros.core.trace import STATE_FIELDS
+from vfo_avoid_ros.nodes.convert import (
+    InvalidMessageError,
+    obstacles_from_msg,
+    pose_from_msg,
+    state_from_msg,
+)
 
 
 @dataclass
@@ -27,6 +35,7 @@ class RecordedRun:
     wheel_commands: np.ndarray             # (N, 3) t, omega_R, omega_L
     counts: Dict[str, int] = field(default_factory=dict)
     stats: ReadStats = field(default_factory=ReadStats)
+    invalid: Dict[str, int] = field(default_factory=dict)   # messages the nodes would refuse
 
     @property
     def omega_max(self) -> Optional[float]:
@@ -43,14 +52,6 @@ def _leaf(topic: str) -> str:
     return topic.rsplit('/', 1)[-1]
 
 
-def _stamp(header) -> float:
-    return header.stamp.sec + 1e-9 * header.stamp.nanosec
-
-
-def _yaw(q) -> float:
-    return float(np.arctan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z)))
-
-
 def load_run(bag: Path) -> RecordedRun:
     """Read controller_state, obstacles, pose and wheel_velocities from a bag."""
     stats = ReadStats()
@@ -59,28 +60,27 @@ def load_run(bag: Path) -> RecordedRun:
     commands: List[tuple] = []
     obstacles = np.zeros((0, 4))
     counts: Dict[str, int] = {}
-    width = len(STATE_FIELDS)
+    invalid: Dict[str, int] = {}
     for m in read_messages(bag, stats=stats):
         leaf = _leaf(m.topic)
         counts[leaf] = counts.get(leaf, 0) + 1
-        if leaf == 'controller_state':
-            data = np.asarray(m.msg.data, dtype=float)
-            if data.size == width:
-                rows.append(data)
-        elif leaf == 'obstacles':
-            data = np.asarray(m.msg.data, dtype=float)
-            if data.size % 4 == 0 and np.all(np.isfinite(data)):
-                obstacles = data.reshape(-1, 4)
-        elif leaf == 'pose':
-            p = m.msg.pose
-            poses.append((_stamp(m.msg.header), p.position.x, p.position.y, _yaw(p.orientation)))
-        elif leaf == 'wheel_velocities':
-            data = np.asarray(m.msg.data, dtype=float)
-            if data.size == 2:
-                commands.append((m.log_time * 1e-9, data[0], data[1]))
+        try:
+            if leaf == 'controller_state':
+                rows.append(state_from_msg(m.msg))
+            elif leaf == 'obstacles':
+                obstacles = obstacles_from_msg(m.msg)  # the last valid list of the run
+            elif leaf == 'pose':
+                poses.append(pose_from_msg(m.msg))
+            elif leaf == 'wheel_velocities':
+                data = np.asarray(m.msg.data, dtype=float)
+                if data.size == 2:
+                    commands.append((m.log_time * 1e-9, data[0], data[1]))
+        except InvalidMessageError:
+            invalid[leaf] = invalid.get(leaf, 0) + 1
     if not rows:
         raise ValueError(f'{bag}: no controller_state messages to analyse')
-    table = np.vstack(rows)
+    table = np.asarray(rows, dtype=float)
     trace = {name: table[:, i].copy() for i, name in enumerate(STATE_FIELDS)}
     return RecordedRun(trace, obstacles, np.asarray(poses, dtype=float).reshape(-1, 4),
-                       np.asarray(commands, dtype=float).reshape(-1, 3), counts, stats)
+                       np.asarray(commands, dtype=float).reshape(-1, 3), counts, stats,
+                       invalid)

@@ -28,6 +28,15 @@ def atan2c(y: float, x: float, previous: Optional[float]) -> float:
     return previous + wrap(a - previous)
 
 
+def yaw_from_quaternion(w: float, x: float, y: float, z: float) -> float:
+    """Rotation about z (ZYX yaw) of a quaternion of any norm, in (-pi, pi].
+
+    atan2(2 (w z + x y), w^2 + x^2 - y^2 - z^2) is invariant to the quaternion's scale,
+    unlike the unit-norm form atan2(., 1 - 2 (y^2 + z^2)).
+    """
+    return math.atan2(2.0 * (w * z + x * y), w * w + x * x - y * y - z * z)
+
+
 def unwrap_towards(angle: float, previous: Optional[float]) -> float:
     """The representative of ``angle`` (mod 2 pi) closest to ``previous``."""
     if previous is None:

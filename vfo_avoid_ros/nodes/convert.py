@@ -18,6 +18,7 @@ import numpy as np
 from std_msgs.msg import ColorRGBA, Float64MultiArray, MultiArrayDimension
 from visualization_msgs.msg import Marker, MarkerArray
 
+from vfo_avoid_ros.core import angles
 from vfo_avoid_ros.core.references import SampledReference
 from vfo_avoid_ros.core.trace import STATE_FIELDS
 
@@ -58,8 +59,8 @@ def seconds_to_ns(t: float) -> int:
 
 # -- orientation ------------------------------------------------------------------------
 def yaw_from_quaternion(q: Quaternion) -> float:
-    """Rotation about z of a quaternion (ZYX yaw), in (-pi, pi]."""
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+    """Rotation about z of a quaternion (ZYX yaw), in (-pi, pi], whatever its norm."""
+    return angles.yaw_from_quaternion(q.w, q.x, q.y, q.z)
 
 
 def quaternion_from_yaw(yaw: float) -> Quaternion:
