@@ -227,3 +227,17 @@ def test_steps_without_a_pose_are_left_out():
     m = metrics.compute_metrics(trace, np.array([[0.5, 0.2, 0.1, 0.3]]))
     assert m['samples'] == 7 and m['min_clearance_m'] == pytest.approx(0.1)
     assert m['iae'] == pytest.approx(0.5 * 0.6)
+
+
+def test_a_stopped_step_does_not_wipe_out_the_error_measures():
+    t = np.arange(10) * 0.1
+    ex = np.full(10, 0.5)
+    ex[4] = np.nan                                  # a zero command on a stale pose
+    stopped = np.zeros(10)
+    stopped[4] = 1.0
+    trace = {'t': t, 'x': t, 'y': np.zeros(10), 'ex': ex, 'ey': np.zeros(10),
+             'stopped': stopped}
+    m = metrics.compute_metrics(trace, np.zeros((0, 4)))
+    assert m['rms_error_outside_m'] == pytest.approx(0.5)
+    assert m['iae'] == pytest.approx(0.5 * 0.8)      # 9 intervals of 0.1 s, one unknown
+    assert m['stopped_steps'] == 1

@@ -28,7 +28,7 @@ METRIC_KEYS: Tuple[str, ...] = (
     'rms_error_outside_m', 'final_error_m', 'converged', 'convergence_time_s',
     'control_effort', 'wheel_effort', 'saturation_fraction', 'max_wheel_speed',
     'wheel_limit_violations', 'u1_sign_changes_per_s', 'wheel_total_variation',
-    'peak_w_norm',
+    'peak_w_norm', 'stopped_steps',
 )
 
 #: Scaling factors above 1 + this count as saturated steps (eq. 39).
@@ -143,14 +143,15 @@ def _geometry_metrics(x: np.ndarray, y: np.ndarray, obs: np.ndarray, err: np.nda
     finite = [v for v in per_obstacle if v is not None]
     gamma = gamma_mask(x, y, obs)
     outside = outside_d_mask(x, y, obs)
+    known = np.isfinite(err)   # stopped steps (stale pose, Delta) carry no error
     return {
         'min_clearance_per_obstacle_m': per_obstacle,
         'min_clearance_m': min(finite) if finite else None,
         'collisions': int(np.count_nonzero(delta_mask(x, y, obs))),
         'gamma_entries': len(runs(gamma)),
         'time_in_gamma_s': float(np.sum(dt[gamma])),
-        'rms_error_outside_m': (_num(np.sqrt(np.mean(err[outside] ** 2)))
-                                if outside.any() else None),
+        'rms_error_outside_m': (_num(np.sqrt(np.mean(err[outside & known] ** 2)))
+                                if (outside & known).any() else None),
         '_gamma': gamma,
     }
 
@@ -188,7 +189,9 @@ def compute_metrics(trace: Mapping[str, np.ndarray], obstacles: Any,
     ``wheel_limit_violations`` (only with ``omega_max``) counts steps whose commanded
     wheel speed exceeds omega_max. Columns missing from the trace give None. Steps
     taken without a pose (x or y not finite: the controller's zero commands before the
-    first pose) carry no geometry and are left out.
+    first pose) carry no geometry and are left out. Stopped steps with a pose but no
+    error (stale pose, inside Delta) count for the geometry and in ``stopped_steps``, add
+    nothing to ISE, IAE and the RMS, and do not count as converged.
     """
     x = _col(trace, 'x')
     if x is not None:
@@ -209,8 +212,8 @@ def compute_metrics(trace: Mapping[str, np.ndarray], obstacles: Any,
     start = int(in_gamma[-1]) + 1 if in_gamma.size else 0
     k = convergence_index(err, converge_eps, start)
     out.update({
-        'ise': _integral(err ** 2, dt),
-        'iae': _integral(err, dt),
+        'ise': _integral(np.where(np.isfinite(err), err, 0.0) ** 2, dt),
+        'iae': _integral(np.where(np.isfinite(err), err, 0.0), dt),
         'final_error_m': _num(err[-1]),
         'converged': k is not None,
         'convergence_time_s': None if k is None else float(t[k] - t[0]),
@@ -222,6 +225,8 @@ def compute_metrics(trace: Mapping[str, np.ndarray], obstacles: Any,
                                     sign_changes(u1, deadband) / duration)
     w_norm = _col(trace, 'w_norm')
     out['peak_w_norm'] = None if w_norm is None else _num(np.nanmax(w_norm))
+    stopped = _col(trace, 'stopped')
+    out['stopped_steps'] = None if stopped is None else int(np.count_nonzero(stopped == 1.0))
     return {key: out[key] for key in METRIC_KEYS}
 
 
