@@ -55,9 +55,21 @@ def test_parameter_changes_republish_what_they_affect(h):
     assert node.set_parameters([Parameter('obstacles', value=OBSTACLES[:4])])[0].successful
     h.spin_until(lambda: len(obstacles) == 2, what='new obstacles')
     assert len(paths) == 1  # the reference was left alone
-    assert node.set_parameters([Parameter('start_time', value=1000)])[0].successful
+    start = node.get_clock().now().nanoseconds // SEC + 1000  # a start in the future
+    assert node.set_parameters([Parameter('start_time', value=float(start))])[0].successful
     h.spin_until(lambda: len(paths) == 2, what='new reference')
-    assert path_from_msg(paths[-1])[0][0] == 1000 * SEC
+    assert path_from_msg(paths[-1])[0][0] == start * SEC
+
+
+def test_a_periodic_reference_rolls_its_window(h):
+    """A started periodic reference is published around now, not from its start."""
+    node = h.add(ScenarioNode, path_horizon=8.0, start_time=1.0)  # started long ago
+    paths = h.collect(Path, 'reference', qos.LATCHED)
+    h.spin_until(lambda: paths, what='the reference')
+    stamps = path_from_msg(paths[-1])[0]
+    now = node.get_clock().now().nanoseconds
+    assert stamps[0] <= now - 1 * SEC and stamps[-1] >= now + 5 * SEC
+    assert (stamps[-1] - stamps[0]) == pytest.approx(8 * SEC, rel=1e-6)
 
 
 @pytest.mark.parametrize('name, value', [

@@ -173,3 +173,17 @@ def test_yaw_from_quaternion_ignores_the_norm(yaw, scale):
                         abs_tol=1e-9)
     assert math.isclose(math.sin(yaw_from_quaternion(w, 0.0, 0.0, z)), math.sin(yaw),
                         abs_tol=1e-9)
+
+
+def test_a_republished_reference_keeps_the_freeze_state():
+    """Found in review: a new Path used to reset the pause (resume) and the hold (jump)."""
+    c = VfoController(ControllerParams(freeze_mode='resume', omega_wheel_max=1e9))
+    c.set_reference(Ramp(0.1), 0.0)
+    sched = c.schedule
+    sched(0.0, False)
+    held = sched(1.0, True)
+    sched(3.0, True)                      # paused for 2 s
+    c.set_reference(Ramp(0.1), 0.0)       # the same Path again (rolling window, frame id)
+    assert c.schedule is sched and sched(3.5, True).sample == held.sample
+    after = sched(4.0, False)
+    assert after.sample.x == pytest.approx(0.1 * (4.0 - 3.0))   # 3 s paused in all

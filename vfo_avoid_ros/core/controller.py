@@ -75,8 +75,14 @@ class VfoController:
         self.predictor.wheel_base = params.wheel_base
 
     def set_reference(self, reference: Reference, start_time: float = 0.0) -> None:
-        """Track a new reference whose time 0 is clock time ``start_time``."""
-        self.schedule = ReferenceSchedule(reference, start_time, self.params.freeze_mode)
+        """Track a reference whose time 0 is clock time ``start_time``.
+
+        A later call continues the same schedule (see ReferenceSchedule.retarget).
+        """
+        if self.schedule is None:
+            self.schedule = ReferenceSchedule(reference, start_time, self.params.freeze_mode)
+        else:
+            self.schedule.retarget(reference, start_time)
         self._at_goal = False
         self._configure_schedule()
 
@@ -90,11 +96,6 @@ class VfoController:
         """Replace the obstacle list by an (M, 4) array of rows [x, y, r, R]."""
         self.obstacles = Obstacles.from_array(obstacles)
         self._configure_schedule()
-
-    def reset(self) -> None:
-        """Forget the orientation history (theta_a, unwrapped theta)."""
-        self._theta_a = None
-        self._theta = None
 
     # -- the step ------------------------------------------------------------------------
     def zero(self, t: float, pose: Tuple[float, float, float], reason: str,

@@ -73,9 +73,17 @@ class ReferenceSchedule:
         """The reference's own time tau (clock time minus the paused time in ``resume``)."""
         return t - self.start_time - self._paused
 
-    def hold(self, sample: ReferenceSample) -> None:
-        """Replace the held sample (used to move a held reference out of a deadlock)."""
-        self._held = sample.at_rest()
+    def retarget(self, reference: Reference, start_time: float) -> None:
+        """Follow a new (or re-published) reference, keeping the schedule's state.
+
+        The paused time, a held point and a moved-forward point carry over, so a Path
+        published again (a rolling window, a changed frame id) neither resets ``resume``'s
+        pause nor re-takes the hold in ``jump`` (A2 keeps q_d(t) = q_d(t-)).
+        """
+        if self._floor is not None:
+            self._floor += self.start_time - float(start_time)
+        self.reference = reference
+        self.start_time = float(start_time)
 
     def __call__(self, t: float, in_gamma: bool) -> ScheduledSample:
         """q_d at clock time t, given whether p is in Gamma now."""

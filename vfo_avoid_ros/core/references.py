@@ -356,10 +356,17 @@ def sample_times(reference: Reference, horizon: float, resolution: float) -> np.
     return np.linspace(0.0, span, n + 1)
 
 
-def path_samples(reference: Reference, horizon: float,
-                 resolution: float) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Arrays (t, x, y, theta) of a reference for publishing it as a nav_msgs/Path."""
-    t = sample_times(reference, horizon, resolution)
+def path_samples(reference: Reference, horizon: float, resolution: float,
+                 start: float = 0.0) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Arrays (t, x, y, theta) of a reference for publishing it as a nav_msgs/Path.
+
+    ``start`` > 0 gives the window [start, start + horizon] of a periodic reference (a
+    rolling Path); a finite reference is always published whole.
+    """
+    if not math.isfinite(reference.duration):
+        t = max(0.0, start) + sample_times(reference, horizon, resolution)
+    else:
+        t = sample_times(reference, horizon, resolution)
     rows = [reference.sample(float(ti)) for ti in t]
     x, y, theta = (np.array([getattr(r, f) for r in rows]) for f in ('x', 'y', 'theta'))
     return t, x, y, theta

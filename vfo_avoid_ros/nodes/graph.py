@@ -138,8 +138,9 @@ def run_lockstep(config: Union[str, FilePath], duration: Optional[float] = None,
     T = experiment.duration if duration is None else float(duration)
     values = _sections(config)
     horizon = float(values['scenario'].get('path_horizon', 60.0))
-    if math.isinf(experiment.scenario.duration) and horizon < T + 1.0:
-        values['scenario']['path_horizon'] = T + 1.0  # the Path must cover the run
+    if math.isinf(experiment.scenario.duration) and horizon < 2.0 * (T + 1.0):
+        # one Path covers the whole run: the scenario never needs to roll its window
+        values['scenario']['path_horizon'] = 2.0 * (T + 1.0)
     for name, forced in (FORCED_REAL_TIME if real_time else FORCED).items():
         values[name].update(forced)
         values[name].update((overrides or {}).get(name, {}))

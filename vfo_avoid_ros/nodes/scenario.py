@@ -76,7 +76,10 @@ class ScenarioNode(Node):
         self._reference_pub = self.create_publisher(Path, 'reference', qos.LATCHED)
         self._obstacles_pub = self.create_publisher(Float64MultiArray, 'obstacles',
                                                     qos.LATCHED)
+        self._window_end = math.inf   # reference time the published Path reaches [s]
         self.publish()
+        # a periodic reference is published as a rolling window: republish before its end
+        self.create_timer(1.0, self._roll)
 
     @property
     def start_ns(self) -> int:
@@ -89,14 +92,31 @@ class ScenarioNode(Node):
         self.publish(reference=bool(changed - OBSTACLE_FIELDS),
                      obstacles=bool(changed & OBSTACLE_FIELDS))
 
+    def _reference_time(self) -> float:
+        return (self.get_clock().now().nanoseconds - self.start_ns) * 1e-9
+
+    def _roll(self) -> None:
+        """Republish a periodic reference once less than a quarter horizon is left."""
+        p = self.params.value
+        if math.isinf(p.duration) and \
+                self._window_end - self._reference_time() < 0.25 * p.path_horizon:
+            self.publish(obstacles=False)
+
     def publish(self, reference: bool = True, obstacles: bool = True) -> None:
-        """(Re)publish the reference and/or the obstacles; log the scene checks."""
+        """(Re)publish the reference and/or the obstacles; log the scene checks.
+
+        A periodic reference goes out as the window [now - horizon/4, now + 3 horizon/4]
+        of reference time, renewed by ``_roll``; the controller continues its schedule
+        across windows.
+        """
         p = self.params.value
         ref = make_reference(p)
         table = obstacle_table(p)
         frame_id = self.node_params.value.frame_id
         if reference:
-            t, x, y, theta = path_samples(ref, p.path_horizon, p.path_resolution)
+            window = max(0.0, self._reference_time() - 0.25 * p.path_horizon)
+            t, x, y, theta = path_samples(ref, p.path_horizon, p.path_resolution, window)
+            self._window_end = float(t[-1]) if math.isinf(p.duration) else math.inf
             start = self.start_ns
             stamps = [start + seconds_to_ns(float(ti)) for ti in t]
             self._reference_pub.publish(path_msg(stamps, x, y, theta, frame_id,
