@@ -186,4 +186,4 @@ def test_a_republished_reference_keeps_the_freeze_state():
     c.set_reference(Ramp(0.1), 0.0)       # the same Path again (rolling window, frame id)
     assert c.schedule is sched and sched(3.5, True).sample == held.sample
     after = sched(4.0, False)
-    assert after.sample.x == pytest.approx(0.1 * (4.0 - 3.0))   # 3 s paused in all
+    assert after.sample.x == pytest.approx(0.1 * (4.0 - 2.5))   # paused from 1 to 3.5 s
