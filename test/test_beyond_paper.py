@@ -73,8 +73,8 @@ def test_deadlock_scene_is_reported_and_escaped():
     assert escaped[0] == 0.0 and escaped[1] < 0.01 and escaped[2] < 0.2
 
 
-def test_advance_has_no_effect_when_a1_holds():
-    exp = load_experiment(CONFIG / 'experiment3.yaml')
+def test_advance_has_no_effect_when_the_reference_keeps_clear_of_every_zone():
+    exp = load_experiment(CONFIG / 'experiment1.yaml')  # reference 7.4 cm outside R
     runs = [simulate(dataclasses.replace(exp, controller=dataclasses.replace(
         exp.controller, advance_out_of_d=a)), 20.0).trace for a in (False, True)]
     assert np.array_equal(runs[0]['omega_R_cmd'], runs[1]['omega_R_cmd'])

@@ -108,6 +108,7 @@ def recover_bag(src: Path, dst: Path, *, compression: str | None = None) -> Reco
     hashes = _known_hashes(src)
     typestore = get_typestore(Stores.ROS2_JAZZY)
     writer: BagWriter | None = None
+    report.complete = True
     try:
         for path in mcap_files(src):
             scan = _Scan()
@@ -127,8 +128,9 @@ def recover_bag(src: Path, dst: Path, *, compression: str | None = None) -> Reco
                     report.topics[topic] = report.topics.get(topic, 0) + 1
                     report.messages += 1
             report.chunks += scan.chunks
-            report.complete = scan.complete
-            report.stopped_by = scan.stopped_by
+            if not scan.complete:  # the bag is complete only if every file was
+                report.complete = False
+                report.stopped_by = report.stopped_by or f'{path.name}: {scan.stopped_by}'
         if writer is None:
             writer = BagWriter(dst, compression=compression or 'none').open()
     finally:

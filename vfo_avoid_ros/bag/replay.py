@@ -12,11 +12,12 @@ in lockstep simulated time reproduces exactly.
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass
 import math
 from pathlib import Path
 import time
-from typing import Any, Dict, Iterator, List, Mapping, NamedTuple, Optional, Tuple
+from typing import Any, Deque, Dict, Iterator, List, Mapping, NamedTuple, Optional, Tuple
 
 from mcap.reader import make_reader
 import numpy as np
@@ -145,19 +146,23 @@ class RerunReport:
 
 def pose_command_pairs(messages: List[RawMessage]) -> List[Tuple[RawMessage, RawMessage,
                                                                   Optional[RawMessage]]]:
-    """(pose, recorded command after it, latest /clock before it) in recorded order."""
+    """(pose, recorded command after it, latest /clock before it) in recorded order.
+
+    Poses wait in arrival order for their command, so frames released together (pose
+    latency) still pair with the commands that answered them.
+    """
     pairs = []
     clock = None
-    pending = None
+    pending: Deque[Tuple[RawMessage, Optional[RawMessage]]] = deque()
     for m in messages:
         leaf = _leaf(m.topic)
         if m.topic == '/clock':
             clock = m
         elif leaf == 'pose':
-            pending = (m, clock)
-        elif leaf == 'wheel_velocities' and pending is not None:
-            pairs.append((pending[0], m, pending[1]))
-            pending = None
+            pending.append((m, clock))
+        elif leaf == 'wheel_velocities' and pending:
+            pose, at = pending.popleft()
+            pairs.append((pose, m, at))
     return pairs
 
 

@@ -66,9 +66,9 @@ class ControllerParams:
     saddle_offset: float = param(
         0.05, 'saddle escape: sideways shift of the held reference [m]', 0.0, 10.0)
     advance_out_of_d: bool = param(
-        True, 'deadlock-free freezing: a held reference inside a zone D moves forward to '
-        'the first trajectory point outside every D (beyond the paper; no effect when A1 '
-        'holds)')
+        True, 'deadlock-free freezing: a held reference inside a zone D, or within 5 cm of '
+        'one, moves forward to the first trajectory point 5 cm outside every D (beyond the '
+        'paper; no effect while the reference keeps 5 cm outside every D)')
     sampled_apf_limit: bool = param(
         False, 'beyond the paper: in Gamma, scale u2 so that the one-sample gain '
         'T kp (1 + n^T H n) of the position loop along the heading stays <= 1 (H: APF '

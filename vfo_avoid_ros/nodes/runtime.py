@@ -1,4 +1,4 @@
-"""What every node executable shares: the standard main loop and once-per-episode logs."""
+"""What every node executable shares: the standard main loop and once-only scene logs."""
 
 from __future__ import annotations
 
@@ -59,33 +59,6 @@ def run_node(factory: Callable[[], Node], args: Optional[List[str]] = None) -> i
             node.destroy_node()
         rclpy.try_shutdown()
     return status
-
-
-class EpisodeLog:
-    """Log a condition once when it starts, and once more when it clears."""
-
-    def __init__(self, node: Node) -> None:
-        self._logger = node.get_logger()
-        self._active: Set[str] = set()
-
-    def start(self, key: str, message: str, level: str = 'warning') -> bool:
-        """Log ``message`` if ``key`` was not active; True when it was logged."""
-        if key in self._active:
-            return False
-        self._active.add(key)
-        getattr(self._logger, level)(message)
-        return True
-
-    def clear(self, key: str, message: Optional[str] = None) -> None:
-        """End the episode ``key``; log ``message`` (info) if it was active."""
-        if key in self._active:
-            self._active.discard(key)
-            if message:
-                self._logger.info(message)
-
-    def active(self, key: str) -> bool:
-        """True while the episode ``key`` runs."""
-        return key in self._active
 
 
 class SceneLog:
