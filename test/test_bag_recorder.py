@@ -142,6 +142,26 @@ def test_records_latched_and_live_topics(graph: Graph, tmp_path: Path) -> None:
     assert [(q['reliability'], q['durability']) for q in offered] == [('reliable', 'volatile')]
 
 
+def test_subscriptions_follow_publishers_they_cannot_match(graph: Graph,
+                                                          tmp_path: Path) -> None:
+    """A best-effort pose (a robot's) and a volatile obstacles publisher (`ros2 topic pub`)
+    that appear after the recorder started are recorded too (found in review)."""
+    bag = tmp_path / 'bag'
+    recorder = graph.recorder(bag, ['obstacles', 'pose'])
+    pub_node = graph.node('late_pubs')
+    best_effort = QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT)
+    poses = pub_node.create_publisher(PoseStamped, 'pose', best_effort)
+    volatile = pub_node.create_publisher(Float64MultiArray, 'obstacles', 10)
+    assert graph.spin_until(lambda: poses.get_subscription_count() == 1
+                            and volatile.get_subscription_count() == 1)
+    obstacles, pose = f'{graph.namespace}/obstacles', f'{graph.namespace}/pose'
+    for i in range(5):
+        poses.publish(PoseStamped())
+        volatile.publish(Float64MultiArray(data=[float(i), 0.0, 0.1, 0.3]))
+        graph.spin_until(lambda: False, timeout=0.05)
+    assert graph.spin_until(lambda: count(recorder, pose) == 5 and count(recorder, obstacles) == 5)
+
+
 def test_log_time_is_sim_time(graph: Graph, tmp_path: Path) -> None:
     pub_node = graph.node('sim')
     clock = pub_node.create_publisher(Clock, '/clock', 10)

@@ -93,7 +93,6 @@ class ReferenceSchedule:
         if freeze and self.mode == 'resume' and self._held is not None:
             self._paused += dt
         tau = self.reference_time(t)
-        finished = tau >= self.reference.duration
         if not freeze:
             self._held = None
             if self._floor is not None:
@@ -101,7 +100,9 @@ class ReferenceSchedule:
                     self._paused -= self._floor - tau
                     tau = self._floor
                 self._floor = None
-            return ScheduledSample(self.reference.sample(tau), tau, False, finished)
+            return ScheduledSample(self.reference.sample(tau), tau, False,
+                                   tau >= self.reference.duration)
+        finished = tau >= self.reference.duration
         if self._held is None:
             held = self.reference.sample(tau)
             if self._inside_d(held):

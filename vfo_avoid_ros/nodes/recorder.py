@@ -103,6 +103,14 @@ def adapted_qos(default: QoSProfile, offered: Sequence[QoSProfile]) -> QoSProfil
     )
 
 
+def incompatible(subscription: QoSProfile, publisher: QoSProfile) -> bool:
+    """True when DDS will not match this subscription with this publisher."""
+    return ((subscription.reliability == ReliabilityPolicy.RELIABLE
+             and publisher.reliability == ReliabilityPolicy.BEST_EFFORT)
+            or (subscription.durability == DurabilityPolicy.TRANSIENT_LOCAL
+                and publisher.durability == DurabilityPolicy.VOLATILE))
+
+
 def default_output() -> str:
     """rosbag2's default bag name for now."""
     return time.strftime('rosbag2_%Y_%m_%d-%H_%M_%S')
@@ -123,6 +131,7 @@ class Recorder(Node):
         self._writer = BagWriter(output, compression=compression, flush_period=flush_period)
         self._writer.open()
         self._subscriptions_by_topic: dict[str, Any] = {}
+        self._subscription_qos: dict[str, tuple[QoSProfile, str]] = {}
         self._pending: set[str] = set()
         for name in dict.fromkeys(self.resolve_topic_name(n) for n in names):
             if name in self._known:
@@ -174,10 +183,24 @@ class Recorder(Node):
         self._subscriptions_by_topic[topic] = self.create_subscription(
             message_class(msgtype), topic, callback, qos, raw=True
         )
+        self._subscription_qos[topic] = (qos, msgtype)
+
+    def _adapt(self) -> None:
+        """Resubscribe where a publisher appeared that the subscription cannot match.
+
+        A reliable subscription does not hear a best-effort publisher (a robot's pose),
+        nor a transient-local one a volatile publisher (``ros2 topic pub``): as
+        ``ros2 bag record`` does, the subscription follows the publishers it finds.
+        """
+        for topic, (qos, msgtype) in list(self._subscription_qos.items()):
+            if any(incompatible(qos, offered) for offered in self._offered(topic)):
+                self.destroy_subscription(self._subscriptions_by_topic.pop(topic))
+                self._subscribe(topic, msgtype)
+                self.get_logger().info(f'{topic}: subscription QoS adapted to its publishers')
 
     def _discover(self) -> None:
+        self._adapt()
         if not self._pending:
-            self._discovery.cancel()
             return
         for topic, types in self.get_topic_names_and_types():
             if topic not in self._pending:
