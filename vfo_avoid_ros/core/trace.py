@@ -15,8 +15,10 @@ import numpy as np
 STATE_FIELDS: tuple = (
     't',            # time of the control step [s]
     'x', 'y', 'theta',           # measured pose used by the law
-    'xd', 'yd', 'thetad',        # q_d as used (frozen or perturbed), eq. (6-7)
-    'ex', 'ey',                  # e = p_d - p, eq. (7)
+    'xd', 'yd', 'thetad',        # q_d as used (frozen or perturbed), eq. (6-7); with delay
+                                 # compensation q_d at the time the command acts
+    'ex', 'ey',                  # e = p_d - p, eq. (7); with delay compensation the error
+                                 # of the predicted pose at the time the command acts
     'e_theta',                   # wrapped theta_d - theta, eq. (6)
     'e_a',                       # theta_a - theta
     'theta_a',                   # continuous auxiliary orientation, eq. (11)
