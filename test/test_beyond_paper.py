@@ -108,3 +108,38 @@ def test_compensation_at_60ms_beats_the_paper_at_22ms_on_clearance_w_and_error()
         assert ours['peak_w_norm'] < paper['peak_w_norm']
         assert ours['rms_error_outside_m'] < paper['rms_error_outside_m']
         assert ours['final_error_m'] < paper['final_error_m']
+
+
+def _step_with(option: bool, theta: float, x: float = 0.325, y: float = -0.105):
+    from vfo_avoid_ros.core.controller import VfoController
+    from vfo_avoid_ros.core.params import ControllerParams
+    from vfo_avoid_ros.core.references import Lissajous
+
+    c = VfoController(ControllerParams(sampled_theta_a_rate=option))
+    c.set_reference(Lissajous((0.0, 0.0), (0.3, 0.8), (0.4, 0.2)))
+    c.set_obstacles(np.array([[0.48, -0.3, 0.1, 0.3]]))
+    return c.step(0.0, x, y, theta)
+
+
+def test_sampled_theta_a_rate_acts_only_when_aligned_in_gamma():
+    theta_a = _step_with(False, 2.0).row[11]
+    aligned = (_step_with(False, theta_a), _step_with(True, theta_a))
+    assert aligned[0].row[23] == 1.0 and aligned[0].row[13] != aligned[1].row[13]
+    misaligned = (_step_with(False, theta_a + 1.0), _step_with(True, theta_a + 1.0))
+    assert misaligned[0].row == misaligned[1].row        # |e_a| > max_theta_a_step
+    outside = (_step_with(False, 0.3, 0.0, 0.3), _step_with(True, 0.3, 0.0, 0.3))
+    assert outside[0].row[23] == 0.0 and outside[0].row == outside[1].row
+
+
+def test_compensation_with_sampled_rate_at_60ms_beats_the_paper_at_22ms():
+    """The goal of the delay-compensation work, on experiment 5, means over 10 frame-loss
+    realisations (benchmarks/beyond.py): at least as good on every measure."""
+    import sys
+    sys.path.insert(0, str(CONFIG.parent / 'benchmarks'))
+    from beyond import KEYS, run
+
+    paper = run(0.022, False)
+    ours = run(0.06, True, rate=True)
+    assert ours['min_clearance_m'] >= paper['min_clearance_m']
+    for key in KEYS[1:]:                                  # smaller is better for the rest
+        assert ours[key] <= paper[key], key

@@ -18,14 +18,15 @@ import numpy as np
 
 from .angles import unwrap_towards
 from .apf import ApfTerms, Obstacles, apf_terms
-from .freeze import ReferenceSchedule
+from .freeze import ReferenceSchedule, ScheduledSample
+from .kinematics import integrate_unicycle
 from .params import ControllerParams
 from .predictor import DelayPredictor
-from .reference_types import Reference
+from .reference_types import Reference, ReferenceSample
 from .saddle import SaddleEscape
 from .trace import STATE_FIELDS
-from .vfo import sampled_gain_factor, vfo_law
-from .wheels import scale_wheels, unicycle_to_wheels
+from .vfo import VfoOutput, sampled_gain_factor, vfo_law
+from .wheels import scale_wheels, unicycle_to_wheels, wheels_to_unicycle
 
 NAN = float('nan')
 
@@ -120,6 +121,42 @@ class VfoController:
             return (*pose, apf)
         return x, y, theta, predicted
 
+    def _mean_theta_a_rate(self, law: VfoOutput, x: float, y: float, theta: float,
+                           ref: ReferenceSample, scheduled: ScheduledSample,
+                           factor: float) -> VfoOutput:
+        """The law with d(theta_a)/dt replaced by theta_a's mean rate over one period.
+
+        Beyond the paper. Next to an obstacle theta_a turns so fast that its derivative at
+        the sampling instant is a poor feed-forward for the whole period the command is
+        held, and the 45 Hz loop chatters. The command is rolled over one period T with
+        the kinematics (1) (wheel speeds scaled by eq. 38-39), theta_a is evaluated at the
+        pose reached against the reference of that time, and u1 = k1 e_a + (theta_a(t + T)
+        - theta_a(t)) / T. The rollout only represents the coming motion while the robot is
+        aligned with theta_a: where |e_a|, or the turn of theta_a over the period (h*
+        flipping near ||h*|| = 0, Remark 4.2), exceeds ``max_theta_a_step`` the exact
+        derivative is kept (without this guard 10 % of random scenes ended circling in
+        Gamma). As T -> 0 this is the paper's law.
+        """
+        p = self.params
+        period = 1.0 / p.control_rate
+        wR, wL = unicycle_to_wheels(law.u1, law.u2, p.wheel_radius, p.wheel_base)
+        cR, cL, _ = scale_wheels(wR, wL, p.omega_wheel_max)
+        u1, u2 = wheels_to_unicycle(cR, cL, p.wheel_radius, p.wheel_base)
+        nx, ny, nth = integrate_unicycle(x, y, theta, u1, u2, period)
+        apf = apf_terms(nx, ny, self.obstacles)
+        if apf.in_delta:
+            return law
+        nref = ref
+        if not scheduled.frozen:
+            nref = self.schedule.reference.sample(scheduled.tau + period)
+            nref = nref.shifted(ref.x - scheduled.sample.x, ref.y - scheduled.sample.y)
+        ahead = vfo_law(nx, ny, nth, nref, apf, p.k1, p.kp, law.theta_a, p.h_epsilon, factor)
+        step = ahead.theta_a - law.theta_a
+        if abs(step) > p.max_theta_a_step or abs(law.e_a) > p.max_theta_a_step:
+            return law
+        rate = step / period
+        return law._replace(dtheta_a=rate, u1=p.k1 * law.e_a + rate)
+
     def step(self, t: float, x: float, y: float, theta: float,
              now: Optional[float] = None) -> ControlOutput:
         """Compute the wheel commands for the pose (x, y, theta) measured at time t.
@@ -168,6 +205,8 @@ class VfoController:
             ref = ref.shifted(ox, oy)
             law = vfo_law(x, y, theta_c, ref, apf, p.k1, p.kp, self._theta_a, p.h_epsilon,
                           factor)
+        if p.sampled_theta_a_rate and apf.in_gamma:
+            law = self._mean_theta_a_rate(law, x, y, theta_c, ref, scheduled, factor)
         u1, u2 = law.u1, law.u2
         reason = None
         if scheduled.finished and not scheduled.frozen:

@@ -73,6 +73,14 @@ class ControllerParams:
         False, 'beyond the paper: in Gamma, scale u2 so that the one-sample gain '
         'T kp (1 + n^T H n) of the position loop along the heading stays <= 1 (H: APF '
         'Hessian), removing the chattering that the APF stiffness causes at 45 Hz')
+    sampled_theta_a_rate: bool = param(
+        False, 'beyond the paper: in Gamma, feed forward the mean rate of theta_a over the '
+        'coming control period (theta_a at the pose the command will reach) instead of its '
+        'instantaneous derivative, while the robot is aligned (see max_theta_a_step)')
+    max_theta_a_step: float = param(
+        0.5, 'sampled theta_a rate: used only while |e_a| and the change of theta_a over one '
+        'period both stay below this; otherwise the exact derivative is kept [rad]',
+        0.0, 3.2)
     delay_compensation: bool = param(
         False, 'predict the pose at the time the command acts (beyond the paper)')
     expected_delay: float = param(
