@@ -373,6 +373,17 @@ def test_late_controller_gets_latched_inputs_once(h):
                      ('obstacle_R', Marker.ADD)]
 
 
+def test_markers_wait_for_a_listener_then_reach_it(h):
+    """Markers are built only when someone listens; a late listener still gets them."""
+    rig = Rig(h)
+    rig.setup(rig.now_ns())
+    h.spin_for(0.3)
+    assert rig.node._markers_due                       # nobody listened yet
+    markers = h.collect(MarkerArray, 'obstacle_markers', qos.LATCHED)
+    h.spin_until(lambda: markers, what='markers for the late listener')
+    assert [m.ns for m in markers[-1].markers] == ['', 'obstacle_r', 'obstacle_R']
+
+
 def test_volatile_publishers_are_accepted(h):
     node = h.add(ControllerNode, trigger='pose')
     ref_pub = h.publisher(Path, 'reference')

@@ -73,6 +73,9 @@ class ControllerNodeParams:
         "'pose': one step per received pose (lockstep simulation)", choices=TRIGGERS)
 
 
+#: how often the controller looks for a first listener of obstacle_markers [s]
+MARKER_CHECK_PERIOD = 0.5
+
 def limit_command(omega_r: float, omega_l: float, limit: float) -> Tuple[float, float]:
     """The last guard before publishing: zeros if not finite, else |omega| <= limit."""
     if not (math.isfinite(omega_r) and math.isfinite(omega_l)):
@@ -110,6 +113,9 @@ class ControllerNode(Node):
             Float64MultiArray, 'controller_state', qos.RELIABLE,
             qos_overriding_options=qos.overridable())
         self._markers_pub = self.create_publisher(MarkerArray, 'obstacle_markers', qos.LATCHED)
+        self._markers_due = False
+        # markers are built only once someone listens (10,000 obstacles cost ~0.7 s)
+        self.create_timer(MARKER_CHECK_PERIOD, self._markers_if_due)
         self.create_subscription(PoseStamped, 'pose', self._on_pose, qos.SENSOR,
                                  qos_overriding_options=qos.overridable())
         self._reference_sub = qos.LatchedSubscription(self, Path, 'reference',
@@ -197,7 +203,14 @@ class ControllerNode(Node):
         self._publish_markers()
         self._check_scene()
 
+    def _markers_if_due(self) -> None:
+        if self._markers_due:
+            self._publish_markers()
+
     def _publish_markers(self) -> None:
+        self._markers_due = self._markers_pub.get_subscription_count() == 0
+        if self._markers_due:
+            return
         self._markers_pub.publish(obstacle_markers(self.controller.obstacles.as_array(),
                                                    self.node_params.value.frame_id))
 
