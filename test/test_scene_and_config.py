@@ -15,7 +15,7 @@ from vfo_avoid_ros.core.metrics import SUMMARY_KEYS
 from vfo_avoid_ros.core.params import ScenarioParams
 from vfo_avoid_ros.core.references import make_reference
 from vfo_avoid_ros.core.scene import check_scene
-from vfo_avoid_ros.core.simulator import scene_issues, simulate
+from vfo_avoid_ros.core.simulator import build_controller, scene_issues, simulate
 
 CONFIG = Path(__file__).resolve().parents[1] / 'config'
 EXPERIMENTS = sorted(CONFIG.glob('experiment[1-5].yaml'))
@@ -56,7 +56,7 @@ def test_experiment_files_load_and_respect_a1_a3(path):
     assert exp.controller.k1 == 2.0 and exp.controller.kp == 1.0
     table = obstacle_table(exp.scenario)
     assert np.allclose(table[0], [0.48, -0.3, 0.1, 0.3])
-    issues = scene_issues(exp, exp.duration)
+    issues = scene_issues(exp, build_controller(exp), exp.duration)
     assert not [i for i in issues if i.code in ('A1', 'A3') or i.level == 'error'], issues
     doc = yaml.safe_load(path.read_text())
     assert {'vfo_controller', 'mtv3_emulator', 'scenario'} <= set(doc)

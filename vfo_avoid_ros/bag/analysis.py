@@ -15,7 +15,7 @@ from typing import Dict, List, Optional
 
 import numpy as np
 
-from vfo_avoid_ros.bag.reader import ReadStats, read_messages
+from vfo_avoid_ros.bag.reader import ReadStats, leaf_name, read_messages
 from vfo_avoid_ros.core.trace import STATE_FIELDS
 from vfo_avoid_ros.nodes.convert import (
     InvalidMessageError,
@@ -48,9 +48,6 @@ class RecordedRun:
                                           np.abs(self.trace['omega_L_cmd'][sat]))))
 
 
-def _leaf(topic: str) -> str:
-    return topic.rsplit('/', 1)[-1]
-
 
 def load_run(bag: Path) -> RecordedRun:
     """Read controller_state, obstacles, pose and wheel_velocities from a bag."""
@@ -62,7 +59,7 @@ def load_run(bag: Path) -> RecordedRun:
     counts: Dict[str, int] = {}
     invalid: Dict[str, int] = {}
     for m in read_messages(bag, stats=stats):
-        leaf = _leaf(m.topic)
+        leaf = leaf_name(m.topic)
         counts[leaf] = counts.get(leaf, 0) + 1
         try:
             if leaf == 'controller_state':

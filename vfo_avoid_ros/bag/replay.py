@@ -29,7 +29,7 @@ from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray
 
-from vfo_avoid_ros.bag.reader import mcap_files
+from vfo_avoid_ros.bag.reader import leaf_name, mcap_files
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.recorder import LATCHED_TOPICS, message_class
 
@@ -53,14 +53,11 @@ def raw_messages(bag: Path) -> Iterator[RawMessage]:
                                  bytes(message.data))
 
 
-def _leaf(topic: str) -> str:
-    return topic.rsplit('/', 1)[-1]
-
 
 def _profile(topic: str):
     if topic == '/clock':
         return qos.CLOCK
-    return qos.LATCHED if _leaf(topic) in LATCHED_TOPICS else qos.RELIABLE
+    return qos.LATCHED if leaf_name(topic) in LATCHED_TOPICS else qos.RELIABLE
 
 
 class BagPlayer(Node):
@@ -105,7 +102,7 @@ def play(bag: Path, rate: float = 1.0, context: Optional[Context] = None,
     count = 0
 
     def wanted(msg: RawMessage) -> bool:
-        return not topics or msg.topic in topics or _leaf(msg.topic) in topics
+        return not topics or msg.topic in topics or leaf_name(msg.topic) in topics
 
     try:
         for msg in raw_messages(bag):
@@ -155,7 +152,7 @@ def pose_command_pairs(messages: List[RawMessage]) -> List[Tuple[RawMessage, Raw
     clock = None
     pending: Deque[Tuple[RawMessage, Optional[RawMessage]]] = deque()
     for m in messages:
-        leaf = _leaf(m.topic)
+        leaf = leaf_name(m.topic)
         if m.topic == '/clock':
             clock = m
         elif leaf == 'pose':
@@ -211,7 +208,7 @@ def rerun_controller(bag: Path, controller_params: Mapping[str, Any],
     worst, unanswered = 0.0, 0
     try:
         for m in messages:
-            if _leaf(m.topic) in ('reference', 'obstacles'):
+            if leaf_name(m.topic) in ('reference', 'obstacles'):
                 feeder.player.publish_raw(m)
         if not _spin_until(executor, lambda: controller.ready, 10.0):
             raise RuntimeError('the controller did not accept the recorded reference and '

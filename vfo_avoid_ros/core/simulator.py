@@ -76,11 +76,11 @@ def build_controller(experiment: Experiment) -> VfoController:
     return controller
 
 
-def scene_issues(experiment: Experiment, duration: float) -> List[SceneIssue]:
-    """The scene checks of core.scene for an experiment."""
+def scene_issues(experiment: Experiment, controller: VfoController,
+                 duration: float) -> List[SceneIssue]:
+    """The scene checks of core.scene for an experiment and its configured controller."""
     c, d = experiment.controller, experiment.drive
-    return check_scene(build_controller(experiment).obstacles,
-                       make_reference(experiment.scenario), d.initial_pose,
+    return check_scene(controller.obstacles, controller.schedule.reference, d.initial_pose,
                        c.omega_wheel_max, c.wheel_radius, d.vision_rate, d.transport_delay,
                        horizon=duration)
 
@@ -94,8 +94,8 @@ def simulate(experiment: Experiment, duration: Optional[float] = None, ideal: bo
     then (for a progress bar).
     """
     T = experiment.duration if duration is None else float(duration)
-    issues = scene_issues(experiment, T)
     controller = build_controller(experiment)
+    issues = scene_issues(experiment, controller, T)
     drive = IdealDrive(experiment.drive) if ideal else Mtv3Drive(experiment.drive)
     vision = VisionSensor(experiment.drive)
     rows: List[tuple] = []

@@ -39,6 +39,7 @@ from vfo_avoid_ros.core.params import ControllerParams, param
 from vfo_avoid_ros.core.reference_types import Reference
 from vfo_avoid_ros.core.scene import check_scene
 from vfo_avoid_ros.core.trace import FIELD_INDEX
+from vfo_avoid_ros.core.wheels import scale_wheels
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.convert import (
     InvalidMessageError,
@@ -77,16 +78,11 @@ class ControllerNodeParams:
 MARKER_CHECK_PERIOD = 0.5
 
 def limit_command(omega_r: float, omega_l: float, limit: float) -> Tuple[float, float]:
-    """The last guard before publishing: zeros if not finite, else |omega| <= limit."""
+    """The last guard before publishing: zeros if not finite, else eq. (38-39) again."""
     if not (math.isfinite(omega_r) and math.isfinite(omega_l)):
         return 0.0, 0.0
-    peak = max(abs(omega_r), abs(omega_l))
-    if peak > limit:
-        scale = limit / peak
-        omega_r, omega_l = omega_r * scale, omega_l * scale
-    return (math.copysign(min(abs(omega_r), limit), omega_r),
-            math.copysign(min(abs(omega_l), limit), omega_l))
-
+    omega_r, omega_l, _ = scale_wheels(omega_r, omega_l, limit)
+    return omega_r, omega_l
 
 class ControllerNode(Node):
     """Runs core.controller.VfoController on the pose, reference and obstacle topics."""
