@@ -29,7 +29,7 @@ setup(
             'drive_emulator = vfo_avoid_ros.nodes.drive_emulator:main',
             'scenario = vfo_avoid_ros.nodes.scenario:main',
             'recorder = vfo_avoid_ros.nodes.recorder:main',
-            'vfo_avoid = vfo_avoid_ros.cli:main',
+            'vfo_avoid = vfo_avoid_ros.app.cli:main',
         ],
     },
 )

@@ -18,9 +18,9 @@ from pathlib import Path
 
 import numpy as np
 
-from vfo_avoid_ros.core.experiment import load_experiment
-from vfo_avoid_ros.core.metrics import compute_metrics
-from vfo_avoid_ros.core.simulator import simulate
+from vfo_avoid_ros.conversion.params_file import load_experiment
+from vfo_avoid_ros.evaluation.metrics import compute_metrics
+from vfo_avoid_ros.plant.simulator import simulate
 
 ROOT = Path(__file__).resolve().parents[1]
 KEYS = ('min_clearance_m', 'peak_w_norm', 'u1_sign_changes_per_s', 'wheel_total_variation',

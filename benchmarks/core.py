@@ -17,8 +17,8 @@ import time
 
 import numpy as np
 
-from vfo_avoid_ros.core.experiment import load_experiment
-from vfo_avoid_ros.core.simulator import build_controller, simulate
+from vfo_avoid_ros.conversion.params_file import load_experiment
+from vfo_avoid_ros.plant.simulator import build_controller, simulate
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / 'config' / 'experiment1.yaml'

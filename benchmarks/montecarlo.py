@@ -23,15 +23,15 @@ from typing import Any, Dict
 import numpy as np
 from tqdm import tqdm
 
-from vfo_avoid_ros.core.montecarlo import (
+from vfo_avoid_ros.control.references import make_reference
+from vfo_avoid_ros.evaluation.montecarlo import (
     FAULT_LEVELS,
     evaluate,
     run_campaign,
     scene_experiment,
     with_drive,
 )
-from vfo_avoid_ros.core.params import Experiment
-from vfo_avoid_ros.core.references import make_reference
+from vfo_avoid_ros.plant.experiment import Experiment
 
 ROOT = Path(__file__).resolve().parents[1]
 

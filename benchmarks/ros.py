@@ -40,16 +40,16 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
 from vfo_avoid_ros.bag.reader import read_messages
-from vfo_avoid_ros.core.experiment import load_experiment
-from vfo_avoid_ros.core.trace import STATE_FIELDS
-from vfo_avoid_ros.nodes import qos
-from vfo_avoid_ros.nodes.convert import (
+from vfo_avoid_ros.control.trace import STATE_FIELDS
+from vfo_avoid_ros.conversion.messages import (
     obstacles_msg,
     pose_msg,
     state_msg,
     time_msg,
     wheels_msg,
 )
+from vfo_avoid_ros.conversion.params_file import load_experiment
+from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.drive_emulator import JOINT_NAMES
 from vfo_avoid_ros.nodes.graph import run_lockstep
 

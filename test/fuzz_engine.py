@@ -33,10 +33,10 @@ from rclpy.parameter import Parameter
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 from test_nodes_controller import OBSTACLE, lissajous_path
 
-from vfo_avoid_ros.core.params import ControllerParams
+from vfo_avoid_ros.control.params import ControllerParams
+from vfo_avoid_ros.conversion.messages import obstacles_msg, pose_msg
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.controller import ControllerNode
-from vfo_avoid_ros.nodes.convert import obstacles_msg, pose_msg
 
 from conftest import next_domain_id
 from nodes_harness import Harness

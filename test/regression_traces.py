@@ -24,8 +24,8 @@ LOCKSTEP = ('experiment1',)
 
 def offline_trace(name: str) -> Dict[str, np.ndarray]:
     """The simulator's trace of config/<name>.yaml, plus the true pose as 'true_pose'."""
-    from vfo_avoid_ros.core.experiment import load_experiment
-    from vfo_avoid_ros.core.simulator import simulate
+    from vfo_avoid_ros.conversion.params_file import load_experiment
+    from vfo_avoid_ros.plant.simulator import simulate
 
     result = simulate(load_experiment(ROOT / 'config' / f'{name}.yaml'))
     return {**result.trace, 'true_pose': result.true_pose}

@@ -7,14 +7,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vfo_avoid_ros.core.apf import Obstacles, apf_terms
-from vfo_avoid_ros.core.experiment import load_experiment
-from vfo_avoid_ros.core.kinematics import integrate_unicycle
-from vfo_avoid_ros.core.predictor import DelayPredictor
-from vfo_avoid_ros.core.scene import check_scene
-from vfo_avoid_ros.core.simulator import build_controller, simulate
-from vfo_avoid_ros.core.vfo import sampled_gain_factor
-from vfo_avoid_ros.core.wheels import wheels_to_unicycle
+from vfo_avoid_ros.control.apf import Obstacles, apf_terms
+from vfo_avoid_ros.control.kinematics import integrate_unicycle
+from vfo_avoid_ros.control.predictor import DelayPredictor
+from vfo_avoid_ros.control.scene import check_scene
+from vfo_avoid_ros.control.vfo import sampled_gain_factor
+from vfo_avoid_ros.control.wheels import wheels_to_unicycle
+from vfo_avoid_ros.conversion.params_file import load_experiment
+from vfo_avoid_ros.plant.simulator import build_controller, simulate
 
 CONFIG = Path(__file__).resolve().parents[1] / 'config'
 
@@ -111,9 +111,9 @@ def test_compensation_at_60ms_beats_the_paper_at_22ms_on_clearance_w_and_error()
 
 
 def _step_with(option: bool, theta: float, x: float = 0.325, y: float = -0.105):
-    from vfo_avoid_ros.core.controller import VfoController
-    from vfo_avoid_ros.core.params import ControllerParams
-    from vfo_avoid_ros.core.references import Lissajous
+    from vfo_avoid_ros.control.controller import VfoController
+    from vfo_avoid_ros.control.params import ControllerParams
+    from vfo_avoid_ros.control.references import Lissajous
 
     c = VfoController(ControllerParams(sampled_theta_a_rate=option))
     c.set_reference(Lissajous((0.0, 0.0), (0.3, 0.8), (0.4, 0.2)))

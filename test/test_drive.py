@@ -8,18 +8,19 @@ from hypothesis import strategies as st
 import numpy as np
 import pytest
 
-from vfo_avoid_ros.core.angles import wrap as wrap_angle
-from vfo_avoid_ros.core.drive import (
+from vfo_avoid_ros.control.angles import wrap as wrap_angle
+from vfo_avoid_ros.control.kinematics import integrate_unicycle
+from vfo_avoid_ros.control.schema import replace
+from vfo_avoid_ros.control.wheels import wheels_to_unicycle
+from vfo_avoid_ros.plant.drive import (
     LINK_STREAM,
     CommandLink,
     DcMotorWheel,
     Mtv3Drive,
     random_stream,
 )
-from vfo_avoid_ros.core.kinematics import integrate_unicycle
-from vfo_avoid_ros.core.params import DriveParams, replace
-from vfo_avoid_ros.core.vision import VisionSensor
-from vfo_avoid_ros.core.wheels import wheels_to_unicycle
+from vfo_avoid_ros.plant.params import DriveParams
+from vfo_avoid_ros.plant.vision import VisionSensor
 
 P = DriveParams()
 NO_LOSS = replace(P, frame_loss=0.0)

@@ -28,12 +28,13 @@ from rclpy.parameter_client import AsyncParameterClient
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray
 
-from vfo_avoid_ros.core.experiment import load_experiment, obstacle_table
-from vfo_avoid_ros.core.metrics import delta_mask
-from vfo_avoid_ros.core.trace import FIELD_INDEX
+from vfo_avoid_ros.control.trace import FIELD_INDEX
+from vfo_avoid_ros.conversion.messages import stamp_ns
+from vfo_avoid_ros.conversion.params_file import load_experiment
+from vfo_avoid_ros.evaluation.metrics import delta_mask
 from vfo_avoid_ros.nodes import qos
-from vfo_avoid_ros.nodes.convert import stamp_ns
 from vfo_avoid_ros.nodes.graph import GraphResult, run_lockstep
+from vfo_avoid_ros.plant.experiment import obstacle_table
 
 CONFIG = Path(__file__).resolve().parents[1] / 'config' / 'experiment1.yaml'
 EXPERIMENT = load_experiment(CONFIG)

@@ -6,8 +6,8 @@ from matplotlib.patches import Circle
 import numpy as np
 import pytest
 
-from vfo_avoid_ros import figures
-from vfo_avoid_ros.core.trace import STATE_FIELDS
+from vfo_avoid_ros.control.trace import STATE_FIELDS
+from vfo_avoid_ros.evaluation import figures
 
 PNG_MAGIC = b'\x89PNG\r\n\x1a\n'
 OBSTACLES = np.array([[0.48, -0.3, 0.1, 0.3], [-0.4, 0.3, 0.1, 0.25]])

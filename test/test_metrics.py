@@ -8,8 +8,8 @@ from hypothesis import strategies as st
 import numpy as np
 import pytest
 
-from vfo_avoid_ros.core import metrics
-from vfo_avoid_ros.core.trace import STATE_FIELDS
+from vfo_avoid_ros.control.trace import STATE_FIELDS
+from vfo_avoid_ros.evaluation import metrics
 
 OBSTACLE = [[0.0, 0.0, 0.1, 0.3]]
 

@@ -2,10 +2,15 @@
 
 import numpy as np
 
-from vfo_avoid_ros.core.apf import Obstacles
-from vfo_avoid_ros.core.montecarlo import evaluate, run_campaign, scene_experiment, with_drive
-from vfo_avoid_ros.core.references import make_reference
-from vfo_avoid_ros.core.scene import check_scene
+from vfo_avoid_ros.control.apf import Obstacles
+from vfo_avoid_ros.control.references import make_reference
+from vfo_avoid_ros.control.scene import check_scene
+from vfo_avoid_ros.evaluation.montecarlo import (
+    evaluate,
+    run_campaign,
+    scene_experiment,
+    with_drive,
+)
 
 
 def test_scenes_are_reproducible_and_satisfy_a1_a3():

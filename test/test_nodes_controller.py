@@ -20,13 +20,12 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 from visualization_msgs.msg import Marker, MarkerArray
 
-from vfo_avoid_ros.core.controller import VfoController
-from vfo_avoid_ros.core.params import ControllerParams, ScenarioParams, replace
-from vfo_avoid_ros.core.references import make_reference, path_samples
-from vfo_avoid_ros.core.trace import FIELD_INDEX, STATE_FIELDS
-from vfo_avoid_ros.nodes import qos
-from vfo_avoid_ros.nodes.controller import ControllerNode, limit_command
-from vfo_avoid_ros.nodes.convert import (
+from vfo_avoid_ros.control.controller import VfoController
+from vfo_avoid_ros.control.params import ControllerParams, ScenarioParams
+from vfo_avoid_ros.control.references import make_reference, path_samples
+from vfo_avoid_ros.control.schema import replace
+from vfo_avoid_ros.control.trace import FIELD_INDEX, STATE_FIELDS
+from vfo_avoid_ros.conversion.messages import (
     obstacles_msg,
     path_msg,
     pose_from_msg,
@@ -36,6 +35,8 @@ from vfo_avoid_ros.nodes.convert import (
     state_labels,
     time_msg,
 )
+from vfo_avoid_ros.nodes import qos
+from vfo_avoid_ros.nodes.controller import ControllerNode, limit_command
 
 from nodes_harness import Harness
 

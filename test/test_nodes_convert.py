@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
-from vfo_avoid_ros.core.params import ControllerParams, DriveParams, ScenarioParams
-from vfo_avoid_ros.core.trace import STATE_FIELDS
-from vfo_avoid_ros.nodes.convert import (
+from vfo_avoid_ros.control.params import ControllerParams, ScenarioParams
+from vfo_avoid_ros.control.trace import STATE_FIELDS
+from vfo_avoid_ros.conversion.messages import (
     InvalidMessageError,
     obstacles_from_msg,
     obstacles_msg,
@@ -25,6 +25,7 @@ from vfo_avoid_ros.nodes.convert import (
     wheels_from_msg,
 )
 from vfo_avoid_ros.nodes.params import descriptor, flatten_parameters, from_ros_value
+from vfo_avoid_ros.plant.params import DriveParams
 
 SEC = 1_000_000_000
 

@@ -12,12 +12,12 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
-from vfo_avoid_ros.core.drive import Mtv3Drive
-from vfo_avoid_ros.core.params import DriveParams
-from vfo_avoid_ros.core.vision import VisionSensor
+from vfo_avoid_ros.conversion.messages import pose_from_msg, stamp_ns, wheels_msg
 from vfo_avoid_ros.nodes import qos
-from vfo_avoid_ros.nodes.convert import pose_from_msg, stamp_ns, wheels_msg
 from vfo_avoid_ros.nodes.drive_emulator import JOINT_NAMES, EmulatorNode
+from vfo_avoid_ros.plant.drive import Mtv3Drive
+from vfo_avoid_ros.plant.params import DriveParams
+from vfo_avoid_ros.plant.vision import VisionSensor
 
 from nodes_harness import Harness
 

@@ -12,16 +12,17 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray
 import yaml
 
-from vfo_avoid_ros.core.experiment import load_experiment, obstacle_table, section
-from vfo_avoid_ros.core.metrics import compute_metrics
-from vfo_avoid_ros.core.simulator import simulate
-from vfo_avoid_ros.core.trace import FIELD_INDEX, trace_to_table
+from vfo_avoid_ros.control.trace import FIELD_INDEX, trace_to_table
+from vfo_avoid_ros.conversion.params_file import load_experiment, section
+from vfo_avoid_ros.evaluation.metrics import compute_metrics
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.controller import ControllerNode
 from vfo_avoid_ros.nodes.drive_emulator import EmulatorNode
 from vfo_avoid_ros.nodes.graph import run_lockstep
 from vfo_avoid_ros.nodes.params import parameter_overrides
 from vfo_avoid_ros.nodes.scenario import ScenarioNode
+from vfo_avoid_ros.plant.experiment import obstacle_table
+from vfo_avoid_ros.plant.simulator import simulate
 
 from nodes_harness import Harness
 

@@ -10,10 +10,10 @@ import pytest
 from rclpy.parameter import Parameter
 from std_msgs.msg import Float64MultiArray
 
-from vfo_avoid_ros.core.params import ScenarioParams
-from vfo_avoid_ros.core.references import make_reference, path_samples
+from vfo_avoid_ros.control.params import ScenarioParams
+from vfo_avoid_ros.control.references import make_reference, path_samples
+from vfo_avoid_ros.conversion.messages import obstacles_from_msg, path_from_msg
 from vfo_avoid_ros.nodes import qos
-from vfo_avoid_ros.nodes.convert import obstacles_from_msg, path_from_msg
 from vfo_avoid_ros.nodes.scenario import ScenarioNode
 
 from nodes_harness import Harness

@@ -10,8 +10,8 @@ from hypothesis import strategies as st
 import numpy as np
 import pytest
 
-from vfo_avoid_ros.core.params import TRAJECTORY_TYPES, ScenarioParams
-from vfo_avoid_ros.core.references import (
+from vfo_avoid_ros.control.params import TRAJECTORY_TYPES, ScenarioParams
+from vfo_avoid_ros.control.references import (
     Circle,
     FigureEight,
     Line,

@@ -8,14 +8,15 @@ import numpy as np
 import pytest
 import yaml
 
-from vfo_avoid_ros.cli import main
-from vfo_avoid_ros.core.apf import Obstacles
-from vfo_avoid_ros.core.experiment import load_experiment, obstacle_table, parse_experiment
-from vfo_avoid_ros.core.metrics import SUMMARY_KEYS
-from vfo_avoid_ros.core.params import ScenarioParams
-from vfo_avoid_ros.core.references import make_reference
-from vfo_avoid_ros.core.scene import check_scene
-from vfo_avoid_ros.core.simulator import build_controller, scene_issues, simulate
+from vfo_avoid_ros.app.cli import main
+from vfo_avoid_ros.control.apf import Obstacles
+from vfo_avoid_ros.control.params import ScenarioParams
+from vfo_avoid_ros.control.references import make_reference
+from vfo_avoid_ros.control.scene import check_scene
+from vfo_avoid_ros.conversion.params_file import load_experiment, parse_experiment
+from vfo_avoid_ros.evaluation.metrics import SUMMARY_KEYS
+from vfo_avoid_ros.plant.experiment import obstacle_table
+from vfo_avoid_ros.plant.simulator import build_controller, scene_issues, simulate
 
 CONFIG = Path(__file__).resolve().parents[1] / 'config'
 EXPERIMENTS = sorted(CONFIG.glob('experiment[1-5].yaml'))
@@ -125,7 +126,7 @@ def test_simulate_command_reports_bad_file(tmp_path, capsys):
 
 
 def test_readme_documents_every_parameter():
-    from vfo_avoid_ros.docs import node_parameter_sets
+    from vfo_avoid_ros.app.docs import node_parameter_sets
 
     readme = (CONFIG.parent / 'README.md').read_text()
     for _, classes in node_parameter_sets():

@@ -7,14 +7,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vfo_avoid_ros.core.apf import Obstacles
-from vfo_avoid_ros.core.experiment import load_experiment
-from vfo_avoid_ros.core.metrics import compute_metrics
-from vfo_avoid_ros.core.params import ControllerParams, DriveParams, Experiment, ScenarioParams
-from vfo_avoid_ros.core.random_scenes import random_experiment
-from vfo_avoid_ros.core.references import make_reference
-from vfo_avoid_ros.core.scene import check_scene
-from vfo_avoid_ros.core.simulator import simulate
+from vfo_avoid_ros.control.apf import Obstacles
+from vfo_avoid_ros.control.params import ControllerParams, ScenarioParams
+from vfo_avoid_ros.control.references import make_reference
+from vfo_avoid_ros.control.scene import check_scene
+from vfo_avoid_ros.conversion.params_file import load_experiment
+from vfo_avoid_ros.evaluation.metrics import compute_metrics
+from vfo_avoid_ros.plant.experiment import Experiment
+from vfo_avoid_ros.plant.params import DriveParams
+from vfo_avoid_ros.plant.random_scenes import random_experiment
+from vfo_avoid_ros.plant.simulator import simulate
 
 CONFIG = Path(__file__).resolve().parents[1] / 'config'
 REFERENCES = [('lissajous', (0.3, 0.8), (0.4, 0.2)), ('circle', (0.5, 0.0), (0.3, 0.0)),

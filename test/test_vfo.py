@@ -7,15 +7,15 @@ from hypothesis import strategies as st
 import numpy as np
 import pytest
 
-from vfo_avoid_ros.core.angles import atan2c, wrap
-from vfo_avoid_ros.core.apf import ZERO_TERMS
-from vfo_avoid_ros.core.controller import VfoController
-from vfo_avoid_ros.core.freeze import ReferenceSchedule
-from vfo_avoid_ros.core.params import ControllerParams
-from vfo_avoid_ros.core.reference_types import ReferenceSample
-from vfo_avoid_ros.core.trace import FIELD_INDEX
-from vfo_avoid_ros.core.vfo import vfo_law
-from vfo_avoid_ros.core.wheels import scale_wheels, unicycle_to_wheels
+from vfo_avoid_ros.control.angles import atan2c, wrap
+from vfo_avoid_ros.control.apf import ZERO_TERMS
+from vfo_avoid_ros.control.controller import VfoController
+from vfo_avoid_ros.control.freeze import ReferenceSchedule
+from vfo_avoid_ros.control.params import ControllerParams
+from vfo_avoid_ros.control.reference_types import ReferenceSample
+from vfo_avoid_ros.control.trace import FIELD_INDEX
+from vfo_avoid_ros.control.vfo import vfo_law
+from vfo_avoid_ros.control.wheels import scale_wheels, unicycle_to_wheels
 
 
 class Ramp:
@@ -166,7 +166,7 @@ def test_saddle_point_is_left():
 
 @given(st.floats(-math.pi, math.pi), st.floats(0.5, 2.0))
 def test_yaw_from_quaternion_ignores_the_norm(yaw, scale):
-    from vfo_avoid_ros.core.angles import yaw_from_quaternion
+    from vfo_avoid_ros.control.angles import yaw_from_quaternion
 
     w, z = scale * math.cos(yaw / 2), scale * math.sin(yaw / 2)
     assert math.isclose(math.cos(yaw_from_quaternion(w, 0.0, 0.0, z)), math.cos(yaw),

@@ -1,4 +1,10 @@
-"""rosbag2 (version 9, MCAP) recording, reading and crash recovery; no rclpy needed."""
+"""rosbag2 (version 9, MCAP) writing, reading, crash recovery and analysis; no rclpy needed.
+
+The writer takes serialized CDR bytes (the recorder node feeds it), the reader decodes
+with rosbags or mcap-ros2, ``recover`` rebuilds a valid bag from what a crash left and
+``analysis`` turns a recorded run into traces and metrics through the same converters the
+nodes use (``conversion.messages``).
+"""
 
 from vfo_avoid_ros.bag.reader import (
     BagMessage,

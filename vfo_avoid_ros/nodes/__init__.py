@@ -1,8 +1,9 @@
 """The ROS 2 nodes of the package and their shared plumbing.
 
-``controller`` (node ``vfo_controller``), ``drive_emulator`` (node ``mtv3_emulator``) and
-``scenario`` (node ``scenario``) wrap the pure-numpy core; ``params`` turns the core's
-parameter dataclasses into declared ROS parameters, ``convert`` maps messages to numpy,
-``qos`` holds the QoS profiles and ``graph`` runs all three nodes in one process in
-lockstep simulated time.
+``controller`` (node ``vfo_controller``), ``drive_emulator`` (node ``mtv3_emulator``),
+``scenario`` (node ``scenario``), ``recorder`` (MCAP bags through ``bag.writer``) and
+``replay`` (a bag played back, or re-fed to a fresh controller) wrap the law, the plant and
+the bag tools; ``params`` declares the parameter dataclasses as ROS parameters, ``qos``
+holds the QoS profiles, ``runtime`` the main loop and ``graph`` runs the nodes in one
+process in lockstep simulated time.
 """

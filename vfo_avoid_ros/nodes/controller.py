@@ -34,14 +34,14 @@ from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
 from visualization_msgs.msg import MarkerArray
 
-from vfo_avoid_ros.core.controller import ControlOutput, VfoController
-from vfo_avoid_ros.core.params import ControllerParams, param
-from vfo_avoid_ros.core.reference_types import Reference
-from vfo_avoid_ros.core.scene import check_scene
-from vfo_avoid_ros.core.trace import FIELD_INDEX
-from vfo_avoid_ros.core.wheels import scale_wheels
-from vfo_avoid_ros.nodes import qos
-from vfo_avoid_ros.nodes.convert import (
+from vfo_avoid_ros.control.controller import ControlOutput, VfoController
+from vfo_avoid_ros.control.params import ControllerParams
+from vfo_avoid_ros.control.reference_types import Reference
+from vfo_avoid_ros.control.scene import check_scene
+from vfo_avoid_ros.control.schema import param
+from vfo_avoid_ros.control.trace import FIELD_INDEX
+from vfo_avoid_ros.control.wheels import scale_wheels
+from vfo_avoid_ros.conversion.messages import (
     InvalidMessageError,
     obstacle_markers,
     obstacles_from_msg,
@@ -51,6 +51,7 @@ from vfo_avoid_ros.nodes.convert import (
     state_msg,
     wheels_msg,
 )
+from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.params import ParameterSet
 from vfo_avoid_ros.nodes.runtime import SceneLog, run_node
 

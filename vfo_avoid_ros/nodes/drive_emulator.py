@@ -36,19 +36,20 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
-from vfo_avoid_ros.core.drive import Mtv3Drive
-from vfo_avoid_ros.core.params import DriveParams, param
-from vfo_avoid_ros.core.vision import VisionSensor
-from vfo_avoid_ros.nodes import qos
-from vfo_avoid_ros.nodes.convert import (
+from vfo_avoid_ros.control.schema import param
+from vfo_avoid_ros.conversion.messages import (
     InvalidMessageError,
     pose_msg,
     seconds_to_ns,
     time_msg,
     wheels_from_msg,
 )
+from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.params import ParameterSet
 from vfo_avoid_ros.nodes.runtime import run_node
+from vfo_avoid_ros.plant.drive import Mtv3Drive
+from vfo_avoid_ros.plant.params import DriveParams
+from vfo_avoid_ros.plant.vision import VisionSensor
 
 NODE_NAME = 'mtv3_emulator'
 CLOCK_MODES = ('system', 'paced', 'lockstep')

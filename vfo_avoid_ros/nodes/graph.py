@@ -26,11 +26,11 @@ from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
 import yaml
 
-from vfo_avoid_ros.core.experiment import load_experiment, section
-from vfo_avoid_ros.core.trace import STATE_FIELDS, rows_to_trace
+from vfo_avoid_ros.control.trace import STATE_FIELDS, rows_to_trace
+from vfo_avoid_ros.conversion.messages import state_from_msg
+from vfo_avoid_ros.conversion.params_file import load_experiment, section
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.controller import ControllerNode
-from vfo_avoid_ros.nodes.convert import state_from_msg
 from vfo_avoid_ros.nodes.drive_emulator import EmulatorNode
 from vfo_avoid_ros.nodes.params import parameter_overrides
 from vfo_avoid_ros.nodes.scenario import ScenarioNode

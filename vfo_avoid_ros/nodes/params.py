@@ -38,7 +38,7 @@ from rclpy.exceptions import ParameterException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from vfo_avoid_ros.core.params import check_value, replace
+from vfo_avoid_ros.control.schema import check_value, field_default, replace
 
 T = TypeVar('T')
 
@@ -46,13 +46,6 @@ T = TypeVar('T')
 ChangeCallback = Callable[[Any, Any], None]
 #: Extra whole-object check; returns why the candidate is refused, or None.
 CheckCallback = Callable[[Any], Optional[str]]
-
-
-def field_default(f: dataclasses.Field) -> Any:
-    """The default value of a dataclass field (default or default_factory)."""
-    if f.default is not dataclasses.MISSING:
-        return f.default
-    return f.default_factory()  # type: ignore[misc]
 
 
 def ros_type(f: dataclasses.Field) -> int:

@@ -11,7 +11,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
-from vfo_avoid_ros.core.scene import SceneIssue
+from vfo_avoid_ros.control.scene import SceneIssue
 
 #: spin granularity of main(): how soon SIGINT/SIGTERM are noticed [s]
 SPIN_PERIOD = 0.1

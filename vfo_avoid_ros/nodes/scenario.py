@@ -24,15 +24,16 @@ from nav_msgs.msg import Path
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
 
-from vfo_avoid_ros.core.apf import Obstacles
-from vfo_avoid_ros.core.experiment import obstacle_table
-from vfo_avoid_ros.core.params import ScenarioParams, param
-from vfo_avoid_ros.core.references import make_reference, path_samples
-from vfo_avoid_ros.core.scene import check_scene
+from vfo_avoid_ros.control.apf import Obstacles
+from vfo_avoid_ros.control.params import ScenarioParams
+from vfo_avoid_ros.control.references import make_reference, path_samples
+from vfo_avoid_ros.control.scene import check_scene
+from vfo_avoid_ros.control.schema import param
+from vfo_avoid_ros.conversion.messages import obstacles_msg, path_msg, seconds_to_ns
 from vfo_avoid_ros.nodes import qos
-from vfo_avoid_ros.nodes.convert import obstacles_msg, path_msg, seconds_to_ns
 from vfo_avoid_ros.nodes.params import ParameterSet
 from vfo_avoid_ros.nodes.runtime import SceneLog, run_node
+from vfo_avoid_ros.plant.experiment import obstacle_table
 
 NODE_NAME = 'scenario'
 #: a Path longer than this is refused (path_horizon / path_resolution too large)

@@ -1,6 +1,6 @@
 """Markdown tables of every node parameter, generated from the parameter dataclasses.
 
-``python -m vfo_avoid_ros.docs`` prints the tables that the README's Parameters section
+``python -m vfo_avoid_ros.app.docs`` prints the tables that the README's Parameters section
 holds; a test checks that the README lists every parameter.
 """
 
@@ -9,7 +9,9 @@ from __future__ import annotations
 import dataclasses
 from typing import Iterable, List, Tuple, Type
 
-from vfo_avoid_ros.core.params import ControllerParams, DriveParams, ScenarioParams
+from vfo_avoid_ros.control.params import ControllerParams, ScenarioParams
+from vfo_avoid_ros.control.schema import field_default
+from vfo_avoid_ros.plant.params import DriveParams
 
 
 def node_parameter_sets() -> List[Tuple[str, Iterable[Type]]]:
@@ -24,7 +26,7 @@ def node_parameter_sets() -> List[Tuple[str, Iterable[Type]]]:
 
 
 def _default(f: dataclasses.Field) -> str:
-    value = f.default if f.default is not dataclasses.MISSING else f.default_factory()
+    value = field_default(f)
     return repr(list(value)) if isinstance(value, tuple) else repr(value)
 
 

@@ -14,9 +14,9 @@ from typing import Deque, List, NamedTuple, Optional, Sequence
 
 import numpy as np
 
-from .angles import wrap as wrap_angle
-from .drive import TIME_EPS, VISION_STREAM, random_stream
-from .params import DriveParams
+from vfo_avoid_ros.control.angles import wrap as wrap_angle
+from vfo_avoid_ros.plant.drive import TIME_EPS, VISION_STREAM, random_stream
+from vfo_avoid_ros.plant.params import DriveParams
 
 
 class PoseMeasurement(NamedTuple):

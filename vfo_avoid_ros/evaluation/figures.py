@@ -14,7 +14,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Circle
 import numpy as np
 
-from vfo_avoid_ros.core import metrics
+from vfo_avoid_ros.evaluation import metrics
 
 DPI = 120
 #: Legends sit right of the axes so they never hide data.

@@ -19,8 +19,8 @@ from typing import Optional, Sequence, Tuple
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from vfo_avoid_ros.core.params import ScenarioParams
-from vfo_avoid_ros.core.reference_types import Reference, ReferenceSample
+from vfo_avoid_ros.control.params import ScenarioParams
+from vfo_avoid_ros.control.reference_types import Reference, ReferenceSample
 
 #: below this speed [m/s] the velocity gives no direction
 TINY_SPEED = 1e-9

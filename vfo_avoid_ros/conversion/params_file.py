@@ -12,10 +12,12 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any, Dict, Mapping, Union
 
-import numpy as np
 import yaml
 
-from .params import ControllerParams, DriveParams, Experiment, ScenarioParams, from_mapping
+from vfo_avoid_ros.control.params import ControllerParams, ScenarioParams
+from vfo_avoid_ros.control.schema import from_mapping
+from vfo_avoid_ros.plant.experiment import Experiment
+from vfo_avoid_ros.plant.params import DriveParams
 
 #: Parameters that belong to a node but not to the core's parameter sets.
 NODE_ONLY_KEYS: Dict[str, frozenset] = {
@@ -61,8 +63,3 @@ def load_experiment(path: Union[str, Path]) -> Experiment:
         return parse_experiment(doc)
     except ValueError as err:
         raise ValueError(f'{path}: {err}') from err
-
-
-def obstacle_table(scenario: ScenarioParams) -> np.ndarray:
-    """The scenario's flat obstacle list as an (M, 4) array of rows [x, y, r, R]."""
-    return np.asarray(scenario.obstacles, dtype=float).reshape(-1, 4)

@@ -16,17 +16,17 @@ from typing import Optional, Tuple
 
 import numpy as np
 
-from .angles import unwrap_towards
-from .apf import ApfTerms, Obstacles, apf_terms
-from .freeze import ReferenceSchedule, ScheduledSample
-from .kinematics import integrate_unicycle
-from .params import ControllerParams
-from .predictor import DelayPredictor
-from .reference_types import Reference, ReferenceSample
-from .saddle import SaddleEscape
-from .trace import STATE_FIELDS
-from .vfo import VfoOutput, sampled_gain_factor, vfo_law
-from .wheels import scale_wheels, unicycle_to_wheels, wheels_to_unicycle
+from vfo_avoid_ros.control.angles import unwrap_towards
+from vfo_avoid_ros.control.apf import ApfTerms, Obstacles, apf_terms
+from vfo_avoid_ros.control.freeze import ReferenceSchedule, ScheduledSample
+from vfo_avoid_ros.control.kinematics import integrate_unicycle
+from vfo_avoid_ros.control.params import ControllerParams
+from vfo_avoid_ros.control.predictor import DelayPredictor
+from vfo_avoid_ros.control.reference_types import Reference, ReferenceSample
+from vfo_avoid_ros.control.saddle import SaddleEscape
+from vfo_avoid_ros.control.trace import STATE_FIELDS
+from vfo_avoid_ros.control.vfo import VfoOutput, sampled_gain_factor, vfo_law
+from vfo_avoid_ros.control.wheels import scale_wheels, unicycle_to_wheels, wheels_to_unicycle
 
 NAN = float('nan')
 

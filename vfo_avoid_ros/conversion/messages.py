@@ -18,9 +18,9 @@ import numpy as np
 from std_msgs.msg import ColorRGBA, Float64MultiArray, MultiArrayDimension
 from visualization_msgs.msg import Marker, MarkerArray
 
-from vfo_avoid_ros.core import angles
-from vfo_avoid_ros.core.references import SampledReference
-from vfo_avoid_ros.core.trace import STATE_FIELDS
+from vfo_avoid_ros.control import angles
+from vfo_avoid_ros.control.references import SampledReference
+from vfo_avoid_ros.control.trace import STATE_FIELDS
 
 #: layout labels of the obstacles array: one row [x, y, r, R] per obstacle
 OBSTACLE_DIMS = ('obstacles', 'fields')

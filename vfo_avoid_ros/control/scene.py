@@ -17,8 +17,8 @@ from typing import List, Optional, Sequence
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .apf import Obstacles
-from .reference_types import Reference
+from vfo_avoid_ros.control.apf import Obstacles
+from vfo_avoid_ros.control.reference_types import Reference
 
 #: R - r must exceed this many times the distance covered in one period plus delay.
 STOPPING_MARGIN = 3.0

@@ -17,9 +17,9 @@ from typing import Deque, List, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .angles import wrap as wrap_angle
-from .kinematics import arc_step
-from .params import DriveParams
+from vfo_avoid_ros.control.angles import wrap as wrap_angle
+from vfo_avoid_ros.control.kinematics import arc_step
+from vfo_avoid_ros.plant.params import DriveParams
 
 LINK_STREAM = 0
 VISION_STREAM = 1

@@ -12,8 +12,10 @@ from typing import Optional
 
 import numpy as np
 
-from .params import ControllerParams, DriveParams, Experiment, ScenarioParams
-from .references import make_reference
+from vfo_avoid_ros.control.params import ControllerParams, ScenarioParams
+from vfo_avoid_ros.control.references import make_reference
+from vfo_avoid_ros.plant.experiment import Experiment
+from vfo_avoid_ros.plant.params import DriveParams
 
 #: (frequency ratio, phase of y) of the reference families drawn from.
 FAMILIES = (((1.0, 2.0), 0.0), ((2.0, 1.0), 0.0), ((1.0, 1.0), np.pi / 2))

@@ -8,7 +8,7 @@ from typing import Any, Dict, Mapping, Optional
 
 import numpy as np
 
-from vfo_avoid_ros.core.metrics import compute_metrics, format_table
+from vfo_avoid_ros.evaluation.metrics import compute_metrics, format_table
 
 
 def summarise(trace: Mapping[str, np.ndarray], obstacles: np.ndarray,
@@ -25,7 +25,9 @@ def write_run(out: Path, trace: Mapping[str, np.ndarray], obstacles: np.ndarray,
               omega_max: Optional[float], title: str,
               extra: Optional[Mapping[str, Any]] = None, figures: bool = True) -> Dict[str, Any]:
     """Write out/summary.json and out/figures/*.png; return the summary."""
-    from vfo_avoid_ros.figures import make_figures  # matplotlib only when figures are made
+    from vfo_avoid_ros.evaluation.figures import (
+        make_figures,  # matplotlib only when figures are made
+    )
 
     out.mkdir(parents=True, exist_ok=True)
     summary = summarise(trace, obstacles, omega_max, extra)

@@ -15,9 +15,9 @@ from __future__ import annotations
 import math
 from typing import NamedTuple, Optional
 
-from .angles import atan2c, wrap
-from .apf import ApfTerms
-from .reference_types import ReferenceSample
+from vfo_avoid_ros.control.angles import atan2c, wrap
+from vfo_avoid_ros.control.apf import ApfTerms
+from vfo_avoid_ros.control.reference_types import ReferenceSample
 
 
 class VfoOutput(NamedTuple):

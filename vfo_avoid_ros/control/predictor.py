@@ -14,8 +14,8 @@ from bisect import bisect_right
 from collections import deque
 from typing import Deque, Tuple
 
-from .kinematics import integrate_unicycle
-from .wheels import wheels_to_unicycle
+from vfo_avoid_ros.control.kinematics import integrate_unicycle
+from vfo_avoid_ros.control.wheels import wheels_to_unicycle
 
 Pose = Tuple[float, float, float]
 

@@ -12,11 +12,12 @@ from typing import Any, Callable, Dict, Iterable, List, Optional
 
 import numpy as np
 
-from .apf import Obstacles
-from .metrics import convergence_index, gamma_mask
-from .params import FREEZE_MODES, Experiment
-from .random_scenes import random_experiment
-from .simulator import simulate
+from vfo_avoid_ros.control.apf import Obstacles
+from vfo_avoid_ros.control.params import FREEZE_MODES
+from vfo_avoid_ros.evaluation.metrics import convergence_index, gamma_mask
+from vfo_avoid_ros.plant.experiment import Experiment
+from vfo_avoid_ros.plant.random_scenes import random_experiment
+from vfo_avoid_ros.plant.simulator import simulate
 
 #: ||e|| below this within ``CONVERGE_WINDOW`` s of the last exit from Gamma = converged.
 CONVERGE_EPS = 0.01

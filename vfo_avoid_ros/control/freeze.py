@@ -17,9 +17,9 @@ from __future__ import annotations
 
 from typing import NamedTuple, Optional
 
-from .apf import Obstacles
-from .params import FREEZE_MODES
-from .reference_types import Reference, ReferenceSample
+from vfo_avoid_ros.control.apf import Obstacles
+from vfo_avoid_ros.control.params import FREEZE_MODES
+from vfo_avoid_ros.control.reference_types import Reference, ReferenceSample
 
 
 class ScheduledSample(NamedTuple):

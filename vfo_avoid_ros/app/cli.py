@@ -27,9 +27,9 @@ def _progress_bar(total: float, label: str):
 
 def cmd_simulate(args: argparse.Namespace) -> int:
     """Offline closed loop on a parameter file: summary.json and figures."""
-    from vfo_avoid_ros.core.experiment import load_experiment
-    from vfo_avoid_ros.core.simulator import simulate
-    from vfo_avoid_ros.report import print_table, write_run
+    from vfo_avoid_ros.conversion.params_file import load_experiment
+    from vfo_avoid_ros.evaluation.report import print_table, write_run
+    from vfo_avoid_ros.plant.simulator import simulate
 
     experiment = load_experiment(args.config)
     duration = experiment.duration if args.duration is None else args.duration
@@ -51,7 +51,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
 def cmd_experiment(args: argparse.Namespace) -> int:
     """An experiment through the ROS nodes, recorded to a bag, analysed."""
-    from vfo_avoid_ros.experiment_run import run_experiment
+    from vfo_avoid_ros.app.experiment_run import run_experiment
 
     run_experiment(Path(args.config), Path(args.out), args.duration, args.real_time)
     return 0
@@ -60,7 +60,7 @@ def cmd_experiment(args: argparse.Namespace) -> int:
 def cmd_analyse(args: argparse.Namespace) -> int:
     """Metrics and figures of a recorded bag."""
     from vfo_avoid_ros.bag.analysis import load_run
-    from vfo_avoid_ros.report import print_table, write_run
+    from vfo_avoid_ros.evaluation.report import print_table, write_run
 
     bag = Path(args.bag)
     run = load_run(bag)
@@ -77,8 +77,8 @@ def cmd_analyse(args: argparse.Namespace) -> int:
 def cmd_compare(args: argparse.Namespace) -> int:
     """Several bags overlaid, with a metrics table."""
     from vfo_avoid_ros.bag.analysis import load_run
-    from vfo_avoid_ros.core.metrics import compute_metrics, format_table
-    from vfo_avoid_ros.figures import compare_figures
+    from vfo_avoid_ros.evaluation.figures import compare_figures
+    from vfo_avoid_ros.evaluation.metrics import compute_metrics, format_table
 
     names = [Path(b).name for b in args.bags]
     labels = names if len(set(names)) == len(names) else [
@@ -102,8 +102,8 @@ def cmd_replay(args: argparse.Namespace) -> int:
     if args.rerun_controller:
         import yaml
 
-        from vfo_avoid_ros.bag.replay import rerun_controller
-        from vfo_avoid_ros.core.experiment import core_values
+        from vfo_avoid_ros.conversion.params_file import core_values
+        from vfo_avoid_ros.nodes.replay import rerun_controller
 
         params_file = Path(args.params) if args.params else bag.parent / 'params.yaml'
         if not params_file.exists():
@@ -113,7 +113,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
         report = rerun_controller(bag, core_values(doc, 'vfo_controller'))
         print(report.summary())
         return 0
-    from vfo_avoid_ros.bag.replay import play
+    from vfo_avoid_ros.nodes.replay import play
 
     count = play(bag, args.rate)
     print(f'published {count} messages')

@@ -19,11 +19,11 @@ from rosgraph_msgs.msg import Clock
 from tqdm import tqdm
 
 from vfo_avoid_ros.bag.analysis import load_run
-from vfo_avoid_ros.core.experiment import load_experiment
+from vfo_avoid_ros.conversion.params_file import load_experiment
+from vfo_avoid_ros.evaluation.report import print_table, write_run
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.graph import run_lockstep
 from vfo_avoid_ros.nodes.recorder import Recorder
-from vfo_avoid_ros.report import print_table, write_run
 
 
 class ClockProgress(Node):

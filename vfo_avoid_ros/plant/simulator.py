@@ -14,17 +14,17 @@ from typing import Callable, Dict, List, Optional, Tuple
 
 import numpy as np
 
-from .controller import VfoController
-from .drive import Mtv3Drive
-from .experiment import obstacle_table
-from .kinematics import integrate_unicycle
-from .params import DriveParams, Experiment
-from .references import make_reference
-from .saddle import SaddleEvent
-from .scene import SceneIssue, check_scene
-from .trace import rows_to_trace
-from .vision import VisionSensor
-from .wheels import wheels_to_unicycle
+from vfo_avoid_ros.control.controller import VfoController
+from vfo_avoid_ros.control.kinematics import integrate_unicycle
+from vfo_avoid_ros.control.references import make_reference
+from vfo_avoid_ros.control.saddle import SaddleEvent
+from vfo_avoid_ros.control.scene import SceneIssue, check_scene
+from vfo_avoid_ros.control.trace import rows_to_trace
+from vfo_avoid_ros.control.wheels import wheels_to_unicycle
+from vfo_avoid_ros.plant.drive import Mtv3Drive
+from vfo_avoid_ros.plant.experiment import Experiment, obstacle_table
+from vfo_avoid_ros.plant.params import DriveParams
+from vfo_avoid_ros.plant.vision import VisionSensor
 
 
 class IdealDrive:

@@ -1,0 +1,106 @@
+"""Parameters of the controller and of the reference it is given (trajectory, obstacles).
+
+Fields are declared with ``control.schema.param``: every field carries its unit in the
+description. Values the paper does not give are marked ``[chosen]`` with the reason.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Tuple
+
+from vfo_avoid_ros.control.schema import INF, param
+
+FREEZE_MODES = ('none', 'jump', 'resume')
+TRAJECTORY_TYPES = ('lissajous', 'circle', 'figure_eight', 'line')
+
+
+@dataclass(frozen=True)
+class ControllerParams:
+    """Gains and limits of the VFO+APF controller (paper Sec. 3 and eq. 37-39)."""
+
+    k1: float = param(2.0, 'orientation gain k1 of eq. (8) [1/s]', 1e-6, 1e3)
+    kp: float = param(1.0, 'position gain kp of eq. (8) [1/s]', 1e-6, 1e3)
+    wheel_radius: float = param(
+        0.026, 'wheel radius r_w of eq. (37) [m]; [chosen] MTV3 value not in the paper',
+        1e-4, 10.0)
+    wheel_base: float = param(
+        0.066, 'distance b between the wheels, eq. (37) [m]; [chosen] not in the paper',
+        1e-4, 10.0)
+    omega_wheel_max: float = param(
+        10.0, 'wheel speed limit omega_wmax of eq. (39) [rad/s]', 1e-3, 1e4)
+    control_rate: float = param(45.0, 'control loop rate [Hz] (paper: 45 Hz vision rate)',
+                                1.0, 1000.0)
+    freeze_mode: str = param(
+        'jump', 'reference freezing in Gamma (assumption A2): none, jump (the paper) or '
+        'resume (the reference clock pauses)', choices=FREEZE_MODES)
+    pose_timeout: float = param(0.5, 'pose older than this stops the robot [s]', 1e-3, 60.0)
+    goal_tolerance: float = param(
+        0.005, 'at the end of a finite reference the robot stops within this distance [m]',
+        1e-5, 1.0)
+    h_epsilon: float = param(
+        1e-9, 'below this ||h*|| theta_a keeps its previous value, Remark 4.2 [m/s]',
+        0.0, 1.0)
+    saddle_escape: bool = param(True, 'detect the saddle point of Remark 4.1 and perturb '
+                                'the reference to leave it')
+    saddle_speed: float = param(
+        0.01, 'saddle detection: robot in Gamma with ||h*|| below this [m/s]', 0.0, 10.0)
+    saddle_time: float = param(
+        0.5, 'saddle detection: condition held for this long [s]', 0.0, 60.0)
+    saddle_offset: float = param(
+        0.05, 'saddle escape: sideways shift of the held reference [m]', 0.0, 10.0)
+    advance_out_of_d: bool = param(
+        True, 'deadlock-free freezing: a held reference inside a zone D, or within 5 cm of '
+        'one, moves forward to the first trajectory point 5 cm outside every D (beyond the '
+        'paper; no effect while the reference keeps 5 cm outside every D)')
+    sampled_apf_limit: bool = param(
+        False, 'beyond the paper: in Gamma, scale u2 so that the one-sample gain '
+        'T kp (1 + n^T H n) of the position loop along the heading stays <= 1 (H: APF '
+        'Hessian), removing the chattering that the APF stiffness causes at 45 Hz')
+    sampled_theta_a_rate: bool = param(
+        False, 'beyond the paper: in Gamma, feed forward the mean rate of theta_a over the '
+        'coming control period (theta_a at the pose the command will reach) instead of its '
+        'instantaneous derivative, while the robot is aligned (see max_theta_a_step)')
+    max_theta_a_step: float = param(
+        0.5, 'sampled theta_a rate: used only while |e_a| and the change of theta_a over one '
+        'period both stay below this; otherwise the exact derivative is kept [rad]',
+        0.0, 3.2)
+    delay_compensation: bool = param(
+        False, 'predict the pose at the time the command acts (beyond the paper)')
+    expected_delay: float = param(
+        0.022, 'transport delay assumed by the delay compensation [s]', 0.0, 1.0)
+
+
+@dataclass(frozen=True)
+class ScenarioParams:
+    """The reference trajectory and the obstacles (published by the scenario node)."""
+
+    trajectory: str = param('lissajous', 'trajectory type', choices=TRAJECTORY_TYPES)
+    center: Tuple[float, float] = param((0.0, 0.0), 'trajectory centre [m]', length=2)
+    amplitude: Tuple[float, float] = param(
+        (0.6, 0.6), 'Lissajous/figure-eight half widths ax, ay; circle radius = ax [m]',
+        length=2)
+    frequency: Tuple[float, float] = param(
+        (0.2, 0.4), 'Lissajous angular frequencies wx, wy; circle and figure eight use wx '
+        '[rad/s]', length=2)
+    phase: Tuple[float, float] = param((0.0, 0.0), 'phases phi_x, phi_y [rad]', length=2)
+    direction: int = param(1, 'motion along (+1) or against (-1) the orientation, sigma_d',
+                           -1, 1)
+    line_heading: float = param(0.0, 'line trajectory heading [rad]', -10.0, 10.0)
+    line_speed: float = param(0.1, 'line trajectory speed [m/s]', 1e-6, 100.0)
+    duration: float = param(
+        INF, 'trajectory length in time [s]; inf for periodic ones; finite ones end at '
+        'rest', 0.0, INF)
+    start_time: float = param(0.0, 'clock time at which the trajectory starts [s]', 0.0, INF)
+    path_resolution: float = param(
+        0.02, 'time step of the published nav_msgs/Path samples [s]', 1e-4, 10.0)
+    path_horizon: float = param(
+        60.0, 'time span of a periodic trajectory published as a Path [s]', 0.1, 1e5)
+    obstacles: Tuple[float, ...] = param(
+        (), 'obstacles, 4 values each: x [m], y [m], r [m], R [m]')
+
+    def __post_init__(self) -> None:
+        if len(self.obstacles) % 4:
+            raise ValueError('obstacles needs 4 values per obstacle [x, y, r, R]')
+        if self.direction == 0:
+            raise ValueError('direction must be +1 or -1')

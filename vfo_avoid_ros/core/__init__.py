@@ -1,1 +1,0 @@
-"""Pure numpy mathematics of the paper: no rclpy import anywhere below this package."""

@@ -1,0 +1,25 @@
+"""One experiment: the controller, the plant and the scenario it runs, and for how long."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from vfo_avoid_ros.control.params import ControllerParams, ScenarioParams
+from vfo_avoid_ros.plant.params import DriveParams
+
+
+@dataclass(frozen=True)
+class Experiment:
+    """Everything one experiment file holds (one section per node)."""
+
+    controller: ControllerParams
+    drive: DriveParams
+    scenario: ScenarioParams
+    duration: float = 30.0
+
+
+def obstacle_table(scenario: ScenarioParams) -> np.ndarray:
+    """The scenario's flat obstacle list as an (M, 4) array of rows [x, y, r, R]."""
+    return np.asarray(scenario.obstacles, dtype=float).reshape(-1, 4)
