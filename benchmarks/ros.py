@@ -40,7 +40,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
 from vfo_avoid_ros.bag.reader import read_messages
-from vfo_avoid_ros.control.trace import STATE_FIELDS
+from vfo_avoid_ros.control.state_row import STATE_FIELDS
 from vfo_avoid_ros.conversion.messages import (
     obstacles_msg,
     pose_msg,

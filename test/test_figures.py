@@ -6,7 +6,7 @@ from matplotlib.patches import Circle
 import numpy as np
 import pytest
 
-from vfo_avoid_ros.control.trace import STATE_FIELDS
+from vfo_avoid_ros.control.state_row import STATE_FIELDS
 from vfo_avoid_ros.evaluation import figures
 
 PNG_MAGIC = b'\x89PNG\r\n\x1a\n'

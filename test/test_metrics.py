@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 import numpy as np
 import pytest
 
-from vfo_avoid_ros.control.trace import STATE_FIELDS
+from vfo_avoid_ros.control.state_row import STATE_FIELDS
 from vfo_avoid_ros.evaluation import metrics
 
 OBSTACLE = [[0.0, 0.0, 0.1, 0.3]]

@@ -24,7 +24,7 @@ from vfo_avoid_ros.control.controller import VfoController
 from vfo_avoid_ros.control.params import ControllerParams, ScenarioParams
 from vfo_avoid_ros.control.references import make_reference, path_samples
 from vfo_avoid_ros.control.schema import replace
-from vfo_avoid_ros.control.trace import FIELD_INDEX, STATE_FIELDS
+from vfo_avoid_ros.control.state_row import FIELD_INDEX, STATE_FIELDS
 from vfo_avoid_ros.conversion.messages import (
     obstacles_msg,
     path_msg,

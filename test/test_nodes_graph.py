@@ -12,7 +12,7 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray
 import yaml
 
-from vfo_avoid_ros.control.trace import FIELD_INDEX, trace_to_table
+from vfo_avoid_ros.control.state_row import FIELD_INDEX, trace_to_table
 from vfo_avoid_ros.conversion.params_file import load_experiment, section
 from vfo_avoid_ros.evaluation.metrics import compute_metrics
 from vfo_avoid_ros.nodes import qos

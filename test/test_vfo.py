@@ -13,7 +13,7 @@ from vfo_avoid_ros.control.controller import VfoController
 from vfo_avoid_ros.control.freeze import ReferenceSchedule
 from vfo_avoid_ros.control.params import ControllerParams
 from vfo_avoid_ros.control.reference_types import ReferenceSample
-from vfo_avoid_ros.control.trace import FIELD_INDEX
+from vfo_avoid_ros.control.state_row import FIELD_INDEX
 from vfo_avoid_ros.control.vfo import vfo_law
 from vfo_avoid_ros.control.wheels import scale_wheels, unicycle_to_wheels
 

@@ -24,7 +24,7 @@ from vfo_avoid_ros.control.params import ControllerParams
 from vfo_avoid_ros.control.predictor import DelayPredictor
 from vfo_avoid_ros.control.reference_types import Reference, ReferenceSample
 from vfo_avoid_ros.control.saddle import SaddleEscape
-from vfo_avoid_ros.control.trace import STATE_FIELDS
+from vfo_avoid_ros.control.state_row import STATE_FIELDS
 from vfo_avoid_ros.control.vfo import VfoOutput, sampled_gain_factor, vfo_law
 from vfo_avoid_ros.control.wheels import scale_wheels, unicycle_to_wheels, wheels_to_unicycle
 

@@ -20,7 +20,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from vfo_avoid_ros.control import angles
 from vfo_avoid_ros.control.references import SampledReference
-from vfo_avoid_ros.control.trace import STATE_FIELDS
+from vfo_avoid_ros.control.state_row import STATE_FIELDS
 
 #: layout labels of the obstacles array: one row [x, y, r, R] per obstacle
 OBSTACLE_DIMS = ('obstacles', 'fields')

@@ -39,7 +39,7 @@ from vfo_avoid_ros.control.params import ControllerParams
 from vfo_avoid_ros.control.reference_types import Reference
 from vfo_avoid_ros.control.scene import check_scene
 from vfo_avoid_ros.control.schema import param
-from vfo_avoid_ros.control.trace import FIELD_INDEX
+from vfo_avoid_ros.control.state_row import FIELD_INDEX
 from vfo_avoid_ros.control.wheels import scale_wheels
 from vfo_avoid_ros.conversion.messages import (
     InvalidMessageError,

@@ -26,7 +26,7 @@ from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
 import yaml
 
-from vfo_avoid_ros.control.trace import STATE_FIELDS, rows_to_trace
+from vfo_avoid_ros.control.state_row import STATE_FIELDS, rows_to_trace
 from vfo_avoid_ros.conversion.messages import state_from_msg
 from vfo_avoid_ros.conversion.params_file import load_experiment, section
 from vfo_avoid_ros.nodes import qos

@@ -19,7 +19,7 @@ from vfo_avoid_ros.control.kinematics import integrate_unicycle
 from vfo_avoid_ros.control.references import make_reference
 from vfo_avoid_ros.control.saddle import SaddleEvent
 from vfo_avoid_ros.control.scene import SceneIssue, check_scene
-from vfo_avoid_ros.control.trace import rows_to_trace
+from vfo_avoid_ros.control.state_row import rows_to_trace
 from vfo_avoid_ros.control.wheels import wheels_to_unicycle
 from vfo_avoid_ros.plant.drive import Mtv3Drive
 from vfo_avoid_ros.plant.experiment import Experiment, obstacle_table
