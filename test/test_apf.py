@@ -29,8 +29,8 @@ def test_potential_limits_and_smoothness_at_R():
     V, dV, ddV = potential_derivatives(np.array([1.0 + 1e-6, 2.0 - 1e-3]), r, R)
     assert V[0] > 1e5                      # V -> +inf as l -> r+
     assert V[1] < 1e-100 and abs(dV[1]) < 1e-90 and abs(ddV[1]) < 1e-80  # smooth at R
-    l = np.linspace(1.001, 1.999, 400)
-    V, dV, _ = potential_derivatives(l, r, R)
+    dist = np.linspace(1.001, 1.999, 400)
+    V, dV, _ = potential_derivatives(dist, r, R)
     assert np.all(V >= 0.0) and np.all(dV <= 0.0) and np.all(dV[:-40] < 0.0)
 
 
@@ -39,9 +39,9 @@ def test_potential_limits_and_smoothness_at_R():
        st.floats(0.05, 1.0), st.floats(0.05, 2.0))
 def test_gradient_and_hessian_match_differences(frac, angle, r, width):
     R = r + width
-    l = r + frac * width
+    dist = r + frac * width
     obs = one(0.3, -0.2, r, R)
-    x, y = 0.3 + l * math.cos(angle), -0.2 + l * math.sin(angle)
+    x, y = 0.3 + dist * math.cos(angle), -0.2 + dist * math.sin(angle)
     terms = apf_terms(x, y, obs)
     h = 1e-6 * width
 
@@ -68,10 +68,10 @@ def test_gradient_and_hessian_match_differences(frac, angle, r, width):
 def test_w_zero_outside_every_D(x, y):
     obs = Obstacles.from_array(np.array([[0.0, 0.0, 0.1, 0.3], [1.0, 1.0, 0.2, 0.5]]))
     terms = apf_terms(x, y, obs)
-    l = obs.distances(x, y)
-    if np.all(l >= obs.R):
+    dist = obs.distances(x, y)
+    if np.all(dist >= obs.R):
         assert (terms.wx, terms.wy) == (0.0, 0.0) and not terms.in_gamma
-    elif np.any(l <= obs.r):
+    elif np.any(dist <= obs.r):
         assert terms.in_delta
     else:
         assert terms.in_gamma and terms.potential >= 0.0

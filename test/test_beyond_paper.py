@@ -10,8 +10,8 @@ import pytest
 from vfo_avoid_ros.control.apf import Obstacles, apf_terms
 from vfo_avoid_ros.control.kinematics import integrate_unicycle
 from vfo_avoid_ros.control.predictor import DelayPredictor
+from vfo_avoid_ros.control.sampled import sampled_gain_factor
 from vfo_avoid_ros.control.scene import check_scene
-from vfo_avoid_ros.control.vfo import sampled_gain_factor
 from vfo_avoid_ros.control.wheels import wheels_to_unicycle
 from vfo_avoid_ros.conversion.params_file import load_experiment
 from vfo_avoid_ros.plant.simulator import build_controller, simulate
@@ -51,8 +51,8 @@ def test_delay_compensation_reduces_the_close_approach_at_60ms():
                                            expected_delay=0.06))
         result = simulate(exp)
         truth, obs = result.true_pose, result.obstacles
-        l = np.hypot(truth[:, 1, None] - obs[:, 0], truth[:, 2, None] - obs[:, 1]) - obs[:, 2]
-        clearance[comp] = l.min()
+        gap = np.hypot(truth[:, 1, None] - obs[:, 0], truth[:, 2, None] - obs[:, 1]) - obs[:, 2]
+        clearance[comp] = gap.min()
     assert clearance[True] > clearance[False] + 0.02
 
 

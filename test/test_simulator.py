@@ -78,9 +78,9 @@ def test_two_hundred_random_scenes_never_enter_delta():
         assert not [i for i in issues if i.code in ('A1', 'A3')]
         result = simulate(exp)
         truth = result.true_pose
-        l = np.hypot(truth[:, 1, None] - obstacles.x, truth[:, 2, None] - obstacles.y)
-        collisions += int(np.sum(l <= obstacles.r))
-        in_gamma += int(np.any((l > obstacles.r) & (l < obstacles.R)))
+        dist = np.hypot(truth[:, 1, None] - obstacles.x, truth[:, 2, None] - obstacles.y)
+        collisions += int(np.sum(dist <= obstacles.r))
+        in_gamma += int(np.any((dist > obstacles.r) & (dist < obstacles.R)))
         scenes += 1
     assert scenes == 200 and collisions == 0
     assert in_gamma >= 50  # the test exercises avoidance, not just free tracking

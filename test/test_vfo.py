@@ -160,8 +160,8 @@ def test_saddle_point_is_left():
     assert c.saddle.events, 'the saddle point was not detected'
     e = np.hypot(rows[:, FIELD_INDEX['ex']], rows[:, FIELD_INDEX['ey']])
     assert e[-1] < 0.01
-    l = np.hypot(rows[:, 1] - 0.5, rows[:, 2])
-    assert l.min() > 0.1
+    dist = np.hypot(rows[:, 1] - 0.5, rows[:, 2])
+    assert dist.min() > 0.1
 
 
 @given(st.floats(-math.pi, math.pi), st.floats(0.5, 2.0))

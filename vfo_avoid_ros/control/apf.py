@@ -19,6 +19,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from vfo_avoid_ros.control.zones import in_d, in_delta
+
 
 @dataclass(frozen=True)
 class Obstacles:
@@ -62,17 +64,17 @@ class Obstacles:
         return np.hypot(x - self.x, y - self.y)
 
 
-def barrier(l: np.ndarray, r: np.ndarray, R: np.ndarray) -> np.ndarray:
-    """B(l) of eq. (4) for r <= l; 0 for l >= R (NaN below r, where B is not defined)."""
-    l = np.asarray(l, dtype=float)
+def barrier(dist: np.ndarray, r: np.ndarray, R: np.ndarray) -> np.ndarray:
+    """B(l) of eq. (4), l = dist, for r <= l; 0 for l >= R (NaN below r: B is not defined)."""
+    dist = np.asarray(dist, dtype=float)
     with np.errstate(divide='ignore', invalid='ignore'):
-        z = (l - r) / (l - R)
-        b = np.where(l < R, np.exp(np.where(l < R, z, -np.inf)), 0.0)
-    return np.where(l < r, np.nan, b)
+        z = (dist - r) / (dist - R)
+        b = np.where(dist < R, np.exp(np.where(dist < R, z, -np.inf)), 0.0)
+    return np.where(dist < r, np.nan, b)
 
 
-def potential_derivatives(l, r, R, exp=np.exp, expm1=np.expm1):
-    """V(l) = B / (1 - B) of eq. (5) and its first two derivatives in l, for r < l < R.
+def potential_derivatives(dist, r, R, exp=np.exp, expm1=np.expm1):
+    """V(l) = B / (1 - B) of eq. (5) and its first two derivatives in l = dist, for r < l < R.
 
     With z = (l - r) / (l - R): z' = -(R - r) / (l - R)^2, z'' = 2 (R - r) / (l - R)^3,
     B' = B z', V' = B' / (1 - B)^2 and
@@ -80,8 +82,8 @@ def potential_derivatives(l, r, R, exp=np.exp, expm1=np.expm1):
     1 - B is computed as -expm1(z) to keep V accurate next to l = r. Works on arrays
     (the default numpy functions) and on floats (pass math.exp and math.expm1).
     """
-    d = l - R
-    z = (l - r) / d
+    d = dist - R
+    z = (dist - r) / d
     dz = -(R - r) / (d * d)
     ddz = -2.0 * dz / d
     B = exp(z)
@@ -122,7 +124,7 @@ def apf_terms(x: float, y: float, obstacles: Obstacles) -> ApfTerms:
     dx = x - obstacles.x
     dy = y - obstacles.y
     l2 = dx * dx + dy * dy
-    near = np.flatnonzero(l2 < obstacles.R2)
+    near = np.flatnonzero(in_d(l2, obstacles.R2))  # l^2 < R^2
     if near.size == 0:
         return ZERO_TERMS
     # Under A3 at most one zone holds p: evaluate the few near obstacles as floats.
@@ -130,17 +132,18 @@ def apf_terms(x: float, y: float, obstacles: Obstacles) -> ApfTerms:
     active = []
     for i in near.tolist():
         ex, ey = float(dx[i]), float(dy[i])
-        l = math.sqrt(ex * ex + ey * ey)
+        dist = math.sqrt(ex * ex + ey * ey)
         r, R = float(obstacles.r[i]), float(obstacles.R[i])
-        if l >= R:  # l^2 < R^2 but sqrt rounded up to R: on the outer rim, where V = 0
+        if not in_d(dist, R):  # l^2 < R^2, but sqrt rounded up to R: the outer rim, V = 0
             continue
-        if l <= r or (l - r) / (l - R) == 0.0:  # in Delta, or on its rim to double precision
+        # in Delta, or on its rim to double precision
+        if in_delta(dist, r) or (dist - r) / (dist - R) == 0.0:
             nan = float('nan')
             return ApfTerms(nan, nan, nan, nan, nan, False, True, near, float('inf'))
         active.append(i)
-        V, dV, ddV = potential_derivatives(l, r, R, math.exp, math.expm1)
-        nx, ny = ex / l, ey / l
-        tangential = dV / l
+        V, dV, ddV = potential_derivatives(dist, r, R, math.exp, math.expm1)
+        nx, ny = ex / dist, ey / dist
+        tangential = dV / dist
         radial = ddV - tangential
         wx += dV * nx
         wy += dV * ny

@@ -6,27 +6,36 @@ schedule of A2, the saddle-point escape) and turns each pose into saturated whee
 [omega_R, omega_L] (eq. 37-39) plus the row of quantities in ``trace.STATE_FIELDS``.
 Anything the law cannot handle (no reference, a non-finite pose, the robot inside Delta
 where the APF is undefined) yields exact zeros with ``stopped`` set and a reason.
+
+The step is the paper's chain: APF terms (eq. 10), the reference as scheduled by the
+freezing (A2), the VFO law (eq. 8-12), the saddle escape (Remark 4.1), the wheel map and
+scaling (eq. 37-39). The options beyond the paper enter through named hooks, each a small
+object of its own module that returns its input unchanged while disabled:
+``delay`` (``predictor.DelayCompensation``: when and where the law is evaluated),
+``apf_limit`` (``sampled.SampledApfLimit``: a factor on u2), ``theta_a_rate``
+(``sampled.SampledThetaARate``: the feed-forward of theta_a) and the schedule's
+``advance`` (``advance.AdvanceOutOfD``: deadlock-free freezing).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 import math
-from typing import Optional, Tuple
+from typing import Callable, Optional, Tuple
 
 import numpy as np
 
 from vfo_avoid_ros.control.angles import unwrap_towards
 from vfo_avoid_ros.control.apf import ApfTerms, Obstacles, apf_terms
 from vfo_avoid_ros.control.freeze import ReferenceSchedule, ScheduledSample
-from vfo_avoid_ros.control.kinematics import integrate_unicycle
 from vfo_avoid_ros.control.params import ControllerParams
-from vfo_avoid_ros.control.predictor import DelayPredictor
+from vfo_avoid_ros.control.predictor import DelayCompensation
 from vfo_avoid_ros.control.reference_types import Reference, ReferenceSample
 from vfo_avoid_ros.control.saddle import SaddleEscape
+from vfo_avoid_ros.control.sampled import SampledApfLimit, SampledThetaARate
 from vfo_avoid_ros.control.state_row import STATE_FIELDS
-from vfo_avoid_ros.control.vfo import VfoOutput, sampled_gain_factor, vfo_law
-from vfo_avoid_ros.control.wheels import scale_wheels, unicycle_to_wheels, wheels_to_unicycle
+from vfo_avoid_ros.control.vfo import VfoOutput, vfo_law
+from vfo_avoid_ros.control.wheels import scale_wheels, unicycle_to_wheels
 
 NAN = float('nan')
 
@@ -53,8 +62,11 @@ class VfoController:
         self.obstacles = Obstacles.empty()
         self.schedule: Optional[ReferenceSchedule] = None
         self.saddle = SaddleEscape()
-        self.predictor = DelayPredictor(params.expected_delay, params.wheel_radius,
-                                        params.wheel_base)  # configured by set_params
+        # beyond the paper, each configured by set_params
+        self.delay = DelayCompensation(params.delay_compensation, params.expected_delay,
+                                       params.wheel_radius, params.wheel_base)
+        self.apf_limit = SampledApfLimit()
+        self.theta_a_rate = SampledThetaARate()
         self._theta_a: Optional[float] = None
         self._theta: Optional[float] = None
         self._at_goal = False
@@ -69,11 +81,12 @@ class VfoController:
         self.saddle.offset = params.saddle_offset
         self.saddle.enabled = params.saddle_escape
         self._configure_schedule()
-        self.predictor.delay = params.expected_delay
         # keep every command that can still act on the oldest pose the law accepts
-        self.predictor.history = max(2.0, params.pose_timeout + params.expected_delay + 0.5)
-        self.predictor.wheel_radius = params.wheel_radius
-        self.predictor.wheel_base = params.wheel_base
+        self.delay.configure(params.delay_compensation, params.expected_delay,
+                             params.wheel_radius, params.wheel_base,
+                             max(2.0, params.pose_timeout + params.expected_delay + 0.5))
+        self.apf_limit.enabled = params.sampled_apf_limit
+        self.theta_a_rate.enabled = params.sampled_theta_a_rate
 
     def set_reference(self, reference: Reference, start_time: float = 0.0) -> None:
         """Track a reference whose time 0 is clock time ``start_time``.
@@ -90,8 +103,8 @@ class VfoController:
     def _configure_schedule(self) -> None:
         if self.schedule is not None:
             self.schedule.mode = self.params.freeze_mode
-            self.schedule.obstacles = (self.obstacles if self.params.advance_out_of_d
-                                       else None)
+            self.schedule.advance.obstacles = (self.obstacles if self.params.advance_out_of_d
+                                               else None)
 
     def set_obstacles(self, obstacles: np.ndarray) -> None:
         """Replace the obstacle list by an (M, 4) array of rows [x, y, r, R]."""
@@ -101,7 +114,7 @@ class VfoController:
     # -- the step ------------------------------------------------------------------------
     def zero(self, t: float, pose: Tuple[float, float, float], reason: str,
              in_delta: bool = False) -> ControlOutput:
-        """An exact zero command with a state row that says why."""
+        """Return an exact zero command with a state row that says why."""
         row = [NAN] * len(STATE_FIELDS)
         row[0] = t
         row[1:4] = pose
@@ -111,69 +124,22 @@ class VfoController:
             row[STATE_FIELDS.index(name)] = value
         return ControlOutput(0.0, 0.0, tuple(row), reason)
 
-    def _predicted(self, t: float, pose: Tuple[float, float, float], t_law: float,
-                   apf: ApfTerms) -> Tuple[float, float, float, ApfTerms]:
-        """The pose predicted for t_law and its APF terms (the measured ones if the
-        prediction falls inside Delta, where the APF is undefined)."""
-        x, y, theta = self.predictor.predict(t, pose, t_law)
-        predicted = apf_terms(x, y, self.obstacles)
-        if predicted.in_delta:
-            return (*pose, apf)
-        return x, y, theta, predicted
-
-    def _mean_theta_a_rate(self, law: VfoOutput, x: float, y: float, theta: float,
-                           ref: ReferenceSample, scheduled: ScheduledSample,
-                           factor: float) -> VfoOutput:
-        """The law with d(theta_a)/dt replaced by theta_a's mean rate over one period.
-
-        Beyond the paper. Next to an obstacle theta_a turns so fast that its derivative at
-        the sampling instant is a poor feed-forward for the whole period the command is
-        held, and the 45 Hz loop chatters. The command is rolled over one period T with
-        the kinematics (1) (wheel speeds scaled by eq. 38-39), theta_a is evaluated at the
-        pose reached against the reference of that time, and u1 = k1 e_a + (theta_a(t + T)
-        - theta_a(t)) / T. The rollout only represents the coming motion while the robot is
-        aligned with theta_a: where |e_a|, or the turn of theta_a over the period (h*
-        flipping near ||h*|| = 0, Remark 4.2), exceeds ``max_theta_a_step`` the exact
-        derivative is kept (without this guard 10 % of random scenes ended circling in
-        Gamma). As T -> 0 this is the paper's law.
-        """
-        p = self.params
-        period = 1.0 / p.control_rate
-        wR, wL = unicycle_to_wheels(law.u1, law.u2, p.wheel_radius, p.wheel_base)
-        cR, cL, _ = scale_wheels(wR, wL, p.omega_wheel_max)
-        u1, u2 = wheels_to_unicycle(cR, cL, p.wheel_radius, p.wheel_base)
-        nx, ny, nth = integrate_unicycle(x, y, theta, u1, u2, period)
-        apf = apf_terms(nx, ny, self.obstacles)
-        if apf.in_delta:
-            return law
-        nref = ref
-        if not scheduled.frozen:
-            nref = self.schedule.reference.sample(scheduled.tau + period)
-            nref = nref.shifted(ref.x - scheduled.sample.x, ref.y - scheduled.sample.y)
-        ahead = vfo_law(nx, ny, nth, nref, apf, p.k1, p.kp, law.theta_a, p.h_epsilon, factor)
-        step = ahead.theta_a - law.theta_a
-        if abs(step) > p.max_theta_a_step or abs(law.e_a) > p.max_theta_a_step:
-            return law
-        rate = step / period
-        return law._replace(dtheta_a=rate, u1=p.k1 * law.e_a + rate)
-
     def step(self, t: float, x: float, y: float, theta: float,
              now: Optional[float] = None) -> ControlOutput:
         """Compute the wheel commands for the pose (x, y, theta) measured at time t.
 
         ``now`` is the time the command is computed and sent (default: t). With
         ``delay_compensation`` the law is evaluated at the pose predicted for
-        now + expected_delay, the time the command will act (core.predictor), and every
-        command sent, zeros included, goes into the predictor's history.
+        now + expected_delay, the time the command will act (control.predictor), and
+        every command sent, zeros included, goes into the predictor's history.
         """
         now = t if now is None else now
         out = self._step(t, x, y, theta, now)
-        if self.params.delay_compensation:
-            self.predictor.record(now, out.omega_R, out.omega_L)
+        self.delay.record(now, out.omega_R, out.omega_L)
         return out
 
     def _step(self, t: float, x: float, y: float, theta: float, now: float) -> ControlOutput:
-        """One step; with delay compensation the row holds the measured pose and the
+        """Run one step; with delay compensation the row holds the measured pose and the
         error of the predicted one (the error expected when the command acts)."""
         pose = (x, y, theta)
         if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(theta)):
@@ -181,44 +147,24 @@ class VfoController:
         if self.schedule is None:
             return self.zero(t, pose, 'no reference')
         p = self.params
-        apf = apf_terms(x, y, self.obstacles)
+        apf = apf_terms(x, y, self.obstacles)                                  # eq. (10)
         if apf.in_delta:
             return self.zero(t, pose, 'robot inside an obstacle collision area Delta',
                              in_delta=True)
-        t_law = t
-        if p.delay_compensation:
-            t_law = now + p.expected_delay
-            x, y, theta, apf = self._predicted(t, pose, t_law, apf)
+        t_law, (x, y, theta), apf = self.delay.law_inputs(t, now, pose, apf,   # hook
+                                                          self.obstacles)
         theta_c = unwrap_towards(theta, self._theta)
-        scheduled = self.schedule(t_law, apf.in_gamma)
+        scheduled = self.schedule(t_law, apf.in_gamma)                         # A2
         ref = scheduled.sample
-        active = None
-        if apf.in_gamma:
-            i = int(apf.active[0])
-            active = (i, float(self.obstacles.x[i]), float(self.obstacles.y[i]))
-        factor = 1.0
-        if p.sampled_apf_limit and apf.in_gamma:
-            factor = sampled_gain_factor(theta_c, apf, p.kp, 1.0 / p.control_rate)
-        law = vfo_law(x, y, theta_c, ref, apf, p.k1, p.kp, self._theta_a, p.h_epsilon, factor)
-        ox, oy = self.saddle.update(t_law, x, y, apf.in_gamma, law.h_norm, active, ref.x, ref.y)
-        if ox or oy:
-            ref = ref.shifted(ox, oy)
-            law = vfo_law(x, y, theta_c, ref, apf, p.k1, p.kp, self._theta_a, p.h_epsilon,
-                          factor)
-        if p.sampled_theta_a_rate and apf.in_gamma:
-            law = self._mean_theta_a_rate(law, x, y, theta_c, ref, scheduled, factor)
-        u1, u2 = law.u1, law.u2
-        reason = None
-        if scheduled.finished and not scheduled.frozen:
-            # End of a finite reference: come to rest at the final point (hysteresis 2x).
-            e_norm = math.hypot(law.ex, law.ey)
-            limit = p.goal_tolerance * (2.0 if self._at_goal else 1.0)
-            self._at_goal = e_norm < limit
-            if self._at_goal:
-                u1 = u2 = 0.0
-                reason = 'reference finished: at the final point'
-        wR, wL = unicycle_to_wheels(u1, u2, p.wheel_radius, p.wheel_base)
-        cR, cL, s = scale_wheels(wR, wL, p.omega_wheel_max)
+        factor = self.apf_limit.u2_factor(theta_c, apf, p.kp, 1.0 / p.control_rate)  # hook
+        law = vfo_law(x, y, theta_c, ref, apf, p.k1, p.kp, self._theta_a,      # eq. (8-12)
+                      p.h_epsilon, factor)
+        ref, law = self._saddle_escape(t_law, x, y, theta_c, ref, apf, law, factor)
+        law = self.theta_a_rate.refine(law, x, y, theta_c, self._look_ahead(scheduled, ref),
+                                       apf, self.obstacles, p, factor)         # hook
+        u1, u2, reason = self._goal_stop(law, scheduled)
+        wR, wL = unicycle_to_wheels(u1, u2, p.wheel_radius, p.wheel_base)       # eq. (37)
+        cR, cL, s = scale_wheels(wR, wL, p.omega_wheel_max)                     # eq. (38-39)
         if not (math.isfinite(cR) and math.isfinite(cL)):
             return self.zero(t, pose, 'non-finite control')
         self._theta = theta_c
@@ -229,3 +175,41 @@ class VfoController:
                apf.wy, w_norm, float(apf.in_gamma), 0.0, float(scheduled.frozen),
                float(self.saddle.active), float(reason is not None))
         return ControlOutput(cR, cL, row, reason)
+
+    def _saddle_escape(self, t: float, x: float, y: float, theta: float,
+                       ref: ReferenceSample, apf: ApfTerms, law: VfoOutput,
+                       factor: float) -> Tuple[ReferenceSample, VfoOutput]:
+        """Remark 4.1: the reference shifted sideways at a saddle point, and the law again."""
+        p = self.params
+        active = None
+        if apf.in_gamma:
+            i = int(apf.active[0])
+            active = (i, float(self.obstacles.x[i]), float(self.obstacles.y[i]))
+        ox, oy = self.saddle.update(t, x, y, apf.in_gamma, law.h_norm, active, ref.x, ref.y)
+        if ox or oy:
+            ref = ref.shifted(ox, oy)
+            law = vfo_law(x, y, theta, ref, apf, p.k1, p.kp, self._theta_a, p.h_epsilon,
+                          factor)
+        return ref, law
+
+    def _look_ahead(self, scheduled: ScheduledSample,
+                    ref: ReferenceSample) -> Callable[[float], ReferenceSample]:
+        """The reference ``dt`` ahead of ``ref`` (held: ``ref``; shifted like ``ref``)."""
+        def ahead(dt: float) -> ReferenceSample:
+            if scheduled.frozen:
+                return ref
+            later = self.schedule.reference.sample(scheduled.tau + dt)
+            return later.shifted(ref.x - scheduled.sample.x, ref.y - scheduled.sample.y)
+        return ahead
+
+    def _goal_stop(self, law: VfoOutput,
+                   scheduled: ScheduledSample) -> Tuple[float, float, Optional[str]]:
+        """Return (u1, u2, reason): at the end of a finite reference, rest at its final
+        point (hysteresis 2x on goal_tolerance)."""
+        if scheduled.finished and not scheduled.frozen:
+            e_norm = math.hypot(law.ex, law.ey)
+            limit = self.params.goal_tolerance * (2.0 if self._at_goal else 1.0)
+            self._at_goal = e_norm < limit
+            if self._at_goal:
+                return 0.0, 0.0, 'reference finished: at the final point'
+        return law.u1, law.u2, None

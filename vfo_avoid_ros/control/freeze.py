@@ -6,18 +6,15 @@
 ``resume`` held the same way, but the reference clock pauses while held, so on leaving
            the reference continues from where it was suspended: no jump.
 
-Beyond the paper (deadlock-free freezing): when A1 is violated the held point can lie
-inside an obstacle's zone D, where the robot would rest for ever at an equilibrium in
-Gamma. With ``advance_out_of_d`` the held point is moved forward along the trajectory to
-its first point at least ``margin`` outside every D_i, and on release the reference never
-goes back behind it (its clock moves forward with it): the robot goes round, carries on.
+Beyond the paper: with deadlock-free freezing (``control.advance``) the held point is
+moved forward out of every zone D, and on release the reference never goes back behind it.
 """
 
 from __future__ import annotations
 
 from typing import NamedTuple, Optional
 
-from vfo_avoid_ros.control.apf import Obstacles
+from vfo_avoid_ros.control.advance import AdvanceOutOfD
 from vfo_avoid_ros.control.params import FREEZE_MODES
 from vfo_avoid_ros.control.reference_types import Reference, ReferenceSample
 
@@ -44,30 +41,8 @@ class ReferenceSchedule:
         self._held: Optional[ReferenceSample] = None
         self._paused = 0.0
         self._last_t: Optional[float] = None
-        self.obstacles: Optional[Obstacles] = None   # set to enable advance_out_of_d
-        self.margin = 0.05                         # required distance beyond R_i [m]
-        self.search_step = 0.02
-        self.search_horizon = 120.0
-        self.advances = 0                          # held points moved out of D
+        self.advance = AdvanceOutOfD()                 # deadlock-free freezing
         self._floor: Optional[float] = None        # reference time of a moved held point
-
-    def _inside_d(self, sample: ReferenceSample) -> bool:
-        """p_d inside some D_i, or closer than ``margin`` to one (a point on the rim of D
-        holds the robot in Gamma as surely as one inside, since w -> 0 at R)."""
-        obs = self.obstacles
-        return obs is not None and len(obs) > 0 and bool(
-            (obs.distances(sample.x, sample.y) < obs.R + self.margin).any())
-
-    def _first_outside_d(self, tau: float) -> float:
-        """The first reference time >= tau whose point lies outside every D_i."""
-        end = min(self.reference.duration, tau + self.search_horizon)
-        k = 1
-        while tau + k * self.search_step <= end:
-            candidate = tau + k * self.search_step
-            if not self._inside_d(self.reference.sample(candidate)):
-                return candidate
-            k += 1
-        return tau
 
     def reference_time(self, t: float) -> float:
         """The reference's own time tau (clock time minus the paused time in ``resume``)."""
@@ -104,12 +79,8 @@ class ReferenceSchedule:
                                    tau >= self.reference.duration)
         finished = tau >= self.reference.duration
         if self._held is None:
-            held = self.reference.sample(tau)
-            if self._inside_d(held):
-                moved = self._first_outside_d(tau)
-                if moved > tau:
-                    self.advances += 1
-                    self._floor = moved
-                    held = self.reference.sample(moved)
-            self._held = held.at_rest()
+            held_tau = self.advance.held_time(self.reference, tau)
+            if held_tau > tau:
+                self._floor = held_tau
+            self._held = self.reference.sample(held_tau).at_rest()
         return ScheduledSample(self._held, tau, True, finished)

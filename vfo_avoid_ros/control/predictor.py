@@ -14,6 +14,7 @@ from bisect import bisect_right
 from collections import deque
 from typing import Deque, Tuple
 
+from vfo_avoid_ros.control.apf import ApfTerms, Obstacles, apf_terms
 from vfo_avoid_ros.control.kinematics import integrate_unicycle
 from vfo_avoid_ros.control.wheels import wheels_to_unicycle
 
@@ -64,3 +65,44 @@ class DelayPredictor:
             t = t_next
             k += 1
         return x, y, theta
+
+
+class DelayCompensation:
+    """The hook the controller calls: where and when the law is evaluated.
+
+    Disabled (the paper): the law runs at the measurement time on the measured pose.
+    Enabled: at ``now + delay`` on the pose the predictor expects then; if that pose falls
+    inside Delta, where the APF is undefined, the measured pose is used. Every command
+    sent, zeros included, goes into the predictor's history.
+    """
+
+    def __init__(self, enabled: bool, delay: float, wheel_radius: float,
+                 wheel_base: float) -> None:
+        self.enabled = enabled
+        self.predictor = DelayPredictor(delay, wheel_radius, wheel_base)
+
+    def configure(self, enabled: bool, delay: float, wheel_radius: float, wheel_base: float,
+                  history: float) -> None:
+        """Apply new settings; the command history is kept."""
+        self.enabled = enabled
+        self.predictor.delay = delay
+        self.predictor.wheel_radius = wheel_radius
+        self.predictor.wheel_base = wheel_base
+        self.predictor.history = history
+
+    def law_inputs(self, t: float, now: float, pose: Pose, apf: ApfTerms,
+                   obstacles: Obstacles) -> Tuple[float, Pose, ApfTerms]:
+        """Return the time, pose and APF terms at which to evaluate the law."""
+        if not self.enabled:
+            return t, pose, apf
+        t_law = now + self.predictor.delay
+        predicted = self.predictor.predict(t, pose, t_law)
+        terms = apf_terms(predicted[0], predicted[1], obstacles)
+        if terms.in_delta:
+            return t_law, pose, apf
+        return t_law, predicted, terms
+
+    def record(self, t_sent: float, omega_R: float, omega_L: float) -> None:
+        """Remember a command sent (only while enabled)."""
+        if self.enabled:
+            self.predictor.record(t_sent, omega_R, omega_L)

@@ -19,6 +19,7 @@ from scipy.spatial import cKDTree
 
 from vfo_avoid_ros.control.apf import Obstacles
 from vfo_avoid_ros.control.reference_types import Reference
+from vfo_avoid_ros.control.zones import in_d, in_delta, in_gamma
 
 #: R - r must exceed this many times the distance covered in one period plus delay.
 STOPPING_MARGIN = 3.0
@@ -86,7 +87,7 @@ def check_reference(obstacles: Obstacles, reference: Reference, horizon: float,
     centres = np.column_stack([obstacles.x, obstacles.y])
     near = cKDTree(pts).sparse_distance_matrix(cKDTree(centres), float(obstacles.R.max()),
                                                output_type='ndarray')
-    inside = near[near['v'] < obstacles.R[near['j']]]
+    inside = near[in_d(near['v'], obstacles.R[near['j']])]
     if inside.size == 0:
         return []
     first = np.full(len(obstacles), np.inf)
@@ -120,12 +121,12 @@ def check_start(obstacles: Obstacles, x: float, y: float) -> List[SceneIssue]:
     """The start pose: an error inside Delta, a warning inside Gamma."""
     if len(obstacles) == 0:
         return []
-    l = obstacles.distances(x, y)
+    dist = obstacles.distances(x, y)
     issues = []
-    for i in np.flatnonzero(l <= obstacles.r):
+    for i in np.flatnonzero(in_delta(dist, obstacles.r)):
         issues.append(SceneIssue('error', 'start-in-Delta',
                                  f'start ({x:.3f}, {y:.3f}) is inside obstacle {i}'))
-    for i in np.flatnonzero((l > obstacles.r) & (l < obstacles.R)):
+    for i in np.flatnonzero(in_gamma(dist, obstacles.r, obstacles.R)):
         issues.append(SceneIssue('warning', 'start-in-Gamma',
                                  f'start ({x:.3f}, {y:.3f}) is in the APF zone of '
                                  f'obstacle {i}'))

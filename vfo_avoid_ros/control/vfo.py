@@ -40,22 +40,6 @@ class VfoOutput(NamedTuple):
         return math.hypot(self.h2, self.h3)
 
 
-def sampled_gain_factor(theta: float, apf: ApfTerms, kp: float, period: float) -> float:
-    """The factor (<= 1) on u2 that keeps the sampled position loop from overshooting.
-
-    Beyond the paper. Along the heading n = [cos theta, sin theta], one control period
-    of u2 = kp (E . n) + ... changes E . n by -period kp (1 + n^T H n) (E . n), with H the
-    APF Hessian (the Jacobian of w). Near an obstacle H grows like 1 / (l - r)^2, and
-    once that one-sample gain passes 2 the loop oscillates from sample to sample: the
-    chattering of experiments 1 and 5, which an ideal, delay-free drive shows too. Keeping
-    the gain <= 1 (no overshoot within a sample) removes it; outside Gamma H = 0 and the
-    law is untouched.
-    """
-    c, s = math.cos(theta), math.sin(theta)
-    gain = period * kp * (1.0 + apf.hxx * c * c + 2.0 * apf.hxy * c * s + apf.hyy * s * s)
-    return 1.0 / gain if gain > 1.0 else 1.0
-
-
 def vfo_law(x: float, y: float, theta: float, ref: ReferenceSample, apf: ApfTerms,
             k1: float, kp: float, theta_a_prev: Optional[float],
             h_epsilon: float = 1e-9, u2_factor: float = 1.0) -> VfoOutput:
@@ -65,7 +49,7 @@ def vfo_law(x: float, y: float, theta: float, ref: ReferenceSample, apf: ApfTerm
     2 pi. ``theta_a_prev`` is the previous theta_a (None on the first step: then theta_a is
     taken within pi of theta). When ||h*|| <= h_epsilon, theta_a keeps its previous value
     and its derivative is 0 (Remark 4.2). ``u2_factor`` (beyond the paper, see
-    :func:`sampled_gain_factor`) scales u2; d(theta_a)/dt then follows the motion
+    :func:`control.sampled.sampled_gain_factor`) scales u2; d(theta_a)/dt then follows the motion
     actually commanded.
     """
     ex = ref.x - x

@@ -14,6 +14,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Circle
 import numpy as np
 
+from vfo_avoid_ros.control.zones import gamma_mask, obstacle_table
 from vfo_avoid_ros.evaluation import metrics
 
 DPI = 120
@@ -53,7 +54,7 @@ def _new_figure(rows: int, title: str, size: Tuple[float, float] = (8.0, 3.0)) -
 
 def draw_obstacles(ax: Axes, obstacles: Any) -> None:
     """Each obstacle as a filled grey r circle and a dashed R circle (Sec. 2.2)."""
-    for i, (x, y, r, R) in enumerate(metrics.obstacle_array(obstacles)):
+    for i, (x, y, r, R) in enumerate(obstacle_table(obstacles)):
         ax.add_patch(Circle((x, y), r, facecolor='0.6', edgecolor='0.3',
                             label='obstacle (r)' if i == 0 else None))
         ax.add_patch(Circle((x, y), R, fill=False, linestyle='--', edgecolor='0.4',
@@ -155,7 +156,7 @@ def _gamma_flag(trace: Mapping[str, np.ndarray], obstacles: Any) -> np.ndarray:
     """The logged in-Gamma flag, or the recomputed one if the trace has none."""
     if 'in_gamma' in trace:
         return np.asarray(trace['in_gamma'], dtype=float) > 0.5
-    return metrics.gamma_mask(trace['x'], trace['y'], obstacles)
+    return gamma_mask(trace['x'], trace['y'], obstacles)
 
 
 def avoidance_figure(trace: Mapping[str, np.ndarray], obstacles: Any = None,

@@ -15,6 +15,14 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
+from vfo_avoid_ros.control.zones import (
+    delta_mask,
+    gamma_mask,
+    obstacle_table,
+    outside_d_mask,
+    point_distances,
+)
+
 #: Keys every summary.json must hold.
 SUMMARY_KEYS: Tuple[str, ...] = (
     'min_clearance_m', 'collisions', 'time_in_gamma_s', 'final_error_m',
@@ -40,43 +48,9 @@ def summary_keys() -> List[str]:
     return list(SUMMARY_KEYS)
 
 
-def obstacle_array(obstacles: Any) -> np.ndarray:
-    """Obstacles as an (M, 4) float array of rows [x, y, r, R] (None -> no obstacles)."""
-    if obstacles is None:
-        return np.zeros((0, 4))
-    return np.asarray(obstacles, dtype=float).reshape(-1, 4)
-
-
-def distances(x: np.ndarray, y: np.ndarray, obstacles: Any) -> np.ndarray:
-    """(N, M) distances l_i between the points (x, y) and the obstacle centres."""
-    obs = obstacle_array(obstacles)
-    px = np.asarray(x, dtype=float).reshape(-1, 1)
-    py = np.asarray(y, dtype=float).reshape(-1, 1)
-    return np.hypot(px - obs[:, 0], py - obs[:, 1])
-
-
 def clearances(x: np.ndarray, y: np.ndarray, obstacles: Any) -> np.ndarray:
     """(N, M) clearances l_i - r_i (negative inside an obstacle)."""
-    return distances(x, y, obstacles) - obstacle_array(obstacles)[:, 2]
-
-
-def delta_mask(x: np.ndarray, y: np.ndarray, obstacles: Any) -> np.ndarray:
-    """(N,) True where the point lies in Delta = union of l_i <= r_i (a collision)."""
-    dist = distances(x, y, obstacles)
-    return np.any(dist <= obstacle_array(obstacles)[:, 2], axis=1)
-
-
-def gamma_mask(x: np.ndarray, y: np.ndarray, obstacles: Any) -> np.ndarray:
-    """(N,) True where the point lies in Gamma = union of r_i < l_i < R_i."""
-    obs = obstacle_array(obstacles)
-    dist = distances(x, y, obs)
-    return np.any((dist > obs[:, 2]) & (dist < obs[:, 3]), axis=1)
-
-
-def outside_d_mask(x: np.ndarray, y: np.ndarray, obstacles: Any) -> np.ndarray:
-    """(N,) True where l_i >= R_i for every obstacle (outside D = Delta u Gamma)."""
-    dist = distances(x, y, obstacles)
-    return np.all(dist >= obstacle_array(obstacles)[:, 3], axis=1)
+    return point_distances(x, y, obstacles) - obstacle_table(obstacles)[:, 2]
 
 
 def sample_durations(t: np.ndarray) -> np.ndarray:
@@ -206,7 +180,7 @@ def compute_metrics(trace: Mapping[str, np.ndarray], obstacles: Any,
     dt = sample_durations(t)
     duration = float(t[-1] - t[0])
     out: Dict[str, Any] = {'duration_s': duration, 'samples': int(t.size)}
-    out.update(_geometry_metrics(x, y, obstacle_array(obstacles), err, dt))
+    out.update(_geometry_metrics(x, y, obstacle_table(obstacles), err, dt))
     gamma = out.pop('_gamma')
     in_gamma = np.flatnonzero(gamma)
     start = int(in_gamma[-1]) + 1 if in_gamma.size else 0

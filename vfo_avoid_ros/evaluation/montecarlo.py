@@ -14,7 +14,8 @@ import numpy as np
 
 from vfo_avoid_ros.control.apf import Obstacles
 from vfo_avoid_ros.control.params import FREEZE_MODES
-from vfo_avoid_ros.evaluation.metrics import convergence_index, gamma_mask
+from vfo_avoid_ros.control.zones import gamma_mask, in_delta, point_distances
+from vfo_avoid_ros.evaluation.metrics import convergence_index
 from vfo_avoid_ros.plant.experiment import Experiment
 from vfo_avoid_ros.plant.random_scenes import random_experiment
 from vfo_avoid_ros.plant.simulator import simulate
@@ -90,8 +91,8 @@ def evaluate(experiment: Experiment, seed: int = 0, index: int = 0) -> SceneOutc
     table = result.obstacles
     obstacles = Obstacles.from_array(table)
     truth = result.true_pose
-    l = np.hypot(truth[:, 1, None] - obstacles.x, truth[:, 2, None] - obstacles.y)
-    collisions = int(np.sum(l <= obstacles.r))
+    dist = point_distances(truth[:, 1], truth[:, 2], table)
+    collisions = int(np.sum(in_delta(dist, obstacles.r)))
     tr = result.trace
     in_gamma = gamma_mask(truth[:, 1], truth[:, 2], table)
     err = np.hypot(tr['ex'], tr['ey'])
@@ -104,7 +105,7 @@ def evaluate(experiment: Experiment, seed: int = 0, index: int = 0) -> SceneOutc
     stuck_since = t[outside[-1] + 1] if outside.size and outside[-1] + 1 < len(t) else t[0]
     deadlocked = bool(in_gamma[-1] and t[-1] - stuck_since >= DEADLOCK_TIME)
     return SceneOutcome(seed, index, experiment.controller.freeze_mode, len(obstacles),
-                        collisions, float(np.min(l - obstacles.r)) if len(obstacles) else
+                        collisions, float(np.min(dist - obstacles.r)) if len(obstacles) else
                         float('inf'), bool(converged), bool(in_gamma[-1]), deadlocked,
                         len(result.saddle_events))
 

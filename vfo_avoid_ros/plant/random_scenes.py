@@ -75,8 +75,8 @@ def random_start(rng: np.random.Generator, scenario: ScenarioParams,
             x, y = ox + dist * np.cos(away), oy + dist * np.sin(away)
         else:
             x, y = p0.x + rng.uniform(-0.5, 0.5), p0.y + rng.uniform(-0.5, 0.5)
-        l = np.hypot(obstacles[:, 0] - x, obstacles[:, 1] - y)
-        if np.all(l > (obstacles[:, 3] if outside_d else obstacles[:, 2] + 0.01)):
+        dists = np.hypot(obstacles[:, 0] - x, obstacles[:, 1] - y)
+        if np.all(dists > (obstacles[:, 3] if outside_d else obstacles[:, 2] + 0.01)):
             return (float(x), float(y), float(rng.uniform(-np.pi, np.pi)))
 
 
@@ -93,7 +93,7 @@ def random_experiment(rng: np.random.Generator, base: Optional[Experiment] = Non
                                 duration)
     scenario = dataclasses.replace(scenario, obstacles=tuple(obstacles.ravel().tolist()))
     drive = dataclasses.replace(base.drive, initial_pose=random_start(rng, scenario, obstacles,
-                                                                 start_outside_d),
+                                                                      start_outside_d),
                                 seed=int(rng.integers(2**31)))
     if freeze_mode is not None:
         c = dataclasses.replace(c, freeze_mode=freeze_mode)
