@@ -1,7 +1,7 @@
 """Delay compensation on experiment 5: 22 ms and 60 ms delay, with and without it.
 
-Also with the two sampled-data options (the APF gain limit, core.vfo.sampled_gain_factor,
-and the mean theta_a rate, VfoController._mean_theta_a_rate), alone and with the
+Also with the two sampled-data options (the APF gain limit, control.sampled.sampled_gain_factor,
+and the mean theta_a rate, control.sampled.SampledThetaARate), alone and with the
 compensation. Each row is the mean over 10 frame-loss realisations
 (drive seeds 1-10); min clearance is the worst of the 10.
 
@@ -41,8 +41,11 @@ def run_once(delay: float, compensate: bool, limit: bool, rate: bool, seed: int)
 
 def run(delay: float, compensate: bool, limit: bool = False, rate: bool = False,
         seeds: int = 10) -> dict:
-    """Means over ``seeds`` realisations of the frame losses (the chattering measures
-    are sensitive: one run alone can mislead); the min clearance is the worst one."""
+    """Return the means over ``seeds`` realisations of the frame losses.
+
+    The chattering measures are sensitive: one run alone can mislead. The min clearance is
+    the worst one.
+    """
     runs = [run_once(delay, compensate, limit, rate, seed) for seed in range(1, seeds + 1)]
     out = {k: float(np.mean([r[k] for r in runs])) for k in KEYS}
     out['min_clearance_m'] = float(min(r['min_clearance_m'] for r in runs))
@@ -50,7 +53,7 @@ def run(delay: float, compensate: bool, limit: bool = False, rate: bool = False,
 
 
 def label(delay: float, compensate: bool, limit: bool, rate: bool) -> str:
-    """A row name such as '60 ms, compensation + sampled theta_a rate'."""
+    """Return a row name such as '60 ms, compensation + sampled theta_a rate'."""
     parts = [name for name, on in (('compensation', compensate), ('sampled-data limit', limit),
                                    ('sampled theta_a rate', rate)) if on]
     return f'{int(delay * 1000)} ms, ' + (' + '.join(parts) if parts else "the paper's law")

@@ -25,7 +25,7 @@ CONFIG = ROOT / 'config' / 'experiment1.yaml'
 
 
 def many_obstacles(first: np.ndarray, count: int, seed: int = 0) -> np.ndarray:
-    """The experiment's obstacle plus count - 1 small ones far away (A3 kept)."""
+    """Return the experiment's obstacle plus count - 1 small ones far away (A3 kept)."""
     rng = np.random.default_rng(seed)
     k = count - 1
     side = int(np.ceil(np.sqrt(k)))

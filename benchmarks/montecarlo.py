@@ -66,7 +66,7 @@ def sweep(scenes: int, seed: int) -> Dict[str, Any]:
 
 
 def crossing_scene(seed: int, index: int) -> Experiment:
-    """A random scene whose reference passes through one obstacle's zone (A1 violated)."""
+    """Build a random scene whose reference passes through one obstacle's zone (A1 violated)."""
     exp = scene_experiment(seed, index, max_obstacles=3, duration=40.0)
     rng = np.random.default_rng([seed, index, 7])
     ref = make_reference(exp.scenario)

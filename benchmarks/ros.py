@@ -269,7 +269,7 @@ def recorder_loss(factor: int = 5, seconds: float = 10.0) -> Dict[str, Any]:
 
 # -- (d) lockstep speed; fuzzing -------------------------------------------------------------
 def lockstep_rtf(duration: float = 30.0) -> Dict[str, Any]:
-    """Simulated seconds per wall-clock second of run_lockstep (experiment 1, no recorder)."""
+    """Time run_lockstep: simulated seconds per wall-clock second (experiment 1, no recorder)."""
     result = run_lockstep(CONFIG, duration, domain_id=next_domain_id())
     return {'lockstep_rtf': round(duration / result.wall_time, 2),
             'lockstep_wall_s': round(result.wall_time, 3)}

@@ -17,13 +17,13 @@ _DOMAINS = itertools.count()
 
 
 def next_domain_id() -> int:
-    """A DDS domain id unlikely to be used by another test or process (0..232)."""
+    """Return a DDS domain id unlikely to be used by another test or process (0..232)."""
     return 1 + (os.getpid() * 7 + next(_DOMAINS)) % 200
 
 
 @pytest.fixture
 def ros_context() -> Iterator[object]:
-    """An initialised rclpy Context on a private domain; shut down after the test."""
+    """Yield an initialised rclpy Context on a private domain; shut down after the test."""
     rclpy = pytest.importorskip('rclpy')
     from rclpy.context import Context
 

@@ -136,7 +136,7 @@ def stamps() -> st.SearchStrategy[Stamp]:
 
 
 def quaternions() -> st.SearchStrategy[Tuple[float, float, float, float]]:
-    """Unit yaw quaternions mostly; zero, non-unit and non-finite ones too."""
+    """Draw unit yaw quaternions mostly; zero, non-unit and non-finite ones too."""
     unit = st.floats(-math.pi, math.pi).map(
         lambda a: (0.0, 0.0, math.sin(0.5 * a), math.cos(0.5 * a)))
     anything = st.tuples(numbers(-1.5, 1.5), numbers(-1.5, 1.5), numbers(-1.5, 1.5),
@@ -145,7 +145,7 @@ def quaternions() -> st.SearchStrategy[Tuple[float, float, float, float]]:
 
 
 def poses() -> st.SearchStrategy[PoseInput]:
-    """Valid fresh poses two times in three, anything else otherwise."""
+    """Draw valid fresh poses two times in three, anything else otherwise."""
     angle = st.floats(-math.pi, math.pi)
     valid = st.builds(PoseInput, stamp=st.builds(Stamp, offset=st.floats(-0.45, 0.0)),
                       x=st.floats(-2.0, 2.0), y=st.floats(-2.0, 2.0), z=st.just(0.0),
@@ -157,7 +157,7 @@ def poses() -> st.SearchStrategy[PoseInput]:
 
 
 def paths() -> st.SearchStrategy[PathInput]:
-    """Valid paths from about now, and empty, one-pose, non-increasing, NaN, huge ones."""
+    """Draw valid paths from about now, and empty, one-pose, non-increasing, NaN, huge ones."""
     angle = st.floats(-math.pi, math.pi)
     valid_step = st.integers(SEC // 100, SEC)
     step = st.one_of(valid_step, valid_step, st.integers(-SEC, 0), st.integers(1, 3600 * SEC))
@@ -179,7 +179,7 @@ def paths() -> st.SearchStrategy[PathInput]:
 
 
 def obstacle_tables() -> st.SearchStrategy[Any]:
-    """Valid (possibly overlapping) rows, rows with bad values, bad lengths and layouts."""
+    """Draw valid (possibly overlapping) rows, rows with bad values, bad lengths and layouts."""
     radius = st.floats(0.01, 0.5)
     row = st.builds(lambda x, y, r, extra: (x, y, r, r + extra), st.floats(-2.0, 2.0),
                     st.floats(-2.0, 2.0), radius, st.floats(1e-3, 1.0))
@@ -221,7 +221,7 @@ def parameter_values(name: str) -> st.SearchStrategy[Any]:
 
 
 def parameters() -> st.SearchStrategy[ParamInput]:
-    """A parameter name of PARAM_NAMES and a value to try."""
+    """Draw a parameter name of PARAM_NAMES and a value to try."""
     return st.sampled_from(PARAM_NAMES).flatmap(
         lambda name: parameter_values(name).map(lambda v: ParamInput(name, v)))
 
@@ -233,7 +233,7 @@ def fuzz_inputs() -> st.SearchStrategy[FuzzInput]:
 
 # -- messages -------------------------------------------------------------------------------
 def pose_message(spec: PoseInput, now_ns: int) -> PoseStamped:
-    """The PoseStamped of a spec, its relative stamp taken from ``now_ns``."""
+    """Build the PoseStamped of a spec, its relative stamp taken from ``now_ns``."""
     msg = PoseStamped()
     msg.header.stamp = spec.stamp.msg(now_ns)
     msg.header.frame_id = 'map'
@@ -244,7 +244,7 @@ def pose_message(spec: PoseInput, now_ns: int) -> PoseStamped:
 
 
 def path_message(spec: PathInput, now_ns: int) -> Path:
-    """The Path of a spec; stamps are clamped to the int32 seconds of a Time."""
+    """Build the Path of a spec; stamps are clamped to the int32 seconds of a Time."""
     msg = Path()
     msg.header.frame_id = 'map'
     first = spec.start.msg(now_ns)
@@ -264,7 +264,7 @@ def path_message(spec: PathInput, now_ns: int) -> Path:
 
 
 def obstacles_message(spec: Union[ObstaclesInput, BigObstacles]) -> Float64MultiArray:
-    """The obstacles array of a spec, layout and data_offset as given."""
+    """Build the obstacles array of a spec, layout and data_offset as given."""
     if isinstance(spec, BigObstacles):
         table = many_obstacles(np.array([OBSTACLE]), BIG_ROWS)
         if spec.kind == 'length':
@@ -345,7 +345,7 @@ class ControllerFuzzer:
 
     # -- inputs -----------------------------------------------------------------------------
     def now_ns(self) -> int:
-        """The node's clock [ns]."""
+        """Return the node's clock [ns]."""
         return self.node.get_clock().now().nanoseconds
 
     def send(self, item: FuzzInput) -> None:
@@ -409,7 +409,7 @@ class ControllerFuzzer:
                 self.set_parameter(name, value)
 
     def alive(self) -> Tuple[float, float]:
-        """The command answering a fresh valid pose near experiment 1's start (NaN: none)."""
+        """Return the command sent for a fresh valid pose near experiment 1's start (NaN: none)."""
         n = self.commands
         self.publish_pose(pose_msg(self.now_ns(), 0.0, 0.1, 0.0, 'map'))
         return self.last if self.commands > n else (math.nan, math.nan)

@@ -18,7 +18,7 @@ _NAMESPACES = itertools.count()
 
 
 def unique_namespace() -> str:
-    """A namespace no other test of this process uses."""
+    """Return a namespace no other test of this process uses."""
     return f'/t{next(_NAMESPACES)}'
 
 
@@ -84,7 +84,7 @@ class Harness:
             self.executor.spin_once(timeout_sec=0.01)
 
     def matched(self, entity: Any) -> bool:
-        """True once a publisher has a subscriber (or a subscription a publisher)."""
+        """Tell whether a publisher has a subscriber (or a subscription a publisher) yet."""
         count = getattr(entity, 'get_subscription_count', None) or entity.get_publisher_count
         return count() > 0
 

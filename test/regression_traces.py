@@ -23,7 +23,7 @@ LOCKSTEP = ('experiment1',)
 
 
 def offline_trace(name: str) -> Dict[str, np.ndarray]:
-    """The simulator's trace of config/<name>.yaml, plus the true pose as 'true_pose'."""
+    """Return the simulator's trace of config/<name>.yaml, plus the true pose as 'true_pose'."""
     from vfo_avoid_ros.conversion.params_file import load_experiment
     from vfo_avoid_ros.plant.simulator import simulate
 
@@ -32,7 +32,7 @@ def offline_trace(name: str) -> Dict[str, np.ndarray]:
 
 
 def lockstep_trace(name: str, domain_id: int) -> Dict[str, np.ndarray]:
-    """The controller_state rows of a lockstep run of config/<name>.yaml."""
+    """Return the controller_state rows of a lockstep run of config/<name>.yaml."""
     from vfo_avoid_ros.nodes.graph import run_lockstep
 
     return run_lockstep(ROOT / 'config' / f'{name}.yaml', domain_id=domain_id).trace

@@ -143,9 +143,12 @@ def test_records_latched_and_live_topics(graph: Graph, tmp_path: Path) -> None:
 
 
 def test_subscriptions_follow_publishers_they_cannot_match(graph: Graph,
-                                                          tmp_path: Path) -> None:
-    """A best-effort pose (a robot's) and a volatile obstacles publisher (`ros2 topic pub`)
-    that appear after the recorder started are recorded too (found in review)."""
+                                                           tmp_path: Path) -> None:
+    """Record publishers that appear after the recorder started, whatever their QoS.
+
+    A best-effort pose (a robot's) and a volatile obstacles publisher (`ros2 topic pub`)
+    that appear after the recorder started are recorded too (found in review).
+    """
     bag = tmp_path / 'bag'
     recorder = graph.recorder(bag, ['obstacles', 'pose'])
     pub_node = graph.node('late_pubs')

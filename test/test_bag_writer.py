@@ -46,7 +46,7 @@ VOLATILE = LATCHED._replace(depth=100, durability=QosDurability.VOLATILE)
 
 
 def chunks_of(path: Path) -> list[Chunk]:
-    """The complete chunk records of an MCAP file, footer or not."""
+    """Return the complete chunk records of an MCAP file, footer or not."""
     chunks = []
     with path.open('rb') as stream:
         try:
@@ -208,7 +208,7 @@ def test_compression_is_per_chunk(tmp_path: Path, compression: str) -> None:
 
 
 def test_empty_float64_array_from_rclpy_is_read(tmp_path: Path) -> None:
-    """rclpy pads an empty float64[] with 4 extra bytes; rosbags alone rejects that."""
+    """Read rclpy's empty float64[], padded with 4 extra bytes; rosbags alone rejects that."""
     bag = tmp_path / 'bag'
     raw = serialize_message(Float64MultiArray(data=[]))
     with pytest.raises(SerdeError, match='size mismatch'):
@@ -331,7 +331,7 @@ def test_flush_period_bounds_what_a_crash_loses(tmp_path: Path) -> None:
 
 
 def crashed_bag(tmp_path: Path, messages: int = 60, per_chunk: int = 6) -> tuple[Path, list]:
-    """A bag whose writer flushed every ``per_chunk`` messages and then died."""
+    """Write a bag whose writer flushed every ``per_chunk`` messages and then died."""
     bag = tmp_path / 'crashed'
     writer = BagWriter(bag, compression='zstd').open()
     writer.add_topic('/obstacles', 'std_msgs/msg/Float64MultiArray', offered_qos=[LATCHED])

@@ -80,7 +80,6 @@ def test_advance_has_no_effect_when_the_reference_keeps_clear_of_every_zone():
     assert np.array_equal(runs[0]['omega_R_cmd'], runs[1]['omega_R_cmd'])
 
 
-
 def test_sampled_gain_limit_caps_the_one_sample_gain():
     obs = Obstacles.from_array(np.array([[0.0, 0.0, 0.1, 0.3]]))
     near = apf_terms(0.105, 0.0, obs)             # stiff: V'' is huge next to r
@@ -132,8 +131,10 @@ def test_sampled_theta_a_rate_acts_only_when_aligned_in_gamma():
 
 
 def test_compensation_with_sampled_rate_at_60ms_beats_the_paper_at_22ms():
-    """The goal of the delay-compensation work, on experiment 5, means over 10 frame-loss
-    realisations (benchmarks/beyond.py): at least as good on every measure."""
+    """Check the goal of the delay-compensation work: at least as good on every measure.
+
+    On experiment 5, means over 10 frame-loss realisations (benchmarks/beyond.py).
+    """
     import sys
     sys.path.insert(0, str(CONFIG.parent / 'benchmarks'))
     from beyond import KEYS, run

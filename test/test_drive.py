@@ -273,7 +273,7 @@ def test_drive_determinism_and_reset():
     assert b.time == 0.0 and b.pose == params.initial_pose and b.link.pending == 0
     commands_run(b, [])
     assert (a.pose, a.wheel_positions, a.link.lost) == (b.pose, b.wheel_positions,
-                                                         b.link.lost)
+                                                        b.link.lost)
     other = commands_run(Mtv3Drive(replace(params, seed=12)), [])
     assert other.pose != a.pose
 

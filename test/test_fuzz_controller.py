@@ -107,4 +107,3 @@ def test_a_pose_at_the_edge_of_an_enormous_zone_does_not_raise(fuzzer):
     finally:
         fuzzer.bad.clear()
         fuzzer.restore()
-

@@ -18,7 +18,7 @@ steps = st.floats(0.0, 2.0)
 
 
 def rk4(x, y, theta, u1, u2, dt, n=2000):
-    """Reference: classical RK4 on eq. (1)."""
+    """Integrate eq. (1) by classical RK4, the reference."""
     def f(s):
         return (u2 * math.cos(s[2]), u2 * math.sin(s[2]), u1)
     s = (x, y, theta)

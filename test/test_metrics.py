@@ -15,7 +15,7 @@ OBSTACLE = [[0.0, 0.0, 0.1, 0.3]]
 
 
 def make_trace(t, **columns):
-    """A trace with every state field, zero unless given (s defaults to 1)."""
+    """Build a trace with every state field, zero unless given (s defaults to 1)."""
     t = np.asarray(t, dtype=float)
     trace = {name: np.zeros_like(t) for name in STATE_FIELDS}
     trace['s'] = np.ones_like(t)

@@ -32,12 +32,12 @@ def h(ros_context):
 
 
 def command(k: int) -> tuple:
-    """A varied command sequence for pose k [rad/s]."""
+    """Return a varied command sequence for pose k [rad/s]."""
     return 6.0 * math.sin(0.11 * k), 5.0 * math.cos(0.07 * k) - 1.0
 
 
 def offline(params: DriveParams, n: int) -> list:
-    """The first n pose measurements of core drive + camera answered by command(k)."""
+    """Return the first n pose measurements of plant drive + camera answered by command(k)."""
     drive, vision = Mtv3Drive(params), VisionSensor(params)
     out = []
     while len(out) < n:

@@ -96,7 +96,7 @@ def test_compare_prints_both_runs(runs, tmp_path, capsys):
     text = capsys.readouterr().out
     assert 'e1/bag' in text and 'e2/bag' in text and 'min_clearance_m' in text
     assert {p.name for p in (tmp_path / 'c').glob('*.png')} == {'compare_xy.png',
-                                                               'compare_error.png'}
+                                                                'compare_error.png'}
 
 
 def test_rerun_controller_reproduces_a_lockstep_run_exactly(runs, capsys):

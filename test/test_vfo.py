@@ -97,7 +97,7 @@ def _simulate(controller, pose, steps, dt=1 / 200, sub=10):
 
 def test_exact_dtheta_a_matches_finite_difference_along_a_run():
     c = VfoController(ControllerParams(omega_wheel_max=1e9, saddle_escape=False,
-                                     freeze_mode='none'))  # no jumps of q_d
+                                       freeze_mode='none'))  # no jumps of q_d
     c.set_reference(Ramp(0.15))
     c.set_obstacles(np.array([[0.6, 0.05, 0.1, 0.3]]))  # the robot passes through Gamma
     rows = _simulate(c, (-0.2, 0.2, 1.0), 6000, dt=1 / 1000, sub=4)

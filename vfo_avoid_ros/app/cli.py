@@ -9,7 +9,7 @@ from typing import List, Optional
 
 
 def _progress_bar(total: float, label: str):
-    """A tqdm bar over simulated seconds and its update callback."""
+    """Return a tqdm bar over simulated seconds and its update callback."""
     from tqdm import tqdm
 
     bar = tqdm(total=round(total), unit='s', desc=label, leave=False,
@@ -50,7 +50,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
 
 def cmd_experiment(args: argparse.Namespace) -> int:
-    """An experiment through the ROS nodes, recorded to a bag, analysed."""
+    """Run an experiment through the ROS nodes, record it to a bag, analyse it."""
     from vfo_avoid_ros.app.experiment_run import run_experiment
 
     run_experiment(Path(args.config), Path(args.out), args.duration, args.real_time)
@@ -102,7 +102,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
     if args.rerun_controller:
         import yaml
 
-        from vfo_avoid_ros.conversion.params_file import core_values
+        from vfo_avoid_ros.conversion.params_file import section
         from vfo_avoid_ros.nodes.replay import rerun_controller
 
         params_file = Path(args.params) if args.params else bag.parent / 'params.yaml'
@@ -110,7 +110,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
             raise FileNotFoundError(f'{params_file}: the controller parameters of the run '
                                     '(give --params)')
         doc = yaml.safe_load(params_file.read_text()) or {}
-        report = rerun_controller(bag, core_values(doc, 'vfo_controller'))
+        report = rerun_controller(bag, section(doc, 'vfo_controller'))
         print(report.summary())
         return 0
     from vfo_avoid_ros.nodes.replay import play

@@ -9,20 +9,13 @@ from __future__ import annotations
 import dataclasses
 from typing import Iterable, List, Tuple, Type
 
-from vfo_avoid_ros.control.params import ControllerParams, ScenarioParams
 from vfo_avoid_ros.control.schema import field_default
-from vfo_avoid_ros.plant.params import DriveParams
+from vfo_avoid_ros.conversion.node_params import NODE_PARAMETERS
 
 
 def node_parameter_sets() -> List[Tuple[str, Iterable[Type]]]:
-    """(node name, its parameter dataclasses) for every node of the package."""
-    from vfo_avoid_ros.nodes.controller import ControllerNodeParams
-    from vfo_avoid_ros.nodes.drive_emulator import EmulatorNodeParams
-    from vfo_avoid_ros.nodes.scenario import ScenarioNodeParams
-
-    return [('vfo_controller', (ControllerParams, ControllerNodeParams)),
-            ('mtv3_emulator', (DriveParams, EmulatorNodeParams)),
-            ('scenario', (ScenarioParams, ScenarioNodeParams))]
+    """Return (node name, its parameter dataclasses) for every node of the package."""
+    return list(NODE_PARAMETERS.items())
 
 
 def _default(f: dataclasses.Field) -> str:

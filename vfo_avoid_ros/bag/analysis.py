@@ -1,7 +1,7 @@
 """Turn a recorded bag back into the core's trace: the input of metrics and figures.
 
 The controller publishes one labelled ``controller_state`` row per control step (the
-labels are ``core.trace.STATE_FIELDS``, read back by label); ``obstacles`` holds the
+labels are ``control.state_row.STATE_FIELDS``, read back by label); ``obstacles`` holds the
 scene (the last valid list is used). Messages are decoded with the nodes' own converters,
 so the analysis refuses exactly what the controller refuses. Topics are
 matched by their last name component, so a bag recorded under a namespace works too.
@@ -46,7 +46,6 @@ class RecordedRun:
         sat = s > 1.0 + 1e-9
         return float(np.nanmax(np.maximum(np.abs(self.trace['omega_R_cmd'][sat]),
                                           np.abs(self.trace['omega_L_cmd'][sat]))))
-
 
 
 def load_run(bag: Path) -> RecordedRun:

@@ -50,12 +50,12 @@ class ReadStats:
 
 
 def leaf_name(topic: str) -> str:
-    """The last component of a topic name: a bag recorded under a namespace still matches."""
+    """Return the last component of a topic name: a bag recorded under a namespace matches."""
     return topic.rsplit('/', 1)[-1]
 
 
 def mcap_files(bag_path: Path | str) -> list[Path]:
-    """The MCAP files of a bag folder (from metadata.yaml when present) or a bare file."""
+    """Return the MCAP files of a bag folder (from metadata.yaml when present) or a bare file."""
     path = Path(bag_path)
     if path.is_file():
         return [path]

@@ -130,7 +130,7 @@ class BagWriter:
         self.message_count = 0
 
     # -- life cycle -------------------------------------------------------------------------
-    def open(self) -> BagWriter:
+    def open(self) -> BagWriter:  # noqa: A003 - a method, the usual name for a file-like open
         """Create the bag folder, the MCAP header and a first metadata.yaml."""
         with self._lock:
             if self._mcap is not None or self._closed:
@@ -305,7 +305,7 @@ class BagWriter:
 
     # -- metadata ---------------------------------------------------------------------------
     def metadata(self) -> dict:
-        """The metadata.yaml content for the current state."""
+        """Return the metadata.yaml content for the current state."""
         with self._lock:
             duration = self._end - self._start if self.message_count else 0
             start = self._start if self.message_count else 0

@@ -38,7 +38,7 @@ def yaw_from_quaternion(w: float, x: float, y: float, z: float) -> float:
 
 
 def unwrap_towards(angle: float, previous: Optional[float]) -> float:
-    """The representative of ``angle`` (mod 2 pi) closest to ``previous``."""
+    """Return the representative of ``angle`` (mod 2 pi) closest to ``previous``."""
     if previous is None:
         return angle
     return previous + wrap(angle - previous)

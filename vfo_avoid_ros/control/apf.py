@@ -56,7 +56,7 @@ class Obstacles:
         return int(self.x.shape[0])
 
     def as_array(self) -> np.ndarray:
-        """The (M, 4) [x, y, r, R] table."""
+        """Return the (M, 4) [x, y, r, R] table."""
         return np.column_stack([self.x, self.y, self.r, self.R])
 
     def distances(self, x: float, y: float) -> np.ndarray:

@@ -3,7 +3,7 @@
 This is the object both the offline simulator and the ROS controller node call: it owns
 the controller's state (the previous theta_a, the unwrapped orientation, the reference
 schedule of A2, the saddle-point escape) and turns each pose into saturated wheel speeds
-[omega_R, omega_L] (eq. 37-39) plus the row of quantities in ``trace.STATE_FIELDS``.
+[omega_R, omega_L] (eq. 37-39) plus the row of quantities in ``state_row.STATE_FIELDS``.
 Anything the law cannot handle (no reference, a non-finite pose, the robot inside Delta
 where the APF is undefined) yields exact zeros with ``stopped`` set and a reason.
 
@@ -139,8 +139,11 @@ class VfoController:
         return out
 
     def _step(self, t: float, x: float, y: float, theta: float, now: float) -> ControlOutput:
-        """Run one step; with delay compensation the row holds the measured pose and the
-        error of the predicted one (the error expected when the command acts)."""
+        """Run one step.
+
+        With delay compensation the row holds the measured pose and the error of the
+        predicted one (the error expected when the command acts).
+        """
         pose = (x, y, theta)
         if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(theta)):
             return self.zero(t, pose, 'non-finite pose')
@@ -194,7 +197,7 @@ class VfoController:
 
     def _look_ahead(self, scheduled: ScheduledSample,
                     ref: ReferenceSample) -> Callable[[float], ReferenceSample]:
-        """The reference ``dt`` ahead of ``ref`` (held: ``ref``; shifted like ``ref``)."""
+        """Return the reference ``dt`` ahead of ``ref`` (held: ``ref``; shifted like ``ref``)."""
         def ahead(dt: float) -> ReferenceSample:
             if scheduled.frozen:
                 return ref
@@ -204,8 +207,11 @@ class VfoController:
 
     def _goal_stop(self, law: VfoOutput,
                    scheduled: ScheduledSample) -> Tuple[float, float, Optional[str]]:
-        """Return (u1, u2, reason): at the end of a finite reference, rest at its final
-        point (hysteresis 2x on goal_tolerance)."""
+        """Return (u1, u2, reason).
+
+        At the end of a finite reference, rest at its final point (hysteresis 2x on
+        goal_tolerance).
+        """
         if scheduled.finished and not scheduled.frozen:
             e_norm = math.hypot(law.ex, law.ey)
             limit = self.params.goal_tolerance * (2.0 if self._at_goal else 1.0)

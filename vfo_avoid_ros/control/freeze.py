@@ -45,7 +45,7 @@ class ReferenceSchedule:
         self._floor: Optional[float] = None        # reference time of a moved held point
 
     def reference_time(self, t: float) -> float:
-        """The reference's own time tau (clock time minus the paused time in ``resume``)."""
+        """Return the reference's own time tau (clock time minus the paused time in ``resume``)."""
         return t - self.start_time - self._paused
 
     def retarget(self, reference: Reference, start_time: float) -> None:

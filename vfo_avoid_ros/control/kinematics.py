@@ -12,7 +12,6 @@ from typing import Tuple
 _SERIES_LIMIT = 1e-3
 
 
-
 def sinc(h: float) -> float:
     """sin(h)/h, smooth through h = 0."""
     if -_SERIES_LIMIT < h < _SERIES_LIMIT:

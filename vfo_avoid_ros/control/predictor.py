@@ -48,7 +48,7 @@ class DelayPredictor:
         self._commands.clear()
 
     def predict(self, stamp: float, pose: Pose, t_act: float) -> Pose:
-        """The pose at ``t_act`` given the pose measured at ``stamp``."""
+        """Predict the pose at ``t_act`` given the pose measured at ``stamp``."""
         x, y, theta = pose
         t = stamp
         times = list(self._times)

@@ -39,11 +39,11 @@ class ReferenceSample(NamedTuple):
         return (self.dx * self.ddy - self.dy * self.ddx) / v2
 
     def at_rest(self) -> 'ReferenceSample':
-        """The same point with zero derivatives (assumption A2, a held reference)."""
+        """Return the same point with zero derivatives (assumption A2, a held reference)."""
         return ReferenceSample(self.x, self.y, 0.0, 0.0, 0.0, 0.0, self.theta, self.sigma)
 
     def shifted(self, ox: float, oy: float) -> 'ReferenceSample':
-        """The same sample moved by (ox, oy) (the saddle-point perturbation)."""
+        """Return the same sample moved by (ox, oy) (the saddle-point perturbation)."""
         return ReferenceSample(self.x + ox, self.y + oy, self.dx, self.dy, self.ddx,
                                self.ddy, self.theta, self.sigma)
 

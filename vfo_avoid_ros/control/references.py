@@ -92,7 +92,7 @@ class _Analytic:
 
 
 def _common_period(wx: float, wy: float) -> Optional[float]:
-    """The common period of sin(wx t) and sin(wy t), None if none with a small ratio."""
+    """Return the common period of sin(wx t) and sin(wy t), None if none with a small ratio."""
     ratio = Fraction(abs(wy / wx)).limit_denominator(_MAX_DENOMINATOR)
     if abs(float(ratio) - abs(wy / wx)) > 1e-12 * abs(wy / wx):
         return None
@@ -100,7 +100,7 @@ def _common_period(wx: float, wy: float) -> Optional[float]:
 
 
 def _speed_vanishes(wx: float, px: float, wy: float, py: float, window: float) -> bool:
-    """True when x' and y' of the Lissajous vanish together at some t in [0, window].
+    """Tell whether x' and y' of the Lissajous vanish together at some t in [0, window].
 
     x' = 0 exactly at wx t + px = pi/2 + k pi; y' is proportional to cos(wy t + py).
     """
@@ -323,7 +323,7 @@ class SampledReference:
 
 
 def make_reference(params: ScenarioParams) -> Reference:
-    """The reference trajectory described by the scenario parameters."""
+    """Build the reference trajectory described by the scenario parameters."""
     kind, dur, sig = params.trajectory, params.duration, params.direction
     if kind == 'lissajous':
         return Lissajous(params.center, params.amplitude, params.frequency, params.phase,

@@ -118,7 +118,7 @@ def check_margin(obstacles: Obstacles, omega_wheel_max: float, wheel_radius: flo
 
 
 def check_start(obstacles: Obstacles, x: float, y: float) -> List[SceneIssue]:
-    """The start pose: an error inside Delta, a warning inside Gamma."""
+    """Check the start pose: an error inside Delta, a warning inside Gamma."""
     if len(obstacles) == 0:
         return []
     dist = obstacles.distances(x, y)

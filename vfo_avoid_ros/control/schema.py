@@ -15,13 +15,19 @@ from typing import Any, Mapping, Optional, Sequence, Type, TypeVar
 
 INF = float('inf')
 
+
 def param(default: Any, description: str, low: Optional[float] = None,
           high: Optional[float] = None, choices: Optional[Sequence[str]] = None,
-          length: Optional[int] = None, read_only: bool = False) -> Any:
-    """Declare a dataclass field with the metadata a ROS parameter descriptor needs."""
+          length: Optional[int] = None, read_only: bool = False,
+          items: type = float) -> Any:
+    """Declare a dataclass field with the metadata a ROS parameter descriptor needs.
+
+    A list or tuple default makes an array parameter whose elements are ``items``
+    (float or str).
+    """
     meta = {'description': description, 'low': low, 'high': high,
             'choices': tuple(choices) if choices else None, 'length': length,
-            'read_only': read_only}
+            'read_only': read_only, 'items': items}
     if isinstance(default, (list, tuple)):
         frozen = tuple(default)
         return field(default_factory=lambda: frozen, metadata=meta)
@@ -32,7 +38,7 @@ T = TypeVar('T')
 
 
 def field_default(f: dataclasses.Field) -> Any:
-    """The default value of a dataclass field (default or default_factory)."""
+    """Return the default value of a dataclass field (default or default_factory)."""
     if f.default is not dataclasses.MISSING:
         return f.default
     return f.default_factory()  # type: ignore[misc]
@@ -69,8 +75,13 @@ def coerce(f: dataclasses.Field, value: Any) -> Any:
             return INF
         return float(value)
     if isinstance(default, tuple):
-        return tuple(float(v) for v in value)
+        return tuple(array_items(f)(v) for v in value)
     return str(value)
+
+
+def array_items(f: dataclasses.Field) -> type:
+    """Return the element type (float or str) of an array field."""
+    return f.metadata.get('items', float)
 
 
 def check_value(f: dataclasses.Field, value: Any) -> Optional[str]:

@@ -19,17 +19,17 @@ import numpy as np
 
 
 def in_delta(dist: Any, r: Any) -> Any:
-    """l <= r: inside the collision area Delta."""
+    """Test l <= r (l = dist): inside the collision area Delta."""
     return dist <= r
 
 
 def in_gamma(dist: Any, r: Any, R: Any) -> Any:
-    """r < l < R: inside the APF ring Gamma."""
+    """Test r < l < R (l = dist): inside the APF ring Gamma."""
     return (dist > r) & (dist < R)
 
 
 def in_d(dist: Any, R: Any, margin: float = 0.0) -> Any:
-    """l < R + margin: inside D = Delta u Gamma (widened by ``margin``)."""
+    """Test l < R + margin (l = dist): inside D = Delta u Gamma (widened by ``margin``)."""
     return dist < R + margin
 
 

@@ -37,12 +37,12 @@ class InvalidMessageError(ValueError):
 
 # -- time -------------------------------------------------------------------------------
 def stamp_ns(stamp: Time) -> int:
-    """A builtin_interfaces/Time as integer nanoseconds."""
+    """Return a builtin_interfaces/Time as integer nanoseconds."""
     return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
 
 
 def stamp_seconds(stamp: Time) -> float:
-    """A builtin_interfaces/Time in seconds."""
+    """Return a builtin_interfaces/Time in seconds."""
     return stamp_ns(stamp) * 1e-9
 
 
@@ -64,7 +64,7 @@ def yaw_from_quaternion(q: Quaternion) -> float:
 
 
 def quaternion_from_yaw(yaw: float) -> Quaternion:
-    """The planar rotation by ``yaw`` about z."""
+    """Return the planar rotation by ``yaw`` about z."""
     return Quaternion(x=0.0, y=0.0, z=math.sin(0.5 * yaw), w=math.cos(0.5 * yaw))
 
 
@@ -98,7 +98,7 @@ def pose_from_msg(msg: PoseStamped) -> Tuple[float, float, float, float]:
 
 
 def pose_msg(ns: int, x: float, y: float, theta: float, frame_id: str) -> PoseStamped:
-    """A planar PoseStamped at time ``ns`` (integer nanoseconds)."""
+    """Build a planar PoseStamped at time ``ns`` (integer nanoseconds)."""
     msg = PoseStamped()
     msg.header.stamp = time_msg(ns)
     msg.header.frame_id = frame_id
@@ -111,7 +111,7 @@ def pose_msg(ns: int, x: float, y: float, theta: float, frame_id: str) -> PoseSt
 # -- path -------------------------------------------------------------------------------
 def path_msg(stamps_ns: Sequence[int], x: Sequence[float], y: Sequence[float],
              theta: Sequence[float], frame_id: str, header_ns: int = 0) -> Path:
-    """A time-parameterised nav_msgs/Path: pose k must be reached at stamps_ns[k]."""
+    """Build a time-parameterised nav_msgs/Path: pose k must be reached at stamps_ns[k]."""
     msg = Path()
     msg.header.frame_id = frame_id
     msg.header.stamp = time_msg(header_ns)
@@ -138,12 +138,12 @@ def path_from_msg(msg: Path) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.nda
     if np.any(steps <= 0):
         k = int(np.argmax(steps <= 0)) + 1
         raise InvalidMessageError(f'path stamps must increase strictly (pose {k} is not after '
-                         f'pose {k - 1})')
+                                  f'pose {k - 1})')
     return stamps, table[:, 0].copy(), table[:, 1].copy(), table[:, 2].copy()
 
 
 def reference_from_msg(msg: Path) -> Tuple[SampledReference, float]:
-    """The SampledReference of a Path and its start time (first stamp) [s]."""
+    """Return the SampledReference of a Path and its start time (first stamp) [s]."""
     stamps, x, y, theta = path_from_msg(msg)
     rel = (stamps - stamps[0]).astype(float) * 1e-9
     try:
@@ -179,7 +179,7 @@ def check_obstacles(table: np.ndarray) -> Optional[str]:
 
 
 def obstacles_from_msg(msg: Float64MultiArray) -> np.ndarray:
-    """The (M, 4) table [x, y, r, R] of an obstacles array; InvalidMessageError if unusable."""
+    """Read the (M, 4) table [x, y, r, R] of an obstacles array; InvalidMessageError if unusable."""
     data = _array_data(msg)
     if data.size % 4:
         raise InvalidMessageError(f'obstacles need 4 values [x, y, r, R] each, got {data.size}')
@@ -187,7 +187,7 @@ def obstacles_from_msg(msg: Float64MultiArray) -> np.ndarray:
     if dims and (len(dims) != 2 or dims[1].size != 4 or dims[0].size * 4 != data.size):
         shape = [(d.label, d.size) for d in dims]
         raise InvalidMessageError(f'obstacles layout {shape} does not describe M x 4 rows '
-                         f'of {data.size} values')
+                                  f'of {data.size} values')
     table = data.reshape(-1, 4)
     reason = check_obstacles(table)
     if reason:
@@ -196,7 +196,7 @@ def obstacles_from_msg(msg: Float64MultiArray) -> np.ndarray:
 
 
 def obstacles_msg(table: np.ndarray) -> Float64MultiArray:
-    """An obstacles array with the layout dims 'obstacles' x 'fields' [x, y, r, R]."""
+    """Build an obstacles array with the layout dims 'obstacles' x 'fields' [x, y, r, R]."""
     table = np.asarray(table, dtype=float).reshape(-1, 4)
     msg = Float64MultiArray()
     m = table.shape[0]
@@ -220,7 +220,7 @@ def wheels_from_msg(msg: Float64MultiArray) -> Tuple[float, float]:
     data = _array_data(msg)
     if data.size != 2:
         raise InvalidMessageError(f'wheel_velocities needs 2 values [omega_R, omega_L], '
-                         f'got {data.size}')
+                                  f'got {data.size}')
     if not np.all(np.isfinite(data)):
         raise InvalidMessageError('wheel_velocities contain NaN or inf')
     return float(data[0]), float(data[1])
@@ -239,14 +239,14 @@ def state_msg(row: Sequence[float]) -> Float64MultiArray:
 
 
 def state_labels(msg: Float64MultiArray) -> Tuple[str, ...]:
-    """The field names of a controller_state message (STATE_FIELDS if unlabelled)."""
+    """Return the field names of a controller_state message (STATE_FIELDS if unlabelled)."""
     if msg.layout.dim and msg.layout.dim[0].label:
         return tuple(msg.layout.dim[0].label.split(LABEL_SEPARATOR))
     return STATE_FIELDS
 
 
 def state_from_msg(msg: Float64MultiArray) -> Tuple[float, ...]:
-    """A controller_state row in STATE_FIELDS order, whatever order the labels give."""
+    """Return a controller_state row in STATE_FIELDS order, whatever order the labels give."""
     labels = state_labels(msg)
     data = _array_data(msg)
     if len(labels) != data.size:
@@ -260,7 +260,7 @@ def state_from_msg(msg: Float64MultiArray) -> Tuple[float, ...]:
 # -- markers ----------------------------------------------------------------------------
 def _disk(ns: str, i: int, x: float, y: float, radius: float, color: ColorRGBA,
           height: float, frame_id: str) -> Marker:
-    """A flat cylinder of the given radius: no point list, so 10,000 obstacles stay cheap."""
+    """Make a flat cylinder of the given radius: no point list, so 10,000 obstacles stay cheap."""
     m = Marker()
     m.header.frame_id = frame_id  # stamp 0: shown with the latest transform
     m.ns, m.id = ns, i
@@ -275,7 +275,7 @@ def _disk(ns: str, i: int, x: float, y: float, radius: float, color: ColorRGBA,
 
 
 def obstacle_markers(table: np.ndarray, frame_id: str) -> MarkerArray:
-    """A DELETEALL, then the collision disk r and the (translucent) APF disk R of each."""
+    """Build a DELETEALL, then the collision disk r and the (translucent) APF disk R of each."""
     clear = Marker()
     clear.header.frame_id = frame_id
     clear.action = Marker.DELETEALL

@@ -1,36 +1,34 @@
-"""Read a per-experiment ROS 2 parameter file into the core's parameter sets.
+"""Read a per-experiment ROS 2 parameter file into the law's and the plant's parameters.
 
 The files in config/ are ordinary ``--params-file`` YAML with one section per node
 (``vfo_controller``, ``mtv3_emulator``, ``scenario``, ``recorder``) plus an
-``experiment`` section read only by the ``vfo_avoid`` tools (its duration). Keys that
-only a node uses (its clock mode, frame id, QoS overrides) are accepted here and
-ignored; any other unknown key is an error, so a typo never passes silently.
+``experiment`` section read only by the ``vfo_avoid`` tools (its duration). Every key of a
+node section must be a parameter of that node (``conversion.node_params.NODE_PARAMETERS``,
+or one rclpy declares itself) with a valid value; anything else is an error, so a typo
+never passes silently.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 from typing import Any, Dict, Mapping, Union
 
 import yaml
 
-from vfo_avoid_ros.control.params import ControllerParams, ScenarioParams
 from vfo_avoid_ros.control.schema import from_mapping
+from vfo_avoid_ros.conversion.node_params import (
+    CONTROLLER_NODE,
+    EMULATOR_NODE,
+    NODE_PARAMETERS,
+    ROS_BUILTIN_PARAMETERS,
+    SCENARIO_NODE,
+)
 from vfo_avoid_ros.plant.experiment import Experiment
-from vfo_avoid_ros.plant.params import DriveParams
-
-#: Parameters that belong to a node but not to the core's parameter sets.
-NODE_ONLY_KEYS: Dict[str, frozenset] = {
-    'vfo_controller': frozenset({'use_sim_time', 'frame_id', 'trigger', 'qos_overrides'}),
-    'mtv3_emulator': frozenset({'use_sim_time', 'frame_id', 'clock_mode', 'real_time_factor',
-                                'publish_clock', 'qos_overrides', 'child_frame_id',
-                                'lockstep_timeout', 'pose_freeze'}),
-    'scenario': frozenset({'use_sim_time', 'frame_id', 'qos_overrides'}),
-}
 
 
 def section(doc: Mapping[str, Any], node: str) -> Dict[str, Any]:
-    """The ``ros__parameters`` of one node (also found under a namespace or ``/**``)."""
+    """Return the ``ros__parameters`` of one node (also found under a namespace or ``/**``)."""
     for key in (node, '/' + node, '/**'):
         if key in doc and isinstance(doc[key], Mapping):
             return dict(doc[key].get('ros__parameters', {}))
@@ -40,19 +38,28 @@ def section(doc: Mapping[str, Any], node: str) -> Dict[str, Any]:
     return {}
 
 
-def core_values(doc: Mapping[str, Any], node: str) -> Dict[str, Any]:
-    values = section(doc, node)
-    return {k: v for k, v in values.items() if k not in NODE_ONLY_KEYS.get(node, ())}
+def node_values(doc: Mapping[str, Any], node: str) -> tuple:
+    """Return one validated instance per parameter dataclass of ``node`` from its section.
+
+    ValueError names the first unknown key or bad value.
+    """
+    values = {k: v for k, v in section(doc, node).items() if k not in ROS_BUILTIN_PARAMETERS}
+    classes = NODE_PARAMETERS[node]
+    known = {f.name for cls in classes for f in dataclasses.fields(cls)}
+    unknown = sorted(set(values) - known)
+    if unknown:
+        raise ValueError(f'{node}: unknown parameters {unknown}')
+    return tuple(from_mapping(cls, {f.name: values[f.name] for f in dataclasses.fields(cls)
+                                    if f.name in values}) for cls in classes)
 
 
 def parse_experiment(doc: Mapping[str, Any]) -> Experiment:
-    """Build an Experiment from a parsed parameter file."""
+    """Build an Experiment from a parsed parameter file (every node section validated)."""
     meta = section(doc, 'experiment')
+    parsed = {node: node_values(doc, node) for node in NODE_PARAMETERS}
     return Experiment(
-        controller=from_mapping(ControllerParams, core_values(doc, 'vfo_controller')),
-        drive=from_mapping(DriveParams, core_values(doc, 'mtv3_emulator')),
-        scenario=from_mapping(ScenarioParams, core_values(doc, 'scenario')),
-        duration=float(meta.get('duration', 30.0)))
+        controller=parsed[CONTROLLER_NODE][0], drive=parsed[EMULATOR_NODE][0],
+        scenario=parsed[SCENARIO_NODE][0], duration=float(meta.get('duration', 30.0)))
 
 
 def load_experiment(path: Union[str, Path]) -> Experiment:

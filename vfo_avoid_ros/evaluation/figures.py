@@ -27,7 +27,7 @@ Panel = Tuple[str, Sequence[Tuple[str, str]]]
 
 def desired_jumps(xd: np.ndarray, yd: np.ndarray, factor: float = 10.0,
                   min_step: float = 1e-9) -> np.ndarray:
-    """Indices i where the desired point jumps between samples i and i + 1.
+    """Return the indices i where the desired point jumps between samples i and i + 1.
 
     A jump is a step longer than ``factor`` times the median of the non-zero steps
     (held, frozen samples have zero steps and do not count) and than ``min_step``.
@@ -86,7 +86,7 @@ def _xy_axes(ax: Axes, obstacles: Any) -> None:
 
 
 def xy_figure(trace: Mapping[str, np.ndarray], obstacles: Any, title: str = '') -> Figure:
-    """The (x, y) plane: obstacles, desired and real paths, starts and jumps (Fig. 6)."""
+    """Plot the (x, y) plane: obstacles, desired and real paths, starts and jumps (Fig. 6)."""
     fig = _new_figure(1, title, (7.0, 6.0))
     ax = fig.add_subplot()
     xd, yd = np.asarray(trace['xd'], dtype=float), np.asarray(trace['yd'], dtype=float)
@@ -153,7 +153,7 @@ def controls_figure(trace: Mapping[str, np.ndarray], omega_max: Optional[float] 
 
 
 def _gamma_flag(trace: Mapping[str, np.ndarray], obstacles: Any) -> np.ndarray:
-    """The logged in-Gamma flag, or the recomputed one if the trace has none."""
+    """Return the logged in-Gamma flag, or the recomputed one if the trace has none."""
     if 'in_gamma' in trace:
         return np.asarray(trace['in_gamma'], dtype=float) > 0.5
     return gamma_mask(trace['x'], trace['y'], obstacles)

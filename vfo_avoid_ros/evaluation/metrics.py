@@ -44,7 +44,7 @@ SATURATION_TOL = 1e-12
 
 
 def summary_keys() -> List[str]:
-    """The keys a summary.json is required to contain."""
+    """Return the keys a summary.json is required to contain."""
     return list(SUMMARY_KEYS)
 
 
@@ -88,7 +88,7 @@ def sign_changes(u: np.ndarray, deadband: float) -> int:
 
 
 def _num(value: Any) -> Optional[float]:
-    """A plain float, or None when undefined (NaN, inf, missing)."""
+    """Return a plain float, or None when undefined (NaN, inf, missing)."""
     if value is None:
         return None
     value = float(value)
@@ -96,7 +96,7 @@ def _num(value: Any) -> Optional[float]:
 
 
 def _col(trace: Mapping[str, np.ndarray], name: str) -> Optional[np.ndarray]:
-    """The column as a float array, or None when the trace lacks it."""
+    """Return the column as a float array, or None when the trace lacks it."""
     return np.asarray(trace[name], dtype=float) if name in trace else None
 
 
@@ -220,7 +220,7 @@ def _cell(value: Any) -> str:
 
 def format_table(rows: Mapping[str, Mapping[str, Any]],
                  keys: Optional[Sequence[str]] = None) -> str:
-    """An aligned text table: one line per metric, one column per labelled run."""
+    """Format an aligned text table: one line per metric, one column per labelled run."""
     labels = list(rows)
     if keys is None:
         present = {k for metrics in rows.values() for k in metrics}

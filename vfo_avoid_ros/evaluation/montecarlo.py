@@ -129,7 +129,7 @@ def run_campaign(scenes: int, seed: int = 1, base: Optional[Experiment] = None,
 
 
 def with_drive(**changes: Any) -> Callable[[Experiment], Experiment]:
-    """A ``modify`` that changes drive (fault) parameters of every scene."""
+    """Return a ``modify`` that changes drive (fault) parameters of every scene."""
     def modify(experiment: Experiment) -> Experiment:
         return dataclasses.replace(experiment,
                                    drive=dataclasses.replace(experiment.drive, **changes))

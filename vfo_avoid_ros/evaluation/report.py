@@ -14,7 +14,7 @@ from vfo_avoid_ros.evaluation.metrics import compute_metrics, format_table
 def summarise(trace: Mapping[str, np.ndarray], obstacles: np.ndarray,
               omega_max: Optional[float] = None,
               extra: Optional[Mapping[str, Any]] = None) -> Dict[str, Any]:
-    """The core's metrics of one run plus any extra entries (JSON-safe)."""
+    """Return the compute_metrics of one run plus any extra entries (JSON-safe)."""
     summary = compute_metrics(trace, obstacles, omega_max=omega_max)
     if extra:
         summary.update(extra)

@@ -23,7 +23,6 @@ SIGTERM a last zero command is published.
 from __future__ import annotations
 
 from collections import Counter
-from dataclasses import dataclass
 import math
 from typing import Any, List, Optional, Tuple
 
@@ -38,7 +37,6 @@ from vfo_avoid_ros.control.controller import ControlOutput, VfoController
 from vfo_avoid_ros.control.params import ControllerParams
 from vfo_avoid_ros.control.reference_types import Reference
 from vfo_avoid_ros.control.scene import check_scene
-from vfo_avoid_ros.control.schema import param
 from vfo_avoid_ros.control.state_row import FIELD_INDEX
 from vfo_avoid_ros.control.wheels import scale_wheels
 from vfo_avoid_ros.conversion.messages import (
@@ -51,12 +49,12 @@ from vfo_avoid_ros.conversion.messages import (
     state_msg,
     wheels_msg,
 )
+from vfo_avoid_ros.conversion.node_params import CONTROLLER_NODE, ControllerNodeParams
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.params import ParameterSet
 from vfo_avoid_ros.nodes.runtime import SceneLog, run_node
 
-NODE_NAME = 'vfo_controller'
-TRIGGERS = ('timer', 'pose')
+NODE_NAME = CONTROLLER_NODE
 #: longest stretch of a reference checked against A1 at start-up [s]
 SCENE_HORIZON = 3600.0
 #: throttle period of refused-input warnings [s]
@@ -65,18 +63,9 @@ NAN = float('nan')
 IN_DELTA = FIELD_INDEX['in_delta']
 
 
-@dataclass(frozen=True)
-class ControllerNodeParams:
-    """Parameters of the controller node that are not controller gains."""
-
-    frame_id: str = param('map', 'frame of obstacle_markers (the frame of pose and path)')
-    trigger: str = param(
-        'timer', "'timer': one control step per 1/control_rate with the latest pose; "
-        "'pose': one step per received pose (lockstep simulation)", choices=TRIGGERS)
-
-
 #: how often the controller looks for a first listener of obstacle_markers [s]
 MARKER_CHECK_PERIOD = 0.5
+
 
 def limit_command(omega_r: float, omega_l: float, limit: float) -> Tuple[float, float]:
     """The last guard before publishing: zeros if not finite, else eq. (38-39) again."""
@@ -84,6 +73,7 @@ def limit_command(omega_r: float, omega_l: float, limit: float) -> Tuple[float, 
         return 0.0, 0.0
     omega_r, omega_l, _ = scale_wheels(omega_r, omega_l, limit)
     return omega_r, omega_l
+
 
 class ControllerNode(Node):
     """Runs core.controller.VfoController on the pose, reference and obstacle topics."""

@@ -26,7 +26,7 @@ included, instead of new ones).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import fields
 from typing import Any, List, Optional
 
 from geometry_msgs.msg import PoseStamped
@@ -36,7 +36,6 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
-from vfo_avoid_ros.control.schema import param
 from vfo_avoid_ros.conversion.messages import (
     InvalidMessageError,
     pose_msg,
@@ -44,6 +43,7 @@ from vfo_avoid_ros.conversion.messages import (
     time_msg,
     wheels_from_msg,
 )
+from vfo_avoid_ros.conversion.node_params import EMULATOR_NODE, EmulatorNodeParams
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.params import ParameterSet
 from vfo_avoid_ros.nodes.runtime import run_node
@@ -51,8 +51,7 @@ from vfo_avoid_ros.plant.drive import Mtv3Drive
 from vfo_avoid_ros.plant.params import DriveParams
 from vfo_avoid_ros.plant.vision import VisionSensor
 
-NODE_NAME = 'mtv3_emulator'
-CLOCK_MODES = ('system', 'paced', 'lockstep')
+NODE_NAME = EMULATOR_NODE
 JOINT_NAMES = ('wheel_right_joint', 'wheel_left_joint')
 #: DriveParams that may change while running (link and camera faults)
 LIVE_FIELDS = frozenset({'transport_delay', 'delay_jitter', 'frame_loss', 'pose_noise_xy',
@@ -64,26 +63,6 @@ MAX_SILENT_EVENTS = 1000
 #: wall-clock period of the lockstep start-up check and of the paced-mode timer cap [s]
 POLL_PERIOD = 0.02
 THROTTLE = 1.0
-
-
-@dataclass(frozen=True)
-class EmulatorNodeParams:
-    """Parameters of the emulator node that are not drive parameters."""
-
-    frame_id: str = param('map', 'frame of the published pose')
-    clock_mode: str = param(
-        'system', "'system': node clock; 'paced': own /clock at real_time_factor; "
-        "'lockstep': own /clock, advanced when the command for the last pose arrived",
-        choices=CLOCK_MODES)
-    real_time_factor: float = param(
-        1.0, "'paced': simulated seconds per wall-clock second", 1e-3, 1e3)
-    publish_clock: bool = param(
-        True, "publish rosgraph_msgs/Clock on /clock in 'paced' and 'lockstep' modes")
-    lockstep_timeout: float = param(
-        1.0, "'lockstep': wall-clock time to wait for the command answering a pose before "
-        'advancing without it [s]', 1e-3, 3600.0)
-    pose_freeze: bool = param(
-        False, 'fault: keep publishing the last pose (values and stamp) instead of new ones')
 
 
 class EmulatorNode(Node):

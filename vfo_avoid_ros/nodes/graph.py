@@ -194,4 +194,3 @@ def run_lockstep(config: Union[str, FilePath], duration: Optional[float] = None,
         executor.shutdown()
         if own:
             rclpy.try_shutdown(context=context)
-

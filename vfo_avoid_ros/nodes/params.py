@@ -38,7 +38,7 @@ from rclpy.exceptions import ParameterException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from vfo_avoid_ros.control.schema import check_value, field_default, replace
+from vfo_avoid_ros.control.schema import array_items, check_value, field_default, replace
 
 T = TypeVar('T')
 
@@ -58,6 +58,8 @@ def ros_type(f: dataclasses.Field) -> int:
     if isinstance(default, float):
         return ParameterType.PARAMETER_DOUBLE
     if isinstance(default, tuple):
+        if array_items(f) is str:
+            return ParameterType.PARAMETER_STRING_ARRAY
         return ParameterType.PARAMETER_DOUBLE_ARRAY
     return ParameterType.PARAMETER_STRING
 
@@ -92,9 +94,9 @@ def descriptor(f: dataclasses.Field, read_only: bool = False) -> ParameterDescri
 
 
 def to_ros_value(value: Any) -> Any:
-    """A field value as a ROS parameter value (tuples become lists of floats)."""
+    """Return a field value as a ROS parameter value (tuples become lists)."""
     if isinstance(value, tuple):
-        return [float(v) for v in value]
+        return [v if isinstance(v, str) else float(v) for v in value]
     return value
 
 
@@ -114,6 +116,13 @@ def from_ros_value(f: dataclasses.Field, value: Any) -> Any:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ValueError(f'{name}: expected a number, got {value!r}')
         out = float(value)
+    elif isinstance(default, tuple) and array_items(f) is str:
+        if isinstance(value, (str, bytes)) or not isinstance(value, IterableABC):
+            raise ValueError(f'{name}: expected an array of strings, got {value!r}')
+        items = list(value)
+        if not all(isinstance(v, str) for v in items):
+            raise ValueError(f'{name}: expected an array of strings, got {value!r}')
+        out = tuple(items)
     elif isinstance(default, tuple):
         if isinstance(value, (str, bytes)) or not isinstance(value, IterableABC):
             raise ValueError(f'{name}: expected an array of numbers, got {value!r}')

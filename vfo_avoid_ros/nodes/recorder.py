@@ -22,7 +22,6 @@ power loss at most ``flush_period`` of messages is missing from the MCAP file;
 from __future__ import annotations
 
 from collections.abc import Sequence
-import importlib
 import signal
 import time
 from typing import Any
@@ -43,27 +42,17 @@ from rosbags.interfaces import (
 )
 
 from vfo_avoid_ros.bag.writer import BagWriter
+from vfo_avoid_ros.conversion.node_params import RECORDER_NODE, RecorderParams
+from vfo_avoid_ros.conversion.topics import (
+    BEST_EFFORT_TOPICS,
+    LATCHED_TOPICS,
+    PACKAGE_TOPICS,
+    message_class,
+)
+from vfo_avoid_ros.nodes.params import ParameterSet
 
-PACKAGE_TOPICS: dict[str, str] = {
-    'pose': 'geometry_msgs/msg/PoseStamped',
-    'reference': 'nav_msgs/msg/Path',
-    'obstacles': 'std_msgs/msg/Float64MultiArray',
-    'wheel_velocities': 'std_msgs/msg/Float64MultiArray',
-    'controller_state': 'std_msgs/msg/Float64MultiArray',
-    'joint_states': 'sensor_msgs/msg/JointState',
-    'obstacle_markers': 'visualization_msgs/msg/MarkerArray',
-    '/clock': 'rosgraph_msgs/msg/Clock',
-}
-LATCHED_TOPICS = frozenset({'reference', 'obstacles', 'obstacle_markers'})
-BEST_EFFORT_TOPICS = frozenset({'/clock'})
 DEPTH = 100
 DISCOVERY_PERIOD = 0.5
-
-
-def message_class(msgtype: str) -> type:
-    """Import the Python class of ``pkg/msg/Name``."""
-    package, kind, name = msgtype.split('/')
-    return getattr(importlib.import_module(f'{package}.{kind}'), name)
 
 
 def _qos_time(duration: Duration) -> QosTime:
@@ -120,11 +109,11 @@ class Recorder(Node):
     """Subscribe raw to the configured topics and write every message to a bag."""
 
     def __init__(self, **kwargs: Any) -> None:
-        super().__init__('recorder', **kwargs)
-        output = self.declare_parameter('output', '').value or default_output()
-        names = self.declare_parameter('topics', list(PACKAGE_TOPICS)).value
-        compression = self.declare_parameter('compression', 'none').value
-        flush_period = self.declare_parameter('flush_period', 0.5).value
+        super().__init__(RECORDER_NODE, **kwargs)
+        self.params = ParameterSet(self, RecorderParams)
+        p = self.params.value
+        output, names = p.output or default_output(), p.topics
+        compression, flush_period = p.compression, p.flush_period
         self._known = {self.resolve_topic_name(k): v for k, v in PACKAGE_TOPICS.items()}
         self._latched = {self.resolve_topic_name(k) for k in LATCHED_TOPICS}
         self._best_effort = {self.resolve_topic_name(k) for k in BEST_EFFORT_TOPICS}

@@ -30,8 +30,8 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray
 
 from vfo_avoid_ros.bag.reader import leaf_name, mcap_files
+from vfo_avoid_ros.conversion.topics import LATCHED_TOPICS, message_class
 from vfo_avoid_ros.nodes import qos
-from vfo_avoid_ros.nodes.recorder import LATCHED_TOPICS, message_class
 
 
 class RawMessage(NamedTuple):
@@ -51,7 +51,6 @@ def raw_messages(bag: Path) -> Iterator[RawMessage]:
             for schema, channel, message in reader.iter_messages(log_time_order=True):
                 yield RawMessage(channel.topic, schema.name, message.log_time,
                                  bytes(message.data))
-
 
 
 def _profile(topic: str):
@@ -142,7 +141,7 @@ class RerunReport:
 
 
 def pose_command_pairs(messages: List[RawMessage]) -> List[Tuple[RawMessage, RawMessage,
-                                                                  Optional[RawMessage]]]:
+                                                                 Optional[RawMessage]]]:
     """(pose, recorded command after it, latest /clock before it) in recorded order.
 
     Poses wait in arrival order for their command, so frames released together (pose
@@ -241,4 +240,3 @@ def rerun_controller(bag: Path, controller_params: Mapping[str, Any],
         if own:
             rclpy.try_shutdown(context=context)
     return RerunReport(len(pairs) - unanswered, unanswered, worst)
-

@@ -16,7 +16,6 @@ obstacles well formed) and republish what they affect. Scene checks (A1, A3) are
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 import math
 from typing import Any, List, Optional
 
@@ -28,25 +27,18 @@ from vfo_avoid_ros.control.apf import Obstacles
 from vfo_avoid_ros.control.params import ScenarioParams
 from vfo_avoid_ros.control.references import make_reference, path_samples
 from vfo_avoid_ros.control.scene import check_scene
-from vfo_avoid_ros.control.schema import param
 from vfo_avoid_ros.conversion.messages import obstacles_msg, path_msg, seconds_to_ns
+from vfo_avoid_ros.conversion.node_params import SCENARIO_NODE, ScenarioNodeParams
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.params import ParameterSet
 from vfo_avoid_ros.nodes.runtime import SceneLog, run_node
 from vfo_avoid_ros.plant.experiment import obstacle_table
 
-NODE_NAME = 'scenario'
+NODE_NAME = SCENARIO_NODE
 #: a Path longer than this is refused (path_horizon / path_resolution too large)
 MAX_PATH_POSES = 200_000
 #: fields whose change republishes only the obstacles
 OBSTACLE_FIELDS = frozenset({'obstacles'})
-
-
-@dataclass(frozen=True)
-class ScenarioNodeParams:
-    """Parameters of the scenario node that are not part of the scenario."""
-
-    frame_id: str = param('map', 'frame of the reference path')
 
 
 def check_scenario(p: ScenarioParams) -> Optional[str]:
