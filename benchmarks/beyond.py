@@ -12,44 +12,20 @@ error outside D and final error. Run: python benchmarks/beyond.py
 
 from __future__ import annotations
 
-import dataclasses
 import json
 from pathlib import Path
 
-import numpy as np
-
 from vfo_avoid_ros.conversion.params_file import load_experiment
-from vfo_avoid_ros.evaluation.metrics import compute_metrics
-from vfo_avoid_ros.plant.simulator import simulate
+from vfo_avoid_ros.evaluation.seeds import mean_over_seeds, OPTION_KEYS, with_delay_options
 
 ROOT = Path(__file__).resolve().parents[1]
-KEYS = ('min_clearance_m', 'peak_w_norm', 'u1_sign_changes_per_s', 'wheel_total_variation',
-        'rms_error_outside_m', 'final_error_m')
+KEYS = OPTION_KEYS
 
 
-def run_once(delay: float, compensate: bool, limit: bool, rate: bool, seed: int) -> dict:
+def run(delay: float, compensate: bool, limit: bool = False, rate: bool = False) -> dict:
+    """Return the measures of experiment 5 with these options, over drive seeds 1-10."""
     base = load_experiment(ROOT / 'config' / 'experiment5.yaml')
-    exp = dataclasses.replace(
-        base, drive=dataclasses.replace(base.drive, transport_delay=delay, seed=seed),
-        controller=dataclasses.replace(base.controller, delay_compensation=compensate,
-                                       expected_delay=delay, sampled_apf_limit=limit,
-                                       sampled_theta_a_rate=rate))
-    result = simulate(exp)
-    m = compute_metrics(result.trace, result.obstacles, omega_max=40.0)
-    return {k: m[k] for k in KEYS}
-
-
-def run(delay: float, compensate: bool, limit: bool = False, rate: bool = False,
-        seeds: int = 10) -> dict:
-    """Return the means over ``seeds`` realisations of the frame losses.
-
-    The chattering measures are sensitive: one run alone can mislead. The min clearance is
-    the worst one.
-    """
-    runs = [run_once(delay, compensate, limit, rate, seed) for seed in range(1, seeds + 1)]
-    out = {k: float(np.mean([r[k] for r in runs])) for k in KEYS}
-    out['min_clearance_m'] = float(min(r['min_clearance_m'] for r in runs))
-    return out
+    return mean_over_seeds(with_delay_options(base, delay, compensate, limit, rate))
 
 
 def label(delay: float, compensate: bool, limit: bool, rate: bool) -> str:

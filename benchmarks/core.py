@@ -9,38 +9,39 @@ Run: python benchmarks/core.py
 
 from __future__ import annotations
 
+import argparse
 import json
 from pathlib import Path
-import platform
 import statistics
 import time
 
 import numpy as np
 
+from vfo_avoid_ros.control.references import make_reference
 from vfo_avoid_ros.conversion.params_file import load_experiment
+from vfo_avoid_ros.evaluation.provenance import stamp
+from vfo_avoid_ros.plant.experiment import Experiment, obstacle_table
+from vfo_avoid_ros.plant.random_scenes import obstacle_field
 from vfo_avoid_ros.plant.simulator import build_controller, simulate
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / 'config' / 'experiment1.yaml'
 
 
-def many_obstacles(first: np.ndarray, count: int, seed: int = 0) -> np.ndarray:
-    """Return the experiment's obstacle plus count - 1 small ones far away (A3 kept)."""
-    rng = np.random.default_rng(seed)
-    k = count - 1
-    side = int(np.ceil(np.sqrt(k)))
-    gx, gy = np.meshgrid(np.arange(side), np.arange(side))
-    centres = np.column_stack([gx.ravel(), gy.ravel()])[:k] * 0.1 + np.array([5.0, 5.0])
-    r = rng.uniform(0.01, 0.02, size=k)
-    rest = np.column_stack([centres, r, r + 0.02])
-    return np.vstack([first, rest])
+def obstacle_load(experiment: Experiment, count: int) -> np.ndarray:
+    """Return the experiment's first obstacle and count - 1 small ones packed round its path."""
+    first = obstacle_table(experiment.scenario)[:1]
+    if count <= 1:
+        return first
+    return obstacle_field(make_reference(experiment.scenario), count - 1, 60.0, keep=first,
+                          start=experiment.drive.initial_pose)
 
 
 def step_time_us(count: int, repeats: int = 20000) -> float:
     """Median time of one control step over ``repeats`` calls, in microseconds."""
     experiment = load_experiment(CONFIG)
     controller = build_controller(experiment)
-    controller.set_obstacles(many_obstacles(controller.obstacles.as_array()[:1], count))
+    controller.set_obstacles(obstacle_load(experiment, count))
     poses = [(0.70, -0.45 + 0.001 * (k % 50), 2.0) for k in range(repeats)]
     samples = []
     step = controller.step
@@ -63,6 +64,9 @@ def sim_time_s(runs: int = 5) -> float:
 
 
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--out', type=Path, default=ROOT / 'benchmarks' / 'core.json')
+    args = parser.parse_args()
     results = {
         'step_us_m1': round(step_time_us(1), 2),
         'step_us_m10000': round(step_time_us(10000, 5000), 2),
@@ -72,10 +76,8 @@ def main() -> None:
     print(f'{"metric":<16}{"measured":>12}{"goal":>10}')
     for key, value in results.items():
         print(f'{key:<16}{value:>12}{goals[key]:>10}')
-    results['machine'] = f'{platform.machine()} {platform.processor() or ""}'.strip()
-    results['python'] = platform.python_version()
-    results['cpus'] = __import__('os').cpu_count()
-    (ROOT / 'benchmarks' / 'core.json').write_text(json.dumps(results, indent=2) + '\n')
+    results['provenance'] = stamp(ROOT)
+    args.out.write_text(json.dumps(results, indent=2) + '\n')
 
 
 if __name__ == '__main__':

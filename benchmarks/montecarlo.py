@@ -25,12 +25,13 @@ from tqdm import tqdm
 
 from vfo_avoid_ros.control.references import make_reference
 from vfo_avoid_ros.evaluation.montecarlo import (
-    FAULT_LEVELS,
     evaluate,
+    FAULT_LEVELS,
     run_campaign,
     scene_experiment,
     with_drive,
 )
+from vfo_avoid_ros.evaluation.provenance import stamp
 from vfo_avoid_ros.plant.experiment import Experiment
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -102,14 +103,16 @@ def main() -> None:
     parser.add_argument('--sweep-scenes', type=int, default=60)
     parser.add_argument('--deadlock-scenes', type=int, default=100)
     parser.add_argument('--seed', type=int, default=1)
+    parser.add_argument('--out', type=Path, default=ROOT / 'benchmarks' / 'montecarlo.json')
     parser.add_argument('--only-deadlocks', action='store_true',
                         help='rerun only the deadlock count and update montecarlo.json')
     args = parser.parse_args()
-    path = ROOT / 'benchmarks' / 'montecarlo.json'
+    path = args.out
     if args.only_deadlocks:
         results = json.loads(path.read_text())
         results['deadlock_free_freezing'] = deadlocks(args.deadlock_scenes, args.seed + 2)
         print(results['deadlock_free_freezing'])
+        results['provenance'] = stamp(ROOT)
         path.write_text(json.dumps(results, indent=2) + '\n')
         return
     results = campaign(args.scenes, args.seed)
@@ -126,7 +129,8 @@ def main() -> None:
               f'{row["converged_fraction"]:>11}')
     for key, row in results['deadlock_free_freezing'].items():
         print(f'A1 violated, {key} deadlock-free freezing: {row}')
-    (ROOT / 'benchmarks' / 'montecarlo.json').write_text(json.dumps(results, indent=2) + '\n')
+    results['provenance'] = stamp(ROOT)
+    path.write_text(json.dumps(results, indent=2) + '\n')
 
 
 if __name__ == '__main__':

@@ -1,9 +1,10 @@
 """Benchmarks of the ROS 2 nodes: load, latency, recording, lockstep speed, fuzzing.
 
 realtime_rate(count)       controller (timer trigger, 45 Hz, wall clock) with ``count``
-                           obstacles (benchmarks.core.many_obstacles, A3 kept), fed by the
-                           emulator on the system clock: wheel_velocities rate over 10 s and
-                           the percentiles of the inter-arrival time.
+                           obstacles (plant.random_scenes.obstacle_field: packed round the
+                           path, A1 and A3 kept), fed by the emulator on the system
+                           clock: wheel_velocities rate over 10 s and the percentiles of
+                           the inter-arrival time.
 pose_to_command_latency()  a controller process (trigger 'pose'): time from publishing a
                            pose to receiving its command, 540 poses at 45 Hz.
 recorder_loss()            a recorder process receiving 5x experiment 1's message rate
@@ -18,6 +19,7 @@ Run: python benchmarks/ros.py (prints a JSON dict); benchmarks/run.py runs them 
 
 from __future__ import annotations
 
+import argparse
 import json
 import math
 import os
@@ -40,36 +42,52 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
 from vfo_avoid_ros.bag.reader import read_messages
+from vfo_avoid_ros.control.references import make_reference
 from vfo_avoid_ros.control.state_row import STATE_FIELDS
 from vfo_avoid_ros.conversion.messages import (
     obstacles_msg,
     pose_msg,
+    reference_path_msg,
     state_msg,
     time_msg,
     wheels_msg,
 )
 from vfo_avoid_ros.conversion.params_file import load_experiment
+from vfo_avoid_ros.evaluation.provenance import stamp
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.drive_emulator import JOINT_NAMES
 from vfo_avoid_ros.nodes.graph import run_lockstep
+from vfo_avoid_ros.plant.experiment import obstacle_table
+from vfo_avoid_ros.plant.random_scenes import obstacle_field
 
 ROOT = Path(__file__).resolve().parents[1]
-for _path in (ROOT, ROOT / 'test'):
-    if str(_path) not in sys.path:
-        sys.path.insert(0, str(_path))
-from test_nodes_controller import lissajous_path  # noqa: E402
-
-from benchmarks.core import many_obstacles  # noqa: E402
-
-from conftest import next_domain_id  # noqa: E402
-
 CONFIG = ROOT / 'config' / 'experiment1.yaml'
 EXPERIMENT = load_experiment(CONFIG)
+REFERENCE = make_reference(EXPERIMENT.scenario)
 SEC = 1_000_000_000
 #: wall-clock seconds discarded at the start of a real-time run
 WARM_UP = 1.0
 #: experiment 1's recorded topics, each at the 45 Hz vision rate
 RECORDED = ('pose', 'joint_states', 'wheel_velocities', 'controller_state', '/clock')
+
+
+def next_domain_id() -> int:
+    """Return a DDS domain id of its own for each benchmark run (1..200)."""
+    global _DOMAINS
+    _DOMAINS += 1
+    return 1 + (os.getpid() * 7 + _DOMAINS) % 200
+
+
+_DOMAINS = 0
+
+
+def obstacle_load(count: int) -> np.ndarray:
+    """Experiment 1's obstacle and count - 1 small ones packed round its path."""
+    first = obstacle_table(EXPERIMENT.scenario)[:1]
+    if count <= 1:
+        return first
+    return obstacle_field(REFERENCE, count - 1, 60.0, keep=first,
+                          start=EXPERIMENT.drive.initial_pose)
 
 
 def _child_env(domain: int) -> Dict[str, str]:
@@ -113,7 +131,7 @@ def realtime_rate(count: int, seconds: float = 10.0) -> Dict[str, Any]:
         nodes.append(Arrivals(context, namespace))
         return nodes[-1]
 
-    table = many_obstacles(np.asarray(EXPERIMENT.scenario.obstacles).reshape(-1, 4)[:1], count)
+    table = obstacle_load(count)
     t0 = time.monotonic()
     result = run_lockstep(CONFIG, WARM_UP + seconds, real_time=True, extra_nodes=[factory],
                           domain_id=next_domain_id(), timeout=120.0,
@@ -150,7 +168,7 @@ def pose_to_command_latency(samples: int = 540, rate: float = 45.0) -> Dict[str,
     obs_pub = node.create_publisher(Float64MultiArray, 'obstacles', qos.LATCHED)
     now = node.get_clock().now
     try:
-        ref_pub.publish(lissajous_path(now().nanoseconds, horizon=60.0))
+        ref_pub.publish(reference_path_msg(REFERENCE, now().nanoseconds, 60.0, 0.02, 'map'))
         obs_pub.publish(obstacles_msg(np.asarray(EXPERIMENT.scenario.obstacles)))
 
         def send(k: int) -> float:
@@ -275,24 +293,51 @@ def lockstep_rtf(duration: float = 30.0) -> Dict[str, Any]:
             'lockstep_wall_s': round(result.wall_time, 3)}
 
 
-def fuzz_controller(n_inputs: int = 5000, seed: int = 0) -> Dict[str, Any]:
-    """test/fuzz_engine.fuzz on a live controller node."""
-    from fuzz_engine import fuzz
-    t0 = time.perf_counter()
-    tried, bad = fuzz(n_inputs, seed)
-    return {'fuzz_inputs': tried, 'fuzz_bad_outputs': len(bad), 'fuzz_findings': bad[:20],
-            'fuzz_seed': seed, 'fuzz_wall_s': round(time.perf_counter() - t0, 1)}
+def fuzz_controller(n_inputs: int = 10_000, seed: int = 0) -> Dict[str, Any]:
+    """Run test/fuzz_engine.py (hypothesis, a live controller node) and read its report."""
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / 'fuzz.json'
+        subprocess.run([sys.executable, str(ROOT / 'test' / 'fuzz_engine.py'), '--inputs',
+                        str(n_inputs), '--seed', str(seed), '--out', str(out)],
+                       env=_child_env(next_domain_id()), check=True)
+        return json.loads(out.read_text())
+
+
+def realtime_part(seconds: float) -> Dict[str, Any]:
+    """Run realtime_rate with 1,000 and 10,000 obstacles."""
+    out: Dict[str, Any] = {}
+    for count in (1000, 10000):
+        r = realtime_rate(count, seconds)
+        out[f'rate_hz_{count}_obstacles'] = r['rate_hz']
+        out[f'realtime_period_p99_ms_{count}_obstacles'] = r['period_p99_ms']
+        out[f'realtime_{count}_obstacles'] = r
+    return out
+
+
+PARTS = ('lockstep', 'fuzz', 'latency', 'recorder', 'realtime')
 
 
 def main(argv: Optional[List[str]] = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--parts', default=','.join(PARTS),
+                        help=f'comma-separated subset of {",".join(PARTS)}')
+    parser.add_argument('--fuzz-inputs', type=int, default=10_000)
+    parser.add_argument('--fuzz-seed', type=int, default=0)
+    parser.add_argument('--seconds', type=float, default=10.0,
+                        help='measuring window of the real-time runs [s]')
+    parser.add_argument('--out', type=Path, default=ROOT / 'benchmarks' / 'ros.json')
+    args = parser.parse_args(argv)
+    run = {'lockstep': lockstep_rtf,
+           'fuzz': lambda: fuzz_controller(args.fuzz_inputs, args.fuzz_seed),
+           'latency': pose_to_command_latency, 'recorder': recorder_loss,
+           'realtime': lambda: realtime_part(args.seconds)}
     results: Dict[str, Any] = {}
-    results.update(fuzz_controller(1000))
-    for count in (1000, 10000):
-        results[f'realtime_{count}'] = realtime_rate(count)
-    results.update(pose_to_command_latency())
-    results.update(recorder_loss())
-    results.update(lockstep_rtf())
+    for part in args.parts.split(','):
+        print(f'... {part}', file=sys.stderr, flush=True)
+        results.update(run[part]())
+    results['provenance'] = stamp(ROOT)
     print(json.dumps(results, indent=2))
+    args.out.write_text(json.dumps(results, indent=2) + '\n')
 
 
 if __name__ == '__main__':

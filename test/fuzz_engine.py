@@ -13,38 +13,34 @@ unchanged. What went wrong is collected as text in ``ControllerFuzzer.bad``.
 from __future__ import annotations
 
 from dataclasses import dataclass
+import functools
 import math
-from pathlib import Path as FilePath
-import sys
+import pathlib
 import time
 import traceback
 from typing import Any, Callable, List, Optional, Sequence, Tuple, Union
 
 from builtin_interfaces.msg import Time
+from conftest import next_domain_id
 from geometry_msgs.msg import PoseStamped
-from hypothesis import HealthCheck, Phase, given, seed, settings
+from hypothesis import given, HealthCheck, Phase, seed, settings
 from hypothesis import strategies as st
 from nav_msgs.msg import Path
+from nodes_harness import Harness
 import numpy as np
 import rclpy
 from rclpy.context import Context
 from rclpy.logging import LoggingSeverity
 from rclpy.parameter import Parameter
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
-from test_nodes_controller import OBSTACLE, lissajous_path
+from test_nodes_controller import lissajous_path, OBSTACLE
 
-from vfo_avoid_ros.control.params import ControllerParams
+from vfo_avoid_ros.control.params import ControllerParams, ScenarioParams
+from vfo_avoid_ros.control.references import make_reference
 from vfo_avoid_ros.conversion.messages import obstacles_msg, pose_msg
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.controller import ControllerNode
-
-from conftest import next_domain_id
-from nodes_harness import Harness
-
-ROOT = FilePath(__file__).resolve().parents[1]
-if str(ROOT) not in sys.path:
-    sys.path.insert(0, str(ROOT))
-from benchmarks.core import many_obstacles  # noqa: E402
+from vfo_avoid_ros.plant.random_scenes import obstacle_field
 
 SEC = 1_000_000_000
 #: builtin_interfaces/Time: int32 seconds, uint32 nanoseconds
@@ -263,10 +259,23 @@ def path_message(spec: PathInput, now_ns: int) -> Path:
     return msg
 
 
+@functools.lru_cache(maxsize=1)
+def _big_field() -> np.ndarray:
+    params = ScenarioParams(amplitude=(0.3, 0.8), frequency=(0.4, 0.2),
+                            phase=(0.0, math.pi / 8))
+    return obstacle_field(make_reference(params), BIG_ROWS - 1, 60.0,
+                          keep=np.array([OBSTACLE]))
+
+
+def big_field() -> np.ndarray:
+    """Return experiment 1's obstacle and BIG_ROWS - 1 small ones round its path (A1, A3)."""
+    return _big_field().copy()
+
+
 def obstacles_message(spec: Union[ObstaclesInput, BigObstacles]) -> Float64MultiArray:
     """Build the obstacles array of a spec, layout and data_offset as given."""
     if isinstance(spec, BigObstacles):
-        table = many_obstacles(np.array([OBSTACLE]), BIG_ROWS)
+        table = big_field()
         if spec.kind == 'length':
             msg = obstacles_msg(table)
             msg.layout.dim = []
@@ -445,3 +454,24 @@ def fuzz(n_inputs: int, seed_value: int = 0, batch: int = 10,
     finally:
         fuzzer.close()
         rclpy.try_shutdown(context=context)
+
+
+def main() -> None:
+    """``python test/fuzz_engine.py --inputs N --seed S --out FILE``: fuzz, write JSON."""
+    import argparse
+    import json
+
+    parser = argparse.ArgumentParser(description=main.__doc__)
+    parser.add_argument('--inputs', type=int, default=10_000)
+    parser.add_argument('--seed', type=int, default=0)
+    parser.add_argument('--out', required=True)
+    args = parser.parse_args()
+    t0 = time.perf_counter()
+    tried, bad = fuzz(args.inputs, args.seed)
+    report = {'fuzz_inputs': tried, 'fuzz_bad_outputs': len(bad), 'fuzz_findings': bad[:20],
+              'fuzz_seed': args.seed, 'fuzz_wall_s': round(time.perf_counter() - t0, 1)}
+    pathlib.Path(args.out).write_text(json.dumps(report, indent=2) + '\n')
+
+
+if __name__ == '__main__':
+    main()

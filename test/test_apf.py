@@ -7,7 +7,7 @@ from hypothesis import strategies as st
 import numpy as np
 import pytest
 
-from vfo_avoid_ros.control.apf import Obstacles, apf_terms, barrier, potential_derivatives
+from vfo_avoid_ros.control.apf import apf_terms, barrier, Obstacles, potential_derivatives
 
 
 def one(x=0.0, y=0.0, r=0.1, R=0.3):

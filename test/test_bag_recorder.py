@@ -22,11 +22,10 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosbags.rosbag2 import Reader
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray, String
-import yaml
-
 from vfo_avoid_ros.bag.reader import read_messages, to_plain
 from vfo_avoid_ros.bag.recover import recover_bag
 from vfo_avoid_ros.nodes.recorder import Recorder
+import yaml
 
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 ROOT = Path(__file__).resolve().parents[1]

@@ -25,16 +25,15 @@ from rosbags.interfaces import (
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 from rosbags.rosbag2.metadata import parse_qos
 from rosbags.serde import SerdeError
-from rosbags.typesys import Stores, get_typestore
+from rosbags.typesys import get_typestore, Stores
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
-from visualization_msgs.msg import Marker, MarkerArray
-import yaml
-
-from vfo_avoid_ros.bag.reader import ReadStats, read_messages, read_messages_mcap, to_plain
+from vfo_avoid_ros.bag.reader import read_messages, read_messages_mcap, ReadStats, to_plain
 from vfo_avoid_ros.bag.recover import recover_bag
 from vfo_avoid_ros.bag.writer import BagWriter, BagWriterError
+from visualization_msgs.msg import Marker, MarkerArray
+import yaml
 
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 INF = QosTime(9223372036, 854775807)

@@ -7,13 +7,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vfo_avoid_ros.control.apf import Obstacles, apf_terms
+from vfo_avoid_ros.control.apf import apf_terms, Obstacles
 from vfo_avoid_ros.control.kinematics import integrate_unicycle
 from vfo_avoid_ros.control.predictor import DelayPredictor
 from vfo_avoid_ros.control.sampled import sampled_gain_factor
 from vfo_avoid_ros.control.scene import check_scene
 from vfo_avoid_ros.control.wheels import wheels_to_unicycle
 from vfo_avoid_ros.conversion.params_file import load_experiment
+from vfo_avoid_ros.evaluation.seeds import mean_over_seeds, OPTION_KEYS, with_delay_options
 from vfo_avoid_ros.plant.simulator import build_controller, simulate
 
 CONFIG = Path(__file__).resolve().parents[1] / 'config'
@@ -91,18 +92,21 @@ def test_sampled_gain_limit_caps_the_one_sample_gain():
     assert sampled_gain_factor(theta, far, 1.0, 1.0 / 45.0) == 1.0
 
 
+def _over_seeds(delay: float, compensation: bool = False, apf_limit: bool = False,
+                theta_a_rate: bool = False) -> dict:
+    base = load_experiment(CONFIG / 'experiment5.yaml')
+    return mean_over_seeds(with_delay_options(base, delay, compensation, apf_limit,
+                                              theta_a_rate))
+
+
 def test_compensation_at_60ms_beats_the_paper_at_22ms_on_clearance_w_and_error():
     """Experiment 5, means over 10 frame-loss realisations (benchmarks/beyond.py).
 
     Chattering is not asserted: averaged over seeds, compensation (with or without the
     sampled-data limit) at 60 ms still chatters more than the paper's law at 22 ms.
     """
-    import sys
-    sys.path.insert(0, str(CONFIG.parent / 'benchmarks'))
-    from beyond import run
-
-    paper = run(0.022, False)
-    for ours in (run(0.06, True), run(0.06, True, True)):
+    paper = _over_seeds(0.022)
+    for ours in (_over_seeds(0.06, True), _over_seeds(0.06, True, True)):
         assert ours['min_clearance_m'] > paper['min_clearance_m']
         assert ours['peak_w_norm'] < paper['peak_w_norm']
         assert ours['rms_error_outside_m'] < paper['rms_error_outside_m']
@@ -135,12 +139,8 @@ def test_compensation_with_sampled_rate_at_60ms_beats_the_paper_at_22ms():
 
     On experiment 5, means over 10 frame-loss realisations (benchmarks/beyond.py).
     """
-    import sys
-    sys.path.insert(0, str(CONFIG.parent / 'benchmarks'))
-    from beyond import KEYS, run
-
-    paper = run(0.022, False)
-    ours = run(0.06, True, rate=True)
+    paper = _over_seeds(0.022)
+    ours = _over_seeds(0.06, True, theta_a_rate=True)
     assert ours['min_clearance_m'] >= paper['min_clearance_m']
-    for key in KEYS[1:]:                                  # smaller is better for the rest
+    for key in OPTION_KEYS[1:]:                                  # smaller is better for the rest
         assert ours[key] <= paper[key], key

@@ -13,9 +13,9 @@ from vfo_avoid_ros.control.kinematics import integrate_unicycle
 from vfo_avoid_ros.control.schema import replace
 from vfo_avoid_ros.control.wheels import wheels_to_unicycle
 from vfo_avoid_ros.plant.drive import (
-    LINK_STREAM,
     CommandLink,
     DcMotorWheel,
+    LINK_STREAM,
     Mtv3Drive,
     random_stream,
 )

@@ -14,25 +14,24 @@ from __future__ import annotations
 import math
 from typing import Iterator, List
 
+from conftest import next_domain_id
 from fuzz_engine import (
     BIG_KINDS,
     BIG_ROWS,
     BigObstacles,
     ControllerFuzzer,
+    fuzz,
+    fuzz_inputs,
     FuzzInput,
     ObstaclesInput,
     PoseInput,
     Stamp,
-    fuzz,
-    fuzz_inputs,
 )
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, HealthCheck, settings
 from hypothesis import strategies as st
 import pytest
 import rclpy
 from rclpy.context import Context
-
-from conftest import next_domain_id
 
 UNIT = (0.0, 0.0, 0.0, 1.0)
 # obstacles of 1e308 overflow inside the core (inf/NaN, then zeros): expected here

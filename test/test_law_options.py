@@ -6,15 +6,15 @@ import numpy as np
 import pytest
 
 from vfo_avoid_ros.control.advance import AdvanceOutOfD
-from vfo_avoid_ros.control.apf import Obstacles, apf_terms
+from vfo_avoid_ros.control.apf import apf_terms, Obstacles
 from vfo_avoid_ros.control.params import ControllerParams
 from vfo_avoid_ros.control.predictor import DelayCompensation
 from vfo_avoid_ros.control.reference_types import ReferenceSample
 from vfo_avoid_ros.control.references import Line
 from vfo_avoid_ros.control.sampled import (
+    sampled_gain_factor,
     SampledApfLimit,
     SampledThetaARate,
-    sampled_gain_factor,
 )
 from vfo_avoid_ros.control.vfo import vfo_law
 from vfo_avoid_ros.control.zones import (

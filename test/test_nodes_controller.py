@@ -10,6 +10,7 @@ import sys
 
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path
+from nodes_harness import Harness
 import numpy as np
 import pytest
 from rcl_interfaces.msg import ParameterType
@@ -18,11 +19,9 @@ from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
-from visualization_msgs.msg import Marker, MarkerArray
-
 from vfo_avoid_ros.control.controller import VfoController
 from vfo_avoid_ros.control.params import ControllerParams, ScenarioParams
-from vfo_avoid_ros.control.references import make_reference, path_samples
+from vfo_avoid_ros.control.references import make_reference
 from vfo_avoid_ros.control.schema import replace
 from vfo_avoid_ros.control.state_row import FIELD_INDEX, STATE_FIELDS
 from vfo_avoid_ros.conversion.messages import (
@@ -31,14 +30,14 @@ from vfo_avoid_ros.conversion.messages import (
     pose_from_msg,
     pose_msg,
     reference_from_msg,
+    reference_path_msg,
     state_from_msg,
     state_labels,
     time_msg,
 )
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.controller import ControllerNode, limit_command
-
-from nodes_harness import Harness
+from visualization_msgs.msg import Marker, MarkerArray
 
 SEC = 1_000_000_000
 OBSTACLE = [0.48, -0.3, 0.1, 0.3]
@@ -89,10 +88,10 @@ class Rig:
 
 
 def lissajous_path(start_ns: int, horizon: float = 20.0) -> Path:
+    """Experiment 1's Lissajous as a Path whose time 0 is ``start_ns``."""
     params = ScenarioParams(amplitude=(0.3, 0.8), frequency=(0.4, 0.2),
                             phase=(0.0, math.pi / 8))
-    t, x, y, theta = path_samples(make_reference(params), horizon, 0.02)
-    return path_msg([start_ns + round(ti * SEC) for ti in t], x, y, theta, 'map')
+    return reference_path_msg(make_reference(params), start_ns, horizon, 0.02, 'map')
 
 
 def stopped(row) -> bool:

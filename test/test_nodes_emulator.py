@@ -1,10 +1,11 @@
-"""The drive emulator node: clock modes, the core drive and camera on topics, bad commands."""
+"""The drive emulator node: clock modes, the plant drive and camera on topics, bad commands."""
 
 from __future__ import annotations
 
 import math
 
 from geometry_msgs.msg import PoseStamped
+from nodes_harness import Harness
 import numpy as np
 import pytest
 from rclpy.parameter import Parameter
@@ -14,12 +15,10 @@ from std_msgs.msg import Float64MultiArray
 
 from vfo_avoid_ros.conversion.messages import pose_from_msg, stamp_ns, wheels_msg
 from vfo_avoid_ros.nodes import qos
-from vfo_avoid_ros.nodes.drive_emulator import JOINT_NAMES, EmulatorNode
+from vfo_avoid_ros.nodes.drive_emulator import EmulatorNode, JOINT_NAMES
 from vfo_avoid_ros.plant.drive import Mtv3Drive
 from vfo_avoid_ros.plant.params import DriveParams
 from vfo_avoid_ros.plant.vision import VisionSensor
-
-from nodes_harness import Harness
 
 DRIVE = {'frame_loss': 0.2, 'seed': 3, 'initial_pose': [0.1, -0.2, 0.5], 'pose_latency': 0.01}
 

@@ -5,13 +5,12 @@ from __future__ import annotations
 from pathlib import Path
 import time
 
+from nodes_harness import Harness
 import numpy as np
 import pytest
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray
-import yaml
-
 from vfo_avoid_ros.control.state_row import FIELD_INDEX, trace_to_table
 from vfo_avoid_ros.conversion.params_file import load_experiment, section
 from vfo_avoid_ros.evaluation.metrics import compute_metrics
@@ -23,8 +22,7 @@ from vfo_avoid_ros.nodes.params import parameter_overrides
 from vfo_avoid_ros.nodes.scenario import ScenarioNode
 from vfo_avoid_ros.plant.experiment import obstacle_table
 from vfo_avoid_ros.plant.simulator import simulate
-
-from nodes_harness import Harness
+import yaml
 
 CONFIG = Path(__file__).resolve().parents[1] / 'config' / 'experiment1.yaml'
 

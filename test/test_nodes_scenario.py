@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 from nav_msgs.msg import Path
+from nodes_harness import Harness
 import numpy as np
 import pytest
 from rclpy.parameter import Parameter
@@ -15,8 +16,6 @@ from vfo_avoid_ros.control.references import make_reference, path_samples
 from vfo_avoid_ros.conversion.messages import obstacles_from_msg, path_from_msg
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.scenario import ScenarioNode
-
-from nodes_harness import Harness
 
 SEC = 1_000_000_000
 OBSTACLES = [0.48, -0.3, 0.1, 0.3, -0.5, 0.5, 0.05, 0.2]

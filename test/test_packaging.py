@@ -9,9 +9,8 @@ import subprocess
 import sys
 import xml.etree.ElementTree as ET
 
-import pytest
-
 from conftest import next_domain_id
+import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 EXECUTABLES = ('controller', 'drive_emulator', 'scenario', 'recorder', 'vfo_avoid')

@@ -10,16 +10,16 @@ from hypothesis import strategies as st
 import numpy as np
 import pytest
 
-from vfo_avoid_ros.control.params import TRAJECTORY_TYPES, ScenarioParams
+from vfo_avoid_ros.control.params import ScenarioParams, TRAJECTORY_TYPES
 from vfo_avoid_ros.control.references import (
     Circle,
     FigureEight,
     Line,
     Lissajous,
-    SampledReference,
     make_reference,
     path_samples,
     sample_times,
+    SampledReference,
 )
 
 H = 1e-5

@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
+from conftest import next_domain_id
 import numpy as np
 import pytest
-
-from conftest import next_domain_id
 import regression_traces as rt
 
 STORED = rt.load()

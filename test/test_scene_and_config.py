@@ -6,8 +6,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
-
 from vfo_avoid_ros.app.cli import main
 from vfo_avoid_ros.control.apf import Obstacles
 from vfo_avoid_ros.control.params import ScenarioParams
@@ -17,6 +15,7 @@ from vfo_avoid_ros.conversion.params_file import load_experiment, parse_experime
 from vfo_avoid_ros.evaluation.metrics import SUMMARY_KEYS
 from vfo_avoid_ros.plant.experiment import obstacle_table
 from vfo_avoid_ros.plant.simulator import build_controller, scene_issues, simulate
+import yaml
 
 CONFIG = Path(__file__).resolve().parents[1] / 'config'
 EXPERIMENTS = sorted(CONFIG.glob('experiment[1-5].yaml'))

@@ -5,21 +5,19 @@ from pathlib import Path
 import threading
 import time
 
+from conftest import next_domain_id
 from geometry_msgs.msg import PoseStamped
 import numpy as np
 import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
-import yaml
-
 from vfo_avoid_ros.app.cli import main
 from vfo_avoid_ros.bag.analysis import load_run
 from vfo_avoid_ros.bag.reader import read_messages, read_messages_mcap, to_plain
 from vfo_avoid_ros.evaluation.metrics import SUMMARY_KEYS
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.replay import play, raw_messages
-
-from conftest import next_domain_id
+import yaml
 
 CONFIG = Path(__file__).resolve().parents[1] / 'config'
 

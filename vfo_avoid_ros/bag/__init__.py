@@ -8,12 +8,12 @@ nodes use (``conversion.messages``).
 
 from vfo_avoid_ros.bag.reader import (
     BagMessage,
-    ReadStats,
     read_messages,
     read_messages_mcap,
+    ReadStats,
     to_plain,
 )
-from vfo_avoid_ros.bag.recover import RecoverReport, recover_bag
+from vfo_avoid_ros.bag.recover import recover_bag, RecoverReport
 from vfo_avoid_ros.bag.writer import BagWriter, BagWriterError
 
 __all__ = [

@@ -16,15 +16,14 @@ import struct
 
 from mcap.exceptions import McapError
 from mcap.records import Channel, Chunk, DataEnd, Footer, Message, Schema
-from mcap.stream_reader import StreamReader, breakup_chunk
+from mcap.stream_reader import breakup_chunk, StreamReader
 from rosbags.rosbag2.metadata import parse_qos
-from rosbags.typesys import Stores, get_typestore
+from rosbags.typesys import get_typestore, Stores
 from rosbags.typesys.store import Typestore
-import yaml
-import zstandard
-
 from vfo_avoid_ros.bag.reader import mcap_files
 from vfo_avoid_ros.bag.writer import BagWriter
+import yaml
+import zstandard
 
 READ_ERRORS = (McapError, EOFError, struct.error, ValueError, zstandard.ZstdError)
 

@@ -32,11 +32,10 @@ from mcap.writer import CompressionType, IndexType
 from mcap.writer import Writer as McapWriter
 from rosbags.interfaces import Qos
 from rosbags.rosbag2.metadata import dump_qos_v9
-from rosbags.typesys import Stores, get_typestore
+from rosbags.typesys import get_typestore, Stores
 from rosbags.typesys.store import Typestore
-import yaml
-
 from vfo_avoid_ros import __version__
+import yaml
 
 ROSBAG2_VERSION = 9
 ROS_DISTRO = 'jazzy'

@@ -26,7 +26,7 @@ from typing import Callable, Optional, Tuple
 import numpy as np
 
 from vfo_avoid_ros.control.angles import unwrap_towards
-from vfo_avoid_ros.control.apf import ApfTerms, Obstacles, apf_terms
+from vfo_avoid_ros.control.apf import apf_terms, ApfTerms, Obstacles
 from vfo_avoid_ros.control.freeze import ReferenceSchedule, ScheduledSample
 from vfo_avoid_ros.control.params import ControllerParams
 from vfo_avoid_ros.control.predictor import DelayCompensation
@@ -34,7 +34,7 @@ from vfo_avoid_ros.control.reference_types import Reference, ReferenceSample
 from vfo_avoid_ros.control.saddle import SaddleEscape
 from vfo_avoid_ros.control.sampled import SampledApfLimit, SampledThetaARate
 from vfo_avoid_ros.control.state_row import STATE_FIELDS
-from vfo_avoid_ros.control.vfo import VfoOutput, vfo_law
+from vfo_avoid_ros.control.vfo import vfo_law, VfoOutput
 from vfo_avoid_ros.control.wheels import scale_wheels, unicycle_to_wheels
 
 NAN = float('nan')

@@ -14,7 +14,7 @@ from bisect import bisect_right
 from collections import deque
 from typing import Deque, Tuple
 
-from vfo_avoid_ros.control.apf import ApfTerms, Obstacles, apf_terms
+from vfo_avoid_ros.control.apf import apf_terms, ApfTerms, Obstacles
 from vfo_avoid_ros.control.kinematics import integrate_unicycle
 from vfo_avoid_ros.control.wheels import wheels_to_unicycle
 

@@ -19,11 +19,11 @@ from __future__ import annotations
 import math
 from typing import Callable
 
-from vfo_avoid_ros.control.apf import ApfTerms, Obstacles, apf_terms
+from vfo_avoid_ros.control.apf import apf_terms, ApfTerms, Obstacles
 from vfo_avoid_ros.control.kinematics import integrate_unicycle
 from vfo_avoid_ros.control.params import ControllerParams
 from vfo_avoid_ros.control.reference_types import ReferenceSample
-from vfo_avoid_ros.control.vfo import VfoOutput, vfo_law
+from vfo_avoid_ros.control.vfo import vfo_law, VfoOutput
 from vfo_avoid_ros.control.wheels import scale_wheels, unicycle_to_wheels, wheels_to_unicycle
 
 #: reference sample a given time ahead of the one in use: (seconds ahead) -> sample

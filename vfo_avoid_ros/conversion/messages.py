@@ -16,11 +16,11 @@ from geometry_msgs.msg import PoseStamped, Quaternion
 from nav_msgs.msg import Path
 import numpy as np
 from std_msgs.msg import ColorRGBA, Float64MultiArray, MultiArrayDimension
-from visualization_msgs.msg import Marker, MarkerArray
-
 from vfo_avoid_ros.control import angles
-from vfo_avoid_ros.control.references import SampledReference
+from vfo_avoid_ros.control.reference_types import Reference
+from vfo_avoid_ros.control.references import path_samples, SampledReference
 from vfo_avoid_ros.control.state_row import STATE_FIELDS
+from visualization_msgs.msg import Marker, MarkerArray
 
 #: layout labels of the obstacles array: one row [x, y, r, R] per obstacle
 OBSTACLE_DIMS = ('obstacles', 'fields')
@@ -120,6 +120,17 @@ def path_msg(stamps_ns: Sequence[int], x: Sequence[float], y: Sequence[float],
     return msg
 
 
+def reference_path_msg(reference: Reference, start_ns: int, horizon: float,
+                       resolution: float, frame_id: str) -> Path:
+    """Return a reference sampled every ``resolution`` s over ``horizon`` as a Path.
+
+    Its time 0 is ``start_ns``: pose k is to be reached at start_ns + t_k.
+    """
+    t, x, y, theta = path_samples(reference, horizon, resolution)
+    return path_msg([start_ns + seconds_to_ns(ti) for ti in t], x, y, theta, frame_id,
+                    header_ns=start_ns)
+
+
 def path_from_msg(msg: Path) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(stamps [int64 ns], x, y, yaw) of a Path; InvalidMessageError if it is unusable."""
     n = len(msg.poses)
@@ -179,7 +190,7 @@ def check_obstacles(table: np.ndarray) -> Optional[str]:
 
 
 def obstacles_from_msg(msg: Float64MultiArray) -> np.ndarray:
-    """Read the (M, 4) table [x, y, r, R] of an obstacles array; InvalidMessageError if unusable."""
+    """Read the (M, 4) table [x, y, r, R] of an obstacles array (InvalidMessageError: unusable)."""
     data = _array_data(msg)
     if data.size % 4:
         raise InvalidMessageError(f'obstacles need 4 values [x, y, r, R] each, got {data.size}')

@@ -14,8 +14,6 @@ import dataclasses
 from pathlib import Path
 from typing import Any, Dict, Mapping, Union
 
-import yaml
-
 from vfo_avoid_ros.control.schema import from_mapping
 from vfo_avoid_ros.conversion.node_params import (
     CONTROLLER_NODE,
@@ -25,6 +23,7 @@ from vfo_avoid_ros.conversion.node_params import (
     SCENARIO_NODE,
 )
 from vfo_avoid_ros.plant.experiment import Experiment
+import yaml
 
 
 def section(doc: Mapping[str, Any], node: str) -> Dict[str, Any]:

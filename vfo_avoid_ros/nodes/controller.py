@@ -5,7 +5,7 @@ Subscribes ``pose`` (geometry_msgs/PoseStamped, best effort: matches any publish
 must be there) and ``obstacles`` (std_msgs/Float64MultiArray, rows [x, y, r, R]); both
 latched inputs accept latched and volatile publishers (see ``qos``). Publishes
 ``wheel_velocities`` ([omega_R, omega_L] rad/s, scaled by eq. 38-39),
-``controller_state`` (one labelled row of ``core.trace.STATE_FIELDS`` per control step)
+``controller_state`` (one labelled row of ``control.state_row.STATE_FIELDS`` per control step)
 and the latched ``obstacle_markers``.
 
 Parameters: every ``ControllerParams`` field, live-tunable, plus ``frame_id`` and
@@ -31,8 +31,6 @@ from nav_msgs.msg import Path
 from rclpy.duration import Duration
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
-from visualization_msgs.msg import MarkerArray
-
 from vfo_avoid_ros.control.controller import ControlOutput, VfoController
 from vfo_avoid_ros.control.params import ControllerParams
 from vfo_avoid_ros.control.reference_types import Reference
@@ -52,7 +50,8 @@ from vfo_avoid_ros.conversion.messages import (
 from vfo_avoid_ros.conversion.node_params import CONTROLLER_NODE, ControllerNodeParams
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.params import ParameterSet
-from vfo_avoid_ros.nodes.runtime import SceneLog, run_node
+from vfo_avoid_ros.nodes.runtime import run_node, SceneLog
+from visualization_msgs.msg import MarkerArray
 
 NODE_NAME = CONTROLLER_NODE
 #: longest stretch of a reference checked against A1 at start-up [s]
@@ -68,7 +67,7 @@ MARKER_CHECK_PERIOD = 0.5
 
 
 def limit_command(omega_r: float, omega_l: float, limit: float) -> Tuple[float, float]:
-    """The last guard before publishing: zeros if not finite, else eq. (38-39) again."""
+    """Apply the last guard before publishing: zeros if not finite, else eq. (38-39) again."""
     if not (math.isfinite(omega_r) and math.isfinite(omega_l)):
         return 0.0, 0.0
     omega_r, omega_l, _ = scale_wheels(omega_r, omega_l, limit)
@@ -76,7 +75,7 @@ def limit_command(omega_r: float, omega_l: float, limit: float) -> Tuple[float, 
 
 
 class ControllerNode(Node):
-    """Runs core.controller.VfoController on the pose, reference and obstacle topics."""
+    """Runs control.controller.VfoController on the pose, reference and obstacle topics."""
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(NODE_NAME, **kwargs)
@@ -242,7 +241,7 @@ class ControllerNode(Node):
             self._publish(self._step(t, x, y, theta, now))
 
     def _step(self, t: float, x: float, y: float, theta: float, now: float) -> ControlOutput:
-        """The core's step; should it ever raise, the robot stops instead of the node."""
+        """Run the controller's step; should it ever raise, the robot stops instead of the node."""
         try:
             return self.controller.step(t, x, y, theta, now)
         except (ArithmeticError, ValueError) as err:
@@ -287,7 +286,7 @@ class ControllerNode(Node):
         self._wheels_pub.wait_for_all_acked(Duration(seconds=0.5))
 
     def on_exit(self) -> None:
-        """Called by main() before the node is destroyed."""
+        """Stop the robot; called by main() before the node is destroyed."""
         try:
             self.stop()
         except Exception as err:  # the context may be gone already

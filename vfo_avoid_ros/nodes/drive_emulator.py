@@ -1,7 +1,7 @@
 """``drive_emulator`` executable, node ``mtv3_emulator``: the MTV3 robot and its camera.
 
-Runs core.drive.Mtv3Drive (radio link with delay and frame loss, 512 Hz PI wheel loops,
-DC motors, unicycle pose) and core.vision.VisionSensor. Subscribes ``wheel_velocities``
+Runs plant.drive.Mtv3Drive (radio link with delay and frame loss, 512 Hz PI wheel loops,
+DC motors, unicycle pose) and plant.vision.VisionSensor. Subscribes ``wheel_velocities``
 (std_msgs/Float64MultiArray [omega_R, omega_L] rad/s; other lengths and NaN/inf are
 refused); publishes ``pose`` (geometry_msgs/PoseStamped, stamp = capture time) at the
 vision rate and ``joint_states`` (sensor_msgs/JointState of the two wheels).
@@ -16,7 +16,7 @@ vision rate and ``joint_states`` (sensor_msgs/JointState of the two wheels).
              and advances only when a command answered each of them (a controller with
              trigger 'pose'), or after ``lockstep_timeout`` wall-clock seconds. Each
              command enters the link at the release time of its pose, as in
-             core.simulator.simulate: the runs are deterministic and the same.
+             plant.simulator.simulate: the runs are deterministic and the same.
 
 Parameters: every DriveParams field (link and camera fault rates live, the rest fixed at
 start-up), ``frame_id``, ``clock_mode``, ``real_time_factor``, ``publish_clock``,
@@ -128,7 +128,7 @@ class EmulatorNode(Node):
         return self._epoch_ns
 
     def _start(self, epoch_ns: int, pose: Optional[tuple] = None) -> None:
-        """A new drive and camera at time 0 = ``epoch_ns``."""
+        """Start a new drive and camera at time 0 = ``epoch_ns``."""
         p = self.params.value
         self._epoch_ns = int(epoch_ns)
         self.drive = Mtv3Drive(p)
@@ -273,7 +273,7 @@ class EmulatorNode(Node):
         self._advance()
 
     def on_exit(self) -> None:
-        """Called by main() before the node is destroyed: the link statistics."""
+        """Log the link statistics; called by main() before the node is destroyed."""
         if self.drive is not None:
             link = self.drive.link
             self.get_logger().info(f'link: {link.sent} frames sent, {link.lost} lost; '

@@ -5,7 +5,7 @@ nodes with their sections of it (plus ``use_sim_time``, controller ``trigger: po
 emulator ``clock_mode: lockstep``), waits until the controller has the reference and the
 obstacles, then starts the emulator and spins until the controller answered the last
 pose at or before ``duration``. It returns the controller_state rows as received on the
-topic. Event for event this is the loop of core.simulator.simulate, so the two agree
+topic. Event for event this is the loop of plant.simulator.simulate, so the two agree
 (up to the reference being the published Path's spline rather than the closed form).
 Extra nodes (a recorder, say) can join the graph through factories.
 """
@@ -24,9 +24,7 @@ from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
-import yaml
-
-from vfo_avoid_ros.control.state_row import STATE_FIELDS, rows_to_trace
+from vfo_avoid_ros.control.state_row import rows_to_trace, STATE_FIELDS
 from vfo_avoid_ros.conversion.messages import state_from_msg
 from vfo_avoid_ros.conversion.params_file import load_experiment, section
 from vfo_avoid_ros.nodes import qos
@@ -34,6 +32,7 @@ from vfo_avoid_ros.nodes.controller import ControllerNode
 from vfo_avoid_ros.nodes.drive_emulator import EmulatorNode
 from vfo_avoid_ros.nodes.params import parameter_overrides
 from vfo_avoid_ros.nodes.scenario import ScenarioNode
+import yaml
 
 #: (context, namespace) -> a node to add to the graph's executor
 NodeFactory = Callable[[Context, str], Node]

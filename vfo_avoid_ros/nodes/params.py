@@ -1,7 +1,7 @@
 """Core parameter dataclasses as declared ROS parameters, validated on every change.
 
 ``ParameterSet(node, ControllerParams)`` declares one ROS parameter per dataclass field,
-with a ``ParameterDescriptor`` built from the field metadata of ``core.params.param``
+with a ``ParameterDescriptor`` built from the field metadata of ``control.schema.param``
 (description with units, FloatingPointRange / IntegerRange, choices, read-only), reads
 the declared values back into a validated instance, refuses invalid changes in an
 on-set callback (``SetParametersResult(successful=False, reason=...)``, nothing changes)
@@ -49,7 +49,7 @@ CheckCallback = Callable[[Any], Optional[str]]
 
 
 def ros_type(f: dataclasses.Field) -> int:
-    """The rcl_interfaces ParameterType of a field, from its default value."""
+    """Return the rcl_interfaces ParameterType of a field, from its default value."""
     default = field_default(f)
     if isinstance(default, bool):
         return ParameterType.PARAMETER_BOOL
@@ -65,7 +65,7 @@ def ros_type(f: dataclasses.Field) -> int:
 
 
 def descriptor(f: dataclasses.Field, read_only: bool = False) -> ParameterDescriptor:
-    """The ParameterDescriptor of a field: type, description, range, constraints."""
+    """Build the ParameterDescriptor of a field: type, description, range, constraints."""
     meta = f.metadata
     kind = ros_type(f)
     d = ParameterDescriptor(name=f.name, type=kind, description=meta.get('description', ''),
@@ -148,7 +148,7 @@ class ParameterSet(Generic[T]):
     node
         The node that declares the parameters.
     cls
-        A frozen dataclass whose fields were made with ``core.params.param``.
+        A frozen dataclass whose fields were made with ``control.schema.param``.
     read_only
         Field names that cannot change after start-up (on top of the metadata's).
     check
@@ -188,11 +188,11 @@ class ParameterSet(Generic[T]):
 
     @property
     def names(self) -> List[str]:
-        """The parameter names (the dataclass fields)."""
+        """The parameter names: the dataclass fields."""
         return list(self._fields)
 
     def _candidate(self, base: T, values: Mapping[str, Any]) -> T:
-        """``base`` with ``values`` applied, fully validated (ValueError with a reason)."""
+        """Return ``base`` with ``values`` applied, fully validated (ValueError with a reason)."""
         changes = {name: from_ros_value(self._fields[name], value)
                    for name, value in values.items()}
         new = replace(base, **changes)
@@ -237,7 +237,7 @@ def flatten_parameters(values: Mapping[str, Any], prefix: str = '') -> Dict[str,
 
 
 def parameter_overrides(values: Mapping[str, Any]) -> List[Parameter]:
-    """rclpy Parameters for ``Node(parameter_overrides=...)`` from a ros__parameters dict."""
+    """Build rclpy Parameters for ``Node(parameter_overrides=...)`` from a ros__parameters dict."""
     params = []
     for name, value in flatten_parameters(values).items():
         if isinstance(value, tuple):

@@ -46,8 +46,8 @@ from vfo_avoid_ros.conversion.node_params import RECORDER_NODE, RecorderParams
 from vfo_avoid_ros.conversion.topics import (
     BEST_EFFORT_TOPICS,
     LATCHED_TOPICS,
-    PACKAGE_TOPICS,
     message_class,
+    PACKAGE_TOPICS,
 )
 from vfo_avoid_ros.nodes.params import ParameterSet
 
@@ -80,7 +80,7 @@ def to_bag_qos(profile: QoSProfile) -> Qos:
 
 
 def adapted_qos(default: QoSProfile, offered: Sequence[QoSProfile]) -> QoSProfile:
-    """A subscription profile compatible with every offered one (``default`` if none)."""
+    """Return a subscription profile compatible with every offered one (``default`` if none)."""
     if not offered:
         return default
     reliable = all(p.reliability == ReliabilityPolicy.RELIABLE for p in offered)
@@ -93,7 +93,7 @@ def adapted_qos(default: QoSProfile, offered: Sequence[QoSProfile]) -> QoSProfil
 
 
 def incompatible(subscription: QoSProfile, publisher: QoSProfile) -> bool:
-    """True when DDS will not match this subscription with this publisher."""
+    """Tell whether DDS will not match this subscription with this publisher."""
     return ((subscription.reliability == ReliabilityPolicy.RELIABLE
              and publisher.reliability == ReliabilityPolicy.BEST_EFFORT)
             or (subscription.durability == DurabilityPolicy.TRANSIENT_LOCAL

@@ -44,7 +44,7 @@ class RawMessage(NamedTuple):
 
 
 def raw_messages(bag: Path) -> Iterator[RawMessage]:
-    """The bag's messages in receive-time order, undecoded."""
+    """Yield the bag's messages in receive-time order, undecoded."""
     for path in mcap_files(bag):
         with path.open('rb') as stream:
             reader = make_reader(stream)

@@ -18,8 +18,11 @@ SPIN_PERIOD = 0.1
 
 
 class _StopRequest:
-    """Set by SIGINT/SIGTERM. A flag, not an exception: an exception raised by a signal
-    handler can land inside an rclpy C++ call and surface as an unrelated RuntimeError."""
+    """Set by SIGINT/SIGTERM.
+
+    A flag, not an exception: an exception raised by a signal handler can land inside an
+    rclpy C++ call and surface as an unrelated RuntimeError.
+    """
 
     def __init__(self) -> None:
         self.signal: Optional[int] = None
@@ -62,7 +65,7 @@ def run_node(factory: Callable[[], Node], args: Optional[List[str]] = None) -> i
 
 
 class SceneLog:
-    """Log each scene issue of core.scene once: errors as errors, the rest as warnings."""
+    """Log each scene issue of control.scene once: errors as errors, the rest as warnings."""
 
     def __init__(self, node: Node) -> None:
         self._logger = node.get_logger()

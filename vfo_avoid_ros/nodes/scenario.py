@@ -2,7 +2,7 @@
 
 Publishes, latched (transient local, reliable, depth 1):
 
-``reference``  nav_msgs/Path of core.references.path_samples over ``path_horizon`` at
+``reference``  nav_msgs/Path of control.references.path_samples over ``path_horizon`` at
                ``path_resolution``; pose k is stamped start + t_k (the time the robot
                must be there), its orientation is theta_d. The start is ``start_time``
                on the node clock, or the node's time at start-up when that is 0.
@@ -31,7 +31,7 @@ from vfo_avoid_ros.conversion.messages import obstacles_msg, path_msg, seconds_t
 from vfo_avoid_ros.conversion.node_params import SCENARIO_NODE, ScenarioNodeParams
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.params import ParameterSet
-from vfo_avoid_ros.nodes.runtime import SceneLog, run_node
+from vfo_avoid_ros.nodes.runtime import run_node, SceneLog
 from vfo_avoid_ros.plant.experiment import obstacle_table
 
 NODE_NAME = SCENARIO_NODE

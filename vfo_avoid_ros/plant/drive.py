@@ -129,12 +129,12 @@ class DcMotorWheel:
         return a, self.tau * (1.0 - a)
 
     def step(self) -> float:
-        """One full drive step (PI sample, then the motor over Ts); the new speed."""
+        """Run one full drive step, a PI sample then the motor over Ts; return the new speed."""
         self.run(1, [0.0], self.ts)
         return self.omega
 
     def run(self, n: int, out: List[float], dt: Optional[float] = None) -> None:
-        """n drive steps with a constant setpoint; angle increments go to out[:n].
+        """Run n drive steps with a constant setpoint; angle increments go to out[:n].
 
         Each step samples the PI loop and holds its voltage for dt (Ts by default; a
         shorter dt only for a step cut short, as the last one of ``advance_to``).
@@ -254,7 +254,7 @@ class Mtv3Drive:
 
     @property
     def pose(self) -> Tuple[float, float, float]:
-        """True pose (x, y, theta) with theta wrapped to (-pi, pi]."""
+        """True pose: (x, y, theta) with theta wrapped to (-pi, pi]."""
         return self._x, self._y, wrap_angle(self._theta)
 
     @property
@@ -279,7 +279,7 @@ class Mtv3Drive:
 
     @property
     def voltages(self) -> Tuple[float, float]:
-        """Motor voltages (right, left) held over the current step [V]."""
+        """The (right, left) motor voltages held over the current step [V]."""
         return self.right.voltage, self.left.voltage
 
     # -- internals ------------------------------------------------------------------
@@ -293,7 +293,7 @@ class Mtv3Drive:
             self.left.setpoint = frames[-1].omega_l
 
     def _run(self, n: int, dt: float) -> None:
-        """n PI-sampled steps of length dt with constant setpoints, pose included."""
+        """Run n PI-sampled steps of length dt with constant setpoints, pose included."""
         buf_r, buf_l = self._buf_r, self._buf_l
         self.right.run(n, buf_r, dt)
         self.left.run(n, buf_l, dt)

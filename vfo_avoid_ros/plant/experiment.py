@@ -21,5 +21,5 @@ class Experiment:
 
 
 def obstacle_table(scenario: ScenarioParams) -> np.ndarray:
-    """The scenario's flat obstacle list as an (M, 4) array of rows [x, y, r, R]."""
+    """Return the scenario's flat obstacle list as an (M, 4) array of rows [x, y, r, R]."""
     return np.asarray(scenario.obstacles, dtype=float).reshape(-1, 4)

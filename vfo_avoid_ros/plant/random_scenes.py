@@ -8,11 +8,13 @@ D_i (A1) and the D_i are pairwise disjoint (A3), and a start pose outside Delta.
 from __future__ import annotations
 
 import dataclasses
-from typing import Optional
+from typing import Optional, Sequence
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from vfo_avoid_ros.control.params import ControllerParams, ScenarioParams
+from vfo_avoid_ros.control.reference_types import Reference
 from vfo_avoid_ros.control.references import make_reference
 from vfo_avoid_ros.plant.experiment import Experiment
 from vfo_avoid_ros.plant.params import DriveParams
@@ -23,7 +25,7 @@ FAMILIES = (((1.0, 2.0), 0.0), ((2.0, 1.0), 0.0), ((1.0, 1.0), np.pi / 2))
 
 def random_reference(rng: np.random.Generator, top_speed: float,
                      direction: int = 1) -> ScenarioParams:
-    """A periodic reference centred near the origin with speed at most ``top_speed``."""
+    """Draw a periodic reference centred near the origin with speed at most ``top_speed``."""
     (a, b), phase = FAMILIES[rng.integers(len(FAMILIES))]
     ax, ay = rng.uniform(0.3, 0.9, size=2)
     peak = np.hypot(a * ax, b * ay)          # |p'| <= w * hypot(a ax, b ay)
@@ -58,7 +60,7 @@ def place_obstacles(rng: np.random.Generator, scenario: ScenarioParams, count: i
 
 def random_start(rng: np.random.Generator, scenario: ScenarioParams,
                  obstacles: np.ndarray, outside_d: bool = False) -> tuple:
-    """A start pose outside every Delta_i, mostly behind an obstacle seen from p_d(0).
+    """Draw a start pose outside every Delta_i, mostly behind an obstacle seen from p_d(0).
 
     Starting behind the obstacle nearest to the reference's first point (as experiment 1
     does near the saddle point) makes the robot pass through Gamma on its way.
@@ -84,7 +86,7 @@ def random_experiment(rng: np.random.Generator, base: Optional[Experiment] = Non
                       max_obstacles: int = 3, duration: float = 25.0,
                       freeze_mode: Optional[str] = None,
                       start_outside_d: bool = False) -> Experiment:
-    """A random experiment satisfying A1 and A3, built on ``base``'s gains and drive."""
+    """Draw a random experiment satisfying A1 and A3, built on ``base``'s gains and drive."""
     base = base or Experiment(ControllerParams(), DriveParams(), ScenarioParams())
     c = base.controller
     top_speed = 0.7 * c.omega_wheel_max * c.wheel_radius
@@ -98,3 +100,41 @@ def random_experiment(rng: np.random.Generator, base: Optional[Experiment] = Non
     if freeze_mode is not None:
         c = dataclasses.replace(c, freeze_mode=freeze_mode)
     return Experiment(c, drive, scenario, duration)
+
+
+def obstacle_field(reference: Reference, count: int, horizon: float,
+                   keep: Optional[np.ndarray] = None, start: Optional[Sequence[float]] = None,
+                   r: float = 0.01, R: float = 0.025, clearance: float = 0.02,
+                   gap: float = 0.005, resolution: float = 0.02) -> np.ndarray:
+    """Return ``count`` small obstacles packed as densely as A1 and A3 allow round a path.
+
+    A load for the controller that is as hard as a perception node's obstacle list can be:
+    a square grid of spacing 2 R + ``gap`` (disjoint zones D_i, A3) centred on the
+    reference's bounding box, from which every cell is dropped whose D_i comes within
+    ``clearance`` of the reference over ``horizon`` (A1), of ``start`` or of the D of an
+    obstacle in ``keep`` (those come first in the table). The cells nearest the path are
+    kept, so the robot's path runs through the field. ValueError if the box cannot hold
+    ``count`` obstacles, which only happens for absurd counts.
+    """
+    kept = np.zeros((0, 4)) if keep is None else np.asarray(keep, dtype=float).reshape(-1, 4)
+    end = min(reference.duration, horizon)
+    path = reference.positions(np.arange(0.0, end + resolution, resolution))
+    lo, hi = path.min(axis=0), path.max(axis=0)
+    spacing = 2.0 * R + gap
+    side = int(np.ceil(np.sqrt(count * 4.0))) + 1        # room for what A1 takes away
+    centre = (lo + hi) / 2.0
+    offsets = (np.arange(side) - (side - 1) / 2.0) * spacing
+    gx, gy = np.meshgrid(centre[0] + offsets, centre[1] + offsets)
+    cells = np.column_stack([gx.ravel(), gy.ravel()])
+    to_path, _ = cKDTree(path).query(cells)
+    free = to_path >= R + clearance
+    if start is not None:
+        free &= np.hypot(*(cells - np.asarray(start[:2], dtype=float)).T) >= R + clearance
+    for x, y, _, R_keep in kept:
+        free &= np.hypot(cells[:, 0] - x, cells[:, 1] - y) >= R_keep + R + gap
+    order = np.flatnonzero(free)[np.argsort(to_path[free], kind='stable')]
+    if order.size < count:
+        raise ValueError(f'obstacle_field: room for {order.size} obstacles, not {count}')
+    chosen = cells[order[:count]]
+    field = np.column_stack([chosen, np.full(count, r), np.full(count, R)])
+    return np.vstack([kept, field])

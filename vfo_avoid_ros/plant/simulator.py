@@ -18,7 +18,7 @@ from vfo_avoid_ros.control.controller import VfoController
 from vfo_avoid_ros.control.kinematics import integrate_unicycle
 from vfo_avoid_ros.control.references import make_reference
 from vfo_avoid_ros.control.saddle import SaddleEvent
-from vfo_avoid_ros.control.scene import SceneIssue, check_scene
+from vfo_avoid_ros.control.scene import check_scene, SceneIssue
 from vfo_avoid_ros.control.state_row import rows_to_trace
 from vfo_avoid_ros.control.wheels import wheels_to_unicycle
 from vfo_avoid_ros.plant.drive import Mtv3Drive
@@ -68,7 +68,7 @@ class SimResult:
 
 
 def build_controller(experiment: Experiment) -> VfoController:
-    """A controller configured with the experiment's gains, reference and obstacles."""
+    """Build a controller configured with the experiment's gains, reference and obstacles."""
     controller = VfoController(experiment.controller)
     controller.set_obstacles(obstacle_table(experiment.scenario))
     controller.set_reference(make_reference(experiment.scenario),
@@ -78,7 +78,7 @@ def build_controller(experiment: Experiment) -> VfoController:
 
 def scene_issues(experiment: Experiment, controller: VfoController,
                  duration: float) -> List[SceneIssue]:
-    """The scene checks of core.scene for an experiment and its configured controller."""
+    """Run the scene checks of control.scene for an experiment and its configured controller."""
     c, d = experiment.controller, experiment.drive
     return check_scene(controller.obstacles, controller.schedule.reference, d.initial_pose,
                        c.omega_wheel_max, c.wheel_radius, d.vision_rate, d.transport_delay,

@@ -15,7 +15,7 @@ from typing import Deque, List, NamedTuple, Optional, Sequence
 import numpy as np
 
 from vfo_avoid_ros.control.angles import wrap as wrap_angle
-from vfo_avoid_ros.plant.drive import TIME_EPS, VISION_STREAM, random_stream
+from vfo_avoid_ros.plant.drive import random_stream, TIME_EPS, VISION_STREAM
 from vfo_avoid_ros.plant.params import DriveParams
 
 
@@ -57,7 +57,7 @@ class VisionSensor:
         return t
 
     def due(self, t: float) -> bool:
-        """True when a poll at t would capture a frame or release one."""
+        """Tell whether a poll at t would capture a frame or release one."""
         return t >= self.next_event_time() - TIME_EPS
 
     def poll(self, t: float, true_pose: Sequence[float]) -> List[PoseMeasurement]:
