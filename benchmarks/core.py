@@ -16,7 +16,6 @@ import statistics
 import time
 
 import numpy as np
-
 from vfo_avoid_ros.control.references import make_reference
 from vfo_avoid_ros.conversion.params_file import load_experiment
 from vfo_avoid_ros.evaluation.provenance import stamp

@@ -22,7 +22,6 @@ from typing import Any, Dict
 
 import numpy as np
 from tqdm import tqdm
-
 from vfo_avoid_ros.control.references import make_reference
 from vfo_avoid_ros.evaluation.montecarlo import (
     evaluate,

@@ -40,7 +40,6 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
-
 from vfo_avoid_ros.bag.reader import read_messages
 from vfo_avoid_ros.control.references import make_reference
 from vfo_avoid_ros.control.state_row import STATE_FIELDS

@@ -34,7 +34,6 @@ from rclpy.logging import LoggingSeverity
 from rclpy.parameter import Parameter
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 from test_nodes_controller import lissajous_path, OBSTACLE
-
 from vfo_avoid_ros.control.params import ControllerParams, ScenarioParams
 from vfo_avoid_ros.control.references import make_reference
 from vfo_avoid_ros.conversion.messages import obstacles_msg, pose_msg

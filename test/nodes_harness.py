@@ -11,7 +11,6 @@ from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-
 from vfo_avoid_ros.nodes import qos
 
 _NAMESPACES = itertools.count()

@@ -6,7 +6,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
 import pytest
-
 from vfo_avoid_ros.control.apf import apf_terms, barrier, Obstacles, potential_derivatives
 
 

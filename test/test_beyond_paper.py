@@ -6,7 +6,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from vfo_avoid_ros.control.apf import apf_terms, Obstacles
 from vfo_avoid_ros.control.kinematics import integrate_unicycle
 from vfo_avoid_ros.control.predictor import DelayPredictor

@@ -7,7 +7,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
 import pytest
-
 from vfo_avoid_ros.control.angles import wrap as wrap_angle
 from vfo_avoid_ros.control.kinematics import integrate_unicycle
 from vfo_avoid_ros.control.schema import replace

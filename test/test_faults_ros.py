@@ -27,7 +27,6 @@ from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray
-
 from vfo_avoid_ros.control.state_row import FIELD_INDEX
 from vfo_avoid_ros.conversion.messages import stamp_ns
 from vfo_avoid_ros.conversion.params_file import load_experiment

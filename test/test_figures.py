@@ -5,7 +5,6 @@ from hypothesis import strategies as st
 from matplotlib.patches import Circle
 import numpy as np
 import pytest
-
 from vfo_avoid_ros.control.state_row import STATE_FIELDS
 from vfo_avoid_ros.evaluation import figures
 

@@ -5,7 +5,6 @@ import math
 from hypothesis import given, settings
 from hypothesis import strategies as st
 import pytest
-
 from vfo_avoid_ros.control.angles import wrap as wrap_angle
 from vfo_avoid_ros.control.kinematics import arc_step, integrate_unicycle, sinc
 from vfo_avoid_ros.control.wheels import unicycle_to_wheels, wheels_to_unicycle

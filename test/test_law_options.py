@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from vfo_avoid_ros.control.advance import AdvanceOutOfD
 from vfo_avoid_ros.control.apf import apf_terms, Obstacles
 from vfo_avoid_ros.control.params import ControllerParams

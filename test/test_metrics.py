@@ -7,7 +7,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
 import pytest
-
 from vfo_avoid_ros.control.state_row import STATE_FIELDS
 from vfo_avoid_ros.evaluation import metrics
 
@@ -22,6 +21,10 @@ def make_trace(t, **columns):
     trace['t'] = t
     for name, value in columns.items():
         trace[name] = np.broadcast_to(np.asarray(value, dtype=float), t.shape).copy()
+    for axis in ('x', 'y'):   # the references that make e = p_d - p what was given
+        for ref in (f'{axis}d_nominal', f'{axis}d_held'):
+            if ref not in columns:
+                trace[ref] = trace[axis] + trace[f'e{axis}']
     return trace
 
 

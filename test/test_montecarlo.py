@@ -1,7 +1,6 @@
 """Monte-Carlo campaigns: reproducible scenes that satisfy the assumptions."""
 
 import numpy as np
-
 from vfo_avoid_ros.control.apf import Obstacles
 from vfo_avoid_ros.control.references import make_reference
 from vfo_avoid_ros.control.scene import check_scene

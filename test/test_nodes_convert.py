@@ -8,7 +8,6 @@ import math
 import numpy as np
 import pytest
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
-
 from vfo_avoid_ros.control.params import ControllerParams, ScenarioParams
 from vfo_avoid_ros.control.state_row import STATE_FIELDS
 from vfo_avoid_ros.conversion.messages import (

@@ -12,7 +12,6 @@ from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
-
 from vfo_avoid_ros.conversion.messages import pose_from_msg, stamp_ns, wheels_msg
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.drive_emulator import EmulatorNode, JOINT_NAMES

@@ -6,7 +6,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from vfo_avoid_ros.control.apf import Obstacles
 from vfo_avoid_ros.control.params import ControllerParams, ScenarioParams
 from vfo_avoid_ros.control.references import make_reference

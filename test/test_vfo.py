@@ -6,7 +6,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
 import pytest
-
 from vfo_avoid_ros.control.angles import atan2c, wrap
 from vfo_avoid_ros.control.apf import ZERO_TERMS
 from vfo_avoid_ros.control.controller import VfoController

@@ -44,7 +44,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
              'frames_sent': result.frames_sent, 'frames_lost': result.frames_lost,
              'scene_issues': [str(i) for i in result.issues], 'source': 'offline simulator'}
     summary = write_run(Path(args.out), result.trace, result.obstacles,
-                        experiment.controller.omega_wheel_max, Path(args.config).stem, extra)
+                        experiment.controller.omega_wheel_max, Path(args.config).stem, extra,
+                        true_pose=result.true_pose, truth=result.truth.as_dict())
     print_table(Path(args.config).stem, summary)
     return 0
 
@@ -100,10 +101,9 @@ def cmd_replay(args: argparse.Namespace) -> int:
     """Publish a bag with its timing, or re-run a fresh controller on it."""
     bag = Path(args.bag)
     if args.rerun_controller:
-        import yaml
-
         from vfo_avoid_ros.conversion.params_file import section
         from vfo_avoid_ros.nodes.replay import rerun_controller
+        import yaml
 
         params_file = Path(args.params) if args.params else bag.parent / 'params.yaml'
         if not params_file.exists():

@@ -14,7 +14,6 @@ from pathlib import Path
 from typing import Dict, List, Optional
 
 import numpy as np
-
 from vfo_avoid_ros.bag.reader import leaf_name, read_messages, ReadStats
 from vfo_avoid_ros.control.state_row import STATE_FIELDS
 from vfo_avoid_ros.conversion.messages import (

@@ -18,7 +18,6 @@ import math
 from typing import NamedTuple
 
 import numpy as np
-
 from vfo_avoid_ros.control.zones import in_d, in_delta
 
 

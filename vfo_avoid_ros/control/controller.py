@@ -24,7 +24,6 @@ import math
 from typing import Callable, Optional, Tuple
 
 import numpy as np
-
 from vfo_avoid_ros.control.angles import unwrap_towards
 from vfo_avoid_ros.control.apf import apf_terms, ApfTerms, Obstacles
 from vfo_avoid_ros.control.freeze import ReferenceSchedule, ScheduledSample
@@ -159,6 +158,8 @@ class VfoController:
         theta_c = unwrap_towards(theta, self._theta)
         scheduled = self.schedule(t_law, apf.in_gamma)                         # A2
         ref = scheduled.sample
+        held = ref if t_law == t else self.schedule.peek(t, scheduled.frozen)
+        nominal = self.schedule.nominal(t)
         factor = self.apf_limit.u2_factor(theta_c, apf, p.kp, 1.0 / p.control_rate)  # hook
         law = vfo_law(x, y, theta_c, ref, apf, p.k1, p.kp, self._theta_a,      # eq. (8-12)
                       p.h_epsilon, factor)
@@ -176,7 +177,8 @@ class VfoController:
         row = (t, *pose, ref.x, ref.y, ref.theta, law.ex, law.ey, law.e_theta,
                law.e_a, law.theta_a, law.dtheta_a, u1, u2, wR, wL, s, cR, cL, apf.wx,
                apf.wy, w_norm, float(apf.in_gamma), 0.0, float(scheduled.frozen),
-               float(self.saddle.active), float(reason is not None))
+               float(self.saddle.active), float(reason is not None), nominal.x, nominal.y,
+               held.x, held.y, x, y, theta)
         return ControlOutput(cR, cL, row, reason)
 
     def _saddle_escape(self, t: float, x: float, y: float, theta: float,

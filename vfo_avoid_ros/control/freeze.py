@@ -48,6 +48,19 @@ class ReferenceSchedule:
         """Return the reference's own time tau (clock time minus the paused time in ``resume``)."""
         return t - self.start_time - self._paused
 
+    def nominal(self, t: float) -> ReferenceSample:
+        """Return p_d at clock time t as the user gave it: no freezing, no pause."""
+        return self.reference.sample(t - self.start_time)
+
+    def peek(self, t: float, frozen: bool) -> ReferenceSample:
+        """Return the scheduled reference at clock time t without changing the schedule.
+
+        ``frozen``: whether the schedule holds its point now (the held point is returned).
+        """
+        if frozen and self._held is not None:
+            return self._held
+        return self.reference.sample(self.reference_time(t))
+
     def retarget(self, reference: Reference, start_time: float) -> None:
         """Follow a new (or re-published) reference, keeping the schedule's state.
 

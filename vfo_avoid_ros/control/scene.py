@@ -16,7 +16,6 @@ from typing import List, Optional, Sequence
 
 import numpy as np
 from scipy.spatial import cKDTree
-
 from vfo_avoid_ros.control.apf import Obstacles
 from vfo_avoid_ros.control.reference_types import Reference
 from vfo_avoid_ros.control.zones import in_d, in_delta, in_gamma

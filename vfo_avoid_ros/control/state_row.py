@@ -17,8 +17,10 @@ STATE_FIELDS: tuple = (
     'x', 'y', 'theta',           # measured pose used by the law
     'xd', 'yd', 'thetad',        # q_d as used (frozen or perturbed), eq. (6-7); with delay
                                  # compensation q_d at the time the command acts
-    'ex', 'ey',                  # e = p_d - p, eq. (7); with delay compensation the error
-                                 # of the predicted pose at the time the command acts
+    'ex', 'ey',                  # e = p_d - p, eq. (7), as the law used it: with delay
+                                 # compensation the error of the predicted pose at the time
+                                 # the command acts (metrics use xd_*, yd_* and the true
+                                 # or measured pose instead)
     'e_theta',                   # wrapped theta_d - theta, eq. (6)
     'e_a',                       # theta_a - theta
     'theta_a',                   # continuous auxiliary orientation, eq. (11)
@@ -33,6 +35,11 @@ STATE_FIELDS: tuple = (
     'frozen',                    # 1 while the reference is held (A2)
     'saddle',                    # 1 while the saddle-point perturbation acts
     'stopped',                   # 1 when the command was forced to zero
+    'xd_nominal', 'yd_nominal',  # p_d(t): the nominal reference at the measurement time t
+    'xd_held', 'yd_held',        # the reference as scheduled (A2: held while frozen) at t,
+                                 # without the saddle shift
+    'x_law', 'y_law', 'theta_law',  # the pose the law was evaluated at: the measured pose,
+                                    # or with delay compensation the predicted one
 )
 
 FIELD_INDEX: Dict[str, int] = {name: i for i, name in enumerate(STATE_FIELDS)}

@@ -13,7 +13,6 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle
 import numpy as np
-
 from vfo_avoid_ros.control.zones import gamma_mask, obstacle_table
 from vfo_avoid_ros.evaluation import metrics
 

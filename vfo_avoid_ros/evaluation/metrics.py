@@ -1,7 +1,19 @@
-"""Scalar measures of one run, computed from a trace and the obstacle list.
+"""Scalar measures of one run, computed from a trace, the obstacles and the ground truth.
 
-Geometry (clearance, Delta, Gamma, D of paper Sec. 2.2) is recomputed from the
-trace's ``x``, ``y`` and the obstacles instead of trusting the logged flags.
+Geometry (clearance, Delta, Gamma, D of paper Sec. 2.2) is recomputed from positions and
+the obstacles instead of trusting the logged flags. Where the run has a ground truth (the
+simulator, the drive emulator) every measure is taken on it: the true pose at each
+control step for the tracking errors and the zones, and the plant's drive-rate monitor
+(``plant.ground_truth``) for the minimum clearance and the collisions
+(``collisions`` = drive steps inside Delta, ``delta_entries`` = entries). Without one
+(a real robot's bag) the measured pose is used; ``pose_source`` says which.
+
+Two tracking errors are reported, both against the true (or measured) pose, never the
+controller's predicted one: against the nominal reference p_d(t), what the user asked
+for (``final_error_m``, ``rms_error_outside_m``, ``converged_nominal``), and against the
+reference as scheduled by the freezing (A2), what the controller tracks
+(``final_error_held_m``, ``converged``). A run counts as converged when the error stays
+below ``converge_eps`` from some step after the last exit from Gamma to the end.
 
 Time integrals use a zero-order hold: sample ``i`` lasts ``t[i+1] - t[i]`` and the
 last sample lasts zero, so the durations add up to ``duration_s = t[-1] - t[0]``.
@@ -14,7 +26,6 @@ import math
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
-
 from vfo_avoid_ros.control.zones import (
     delta_mask,
     gamma_mask,
@@ -27,13 +38,15 @@ from vfo_avoid_ros.control.zones import (
 SUMMARY_KEYS: Tuple[str, ...] = (
     'min_clearance_m', 'collisions', 'time_in_gamma_s', 'final_error_m',
     'rms_error_outside_m', 'convergence_time_s', 'saturation_fraction', 'duration_s',
+    'pose_source',
 )
 
 #: All keys of compute_metrics, in table order.
 METRIC_KEYS: Tuple[str, ...] = (
-    'duration_s', 'samples', 'min_clearance_m', 'min_clearance_per_obstacle_m',
-    'collisions', 'gamma_entries', 'time_in_gamma_s', 'ise', 'iae',
-    'rms_error_outside_m', 'final_error_m', 'converged', 'convergence_time_s',
+    'pose_source', 'duration_s', 'samples', 'min_clearance_m', 'min_clearance_per_obstacle_m',
+    'collisions', 'delta_entries', 'gamma_entries', 'time_in_gamma_s', 'ise', 'iae',
+    'rms_error_outside_m', 'final_error_m', 'final_error_held_m', 'converged',
+    'convergence_time_s', 'converged_nominal',
     'control_effort', 'wheel_effort', 'saturation_fraction', 'max_wheel_speed',
     'wheel_limit_violations', 'u1_sign_changes_per_s', 'wheel_total_variation',
     'peak_w_norm', 'stopped_steps',
@@ -110,18 +123,43 @@ def _sum_sq(*cols: Optional[np.ndarray]) -> Optional[np.ndarray]:
     return np.sum([c ** 2 for c in cols], axis=0)
 
 
+def tracking_errors(trace: Mapping[str, np.ndarray], x: np.ndarray,
+                    y: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+    """Return (nominal, held) error norms of the positions (x, y) at the trace's rows.
+
+    Nominal: against p_d(t) (``xd_nominal``); held: against the reference as scheduled
+    (``xd_held``). Traces from before those columns existed fall back on ``ex``, ``ey``.
+    """
+    def against(px: str, py: str) -> Optional[np.ndarray]:
+        cx, cy = _col(trace, px), _col(trace, py)
+        return None if cx is None or cy is None else np.hypot(cx - x, cy - y)
+
+    logged = np.hypot(_col(trace, 'ex'), _col(trace, 'ey'))
+    nominal = against('xd_nominal', 'yd_nominal')
+    held = against('xd_held', 'yd_held')
+    return (logged if nominal is None else nominal), (logged if held is None else held)
+
+
+def _converged_index(err: np.ndarray, gamma: np.ndarray, eps: float) -> Optional[int]:
+    inside = np.flatnonzero(gamma)
+    start = int(inside[-1]) + 1 if inside.size else 0
+    return convergence_index(err, eps, start)
+
+
 def _geometry_metrics(x: np.ndarray, y: np.ndarray, obs: np.ndarray, err: np.ndarray,
                       dt: np.ndarray) -> Dict[str, Any]:
     clear = clearances(x, y, obs)
     per_obstacle = [_num(v) for v in clear.min(axis=0)] if clear.shape[1] else []
     finite = [v for v in per_obstacle if v is not None]
     gamma = gamma_mask(x, y, obs)
+    delta = delta_mask(x, y, obs)
     outside = outside_d_mask(x, y, obs)
     known = np.isfinite(err)   # stopped steps (stale pose, Delta) carry no error
     return {
         'min_clearance_per_obstacle_m': per_obstacle,
         'min_clearance_m': min(finite) if finite else None,
-        'collisions': int(np.count_nonzero(delta_mask(x, y, obs))),
+        'collisions': int(np.count_nonzero(delta)),
+        'delta_entries': len(runs(delta)),
         'gamma_entries': len(runs(gamma)),
         'time_in_gamma_s': float(np.sum(dt[gamma])),
         'rms_error_outside_m': (_num(np.sqrt(np.mean(err[outside & known] ** 2)))
@@ -153,44 +191,61 @@ def _wheel_metrics(trace: Mapping[str, np.ndarray], dt: np.ndarray,
 
 def compute_metrics(trace: Mapping[str, np.ndarray], obstacles: Any,
                     converge_eps: float = 0.01, omega_max: Optional[float] = None,
-                    deadband: float = 1e-3) -> Dict[str, Any]:
-    """Scalar measures of one run (see the module docstring for conventions).
+                    deadband: float = 1e-3, true_pose: Optional[np.ndarray] = None,
+                    truth: Optional[Mapping[str, Any]] = None) -> Dict[str, Any]:
+    """Return the scalar measures of one run (see the module docstring for conventions).
 
-    ``control_effort`` is the integral of u1^2 + u2^2 over time, adding rad^2/s and
-    m^2/s numerically (a unitless comparison figure); ``wheel_effort`` is the integral
-    of omega_R_cmd^2 + omega_L_cmd^2 [rad^2/s]. ``convergence_time_s`` is measured from
-    the start of the run and only counts samples after the last exit from Gamma.
+    ``true_pose`` is an (N, 4) array [t, x, y, theta] of the true pose at each of the
+    trace's N rows; ``truth`` the drive-rate summary (``TruthSummary.as_dict()``), whose
+    clearance and Delta counts then replace those of the rows. ``control_effort`` is the
+    integral of u1^2 + u2^2 over time, adding rad^2/s and m^2/s numerically (a unitless
+    comparison figure); ``wheel_effort`` is the integral of omega_R_cmd^2 + omega_L_cmd^2
+    [rad^2/s]. ``convergence_time_s`` is measured from the start of the run.
     ``wheel_limit_violations`` (only with ``omega_max``) counts steps whose commanded
-    wheel speed exceeds omega_max. Columns missing from the trace give None. Steps
-    taken without a pose (x or y not finite: the controller's zero commands before the
-    first pose) carry no geometry and are left out. Stopped steps with a pose but no
-    error (stale pose, inside Delta) count for the geometry and in ``stopped_steps``, add
-    nothing to ISE, IAE and the RMS, and do not count as converged.
+    wheel speed exceeds omega_max. Columns missing from the trace give None. Steps taken
+    without a pose (measured x or y not finite: the controller's zero commands before
+    the first pose) carry no geometry and are left out. Stopped steps with a pose but no
+    reference (stale pose, inside Delta) count for the geometry and in
+    ``stopped_steps``, add nothing to ISE, IAE and the RMS, and do not count as converged.
     """
     x = _col(trace, 'x')
+    if true_pose is not None:
+        true_pose = np.asarray(true_pose, dtype=float).reshape(-1, 4)
+        if x is not None and len(true_pose) != len(x):
+            raise ValueError(f'true_pose has {len(true_pose)} rows, the trace {len(x)}')
     if x is not None:
         known = np.isfinite(x) & np.isfinite(_col(trace, 'y'))
         if not known.all():
             trace = {k: np.asarray(v)[known] for k, v in trace.items()}
+            true_pose = None if true_pose is None else true_pose[known]
     t = _col(trace, 't')
     if t is None or t.size == 0:
         raise ValueError('compute_metrics needs a non-empty trace with a t column')
-    x, y = _col(trace, 'x'), _col(trace, 'y')
-    err = np.hypot(_col(trace, 'ex'), _col(trace, 'ey'))
+    if true_pose is not None:
+        x, y = true_pose[:, 1], true_pose[:, 2]
+    else:
+        x, y = _col(trace, 'x'), _col(trace, 'y')
+    err, err_held = tracking_errors(trace, x, y)
     dt = sample_durations(t)
     duration = float(t[-1] - t[0])
-    out: Dict[str, Any] = {'duration_s': duration, 'samples': int(t.size)}
+    out: Dict[str, Any] = {'duration_s': duration, 'samples': int(t.size),
+                           'pose_source': 'true' if true_pose is not None else 'measured'}
     out.update(_geometry_metrics(x, y, obstacle_table(obstacles), err, dt))
+    if truth is not None:
+        out['min_clearance_m'] = truth.get('min_clearance_m')
+        out['collisions'] = int(truth.get('delta_steps', 0))
+        out['delta_entries'] = int(truth.get('delta_entries', 0))
     gamma = out.pop('_gamma')
-    in_gamma = np.flatnonzero(gamma)
-    start = int(in_gamma[-1]) + 1 if in_gamma.size else 0
-    k = convergence_index(err, converge_eps, start)
+    k = _converged_index(err_held, gamma, converge_eps)
+    k_nominal = _converged_index(err, gamma, converge_eps)
     out.update({
         'ise': _integral(np.where(np.isfinite(err), err, 0.0) ** 2, dt),
         'iae': _integral(np.where(np.isfinite(err), err, 0.0), dt),
         'final_error_m': _num(err[-1]),
+        'final_error_held_m': _num(err_held[-1]),
         'converged': k is not None,
         'convergence_time_s': None if k is None else float(t[k] - t[0]),
+        'converged_nominal': k_nominal is not None,
         'control_effort': _integral(_sum_sq(_col(trace, 'u1'), _col(trace, 'u2')), dt),
     })
     out.update(_wheel_metrics(trace, dt, omega_max))

@@ -11,11 +11,9 @@ from dataclasses import dataclass, field
 from typing import Any, Callable, Dict, Iterable, List, Optional
 
 import numpy as np
-
-from vfo_avoid_ros.control.apf import Obstacles
 from vfo_avoid_ros.control.params import FREEZE_MODES
-from vfo_avoid_ros.control.zones import gamma_mask, in_delta, point_distances
-from vfo_avoid_ros.evaluation.metrics import convergence_index
+from vfo_avoid_ros.control.zones import gamma_mask
+from vfo_avoid_ros.evaluation.metrics import compute_metrics
 from vfo_avoid_ros.plant.experiment import Experiment
 from vfo_avoid_ros.plant.random_scenes import random_experiment
 from vfo_avoid_ros.plant.simulator import simulate
@@ -35,12 +33,14 @@ class SceneOutcome:
     index: int
     freeze_mode: str
     obstacles: int
-    collisions: int
-    min_clearance: float
-    converged: bool
+    collisions: int          # drive steps inside Delta (true motion at the drive rate)
+    min_clearance: float     # true minimum of l_i - r_i over the drive steps [m]
+    converged: bool          # true pose within CONVERGE_EPS of the scheduled reference
     ends_in_gamma: bool
-    deadlocked: bool     # in Gamma for the last DEADLOCK_TIME seconds of the run
+    deadlocked: bool         # in Gamma for the last DEADLOCK_TIME seconds of the run
     saddle_events: int
+    converged_nominal: bool = False   # ... of the nominal reference p_d(t)
+    final_error_m: float = float('nan')   # true distance to p_d(t) at the end [m]
 
 
 @dataclass
@@ -86,28 +86,33 @@ def scene_experiment(seed: int, index: int, base: Optional[Experiment] = None,
 
 
 def evaluate(experiment: Experiment, seed: int = 0, index: int = 0) -> SceneOutcome:
-    """Simulate one experiment and judge it against the true pose."""
+    """Simulate one experiment and judge it on the ground truth.
+
+    Collisions and clearance come from the drive-rate monitor; the tracking errors and
+    the zones from the true pose at each control step. Converged: the error to the
+    scheduled reference stays below CONVERGE_EPS from a step within CONVERGE_WINDOW s of
+    the last exit from Gamma to the end of the run.
+    """
     result = simulate(experiment)
-    table = result.obstacles
-    obstacles = Obstacles.from_array(table)
     truth = result.true_pose
-    dist = point_distances(truth[:, 1], truth[:, 2], table)
-    collisions = int(np.sum(in_delta(dist, obstacles.r)))
-    tr = result.trace
-    in_gamma = gamma_mask(truth[:, 1], truth[:, 2], table)
-    err = np.hypot(tr['ex'], tr['ey'])
-    t = tr['t']
+    m = compute_metrics(result.trace, result.obstacles, CONVERGE_EPS, true_pose=truth,
+                        truth=result.truth.as_dict())
+    t = truth[:, 0]
+    in_gamma = gamma_mask(truth[:, 1], truth[:, 2], result.obstacles)
     last = int(np.flatnonzero(in_gamma)[-1]) + 1 if in_gamma.any() else 0
-    k = convergence_index(err, CONVERGE_EPS, start=min(last, len(err) - 1))
-    converged = (not in_gamma[-1] and k is not None
-                 and t[k] - (t[last] if last < len(t) else t[-1]) <= CONVERGE_WINDOW)
+    left_gamma = t[min(last, len(t) - 1)] - t[0]
+    converged = bool(m['converged'] and m['convergence_time_s'] - left_gamma
+                     <= CONVERGE_WINDOW)
     outside = np.flatnonzero(~in_gamma)
     stuck_since = t[outside[-1] + 1] if outside.size and outside[-1] + 1 < len(t) else t[0]
     deadlocked = bool(in_gamma[-1] and t[-1] - stuck_since >= DEADLOCK_TIME)
-    return SceneOutcome(seed, index, experiment.controller.freeze_mode, len(obstacles),
-                        collisions, float(np.min(dist - obstacles.r)) if len(obstacles) else
-                        float('inf'), bool(converged), bool(in_gamma[-1]), deadlocked,
-                        len(result.saddle_events))
+    clearance = result.truth.min_clearance
+    final = m['final_error_m']
+    return SceneOutcome(seed, index, experiment.controller.freeze_mode,
+                        len(result.obstacles), int(m['collisions']), float(clearance),
+                        converged, bool(in_gamma[-1]), deadlocked, len(result.saddle_events),
+                        bool(m['converged_nominal']),
+                        float('nan') if final is None else float(final))
 
 
 def run_campaign(scenes: int, seed: int = 1, base: Optional[Experiment] = None,

@@ -11,7 +11,6 @@ import dataclasses
 from typing import Dict, Iterable, Sequence
 
 import numpy as np
-
 from vfo_avoid_ros.evaluation.metrics import compute_metrics
 from vfo_avoid_ros.plant.experiment import Experiment
 from vfo_avoid_ros.plant.simulator import simulate
@@ -43,7 +42,8 @@ def mean_over_seeds(experiment: Experiment, seeds: Iterable[int] = range(1, 11),
                                   drive=dataclasses.replace(experiment.drive, seed=seed))
         result = simulate(exp)
         metrics = compute_metrics(result.trace, result.obstacles,
-                                  omega_max=exp.controller.omega_wheel_max)
+                                  omega_max=exp.controller.omega_wheel_max,
+                                  true_pose=result.true_pose, truth=result.truth.as_dict())
         runs.append({k: metrics[k] for k in keys})
     out = {k: float(np.mean([r[k] for r in runs])) for k in keys}
     if 'min_clearance_m' in out:

@@ -35,7 +35,6 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
-
 from vfo_avoid_ros.conversion.messages import (
     InvalidMessageError,
     pose_msg,

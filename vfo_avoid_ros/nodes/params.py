@@ -37,7 +37,6 @@ from rcl_interfaces.msg import (
 from rclpy.exceptions import ParameterException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-
 from vfo_avoid_ros.control.schema import array_items, check_value, field_default, replace
 
 T = TypeVar('T')

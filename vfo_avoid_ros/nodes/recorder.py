@@ -40,7 +40,6 @@ from rosbags.interfaces import (
     QosReliability,
     QosTime,
 )
-
 from vfo_avoid_ros.bag.writer import BagWriter
 from vfo_avoid_ros.conversion.node_params import RECORDER_NODE, RecorderParams
 from vfo_avoid_ros.conversion.topics import (

@@ -10,7 +10,6 @@ import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
-
 from vfo_avoid_ros.control.scene import SceneIssue
 
 #: spin granularity of main(): how soon SIGINT/SIGTERM are noticed [s]

@@ -22,7 +22,6 @@ from typing import Any, List, Optional
 from nav_msgs.msg import Path
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
-
 from vfo_avoid_ros.control.apf import Obstacles
 from vfo_avoid_ros.control.params import ScenarioParams
 from vfo_avoid_ros.control.references import make_reference, path_samples

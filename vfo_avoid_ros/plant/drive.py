@@ -16,9 +16,9 @@ import math
 from typing import Deque, List, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
-
 from vfo_avoid_ros.control.angles import wrap as wrap_angle
 from vfo_avoid_ros.control.kinematics import arc_step
+from vfo_avoid_ros.plant.ground_truth import ClearanceMonitor
 from vfo_avoid_ros.plant.params import DriveParams
 
 LINK_STREAM = 0
@@ -191,6 +191,8 @@ class Mtv3Drive:
         self._r_b = params.wheel_radius / params.wheel_base
         self._buf_r = [0.0] * _CHUNK
         self._buf_l = [0.0] * _CHUNK
+        #: fed the true position after every drive step when set (plant.ground_truth)
+        self.monitor: Optional[ClearanceMonitor] = None
         self.reset()
 
     def reset(self, pose: Optional[Sequence[float]] = None, t: float = 0.0) -> None:
@@ -299,10 +301,21 @@ class Mtv3Drive:
         self.left.run(n, buf_l, dt)
         half_r, r_b = self._half_r, self._r_b
         x, y, th = self._x, self._y, self._theta
-        for j in range(n):
-            d_r = buf_r[j]
-            d_l = buf_l[j]
-            x, y, th = arc_step(x, y, th, half_r * (d_r + d_l), r_b * (d_r - d_l))
+        monitor = self.monitor
+        if monitor is None:
+            for j in range(n):
+                d_r = buf_r[j]
+                d_l = buf_l[j]
+                x, y, th = arc_step(x, y, th, half_r * (d_r + d_l), r_b * (d_r - d_l))
+        else:
+            xs, ys = [0.0] * n, [0.0] * n
+            for j in range(n):
+                d_r = buf_r[j]
+                d_l = buf_l[j]
+                x, y, th = arc_step(x, y, th, half_r * (d_r + d_l), r_b * (d_r - d_l))
+                xs[j] = x
+                ys[j] = y
+            monitor.observe(self._time, dt, xs, ys)
         self._x, self._y, self._theta = x, y, th
 
     def _coast(self, dt: float) -> None:
@@ -311,3 +324,5 @@ class Mtv3Drive:
         self._x, self._y, self._theta = arc_step(
             self._x, self._y, self._theta, self._half_r * (d_r + d_l),
             self._r_b * (d_r - d_l))
+        if self.monitor is not None:
+            self.monitor.observe(self._time, dt, [self._x], [self._y])

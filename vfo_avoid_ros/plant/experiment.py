@@ -5,7 +5,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-
 from vfo_avoid_ros.control.params import ControllerParams, ScenarioParams
 from vfo_avoid_ros.plant.params import DriveParams
 

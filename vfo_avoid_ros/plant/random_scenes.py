@@ -12,7 +12,6 @@ from typing import Optional, Sequence
 
 import numpy as np
 from scipy.spatial import cKDTree
-
 from vfo_avoid_ros.control.params import ControllerParams, ScenarioParams
 from vfo_avoid_ros.control.reference_types import Reference
 from vfo_avoid_ros.control.references import make_reference

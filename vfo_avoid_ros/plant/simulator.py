@@ -13,7 +13,6 @@ from dataclasses import dataclass, field
 from typing import Callable, Dict, List, Optional, Tuple
 
 import numpy as np
-
 from vfo_avoid_ros.control.controller import VfoController
 from vfo_avoid_ros.control.kinematics import integrate_unicycle
 from vfo_avoid_ros.control.references import make_reference
@@ -23,6 +22,7 @@ from vfo_avoid_ros.control.state_row import rows_to_trace
 from vfo_avoid_ros.control.wheels import wheels_to_unicycle
 from vfo_avoid_ros.plant.drive import Mtv3Drive
 from vfo_avoid_ros.plant.experiment import Experiment, obstacle_table
+from vfo_avoid_ros.plant.ground_truth import ClearanceMonitor, TruthSummary
 from vfo_avoid_ros.plant.params import DriveParams
 from vfo_avoid_ros.plant.vision import VisionSensor
 
@@ -35,6 +35,7 @@ class IdealDrive:
         self._pose = tuple(float(v) for v in params.initial_pose)
         self._time = 0.0
         self._omega = (0.0, 0.0)
+        self.monitor: Optional[ClearanceMonitor] = None
 
     def send_command(self, t: float, omega_r: float, omega_l: float) -> float:
         self.advance_to(t)
@@ -46,6 +47,12 @@ class IdealDrive:
         if dt > 0.0:
             u1, u2 = wheels_to_unicycle(*self._omega, self.params.wheel_radius,
                                         self.params.wheel_base)
+            if self.monitor is not None:   # the arc at the drive rate, for the ground truth
+                n = max(1, int(round(dt * self.params.drive_rate)))
+                points = [integrate_unicycle(*self._pose, u1, u2, dt * (j + 1) / n)
+                          for j in range(n)]
+                self.monitor.observe(self._time, dt / n, [q[0] for q in points],
+                                     [q[1] for q in points])
             self._pose = integrate_unicycle(*self._pose, u1, u2, dt)
             self._time = t
 
@@ -59,8 +66,9 @@ class SimResult:
     """Time series of one run (one row per control step) and what happened."""
 
     trace: Dict[str, np.ndarray]
-    true_pose: np.ndarray           # (N, 4): t, x, y, theta of the robot at each step
+    true_pose: np.ndarray           # (N, 4): t, x, y, theta: the true pose each row measured
     obstacles: np.ndarray           # (M, 4)
+    truth: TruthSummary             # true clearance and Delta entries at the drive rate
     issues: List[SceneIssue] = field(default_factory=list)
     saddle_events: List[SaddleEvent] = field(default_factory=list)
     frames_sent: int = 0
@@ -98,6 +106,8 @@ def simulate(experiment: Experiment, duration: Optional[float] = None, ideal: bo
     issues = scene_issues(experiment, controller, T)
     drive = IdealDrive(experiment.drive) if ideal else Mtv3Drive(experiment.drive)
     vision = VisionSensor(experiment.drive)
+    monitor = ClearanceMonitor(controller.obstacles.as_array())
+    drive.monitor = monitor
     rows: List[tuple] = []
     truth: List[tuple] = []
     step = controller.step
@@ -112,13 +122,13 @@ def simulate(experiment: Experiment, duration: Optional[float] = None, ideal: bo
             out = step(m.stamp, m.x, m.y, m.theta, t)
             drive.send_command(t, out.omega_R, out.omega_L)
             rows.append(out.row)
-            truth.append((t,) + true)
+            truth.append((m.stamp,) + m.true)
         if progress is not None and t >= next_report:
             progress(t)
             next_report += 1.0
     link = getattr(drive, 'link', None)
     return SimResult(
         trace=rows_to_trace(rows), true_pose=np.asarray(truth, dtype=float).reshape(-1, 4),
-        obstacles=obstacle_table(experiment.scenario), issues=issues,
+        obstacles=obstacle_table(experiment.scenario), truth=monitor.summary(), issues=issues,
         saddle_events=list(controller.saddle.events),
         frames_sent=getattr(link, 'sent', len(rows)), frames_lost=getattr(link, 'lost', 0))

@@ -10,22 +10,25 @@ from __future__ import annotations
 
 from collections import deque
 import math
-from typing import Deque, List, NamedTuple, Optional, Sequence
+from typing import Deque, List, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
-
 from vfo_avoid_ros.control.angles import wrap as wrap_angle
 from vfo_avoid_ros.plant.drive import random_stream, TIME_EPS, VISION_STREAM
 from vfo_avoid_ros.plant.params import DriveParams
 
 
 class PoseMeasurement(NamedTuple):
-    """A measured pose; ``stamp`` is the capture time, theta in (-pi, pi]."""
+    """A measured pose; ``stamp`` is the capture time, theta in (-pi, pi].
+
+    ``true`` is the true pose it was measured from (ground truth, for the evaluation).
+    """
 
     stamp: float
     x: float
     y: float
     theta: float
+    true: Tuple[float, float, float] = (math.nan, math.nan, math.nan)
 
 
 class VisionSensor:
@@ -89,4 +92,5 @@ class VisionSensor:
         x, y, theta = true_pose
         self._queue.append(PoseMeasurement(
             stamp, float(x + p.pose_noise_xy * n_x), float(y + p.pose_noise_xy * n_y),
-            wrap_angle(float(theta + p.pose_noise_theta * n_theta))))
+            wrap_angle(float(theta + p.pose_noise_theta * n_theta)),
+            (float(x), float(y), float(theta))))
