@@ -7,6 +7,8 @@ from pathlib import Path
 import sys
 from typing import List, Optional
 
+from vfo_avoid_ros.app.outputs import claim_outputs
+
 
 def _progress_bar(total: float, label: str):
     """Return a tqdm bar over simulated seconds and its update callback."""
@@ -32,6 +34,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     from vfo_avoid_ros.plant.simulator import simulate
 
     experiment = load_experiment(args.config)
+    out = Path(args.out)
+    claim_outputs([out / 'summary.json', out / 'figures'], args.overwrite)
     duration = experiment.duration if args.duration is None else args.duration
     bar, update = _progress_bar(duration, 'simulate')
     try:
@@ -43,7 +47,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     extra = {'saddle_events': [vars(e) for e in result.saddle_events],
              'frames_sent': result.frames_sent, 'frames_lost': result.frames_lost,
              'scene_issues': [str(i) for i in result.issues], 'source': 'offline simulator'}
-    summary = write_run(Path(args.out), result.trace, result.obstacles,
+    summary = write_run(out, result.trace, result.obstacles,
                         experiment.controller.omega_wheel_max, Path(args.config).stem, extra,
                         true_pose=result.true_pose, truth=result.truth.as_dict())
     print_table(Path(args.config).stem, summary)
@@ -54,7 +58,10 @@ def cmd_experiment(args: argparse.Namespace) -> int:
     """Run an experiment through the ROS nodes, record it to a bag, analyse it."""
     from vfo_avoid_ros.app.experiment_run import run_experiment
 
-    run_experiment(Path(args.config), Path(args.out), args.duration, args.real_time)
+    out = Path(args.out)
+    claim_outputs([out / 'bag', out / 'summary.json', out / 'figures', out / 'params.yaml'],
+                  args.overwrite)
+    run_experiment(Path(args.config), out, args.duration, args.real_time)
     return 0
 
 
@@ -66,6 +73,7 @@ def cmd_analyse(args: argparse.Namespace) -> int:
     bag = Path(args.bag)
     run = load_run(bag)
     out = Path(args.out) if args.out else bag.parent / (bag.name + '_analysis')
+    claim_outputs([out / 'summary.json', out / 'figures'], args.overwrite)
     omega_max = args.omega_max if args.omega_max is not None else run.omega_max
     extra = {'messages': run.counts, 'source': str(bag),
              'undecodable_messages': run.stats.skipped}
@@ -91,6 +99,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
              for label, r in runs.items()}
     print(format_table(table))
     if args.out:
+        claim_outputs([Path(args.out)], args.overwrite)
         first = next(iter(runs.values()))
         compare_figures({k: r.trace for k, r in runs.items()}, first.obstacles, Path(args.out))
         print(f'wrote figures to {args.out}')
@@ -124,6 +133,7 @@ def cmd_recover(args: argparse.Namespace) -> int:
     """Rebuild a valid bag from one left by a crash (SIGKILL, power loss)."""
     from vfo_avoid_ros.bag.recover import recover_bag
 
+    claim_outputs([Path(args.out)], args.overwrite)
     report = recover_bag(Path(args.path), Path(args.out))
     print(report.summary())
     return 0
@@ -137,6 +147,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('config', help='experiment parameter file (config/experimentN.yaml)')
     p.add_argument('--out', required=True, help='output folder')
     p.add_argument('--duration', type=float, help="simulated seconds (default: the file's)")
+    p.add_argument('--overwrite', action='store_true',
+                   help='replace results already in the output folder')
     p.set_defaults(func=cmd_simulate)
     p = sub.add_parser('experiment', help='run an experiment file through the ROS nodes, '
                        'record a bag, write summary.json and figures')
@@ -145,15 +157,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--duration', type=float, help="seconds to run (default: the file's)")
     p.add_argument('--real-time', action='store_true',
                    help='wall-clock time instead of lockstep simulated time')
+    p.add_argument('--overwrite', action='store_true',
+                   help='replace results already in the output folder')
     p.set_defaults(func=cmd_experiment)
     p = sub.add_parser('analyse', aliases=['analyze'], help='metrics and figures of a bag')
     p.add_argument('bag', help='rosbag2 folder (or .mcap file)')
     p.add_argument('--out', help='output folder (default: BAG_analysis beside the bag)')
     p.add_argument('--omega-max', type=float, help='wheel limit for the figures [rad/s]')
+    p.add_argument('--overwrite', action='store_true',
+                   help='replace results already in the output folder')
     p.set_defaults(func=cmd_analyse)
     p = sub.add_parser('compare', help='overlay several bags with a metrics table')
     p.add_argument('bags', nargs='+')
     p.add_argument('--out', help='folder for the overlay figures')
+    p.add_argument('--overwrite', action='store_true',
+                   help='replace results already in the output folder')
     p.set_defaults(func=cmd_compare)
     p = sub.add_parser('replay', help='publish a bag with its recorded timing')
     p.add_argument('bag', help='rosbag2 folder (or .mcap file)')
@@ -167,6 +185,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser('recover', help='make a valid bag of what a crash left')
     p.add_argument('path', help='bag folder or .mcap file left by a crash')
     p.add_argument('--out', required=True, help='folder of the recovered bag')
+    p.add_argument('--overwrite', action='store_true',
+                   help='replace results already in the output folder')
     p.set_defaults(func=cmd_recover)
     return parser
 
@@ -175,7 +195,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return int(args.func(args) or 0)
-    except (ValueError, FileNotFoundError) as err:
+    except (ValueError, FileNotFoundError, FileExistsError) as err:
         print(f'vfo_avoid: error: {err}', file=sys.stderr)
         return 2
 

@@ -46,7 +46,8 @@ def run_experiment(config: Path, out: Path, duration: Optional[float] = None,
     T = experiment.duration if duration is None else float(duration)
     bag = out / 'bag'
     if bag.exists():
-        shutil.rmtree(bag)
+        raise FileExistsError(f'{bag} exists: a recorded run is not replaced here '
+                              '(vfo_avoid experiment --overwrite removes it first)')
     out.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(config, out / 'params.yaml')  # what `replay --rerun-controller` reuses
     bar = tqdm(total=round(T), unit='s', desc=config.stem, leave=False,
