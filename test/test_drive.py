@@ -23,6 +23,8 @@ from vfo_avoid_ros.plant.vision import VisionSensor
 
 P = DriveParams()
 NO_LOSS = replace(P, frame_loss=0.0)
+#: held commands for seconds: the watchdog off
+HELD = replace(NO_LOSS, command_timeout=0.0)
 TS = 1.0 / P.drive_rate
 W_MAX = P.motor_gain * P.voltage_max
 
@@ -201,7 +203,7 @@ def test_command_acts_at_first_sample_after_delay():
 
 
 def test_constant_command_pose_matches_analytic_arc():
-    drive = Mtv3Drive(replace(NO_LOSS, initial_pose=(0.3, -0.2, 2.0)))
+    drive = Mtv3Drive(replace(HELD, initial_pose=(0.3, -0.2, 2.0)))
     w_r, w_l = 12.0, 7.0
     drive.send_command(0.0, w_r, w_l)
     drive.advance_to(2.0)                      # wheels settled to the setpoint
@@ -374,3 +376,31 @@ def test_vision_determinism_and_stream_separation():
     link_draws = random_stream(21, LINK_STREAM).random(4)
     vision_draws = VisionSensor(params)._rng.random(4)
     assert not np.allclose(link_draws, vision_draws)
+
+
+def test_watchdog_zeroes_the_setpoints_when_the_link_goes_silent():
+    drive = Mtv3Drive(NO_LOSS)
+    drive.send_command(0.0, 10.0, -6.0)           # delivered at the 22 ms delay
+    arrival = P.transport_delay
+    deadline = arrival + P.command_timeout
+    drive.advance_to(deadline - 2 * TS)
+    assert drive.setpoint == (10.0, -6.0) and drive.watchdog_stops == 0
+    drive.advance_to(deadline + 2 * TS)           # the first PI sample after the timeout
+    assert drive.setpoint == (0.0, 0.0) and drive.watchdog_stops == 1
+    drive.advance_to(deadline + 0.3)              # the PI loops bring the wheels to rest
+    assert drive.wheel_speeds == pytest.approx((0.0, 0.0), abs=1e-3)
+    drive.advance_to(deadline + 1.0)
+    assert drive.watchdog_stops == 1              # zero setpoints are not stopped again
+
+
+def test_watchdog_keeps_a_fed_drive_running_and_can_be_switched_off():
+    fed = Mtv3Drive(NO_LOSS)
+    for k in range(60):                            # a command every 0.1 s for 6 s
+        fed.advance_to(0.1 * k)
+        fed.send_command(0.1 * k, 5.0, 5.0)
+    fed.advance_to(6.0)
+    assert fed.watchdog_stops == 0 and fed.setpoint == (5.0, 5.0)
+    off = Mtv3Drive(HELD)
+    off.send_command(0.0, 5.0, 5.0)
+    off.advance_to(10.0)
+    assert off.setpoint == (5.0, 5.0) and off.watchdog_stops == 0

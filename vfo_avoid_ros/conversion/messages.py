@@ -9,11 +9,11 @@ nanoseconds where precision matters (wall-clock stamps are ~1.7e9 s).
 from __future__ import annotations
 
 import math
-from typing import Optional, Sequence, Tuple
+from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
 
 from builtin_interfaces.msg import Time
-from geometry_msgs.msg import PoseStamped, Quaternion
-from nav_msgs.msg import Path
+from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, Quaternion, TwistStamped
+from nav_msgs.msg import Odometry, Path
 import numpy as np
 from std_msgs.msg import ColorRGBA, Float64MultiArray, MultiArrayDimension
 from vfo_avoid_ros.control import angles
@@ -27,6 +27,8 @@ OBSTACLE_DIMS = ('obstacles', 'fields')
 OBSTACLE_FIELDS = ('x', 'y', 'r', 'R')
 #: separator of the field names in the controller_state layout label
 LABEL_SEPARATOR = ','
+#: fields of ground_truth_state (the emulator's drive-rate truth so far)
+TRUTH_FIELDS = ('t', 'min_clearance', 'delta_entries', 'delta_steps', 'drive_steps')
 #: a quaternion whose norm is farther from 1 than this is refused
 QUATERNION_TOLERANCE = 0.1
 
@@ -237,35 +239,122 @@ def wheels_from_msg(msg: Float64MultiArray) -> Tuple[float, float]:
     return float(data[0]), float(data[1])
 
 
-def state_msg(row: Sequence[float]) -> Float64MultiArray:
-    """controller_state: one row of STATE_FIELDS; the layout label lists the names."""
-    if len(row) != len(STATE_FIELDS):
-        raise ValueError(f'state row needs {len(STATE_FIELDS)} values, got {len(row)}')
+def labelled_msg(fields: Sequence[str], row: Sequence[float]) -> Float64MultiArray:
+    """Return a labelled row: one value per field, the layout label lists the names."""
+    if len(row) != len(fields):
+        raise ValueError(f'row needs {len(fields)} values, got {len(row)}')
     msg = Float64MultiArray()
-    n = len(STATE_FIELDS)
-    msg.layout.dim = [MultiArrayDimension(label=LABEL_SEPARATOR.join(STATE_FIELDS),
-                                          size=n, stride=n)]
+    n = len(fields)
+    msg.layout.dim = [MultiArrayDimension(label=LABEL_SEPARATOR.join(fields), size=n,
+                                          stride=n)]
     msg.data = [float(v) for v in row]
     return msg
 
 
-def state_labels(msg: Float64MultiArray) -> Tuple[str, ...]:
-    """Return the field names of a controller_state message (STATE_FIELDS if unlabelled)."""
+def labels_of(msg: Float64MultiArray, default: Sequence[str]) -> Tuple[str, ...]:
+    """Return the field names of a labelled row (``default`` if unlabelled)."""
     if msg.layout.dim and msg.layout.dim[0].label:
         return tuple(msg.layout.dim[0].label.split(LABEL_SEPARATOR))
-    return STATE_FIELDS
+    return tuple(default)
+
+
+def labelled_from_msg(msg: Float64MultiArray, fields: Sequence[str]) -> Tuple[float, ...]:
+    """Return a labelled row in ``fields`` order, whatever order its labels give (NaN: absent)."""
+    labels = labels_of(msg, fields)
+    data = _array_data(msg)
+    if len(labels) != data.size:
+        raise InvalidMessageError(f'{data.size} values for {len(labels)} labels')
+    index = {name: i for i, name in enumerate(labels)}
+    return tuple(float(data[index[name]]) if name in index else math.nan for name in fields)
+
+
+def state_msg(row: Sequence[float]) -> Float64MultiArray:
+    """Return controller_state: one row of STATE_FIELDS, labelled."""
+    return labelled_msg(STATE_FIELDS, row)
+
+
+def state_labels(msg: Float64MultiArray) -> Tuple[str, ...]:
+    """Return the field names of a controller_state message (STATE_FIELDS if unlabelled)."""
+    return labels_of(msg, STATE_FIELDS)
 
 
 def state_from_msg(msg: Float64MultiArray) -> Tuple[float, ...]:
     """Return a controller_state row in STATE_FIELDS order, whatever order the labels give."""
-    labels = state_labels(msg)
-    data = _array_data(msg)
-    if len(labels) != data.size:
-        raise InvalidMessageError(f'controller_state has {data.size} values for '
-                                  f'{len(labels)} labels')
-    index = {name: i for i, name in enumerate(labels)}
-    return tuple(float(data[index[name]]) if name in index else math.nan
-                 for name in STATE_FIELDS)
+    return labelled_from_msg(msg, STATE_FIELDS)
+
+
+def truth_state_msg(t_ns: int, summary: Mapping[str, Any]) -> Float64MultiArray:
+    """Return ground_truth_state: the drive-rate truth so far (``TruthSummary.as_dict``)."""
+    clearance = summary.get('min_clearance_m')
+    return labelled_msg(TRUTH_FIELDS, (
+        t_ns * 1e-9, math.inf if clearance is None else clearance,
+        summary.get('delta_entries', 0), summary.get('delta_steps', 0),
+        summary.get('drive_steps', 0)))
+
+
+def truth_state_from_msg(msg: Float64MultiArray) -> Dict[str, Any]:
+    """Return the drive-rate truth of a ground_truth_state message, as_dict-shaped."""
+    t, clearance, entries, steps, drive_steps = labelled_from_msg(msg, TRUTH_FIELDS)
+    return {'t': t, 'min_clearance_m': clearance if math.isfinite(clearance) else None,
+            'delta_entries': int(entries), 'delta_steps': int(steps),
+            'drive_steps': int(drive_steps)}
+
+
+# -- odometry and velocity commands -----------------------------------------------------
+def odometry_msg(ns: int, x: float, y: float, theta: float, v: float, w: float,
+                 frame_id: str, child_frame_id: str) -> Odometry:
+    """Build a planar nav_msgs/Odometry: pose in ``frame_id``, twist in ``child_frame_id``."""
+    msg = Odometry()
+    msg.header.stamp = time_msg(ns)
+    msg.header.frame_id = frame_id
+    msg.child_frame_id = child_frame_id
+    msg.pose.pose.position.x = float(x)
+    msg.pose.pose.position.y = float(y)
+    msg.pose.pose.orientation = quaternion_from_yaw(theta)
+    msg.twist.twist.linear.x = float(v)
+    msg.twist.twist.angular.z = float(w)
+    return msg
+
+
+def _planar_pose(pose: Any, stamp: Time) -> Tuple[float, float, float, float]:
+    """(stamp [s], x, y, yaw) of a geometry_msgs/Pose, checked."""
+    p = pose.position
+    if not (math.isfinite(p.x) and math.isfinite(p.y) and math.isfinite(p.z)):
+        raise InvalidMessageError('position contains NaN or inf')
+    reason = _check_quaternion(pose.orientation)
+    if reason:
+        raise InvalidMessageError(reason)
+    return stamp_seconds(stamp), float(p.x), float(p.y), yaw_from_quaternion(pose.orientation)
+
+
+def pose_from_odometry(msg: Odometry) -> Tuple[float, float, float, float]:
+    """(stamp [s], x, y, yaw) of a nav_msgs/Odometry; InvalidMessageError if unusable."""
+    return _planar_pose(msg.pose.pose, msg.header.stamp)
+
+
+def pose_from_covariance_msg(msg: PoseWithCovarianceStamped) -> Tuple[float, float, float,
+                                                                     float]:
+    """(stamp [s], x, y, yaw) of a PoseWithCovarianceStamped; InvalidMessageError if unusable."""
+    return _planar_pose(msg.pose.pose, msg.header.stamp)
+
+
+def twist_msg(ns: int, v: float, w: float, frame_id: str) -> TwistStamped:
+    """Build a TwistStamped (v along x, w about z), as diff_drive_controller takes it."""
+    msg = TwistStamped()
+    msg.header.stamp = time_msg(ns)
+    msg.header.frame_id = frame_id
+    msg.twist.linear.x = float(v)
+    msg.twist.angular.z = float(w)
+    return msg
+
+
+def twist_from_msg(msg: TwistStamped) -> Tuple[int, float, float]:
+    """(stamp [ns], v, w) of a TwistStamped; InvalidMessageError if not finite or not planar."""
+    lin, ang = msg.twist.linear, msg.twist.angular
+    values = (lin.x, lin.y, lin.z, ang.x, ang.y, ang.z)
+    if not all(math.isfinite(v) for v in values):
+        raise InvalidMessageError('cmd_vel contains NaN or inf')
+    return stamp_ns(msg.header.stamp), float(lin.x), float(ang.z)
 
 
 # -- markers ----------------------------------------------------------------------------

@@ -44,7 +44,8 @@ class ControllerNodeParams:
 class EmulatorNodeParams:
     """Parameters of the emulator node that are not drive parameters."""
 
-    frame_id: str = param('map', 'frame of the published pose')
+    frame_id: str = param('map', 'frame of the published pose, odom and ground_truth')
+    child_frame_id: str = param('base_link', 'child frame of odom and ground_truth')
     clock_mode: str = param(
         'system', "'system': node clock; 'paced': own /clock at real_time_factor; "
         "'lockstep': own /clock, advanced when the command for the last pose arrived",

@@ -12,6 +12,10 @@ from typing import Dict
 #: relative topic name -> message type (``pkg/msg/Name``)
 PACKAGE_TOPICS: Dict[str, str] = {
     'pose': 'geometry_msgs/msg/PoseStamped',
+    'odom': 'nav_msgs/msg/Odometry',
+    'ground_truth': 'nav_msgs/msg/Odometry',
+    'ground_truth_state': 'std_msgs/msg/Float64MultiArray',
+    'cmd_vel': 'geometry_msgs/msg/TwistStamped',
     'reference': 'nav_msgs/msg/Path',
     'obstacles': 'std_msgs/msg/Float64MultiArray',
     'wheel_velocities': 'std_msgs/msg/Float64MultiArray',
@@ -19,6 +23,7 @@ PACKAGE_TOPICS: Dict[str, str] = {
     'joint_states': 'sensor_msgs/msg/JointState',
     'obstacle_markers': 'visualization_msgs/msg/MarkerArray',
     '/clock': 'rosgraph_msgs/msg/Clock',
+    '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray',
 }
 #: published once with transient-local durability (late subscribers get them)
 LATCHED_TOPICS = frozenset({'reference', 'obstacles', 'obstacle_markers'})

@@ -1,10 +1,26 @@
 """``drive_emulator`` executable, node ``mtv3_emulator``: the MTV3 robot and its camera.
 
 Runs plant.drive.Mtv3Drive (radio link with delay and frame loss, 512 Hz PI wheel loops,
-DC motors, unicycle pose) and plant.vision.VisionSensor. Subscribes ``wheel_velocities``
-(std_msgs/Float64MultiArray [omega_R, omega_L] rad/s; other lengths and NaN/inf are
-refused); publishes ``pose`` (geometry_msgs/PoseStamped, stamp = capture time) at the
-vision rate and ``joint_states`` (sensor_msgs/JointState of the two wheels).
+DC motors, unicycle pose, the command watchdog ``command_timeout``) and
+plant.vision.VisionSensor, as a standard diff-drive robot would appear on ROS:
+
+Subscribes, whichever arrives:
+  ``wheel_velocities`` std_msgs/Float64MultiArray [omega_R, omega_L] rad/s (what
+                       ros2_control's JointGroupVelocityController takes; other lengths
+                       and NaN/inf are refused);
+  ``cmd_vel``          geometry_msgs/TwistStamped (v = linear.x, w = angular.z, as
+                       diff_drive_controller takes it; a stamp older than command_timeout
+                       is ignored, as diff_drive_controller does).
+  ``obstacles``        the scene, for the ground truth.
+Publishes:
+  ``pose``             geometry_msgs/PoseStamped, the camera's measurement (stamp = capture
+                       time) at the vision rate, with its noise, latency and drops;
+  ``odom``             nav_msgs/Odometry, the same measurement with the wheel twist
+                       (child frame ``child_frame_id``);
+  ``joint_states``     sensor_msgs/JointState of the two wheels;
+  ``ground_truth``     nav_msgs/Odometry, the true pose at every vision event;
+  ``ground_truth_state`` the drive-rate truth so far (true minimum clearance, Delta
+                       entries and steps: conversion.messages.TRUTH_FIELDS).
 
 ``clock_mode``:
 
@@ -19,9 +35,9 @@ vision rate and ``joint_states`` (sensor_msgs/JointState of the two wheels).
              plant.simulator.simulate: the runs are deterministic and the same.
 
 Parameters: every DriveParams field (link and camera fault rates live, the rest fixed at
-start-up), ``frame_id``, ``clock_mode``, ``real_time_factor``, ``publish_clock``,
-``lockstep_timeout`` and the fault ``pose_freeze`` (republish the last pose, stamp
-included, instead of new ones).
+start-up), ``frame_id``, ``child_frame_id``, ``clock_mode``, ``real_time_factor``,
+``publish_clock``, ``lockstep_timeout`` and the fault ``pose_freeze`` (republish the last
+pose, stamp included, instead of new ones).
 """
 
 from __future__ import annotations
@@ -29,24 +45,34 @@ from __future__ import annotations
 from dataclasses import fields
 from typing import Any, List, Optional
 
-from geometry_msgs.msg import PoseStamped
+from geometry_msgs.msg import PoseStamped, TwistStamped
+from nav_msgs.msg import Odometry
+import numpy as np
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
+from vfo_avoid_ros.control.wheels import unicycle_to_wheels, wheels_to_unicycle
 from vfo_avoid_ros.conversion.messages import (
     InvalidMessageError,
+    obstacles_from_msg,
+    odometry_msg,
     pose_msg,
     seconds_to_ns,
+    stamp_ns,
     time_msg,
+    truth_state_msg,
+    twist_from_msg,
     wheels_from_msg,
+    yaw_from_quaternion,
 )
 from vfo_avoid_ros.conversion.node_params import EMULATOR_NODE, EmulatorNodeParams
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.params import ParameterSet
 from vfo_avoid_ros.nodes.runtime import run_node
 from vfo_avoid_ros.plant.drive import Mtv3Drive
+from vfo_avoid_ros.plant.ground_truth import ClearanceMonitor
 from vfo_avoid_ros.plant.params import DriveParams
 from vfo_avoid_ros.plant.vision import VisionSensor
 
@@ -88,12 +114,22 @@ class EmulatorNode(Node):
         self._awaiting = 0
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._pose_pub = self.create_publisher(PoseStamped, 'pose', qos.RELIABLE)
+        self._odom_pub = self.create_publisher(Odometry, 'odom', qos.RELIABLE)
         self._joints_pub = self.create_publisher(JointState, 'joint_states', qos.RELIABLE)
+        self._truth_pub = self.create_publisher(Odometry, 'ground_truth', qos.RELIABLE)
+        self._truth_state_pub = self.create_publisher(Float64MultiArray, 'ground_truth_state',
+                                                      qos.RELIABLE)
+        self._obstacles = np.zeros((0, 4))
+        self.create_subscription(Float64MultiArray, 'obstacles', self._on_obstacles,
+                                 qos.LATCHED)
         self._clock_pub = None
         if self.mode != 'system' and self.node_params.value.publish_clock:
             self._clock_pub = self.create_publisher(ClockMsg, '/clock', qos.CLOCK)
         self._wheels_sub = self.create_subscription(
             Float64MultiArray, 'wheel_velocities', self._on_wheels, qos.RELIABLE,
+            qos_overriding_options=qos.overridable())
+        self._twist_sub = self.create_subscription(
+            TwistStamped, 'cmd_vel', self._on_twist, qos.RELIABLE,
             qos_overriding_options=qos.overridable())
         period = 1.0 / self.params.value.vision_rate
         if self.mode == 'system':
@@ -130,9 +166,12 @@ class EmulatorNode(Node):
         """Start a new drive and camera at time 0 = ``epoch_ns``."""
         p = self.params.value
         self._epoch_ns = int(epoch_ns)
+        monitor = self.drive.monitor if self.drive is not None else None
         self.drive = Mtv3Drive(p)
         if pose is not None:
             self.drive.reset(pose=pose)
+        # the truth spans restarts of the drive (a clock jump keeps what was seen)
+        self.drive.monitor = monitor or ClearanceMonitor(self._obstacles)
         self.vision = VisionSensor(p)
 
     # -- parameters ---------------------------------------------------------------------
@@ -165,14 +204,23 @@ class EmulatorNode(Node):
             self._clock_pub.publish(ClockMsg(clock=time_msg(ns)))
         released = vision.poll(t, drive.pose)
         self._publish_joints(ns)
-        frame_id = self.node_params.value.frame_id
+        names = self.node_params.value
+        v, w = wheels_to_unicycle(*drive.wheel_speeds, self.params.value.wheel_radius,
+                                  self.params.value.wheel_base)
+        self._truth_pub.publish(odometry_msg(ns, *drive.pose, v, w, names.frame_id,
+                                             names.child_frame_id))
+        self._truth_state_pub.publish(truth_state_msg(ns, drive.monitor.summary().as_dict()))
         for m in released:
             msg = self._last_pose
-            if msg is None or not self.node_params.value.pose_freeze:
+            if msg is None or not names.pose_freeze:
                 msg = pose_msg(self._epoch_ns + seconds_to_ns(m.stamp), m.x, m.y, m.theta,
-                               frame_id)
+                               names.frame_id)
                 self._last_pose = msg
             self._pose_pub.publish(msg)
+            yaw = yaw_from_quaternion(msg.pose.orientation)
+            p = msg.pose.position
+            self._odom_pub.publish(odometry_msg(stamp_ns(msg.header.stamp), p.x, p.y, yaw, v,
+                                                w, names.frame_id, names.child_frame_id))
             self.poses_published += 1
         return len(released)
 
@@ -190,14 +238,55 @@ class EmulatorNode(Node):
         try:
             omega_r, omega_l = wheels_from_msg(msg)
         except InvalidMessageError as err:
-            self.commands_refused += 1
-            self.get_logger().warning(f'wheel_velocities refused: {err}',
-                                      throttle_duration_sec=THROTTLE)
+            self._refuse('wheel_velocities', str(err))
         else:
-            if self.drive is not None:
-                t = max(self._command_time(), self.drive.time)
-                self.drive.advance_to(t)
-                self.drive.send_command(t, omega_r, omega_l)
+            self._command(omega_r, omega_l)
+        self._answered()
+
+    def _on_twist(self, msg: TwistStamped) -> None:
+        self.commands_received += 1
+        try:
+            stamp, v, w = twist_from_msg(msg)
+        except InvalidMessageError as err:
+            self._refuse('cmd_vel', str(err))
+        else:
+            timeout = self.params.value.command_timeout
+            age = self._now_ns() - stamp
+            if timeout > 0.0 and age > seconds_to_ns(timeout):
+                self._refuse('cmd_vel', f'stamp {age * 1e-9:.3f} s old (command_timeout '
+                                        f'{timeout:g} s)')
+            else:
+                p = self.params.value
+                self._command(*unicycle_to_wheels(w, v, p.wheel_radius, p.wheel_base))
+        self._answered()
+
+    def _on_obstacles(self, msg: Float64MultiArray) -> None:
+        try:
+            self._obstacles = obstacles_from_msg(msg)
+        except InvalidMessageError as err:
+            self.get_logger().warning(f'obstacles refused: {err}',
+                                      throttle_duration_sec=THROTTLE)
+            return
+        if self.drive is not None:
+            self.drive.monitor.set_obstacles(self._obstacles)
+
+    def _refuse(self, topic: str, reason: str) -> None:
+        self.commands_refused += 1
+        self.get_logger().warning(f'{topic} refused: {reason}', throttle_duration_sec=THROTTLE)
+
+    def _command(self, omega_r: float, omega_l: float) -> None:
+        if self.drive is not None:
+            t = max(self._command_time(), self.drive.time)
+            self.drive.advance_to(t)
+            self.drive.send_command(t, omega_r, omega_l)
+
+    def _now_ns(self) -> int:
+        """Return the emulator's time now as clock nanoseconds (the stamps' time base)."""
+        if self.drive is None:
+            return self.get_clock().now().nanoseconds
+        return self._epoch_ns + seconds_to_ns(max(self._command_time(), self.drive.time))
+
+    def _answered(self) -> None:
         if self.mode == 'lockstep' and self._awaiting > 0:
             self._awaiting -= 1  # a refused command answers its pose too
             if self._awaiting == 0:
@@ -245,7 +334,11 @@ class EmulatorNode(Node):
     # -- lockstep mode ------------------------------------------------------------------
     def _on_lockstep_startup(self) -> None:
         """Start once someone listens to the pose and someone publishes commands."""
-        if self._pose_pub.get_subscription_count() and self._wheels_sub.get_publisher_count():
+        listens = (self._pose_pub.get_subscription_count()
+                   + self._odom_pub.get_subscription_count())
+        commands = (self._wheels_sub.get_publisher_count()
+                    + self._twist_sub.get_publisher_count())
+        if listens and commands:
             self.destroy_timer(self._startup)
             self._start(0)
             self.get_logger().info('lockstep: controller found, simulated time starts')

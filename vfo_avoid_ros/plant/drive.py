@@ -208,6 +208,8 @@ class Mtv3Drive:
         self._k = 0              # index of the current (or next) drive step
         self._time = float(t)
         self._mid_step = False   # True when step k is sampled and partly integrated
+        self._last_delivery: Optional[float] = None   # time of the last frame delivered
+        self.watchdog_stops = 0  # times the command watchdog zeroed the setpoints
 
     # -- inputs ---------------------------------------------------------------------
     def send_command(self, t: float, omega_r: float, omega_l: float) -> Optional[float]:
@@ -233,7 +235,7 @@ class Mtv3Drive:
         while n_left > 0:
             t_k = self._time
             self._apply_deliveries(t_k)
-            t_d = self.link.next_delivery_time()
+            t_d = min(self.link.next_delivery_time(), self._watchdog_time())
             n = n_left
             if t_d < math.inf:
                 n = min(n, max(1, int(math.ceil((t_d - t_k - TIME_EPS) / ts))))
@@ -293,6 +295,18 @@ class Mtv3Drive:
         if frames:
             self.right.setpoint = frames[-1].omega_r
             self.left.setpoint = frames[-1].omega_l
+            self._last_delivery = frames[-1].arrival
+        elif t >= self._watchdog_time() - TIME_EPS:
+            self.right.setpoint = self.left.setpoint = 0.0   # the link went silent
+            self.watchdog_stops += 1
+
+    def _watchdog_time(self) -> float:
+        """Return when the watchdog zeroes the setpoints (inf: never, or already zero)."""
+        timeout = self.params.command_timeout
+        if (timeout <= 0.0 or self._last_delivery is None
+                or (self.right.setpoint == 0.0 and self.left.setpoint == 0.0)):
+            return math.inf
+        return self._last_delivery + timeout
 
     def _run(self, n: int, dt: float) -> None:
         """Run n PI-sampled steps of length dt with constant setpoints, pose included."""

@@ -38,6 +38,10 @@ class DriveParams:
     frame_loss: float = param(
         0.01, 'probability a command frame is lost; the drive keeps its last setpoint '
         '(paper: 99 % delivered)', 0.0, 1.0)
+    command_timeout: float = param(
+        0.5, 'drive watchdog: no command frame delivered for this long brings the wheel '
+        'setpoints to zero (0: off) [s]; [chosen] as diff_drive_controller cmd_vel_timeout',
+        0.0, 3600.0)
     vision_rate: float = param(45.0, 'pose measurement rate [Hz] (paper: 45 Hz)', 1.0, 1e4)
     pose_noise_xy: float = param(0.0, 'pose noise standard deviation, x and y [m]', 0.0, 1.0)
     pose_noise_theta: float = param(0.0, 'pose noise standard deviation, theta [rad]',
