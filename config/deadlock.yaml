@@ -21,7 +21,6 @@ vfo_controller:
     control_rate: 45.0
     freeze_mode: jump
     advance_out_of_d: true
-    pose_timeout: 0.5
 mtv3_emulator:
   ros__parameters:
     wheel_radius: 0.026

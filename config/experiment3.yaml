@@ -19,7 +19,6 @@ vfo_controller:
     wheel_base: 0.066
     control_rate: 45.0
     freeze_mode: jump
-    pose_timeout: 0.5
 mtv3_emulator:
   ros__parameters:
     wheel_radius: 0.026

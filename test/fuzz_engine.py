@@ -367,9 +367,10 @@ class ControllerFuzzer:
             self.publish_latched(self.obs_pub, 'obstacles', obstacles_message(item))
         else:
             self.set_parameter(item.name, item.value)
-        if self.commands > self.expected:
-            self.bad.append(f'{self.commands - self.expected} commands without a pose')
-            self.expected = self.commands
+        answers = self._answers()
+        if answers > self.expected:
+            self.bad.append(f'{answers - self.expected} commands without a pose')
+            self.expected = answers
 
     def run(self, items: Sequence[FuzzInput]) -> List[str]:
         """Apply the inputs in order; the new findings."""
@@ -382,8 +383,13 @@ class ControllerFuzzer:
         """Publish a pose and wait for its one command."""
         self.expected += 1
         self.pose_pub.publish(msg)
-        if not self._spin_until(lambda: self.commands >= self.expected, 'the answer to a pose'):
-            self.expected = self.commands
+        if not self._spin_until(lambda: self._answers() >= self.expected
+                                and self.commands >= self.node.steps, 'the answer to a pose'):
+            self.expected = self._answers()
+
+    def _answers(self) -> int:
+        """Return the commands the node sent in answer to poses (not its stale watchdog)."""
+        return self.node.steps - self.node.watchdog_steps
 
     def publish_latched(self, publisher: Any, topic: str, msg: Any) -> None:
         """Publish a reference or obstacle list and wait until it was applied or refused."""

@@ -56,6 +56,8 @@ class Rig:
     def __init__(self, h: Harness, **params) -> None:
         self.h = h
         params.setdefault('trigger', 'pose')
+        # the poses of these tests are stamped when sent: a loaded machine may age them
+        params.setdefault('pose_timeout', 0.5)
         self.node = h.add(ControllerNode, **params)
         self.wheels = h.collect(Float64MultiArray, 'wheel_velocities')
         self.states = h.collect(Float64MultiArray, 'controller_state')
@@ -316,7 +318,7 @@ def test_k1_set_through_the_parameter_service(h):
 
 
 @pytest.mark.parametrize('name, value', [('k1', -2), ('k1', -2.0), ('k1', 'fast'),
-                                         ('trigger', 'sometimes'), ('pose_timeout', 0.0)])
+                                         ('trigger', 'sometimes'), ('pose_timeout', -1.0)])
 def test_invalid_start_up_parameters_raise(ros_context, name, value):
     with pytest.raises(ValueError, match=name):
         ControllerNode(context=ros_context, namespace='/bad',

@@ -70,24 +70,32 @@ def test_lockstep_graph_in_a_namespace_with_an_extra_node(ros_context):
                            offline.trace['u1'])  # k1 = 3 changed the law
 
 
-def test_wheel_velocities_at_45_hz_in_real_time(ros_context):
-    """Controller (timer mode) and emulator (system clock): 45 +- 0.5 Hz over 10 s."""
+def test_every_pose_is_answered_in_real_time(ros_context):
+    """Controller ('pose' trigger) and emulator on the system clock: one command per pose.
+
+    The rate itself is a benchmark (benchmarks/ros.py); here the behaviour: over 3 s of
+    wall clock every pose the emulator published got its command, and they moved the robot.
+    """
     h = Harness(ros_context)
     try:
         doc = yaml.safe_load(CONFIG.read_text())
-        for cls, name in ((ScenarioNode, 'scenario'), (ControllerNode, 'vfo_controller'),
-                          (EmulatorNode, 'mtv3_emulator')):
-            h.add_node(cls(context=ros_context, namespace=h.namespace,
-                           parameter_overrides=parameter_overrides(section(doc, name))))
-        arrivals = []
-        h.collect(Float64MultiArray, 'wheel_velocities',
-                  callback=lambda _msg: arrivals.append(time.monotonic()))
-        h.spin_until(lambda: len(arrivals) >= 10, what='first commands')
-        start = arrivals[-1]
-        h.spin_until(lambda: arrivals[-1] > start + 10.0, timeout=15.0, what='10 s')
-        window = [t for t in arrivals if start < t <= start + 10.0]
-        rate = len(window) / 10.0
-        print(f'wheel_velocities: {rate:.2f} Hz over 10 s')
-        assert 44.5 <= rate <= 45.5
+        made = {name: h.add_node(cls(context=ros_context, namespace=h.namespace,
+                                     parameter_overrides=parameter_overrides(
+                                         section(doc, name))))
+                for cls, name in ((ScenarioNode, 'scenario'),
+                                  (ControllerNode, 'vfo_controller'),
+                                  (EmulatorNode, 'mtv3_emulator'))}
+        emulator, controller = made['mtv3_emulator'], made['vfo_controller']
+        commands = h.collect(Float64MultiArray, 'wheel_velocities')
+        h.spin_until(lambda: controller.ready and emulator.poses_published >= 5,
+                     what='first poses')
+        start = time.monotonic()
+        h.spin_until(lambda: time.monotonic() > start + 3.0, timeout=30.0, what='3 s')
+        published = emulator.poses_published
+        h.spin_until(lambda: controller.steps - controller.watchdog_steps >= published
+                     and len(commands) >= published, what='the answers to every pose')
+        assert controller.steps - controller.watchdog_steps == published
+        assert len(commands) >= published
+        assert any(tuple(m.data) != (0.0, 0.0) for m in commands)
     finally:
         h.close()

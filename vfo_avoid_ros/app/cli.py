@@ -84,11 +84,18 @@ def cmd_analyse(args: argparse.Namespace) -> int:
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
-    """Several bags overlaid, with a metrics table."""
+    """Several bags overlaid, with a metrics table; campaign folders as a table of groups."""
     from vfo_avoid_ros.bag.analysis import load_run
+    from vfo_avoid_ros.evaluation.campaign_report import is_campaign_folder
     from vfo_avoid_ros.evaluation.figures import compare_figures
     from vfo_avoid_ros.evaluation.metrics import compute_metrics, format_table
 
+    campaigns = [b for b in args.bags if is_campaign_folder(Path(b))]
+    if campaigns:
+        _compare_campaigns(campaigns, args.out)
+        args.bags = [b for b in args.bags if b not in campaigns]
+        if not args.bags:
+            return 0
     names = [Path(b).name for b in args.bags]
     labels = names if len(set(names)) == len(names) else [
         f'{Path(b).parent.name}/{Path(b).name}' for b in args.bags]
@@ -104,6 +111,38 @@ def cmd_compare(args: argparse.Namespace) -> int:
         compare_figures({k: r.trace for k, r in runs.items()}, first.obstacles, Path(args.out))
         print(f'wrote figures to {args.out}')
     return 0
+
+
+def _compare_campaigns(folders: List[str], out: Optional[str]) -> None:
+    """Print the groups of campaign folders side by side; figures into ``out``."""
+    from vfo_avoid_ros.evaluation.campaign_report import (
+        compare_folders,
+        COMPARE_KEYS,
+        write_figures,
+    )
+    from vfo_avoid_ros.evaluation.metrics import format_table
+
+    table, rows = compare_folders([Path(f) for f in folders])
+    print(format_table(table, COMPARE_KEYS))
+    if out:
+        write_figures(rows, Path(out), table, title='campaigns')
+        print(f'wrote campaign figures to {out}')
+
+
+def cmd_campaign(args: argparse.Namespace) -> int:
+    """Run a campaign file (Monte-Carlo, sweeps, comparisons) into a folder; resumable."""
+    from vfo_avoid_ros.app.campaign_run import run_file, summary_line
+    from vfo_avoid_ros.evaluation.campaign_report import COMPARE_KEYS
+    from vfo_avoid_ros.evaluation.metrics import format_table
+
+    result = run_file(Path(args.file), Path(args.out), args.scenes, args.workers,
+                      args.scheduler, args.overwrite)
+    print(format_table(result.summary['groups'], COMPARE_KEYS))
+    print(summary_line(result))
+    out = Path(args.out)
+    print(f'wrote {out / "results.csv"}, {out / "summary.json"}, {out / "table.md"}, '
+          f'{out / "figures"}' + (f', {out / "seeds"}' if (out / 'seeds').exists() else ''))
+    return 0 if result.complete else 130
 
 
 def cmd_replay(args: argparse.Namespace) -> int:
@@ -167,12 +206,26 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--overwrite', action='store_true',
                    help='replace results already in the output folder')
     p.set_defaults(func=cmd_analyse)
-    p = sub.add_parser('compare', help='overlay several bags with a metrics table')
-    p.add_argument('bags', nargs='+')
+    p = sub.add_parser('compare', help='overlay several bags with a metrics table; campaign '
+                       'folders as a table of their groups')
+    p.add_argument('bags', nargs='+', metavar='BAG_OR_CAMPAIGN',
+                   help='bags (rosbag2 folder or .mcap) and folders of vfo_avoid campaign')
     p.add_argument('--out', help='folder for the overlay figures')
     p.add_argument('--overwrite', action='store_true',
                    help='replace results already in the output folder')
     p.set_defaults(func=cmd_compare)
+    p = sub.add_parser('campaign', help='Monte-Carlo, sweeps and controller comparisons from '
+                       'a campaign file (config/campaigns/), resumable')
+    p.add_argument('file', help='campaign file (config/campaigns/*.yaml)')
+    p.add_argument('--out', required=True, help='output folder (results.csv, summary.json, '
+                   'table.md, figures/, seeds/); the same file into it again resumes')
+    p.add_argument('--scenes', type=int, help="number of scenes (default: the file's)")
+    p.add_argument('--workers', type=int, help='local worker processes (default: every core)')
+    p.add_argument('--scheduler', metavar='ADDRESS',
+                   help='run on a Dask distributed cluster (tcp://host:8786) instead')
+    p.add_argument('--overwrite', action='store_true',
+                   help='replace what the output folder holds instead of resuming or refusing')
+    p.set_defaults(func=cmd_campaign)
     p = sub.add_parser('replay', help='publish a bag with its recorded timing')
     p.add_argument('bag', help='rosbag2 folder (or .mcap file)')
     p.add_argument('--rate', type=float, default=1.0, help='playback speed factor')

@@ -21,13 +21,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
-from typing import Callable, Optional, Tuple
+from typing import Callable, Optional, Tuple, Union
 
 import numpy as np
 from vfo_avoid_ros.control.angles import unwrap_towards
 from vfo_avoid_ros.control.apf import apf_terms, ApfTerms, Obstacles
 from vfo_avoid_ros.control.freeze import ReferenceSchedule, ScheduledSample
-from vfo_avoid_ros.control.params import ControllerParams
+from vfo_avoid_ros.control.params import ControllerParams, effective_pose_timeout
 from vfo_avoid_ros.control.predictor import DelayCompensation
 from vfo_avoid_ros.control.reference_types import Reference, ReferenceSample
 from vfo_avoid_ros.control.saddle import SaddleEscape
@@ -81,18 +81,21 @@ class VfoController:
         self.saddle.enabled = params.saddle_escape
         self._configure_schedule()
         # keep every command that can still act on the oldest pose the law accepts
+        history = max(2.0, effective_pose_timeout(params) + params.expected_delay + 0.5)
         self.delay.configure(params.delay_compensation, params.expected_delay,
-                             params.wheel_radius, params.wheel_base,
-                             max(2.0, params.pose_timeout + params.expected_delay + 0.5))
+                             params.wheel_radius, params.wheel_base, history)
         self.apf_limit.enabled = params.sampled_apf_limit
         self.theta_a_rate.enabled = params.sampled_theta_a_rate
 
-    def set_reference(self, reference: Reference, start_time: float = 0.0) -> None:
+    def set_reference(self, reference: Reference, start_time: float = 0.0,
+                      new_mission: bool = False) -> None:
         """Track a reference whose time 0 is clock time ``start_time``.
 
-        A later call continues the same schedule (see ReferenceSchedule.retarget).
+        A later call continues the same schedule (see ReferenceSchedule.retarget), unless
+        ``new_mission``: then the freezing starts afresh (no pause, nothing held), and the
+        saddle escape and the delay predictor's history are kept (they follow the robot).
         """
-        if self.schedule is None:
+        if self.schedule is None or new_mission:
             self.schedule = ReferenceSchedule(reference, start_time, self.params.freeze_mode)
         else:
             self.schedule.retarget(reference, start_time)
@@ -105,9 +108,14 @@ class VfoController:
             self.schedule.advance.obstacles = (self.obstacles if self.params.advance_out_of_d
                                                else None)
 
-    def set_obstacles(self, obstacles: np.ndarray) -> None:
-        """Replace the obstacle list by an (M, 4) array of rows [x, y, r, R]."""
-        self.obstacles = Obstacles.from_array(obstacles)
+    def set_obstacles(self, obstacles: Union[np.ndarray, Obstacles]) -> None:
+        """Replace the obstacle list: an (M, 4) array of rows [x, y, r, R] or Obstacles.
+
+        State tied to an obstacle (the saddle escape) is dropped when its obstacle is gone.
+        """
+        self.obstacles = (obstacles if isinstance(obstacles, Obstacles)
+                          else Obstacles.from_array(obstacles))
+        self.saddle.keep_only(self.obstacles.x.tolist(), self.obstacles.y.tolist())
         self._configure_schedule()
 
     # -- the step ------------------------------------------------------------------------

@@ -48,6 +48,11 @@ class ReferenceSchedule:
         """Return the reference's own time tau (clock time minus the paused time in ``resume``)."""
         return t - self.start_time - self._paused
 
+    @property
+    def last_time(self) -> Optional[float]:
+        """Return the clock time of the last call (None before the first)."""
+        return self._last_t
+
     def nominal(self, t: float) -> ReferenceSample:
         """Return p_d at clock time t as the user gave it: no freezing, no pause."""
         return self.reference.sample(t - self.start_time)

@@ -34,7 +34,12 @@ class ControllerParams:
     freeze_mode: str = param(
         'jump', 'reference freezing in Gamma (assumption A2): none, jump (the paper) or '
         'resume (the reference clock pauses)', choices=FREEZE_MODES)
-    pose_timeout: float = param(0.5, 'pose older than this stops the robot [s]', 1e-3, 60.0)
+    pose_timeout: float = param(
+        0.0, 'a pose older than this stops the robot [s]; 0: STALE_FRAMES (3) periods of '
+        'pose_rate, so the robot runs blind for a few frames at most', 0.0, 60.0)
+    pose_rate: float = param(
+        45.0, 'rate of the pose source [Hz] (paper: the 45 Hz vision); sets the automatic '
+        'pose_timeout', 0.1, 10000.0)
     goal_tolerance: float = param(
         0.005, 'at the end of a finite reference the robot stops within this distance [m]',
         1e-5, 1.0)
@@ -104,3 +109,12 @@ class ScenarioParams:
             raise ValueError('obstacles needs 4 values per obstacle [x, y, r, R]')
         if self.direction == 0:
             raise ValueError('direction must be +1 or -1')
+
+
+#: poses missed in a row before the robot is stopped (pose_timeout 0: automatic)
+STALE_FRAMES = 3
+
+
+def effective_pose_timeout(p: ControllerParams) -> float:
+    """Return the pose age that stops the robot: pose_timeout, or STALE_FRAMES poses."""
+    return p.pose_timeout if p.pose_timeout > 0.0 else STALE_FRAMES / p.pose_rate

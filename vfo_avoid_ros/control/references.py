@@ -7,6 +7,11 @@ velocity angle + pi. ``direction`` never changes the path, only theta_d and sigm
 Before t = 0 a reference rests at its first point, from t = ``duration`` on at its last
 one (zero derivatives, theta_d and sigma_d held). Analytic ``sample`` calls use ``math``
 on Python floats only, since they run once per control step.
+
+Persistent excitation (u_2d != 0, Definition 1) is checked over the time span a reference
+will really be used: ``check_speed`` samples |p_d'| over a finite horizon, refuses
+(ValueError naming the time and the speed) a reference that stops or has a cusp there,
+and returns a ``SceneIssue`` warning where the speed dips low against its peak.
 """
 
 from __future__ import annotations
@@ -14,13 +19,13 @@ from __future__ import annotations
 from bisect import bisect_right
 from fractions import Fraction
 import math
-from typing import Optional, Sequence, Tuple
+from typing import Callable, Iterator, List, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 from scipy.interpolate import CubicSpline
-
 from vfo_avoid_ros.control.params import ScenarioParams
 from vfo_avoid_ros.control.reference_types import Reference, ReferenceSample
+from vfo_avoid_ros.control.scene import SceneIssue
 
 #: below this speed [m/s] the velocity gives no direction
 TINY_SPEED = 1e-9
@@ -28,6 +33,22 @@ TINY_SPEED = 1e-9
 _PE_TOLERANCE = 1e-6
 #: largest denominator tried when looking for the common period of two frequencies
 _MAX_DENOMINATOR = 1000
+#: a speed dip below this fraction of the peak speed over the horizon is warned about
+LOW_SPEED_FRACTION = 0.1
+#: speed samples per period of the faster axis (the dips are then refined)
+SAMPLES_PER_PERIOD = 100
+#: sampled local minima below this fraction of the peak are refined to the true minimum
+_REFINE_FRACTION = 0.25
+#: golden-section steps of the refinement: the bracket shrinks to float resolution
+_REFINE_STEPS = 80
+#: a cusp: the velocity reverses within this many sample steps around a refined minimum
+_CUSP_STEP = 1e-6
+#: speed samples evaluated at once (bounds the memory of long horizons)
+_CHUNK = 1 << 18
+#: a check needing more speed samples than this is refused (it would take too long)
+_MAX_SPEED_SAMPLES = 20_000_000
+
+Velocity = Callable[[np.ndarray], np.ndarray]
 
 Pair = Tuple[float, float]
 
@@ -111,22 +132,130 @@ def _speed_vanishes(wx: float, px: float, wy: float, py: float, window: float) -
     return bool(np.any(np.abs(np.cos(wy * t_k + py)) < _PE_TOLERANCE))
 
 
+class _SpeedScan(NamedTuple):
+    """|p_d'| over a span: its sampled peak and its refined dips (local minima) below it.
+
+    ``dip_times`` and ``dip_speeds`` hold the refined local minima whose sampled speed is
+    below ``_REFINE_FRACTION`` of the peak, in time order.
+    """
+
+    peak: float
+    dip_times: np.ndarray
+    dip_speeds: np.ndarray
+
+
+def _speeds2(velocity: Velocity, t: np.ndarray) -> np.ndarray:
+    v = velocity(t)
+    return v[:, 0] * v[:, 0] + v[:, 1] * v[:, 1]
+
+
+def _chunks(velocity: Velocity, lo: float, hi: float,
+            n: int) -> Iterator[Tuple[int, np.ndarray, np.ndarray, np.ndarray]]:
+    """Yield (first index, k, t, |p'|^2) of the samples k = 0..n of [lo, hi], a chunk at a time.
+
+    Each chunk also carries the sample just before and just after it (when they exist),
+    so that local minima can be told at the chunk edges.
+    """
+    for i0 in range(0, n + 1, _CHUNK):
+        k = np.arange(max(i0 - 1, 0), min(i0 + _CHUNK + 1, n + 1))
+        t = np.minimum(lo + (hi - lo) * (k / n), hi)
+        yield i0, k, t, _speeds2(velocity, t)
+
+
+def _golden(velocity: Velocity, a: np.ndarray, b: np.ndarray) -> Tuple[np.ndarray, ...]:
+    """Return the times and squared speeds of the minima of |p'|^2 in the brackets [a, b]."""
+    g = 0.5 * (math.sqrt(5.0) - 1.0)
+    c, d = b - g * (b - a), a + g * (b - a)
+    fc, fd = _speeds2(velocity, c), _speeds2(velocity, d)
+    for _ in range(_REFINE_STEPS):
+        left = fc < fd  # the minimum is in [a, d], else in [c, b]
+        a, b = np.where(left, a, c), np.where(left, d, b)
+        kept, f_kept = np.where(left, c, d), np.where(left, fc, fd)
+        new = np.where(left, b - g * (b - a), a + g * (b - a))
+        f_new = _speeds2(velocity, new)
+        c, fc = np.where(left, new, kept), np.where(left, f_new, f_kept)
+        d, fd = np.where(left, kept, new), np.where(left, f_kept, f_new)
+    return np.where(fc < fd, c, d), np.minimum(fc, fd)
+
+
+def _refuse(what: str, t: float, speed: float, turn: float = 0.0) -> ValueError:
+    why = (f'the velocity turns round within {turn:.2g} s there: a cusp' if turn else
+           f'below {TINY_SPEED:g} m/s: the reference stops there')
+    return ValueError(f'{what}the reference speed |u_2d| falls to {speed:.3g} m/s at '
+                      f't = {t:.3f} s ({why}); persistent excitation (Definition 1) needs '
+                      'u_2d != 0')
+
+
+def _scan_speed(velocity: Velocity, lo: float, hi: float, step: float,
+                what: str = '') -> _SpeedScan:
+    """Sample |p'| over [lo, hi] every ``step`` at most and refine its low dips.
+
+    Raise ValueError (prefixed by ``what``) naming the time and the speed where it falls
+    below TINY_SPEED, or where the velocity reverses within a millionth of a step around
+    a dip (a cusp, the speed passing through 0 between floats).
+    """
+    n = max(1, math.ceil((hi - lo) / step - 1e-9))
+    if n > _MAX_SPEED_SAMPLES:
+        raise ValueError(f'{what}checking the speed over [{lo:g}, {hi:g}] s every {step:.3g} s '
+                         f'needs {n} samples (> {_MAX_SPEED_SAMPLES}): shorten the horizon')
+    h = (hi - lo) / n
+    peak2 = 0.0
+    for _, _, t, s2 in _chunks(velocity, lo, hi, n):
+        if s2.min() < TINY_SPEED * TINY_SPEED:
+            i = int(np.argmax(s2 < TINY_SPEED * TINY_SPEED))
+            raise _refuse(what, float(t[i]), math.sqrt(s2[i]))
+        peak2 = max(peak2, float(s2.max()))
+    level2 = _REFINE_FRACTION * _REFINE_FRACTION * peak2
+    times: List[np.ndarray] = []
+    speeds: List[np.ndarray] = []
+    for i0, k, t, s2 in _chunks(velocity, lo, hi, n):
+        inf = np.array([np.inf])
+        left = np.concatenate([inf, s2[:-1]])
+        right = np.concatenate([s2[1:], inf])
+        # strict on the left so that a flat stretch counts once
+        dip = (k >= i0) & (k < i0 + _CHUNK) & (s2 < left) & (s2 <= right) & (s2 < level2)
+        j = np.flatnonzero(dip)
+        if j.size == 0:
+            continue
+        a = t[np.maximum(j - 1, 0)]
+        b = t[np.minimum(j + 1, len(t) - 1)]
+        tm, f = _golden(velocity, a, b)
+        better = s2[j] < f
+        tm, f = np.where(better, t[j], tm), np.where(better, s2[j], f)
+        times.append(tm)
+        speeds.append(np.sqrt(f))
+    dip_times = np.concatenate(times) if times else np.zeros(0)
+    dip_speeds = np.concatenate(speeds) if speeds else np.zeros(0)
+    for tm, vm in zip(dip_times.tolist(), dip_speeds.tolist(), strict=True):
+        if vm < TINY_SPEED:
+            raise _refuse(what, tm, vm)
+        eps = max(_CUSP_STEP * h, 16.0 * np.finfo(float).eps * max(1.0, abs(tm)))
+        if lo <= tm - eps and tm + eps <= hi:
+            va, vb = velocity(np.array([tm - eps, tm + eps]))
+            if float(np.dot(va, vb)) < 0.0:
+                raise _refuse(what, tm, vm, 2.0 * eps)
+    return _SpeedScan(math.sqrt(peak2), dip_times, dip_speeds)
+
+
 class Lissajous(_Analytic):
     """x = cx + ax sin(wx t + px), y = cy + ay sin(wy t + py), the paper's Sec. 5 curve.
 
     Persistent excitation (u_2d != 0 for all t, Definition 1) is checked in the
-    constructor: the speed vanishes only where both cosines vanish together, which is
-    tested exactly at every zero of x' over one common period (or over ``duration`` when
-    the frequency ratio is not a ratio of small integers and the duration is finite).
-    Zero amplitudes or frequencies, and incommensurate frequencies on an endless
-    reference (speed then comes arbitrarily close to 0), raise ValueError.
+    constructor. When the frequency ratio is a ratio of integers <= _MAX_DENOMINATOR the
+    speed vanishes only where both cosines vanish together, which is tested exactly at
+    every zero of x' over one common period (this covers every horizon). Otherwise the
+    speed comes arbitrarily close to 0, but only over an ever longer time: it is checked
+    by ``check_speed`` over [0, min(duration, horizon)], ``horizon`` being the time span
+    the reference will be used over (the run's duration); the reference is refused only
+    when it stops or has a cusp there. Zero amplitudes or frequencies, and incommensurate
+    frequencies with neither a finite duration nor a horizon, raise ValueError.
     """
 
     def __init__(self, center: Sequence[float] = (0.0, 0.0),
                  amplitude: Sequence[float] = (0.6, 0.6),
                  frequency: Sequence[float] = (0.2, 0.4),
                  phase: Sequence[float] = (0.0, 0.0), direction: int = 1,
-                 duration: float = math.inf) -> None:
+                 duration: float = math.inf, horizon: Optional[float] = None) -> None:
         self.center = _pair('center', center)
         self.amplitude = _pair('amplitude', amplitude)
         self.frequency = _pair('frequency', frequency)
@@ -136,25 +265,39 @@ class Lissajous(_Analytic):
         (self._wx, self._wy), (self._px, self._py) = self.frequency, self.phase
         self._axw, self._ayw = ax * self._wx, ay * self._wy
         self._axw2, self._ayw2 = -self._axw * self._wx, -self._ayw * self._wy
-        self._check_excitation(_duration(duration))
+        self._check_excitation(_duration(duration), horizon)
         self._finish_init(duration)
 
-    def _check_excitation(self, duration: float) -> None:
+    def _check_excitation(self, duration: float, horizon: Optional[float]) -> None:
         if self._axw == 0.0 or self._ayw == 0.0:
             raise ValueError('Lissajous: an axis with zero amplitude or frequency makes the '
                              'speed u_2d vanish (persistent excitation, Definition 1)')
+        if horizon is not None and not float(horizon) > 0.0:
+            raise ValueError(f'Lissajous: horizon must be > 0 (inf allowed), got {horizon!r}')
         window = _common_period(self._wx, self._wy)
-        if window is None:
-            if not math.isfinite(duration):
+        if window is not None:
+            if _speed_vanishes(self._wx, self._px, self._wy, self._py, window):
                 raise ValueError(
-                    f'Lissajous: frequencies {self.frequency} are not in a ratio of '
-                    f'integers <= {_MAX_DENOMINATOR}; the speed comes arbitrarily close to '
-                    '0 on an endless reference')
-            window = duration
-        if _speed_vanishes(self._wx, self._px, self._wy, self._py, window):
+                    f'Lissajous: frequencies {self.frequency} with phases {self.phase} give '
+                    'an instant of zero speed (u_2d = 0 breaks persistent excitation)')
+            return
+        span = min(duration, math.inf if horizon is None else float(horizon))
+        if not math.isfinite(span):
             raise ValueError(
-                f'Lissajous: frequencies {self.frequency} with phases {self.phase} give an '
-                'instant of zero speed (u_2d = 0 breaks persistent excitation)')
+                f'Lissajous: frequencies {self.frequency} are not in a ratio of integers <= '
+                f'{_MAX_DENOMINATOR}; the speed comes arbitrarily close to 0 on an endless '
+                'reference: give the horizon it will be used over (horizon=...)')
+        if span > 0.0:
+            _scan_speed(self._velocities, 0.0, span, self._speed_step(), 'Lissajous: ')
+
+    def _velocities(self, t: np.ndarray) -> np.ndarray:
+        """p_d' of the moving curve at many times, shape (N, 2) (no rest at the ends)."""
+        return np.column_stack([self._axw * np.cos(self._wx * t + self._px),
+                                self._ayw * np.cos(self._wy * t + self._py)])
+
+    def _speed_step(self) -> float:
+        """Speed sampling step: SAMPLES_PER_PERIOD samples per period of the faster axis."""
+        return 2.0 * math.pi / (SAMPLES_PER_PERIOD * max(abs(self._wx), abs(self._wy)))
 
     def _eval(self, t: float) -> ReferenceSample:
         ax_, ay_ = self._wx * t + self._px, self._wy * t + self._py
@@ -226,6 +369,14 @@ class Line(_Analytic):
 
     def _eval_positions(self, t: np.ndarray) -> np.ndarray:
         return np.column_stack([self.start[0] + self._vx * t, self.start[1] + self._vy * t])
+
+    def _velocities(self, t: np.ndarray) -> np.ndarray:
+        """p_d' of the moving line at many times, shape (N, 2) (no rest at the end)."""
+        return np.tile([self._vx, self._vy], (len(t), 1))
+
+    def _speed_step(self) -> float:
+        """Speed sampling step: the speed is constant, the two ends suffice."""
+        return math.inf
 
 
 def _validated_samples(t: Sequence[float], x: Sequence[float], y: Sequence[float],
@@ -321,13 +472,27 @@ class SampledReference:
         tc = np.clip(np.asarray(t, dtype=float).ravel(), 0.0, self.duration)
         return self._spline(tc)
 
+    def _velocities(self, t: np.ndarray) -> np.ndarray:
+        """Spline p_d' at many times in [0, duration], shape (N, 2) (no rest at the end)."""
+        return self._spline(np.clip(t, 0.0, self.duration), 1)
 
-def make_reference(params: ScenarioParams) -> Reference:
-    """Build the reference trajectory described by the scenario parameters."""
+    def _speed_step(self) -> float:
+        """Speed sampling step: a quarter of the shortest spline piece."""
+        return 0.25 * float(np.min(np.diff(self._knots + [self.duration])))
+
+
+def make_reference(params: ScenarioParams, horizon: Optional[float] = None) -> Reference:
+    """Build the reference trajectory described by the scenario parameters.
+
+    ``horizon`` [s] is the time span from t = 0 the reference will be used over (the
+    run's duration); it bounds the excitation check of a Lissajous whose frequencies have
+    no common period (see ``Lissajous``). It defaults to ``params.path_horizon``, the span
+    the scenario node publishes. Use ``check_speed`` for later windows and the warnings.
+    """
     kind, dur, sig = params.trajectory, params.duration, params.direction
     if kind == 'lissajous':
         return Lissajous(params.center, params.amplitude, params.frequency, params.phase,
-                         sig, dur)
+                         sig, dur, params.path_horizon if horizon is None else horizon)
     if kind == 'circle':
         return Circle(params.center, params.amplitude[0], params.frequency[0],
                       params.phase[0], sig, dur)
@@ -337,6 +502,69 @@ def make_reference(params: ScenarioParams) -> Reference:
     if kind == 'line':
         return Line(params.center, params.line_heading, params.line_speed, dur, sig)
     raise ValueError(f'unknown trajectory type {kind!r}')
+
+
+def _velocity_of(reference: Reference) -> Velocity:
+    """Bulk p_d' of the moving reference; through ``sample`` for a foreign Reference."""
+    bulk = getattr(reference, '_velocities', None)
+    if bulk is not None:
+        return bulk
+    last = np.nextafter(reference.duration, -math.inf)  # sample(duration) is at rest
+
+    def velocity(t: np.ndarray) -> np.ndarray:
+        rows = [reference.sample(float(ti)) for ti in np.minimum(t, last)]
+        return np.array([(r.dx, r.dy) for r in rows], dtype=float).reshape(-1, 2)
+    return velocity
+
+
+def _listed_times(times: np.ndarray, limit: int = 5) -> str:
+    """'3.20, 9.81 s' or '3.20, 9.81 s, ... (12 in all)': dips are summarised, not flooded."""
+    items = ', '.join(f'{t:.2f}' for t in times[:limit].tolist()) + ' s'
+    return items + (f', ... ({len(times)} in all)' if len(times) > limit else '')
+
+
+def check_speed(reference: Reference, horizon: float, start: float = 0.0,
+                resolution: Optional[float] = None) -> List[SceneIssue]:
+    """Check persistent excitation (u_2d != 0, Definition 1) over [start, start + horizon].
+
+    Only the moving part counts: before t = 0 and from ``duration`` on a reference rests
+    by design. |p_d'| is sampled every ``resolution`` seconds at most (default: 1 /
+    SAMPLES_PER_PERIOD of the period of the faster axis of a Lissajous, a quarter of the
+    shortest piece of a SampledReference, 0.01 s for other references) and every low
+    sampled dip is refined to its true minimum, so a zero between samples is found.
+
+    Raise ValueError naming the time and the speed where the speed falls below
+    TINY_SPEED or the velocity reverses (a cusp): such a reference cannot be tracked.
+    Return a 'low-speed' warning (a SceneIssue; none when the speed stays above
+    LOW_SPEED_FRACTION of its peak over the window) listing where it dips below that.
+    """
+    if not float(horizon) > 0.0:
+        raise ValueError(f'horizon must be > 0, got {horizon!r}')
+    if not math.isfinite(start):
+        raise ValueError(f'start must be finite, got {start!r}')
+    if resolution is not None and not (resolution > 0.0 and math.isfinite(resolution)):
+        raise ValueError(f'resolution must be finite and > 0, got {resolution!r}')
+    lo, hi = max(0.0, float(start)), min(reference.duration, float(start) + horizon)
+    if not math.isfinite(hi):
+        raise ValueError('check_speed needs a finite horizon for an endless reference')
+    if not hi > lo:
+        return []
+    if resolution is None:
+        natural = getattr(reference, '_speed_step', None)
+        resolution = natural() if natural is not None else 0.01
+    scan = _scan_speed(_velocity_of(reference), lo, hi, resolution)
+    low = scan.dip_speeds < LOW_SPEED_FRACTION * scan.peak
+    if not np.any(low):
+        return []
+    times, speeds = scan.dip_times[low], scan.dip_speeds[low]
+    i = int(np.argmin(speeds))
+    return [SceneIssue(
+        'warning', 'low-speed',
+        f'the reference speed |u_2d| dips below {100.0 * LOW_SPEED_FRACTION:g} % of its peak '
+        f'{scan.peak:.3g} m/s over [{lo:.2f}, {hi:.2f}] s at t = {_listed_times(times)};'
+        f' lowest {speeds[i]:.3g} m/s ({100.0 * speeds[i] / scan.peak:.2g} % of the peak) '
+        f'at t = {times[i]:.2f} s: persistent excitation (Definition 1) is weak there, theta_d '
+        'turns fast and tracking may lag')]
 
 
 def sample_times(reference: Reference, horizon: float, resolution: float) -> np.ndarray:

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 import math
-from typing import List, Optional, Tuple
+from typing import List, Optional, Sequence, Tuple
 
 
 @dataclass
@@ -35,6 +35,25 @@ class SaddleEscape:
     events: List[SaddleEvent] = field(default_factory=list)
     _since: Optional[float] = None
     _shift: Optional[Tuple[float, float]] = None
+    _centre: Optional[Tuple[float, float]] = None   # obstacle the state belongs to
+
+    def reset(self) -> None:
+        """Forget the detection and the shift."""
+        self._since = None
+        self._shift = None
+        self._centre = None
+
+    def keep_only(self, centres_x: Sequence[float], centres_y: Sequence[float]) -> None:
+        """Drop the state when its obstacle is not among the given centres any more.
+
+        The state follows the obstacle, not its index: a new list that still holds the
+        obstacle (wherever in the list) keeps it.
+        """
+        if self._centre is None:
+            return
+        cx, cy = self._centre
+        if not any(x == cx and y == cy for x, y in zip(centres_x, centres_y, strict=True)):
+            self.reset()
 
     @property
     def active(self) -> bool:
@@ -48,9 +67,11 @@ class SaddleEscape:
         ``obstacle`` is (index, x_o, y_o) of the obstacle whose Gamma holds p.
         """
         if not (self.enabled and in_gamma and obstacle is not None):
-            self._since = None
-            self._shift = None
+            self.reset()
             return 0.0, 0.0
+        if self._centre is not None and self._centre != obstacle[1:]:
+            self.reset()   # another obstacle holds the robot now
+        self._centre = obstacle[1:]
         if self._shift is not None:
             return self._shift
         if h_norm >= self.speed:

@@ -103,17 +103,25 @@ def check_reference(obstacles: Obstacles, reference: Reference, horizon: float,
 
 
 def check_margin(obstacles: Obstacles, omega_wheel_max: float, wheel_radius: float,
-                 control_rate: float, delay: float) -> List[SceneIssue]:
-    """Sec. 5: R - r >> 0 compared with the distance covered in one loop at full speed."""
-    reach = omega_wheel_max * wheel_radius * (1.0 / control_rate + delay)
+                 control_rate: float, delay: float, pose_timeout: float = 0.0
+                 ) -> List[SceneIssue]:
+    """Check Sec. 5's R - r >> 0 against the distance the robot can cover blind.
+
+    At full speed omega_max r_w the robot covers omega_max r_w (pose_timeout + delay +
+    one control period) before a stale pose stops it and the stop takes effect; a warning
+    is given where that eats more than 1 / STOPPING_MARGIN of R - r.
+    """
+    blind = pose_timeout + delay + 1.0 / control_rate
+    reach = omega_wheel_max * wheel_radius * blind
     small = np.flatnonzero(obstacles.R - obstacles.r < STOPPING_MARGIN * reach)
     if small.size == 0:
         return []
     gap = float(np.min(obstacles.R[small] - obstacles.r[small]))
     return [SceneIssue(
         'warning', 'margin', f'{small.size} obstacle(s) ({_listed(small)}) have R - r down '
-        f'to {gap:.3f} m, small against the {reach:.3f} m covered per control period plus '
-        f'delay at omega_max = {omega_wheel_max:g} rad/s: avoidance is not guaranteed')]
+        f'to {gap:.3f} m, small against the {reach:.3f} m covered blind at omega_max = '
+        f'{omega_wheel_max:g} rad/s in {blind * 1e3:.0f} ms (pose timeout {pose_timeout:g} s'
+        f' + delay {delay:g} s + one control period): avoidance is not guaranteed')]
 
 
 def check_start(obstacles: Obstacles, x: float, y: float) -> List[SceneIssue]:
@@ -135,13 +143,14 @@ def check_start(obstacles: Obstacles, x: float, y: float) -> List[SceneIssue]:
 def check_scene(obstacles: Obstacles, reference: Optional[Reference] = None,
                 start: Optional[Sequence[float]] = None, omega_wheel_max: float = math.inf,
                 wheel_radius: float = 0.0, control_rate: float = 45.0, delay: float = 0.0,
-                horizon: float = 60.0) -> List[SceneIssue]:
-    """Every check that the given information allows."""
+                horizon: float = 60.0, pose_timeout: float = 0.0) -> List[SceneIssue]:
+    """Run every check that the given information allows."""
     issues = check_disjoint(obstacles)
     if reference is not None:
         issues += check_reference(obstacles, reference, horizon)
     if math.isfinite(omega_wheel_max):
-        issues += check_margin(obstacles, omega_wheel_max, wheel_radius, control_rate, delay)
+        issues += check_margin(obstacles, omega_wheel_max, wheel_radius, control_rate, delay,
+                               pose_timeout)
     if start is not None:
         issues += check_start(obstacles, float(start[0]), float(start[1]))
     return issues

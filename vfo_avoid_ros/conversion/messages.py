@@ -12,7 +12,14 @@ import math
 from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
 
 from builtin_interfaces.msg import Time
-from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, Quaternion, TwistStamped
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import (
+    Point,
+    PoseStamped,
+    PoseWithCovarianceStamped,
+    Quaternion,
+    TwistStamped,
+)
 from nav_msgs.msg import Odometry, Path
 import numpy as np
 from std_msgs.msg import ColorRGBA, Float64MultiArray, MultiArrayDimension
@@ -357,32 +364,71 @@ def twist_from_msg(msg: TwistStamped) -> Tuple[int, float, float]:
     return stamp_ns(msg.header.stamp), float(lin.x), float(ang.z)
 
 
+# -- diagnostics ------------------------------------------------------------------------
+#: DiagnosticStatus levels by name
+DIAGNOSTIC_LEVELS = {'ok': DiagnosticStatus.OK, 'warn': DiagnosticStatus.WARN,
+                     'error': DiagnosticStatus.ERROR, 'stale': DiagnosticStatus.STALE}
+
+
+def diagnostic_status(name: str, hardware_id: str, level: str, message: str,
+                      values: Mapping[str, Any]) -> DiagnosticStatus:
+    """Build one DiagnosticStatus; ``level`` is ok, warn, error or stale."""
+    status = DiagnosticStatus(name=name, hardware_id=hardware_id, message=message)
+    status.level = DIAGNOSTIC_LEVELS[level]
+    status.values = [KeyValue(key=str(k), value=_diagnostic_value(v)) for k, v in values.items()]
+    return status
+
+
+def _diagnostic_value(value: Any) -> str:
+    if isinstance(value, float):
+        return f'{value:.6g}'
+    return str(value)
+
+
+def diagnostic_array(ns: int, statuses: Sequence[DiagnosticStatus]) -> DiagnosticArray:
+    """Build the DiagnosticArray of /diagnostics at time ``ns``."""
+    msg = DiagnosticArray(status=list(statuses))
+    msg.header.stamp = time_msg(ns)
+    return msg
+
+
 # -- markers ----------------------------------------------------------------------------
-def _disk(ns: str, i: int, x: float, y: float, radius: float, color: ColorRGBA,
-          height: float, frame_id: str) -> Marker:
-    """Make a flat cylinder of the given radius: no point list, so 10,000 obstacles stay cheap."""
+#: display radii are grouped to this resolution: one SPHERE_LIST marker per group [m]
+MARKER_RADIUS_STEP = 1e-4
+
+
+def _disks(ns: str, i: int, centres: np.ndarray, radius: float, color: ColorRGBA,
+           height: float, frame_id: str) -> Marker:
+    """Make one SPHERE_LIST of flat disks of one radius: cheap for 10,000 obstacles."""
     m = Marker()
     m.header.frame_id = frame_id  # stamp 0: shown with the latest transform
     m.ns, m.id = ns, i
-    m.type, m.action = Marker.CYLINDER, Marker.ADD
-    m.pose.position.x, m.pose.position.y = float(x), float(y)
-    m.pose.position.z = 0.5 * height
+    m.type, m.action = Marker.SPHERE_LIST, Marker.ADD
     m.pose.orientation.w = 1.0
     m.scale.x = m.scale.y = 2.0 * float(radius)
     m.scale.z = height
     m.color = color
+    m.points = [Point(x=float(x), y=float(y), z=0.5 * height) for x, y in centres.tolist()]
     return m
 
 
 def obstacle_markers(table: np.ndarray, frame_id: str) -> MarkerArray:
-    """Build a DELETEALL, then the collision disk r and the (translucent) APF disk R of each."""
+    """Build a DELETEALL, then the collision disks r and the (translucent) APF disks R.
+
+    Obstacles of equal radii (to MARKER_RADIUS_STEP) share one SPHERE_LIST marker, so the
+    message stays small and fast to build however many obstacles there are.
+    """
     clear = Marker()
     clear.header.frame_id = frame_id
     clear.action = Marker.DELETEALL
     red = ColorRGBA(r=0.85, g=0.1, b=0.1, a=1.0)
     orange = ColorRGBA(r=1.0, g=0.55, b=0.0, a=0.25)
     markers = [clear]
-    for i, (x, y, r, R) in enumerate(np.asarray(table, dtype=float).reshape(-1, 4)):
-        markers.append(_disk('obstacle_r', i, x, y, r, red, 0.05, frame_id))
-        markers.append(_disk('obstacle_R', i, x, y, R, orange, 0.002, frame_id))
+    rows = np.asarray(table, dtype=float).reshape(-1, 4)
+    for column, ns, color, height in ((2, 'obstacle_r', red, 0.05),
+                                      (3, 'obstacle_R', orange, 0.002)):
+        radii = np.round(rows[:, column] / MARKER_RADIUS_STEP).astype(np.int64)
+        for i, key in enumerate(np.unique(radii).tolist()):
+            markers.append(_disks(ns, i, rows[radii == key, :2], key * MARKER_RADIUS_STEP,
+                                  color, height, frame_id))
     return MarkerArray(markers=markers)

@@ -22,7 +22,9 @@ EMULATOR_NODE = 'mtv3_emulator'
 SCENARIO_NODE = 'scenario'
 RECORDER_NODE = 'recorder'
 
-TRIGGERS = ('timer', 'pose')
+TRIGGERS = ('pose', 'timer')
+POSE_SOURCES = ('pose', 'odometry', 'pose_with_covariance')
+COMMAND_OUTPUTS = ('wheels', 'twist', 'both')
 CLOCK_MODES = ('system', 'paced', 'lockstep')
 COMPRESSIONS = ('none', 'zstd')
 #: parameters rclpy declares on every node itself
@@ -36,8 +38,28 @@ class ControllerNodeParams:
 
     frame_id: str = param('map', 'frame of obstacle_markers (the frame of pose and path)')
     trigger: str = param(
-        'timer', "'timer': one control step per 1/control_rate with the latest pose; "
-        "'pose': one step per received pose (lockstep simulation)", choices=TRIGGERS)
+        'pose', "'pose': one control step per received pose, with a watchdog at "
+        "control_rate that sends exact zeros once the pose is stale (lowest latency; "
+        "lockstep simulation); 'timer': one step per 1/control_rate with the latest pose",
+        choices=TRIGGERS, read_only=True)
+    pose_source: str = param(
+        'pose', "'pose': geometry_msgs/PoseStamped on pose (mocap, vision); 'odometry': "
+        "nav_msgs/Odometry on odom (diff_drive_controller, robot_localization); "
+        "'pose_with_covariance': geometry_msgs/PoseWithCovarianceStamped on pose (AMCL)",
+        choices=POSE_SOURCES, read_only=True)
+    expected_frame: str = param(
+        '', "frame the poses must be in; '': the reference Path's frame. A pose in another "
+        'frame is refused (no transform is applied)')
+    command_output: str = param(
+        'wheels', "'wheels': std_msgs/Float64MultiArray [omega_R, omega_L] on "
+        "wheel_velocities (ros2_control JointGroupVelocityController, joints [right, "
+        "left]); 'twist': geometry_msgs/TwistStamped on cmd_vel (diff_drive_controller), "
+        "v = u2 and w = u1 after the scaling of eq. (38-39); 'both'",
+        choices=COMMAND_OUTPUTS, read_only=True)
+    cmd_vel_frame_id: str = param('base_link', 'header frame of the cmd_vel TwistStamped')
+    diagnostics_period: float = param(
+        1.0, 'period of the DiagnosticArray on /diagnostics [s]', 0.05, 60.0,
+        read_only=True)
 
 
 @dataclass(frozen=True)

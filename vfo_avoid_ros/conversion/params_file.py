@@ -2,19 +2,26 @@
 
 The files in config/ are ordinary ``--params-file`` YAML with one section per node
 (``vfo_controller``, ``mtv3_emulator``, ``scenario``, ``recorder``) plus an
-``experiment`` section read only by the ``vfo_avoid`` tools (its duration). Every key of a
-node section must be a parameter of that node (``conversion.node_params.NODE_PARAMETERS``,
-or one rclpy declares itself) with a valid value; anything else is an error, so a typo
-never passes silently.
+``experiment`` section read only by the ``vfo_avoid`` tools (its duration), and an optional
+``law`` section, also read only by them, that selects the law of the offline simulator
+(``control.baselines.LawParams``; default the paper's). Every key of a node section must
+be a parameter of that node (``conversion.node_params.NODE_PARAMETERS``, or one rclpy
+declares itself) with a valid value, and every key of ``law`` a LawParams field;
+anything else is an error, so a typo never passes silently.
+
+``experiment_document`` is the inverse of ``parse_experiment``: the values of an
+Experiment that differ from the defaults, in the same layout, so that a file written by
+``write_experiment`` loads back to an equal Experiment (floats round-trip exactly).
 """
 
 from __future__ import annotations
 
 import dataclasses
 from pathlib import Path
-from typing import Any, Dict, Mapping, Union
+from typing import Any, Dict, Mapping, Optional, Union
 
-from vfo_avoid_ros.control.schema import from_mapping
+from vfo_avoid_ros.control.baselines import LawParams
+from vfo_avoid_ros.control.schema import field_default, from_mapping
 from vfo_avoid_ros.conversion.node_params import (
     CONTROLLER_NODE,
     EMULATOR_NODE,
@@ -24,6 +31,9 @@ from vfo_avoid_ros.conversion.node_params import (
 )
 from vfo_avoid_ros.plant.experiment import Experiment
 import yaml
+
+#: the section of the law choice (read by the vfo_avoid tools only, like ``experiment``)
+LAW_SECTION = 'law'
 
 
 def section(doc: Mapping[str, Any], node: str) -> Dict[str, Any]:
@@ -58,7 +68,8 @@ def parse_experiment(doc: Mapping[str, Any]) -> Experiment:
     parsed = {node: node_values(doc, node) for node in NODE_PARAMETERS}
     return Experiment(
         controller=parsed[CONTROLLER_NODE][0], drive=parsed[EMULATOR_NODE][0],
-        scenario=parsed[SCENARIO_NODE][0], duration=float(meta.get('duration', 30.0)))
+        scenario=parsed[SCENARIO_NODE][0], duration=float(meta.get('duration', 30.0)),
+        law=from_mapping(LawParams, section(doc, LAW_SECTION)))
 
 
 def load_experiment(path: Union[str, Path]) -> Experiment:
@@ -69,3 +80,55 @@ def load_experiment(path: Union[str, Path]) -> Experiment:
         return parse_experiment(doc)
     except ValueError as err:
         raise ValueError(f'{path}: {err}') from err
+
+
+def _changed(values: Any) -> Dict[str, Any]:
+    """Return the fields of a parameter dataclass that differ from their defaults (YAML-safe)."""
+    out = {}
+    for f in dataclasses.fields(values):
+        value = getattr(values, f.name)
+        if value != field_default(f):
+            out[f.name] = list(value) if isinstance(value, tuple) else value
+    return out
+
+
+def experiment_document(experiment: Experiment,
+                        description: Optional[str] = None) -> Dict[str, Any]:
+    """Return the parameter-file document of an Experiment (its non-default values).
+
+    Sections whose values are all defaults are left out, except ``experiment``.
+    """
+    meta: Dict[str, Any] = {'duration': float(experiment.duration)}
+    if description:
+        meta['description'] = description
+    doc: Dict[str, Any] = {'experiment': {'ros__parameters': meta}}
+    for name, values in ((CONTROLLER_NODE, experiment.controller),
+                         (EMULATOR_NODE, experiment.drive),
+                         (SCENARIO_NODE, experiment.scenario), (LAW_SECTION, experiment.law)):
+        changed = _changed(values)
+        if changed:
+            doc[name] = {'ros__parameters': changed}
+    return doc
+
+
+class _Dumper(yaml.SafeDumper):
+    """Block style for the sections, flow style for the arrays (as in config/*.yaml)."""
+
+
+_Dumper.add_representer(list, lambda dumper, data: dumper.represent_sequence(
+    'tag:yaml.org,2002:seq', data, flow_style=True))
+
+
+def write_experiment(path: Union[str, Path], experiment: Experiment,
+                     description: Optional[str] = None, comment: str = '') -> Path:
+    """Write an Experiment as a parameter file that ``load_experiment`` reads back equal.
+
+    ``comment`` becomes the file's leading comment lines.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    head = ''.join(f'# {line}'.rstrip() + '\n' for line in comment.splitlines())
+    body = yaml.dump(experiment_document(experiment, description), Dumper=_Dumper,
+                     sort_keys=False, width=88)
+    path.write_text(head + body, encoding='utf-8')
+    return path

@@ -8,15 +8,16 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
-from typing import Any, Callable, Dict, Iterable, List, Optional
+from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Tuple
 
 import numpy as np
 from vfo_avoid_ros.control.params import FREEZE_MODES
+from vfo_avoid_ros.control.references import make_reference
 from vfo_avoid_ros.control.zones import gamma_mask
 from vfo_avoid_ros.evaluation.metrics import compute_metrics
 from vfo_avoid_ros.plant.experiment import Experiment
 from vfo_avoid_ros.plant.random_scenes import random_experiment
-from vfo_avoid_ros.plant.simulator import simulate
+from vfo_avoid_ros.plant.simulator import SimResult, simulate
 
 #: ||e|| below this within ``CONVERGE_WINDOW`` s of the last exit from Gamma = converged.
 CONVERGE_EPS = 0.01
@@ -85,18 +86,34 @@ def scene_experiment(seed: int, index: int, base: Optional[Experiment] = None,
     return random_experiment(rng, base, max_obstacles, duration, mode, start_outside_d)
 
 
-def evaluate(experiment: Experiment, seed: int = 0, index: int = 0) -> SceneOutcome:
-    """Simulate one experiment and judge it on the ground truth.
+def crossing_experiment(seed: int, index: int, base: Optional[Experiment] = None,
+                        max_obstacles: int = 3, duration: float = 40.0) -> Experiment:
+    """Scene ``index`` of campaign ``seed`` with an obstacle on the reference (A1 violated).
 
-    Collisions and clearance come from the drive-rate monitor; the tracking errors and
-    the zones from the true pose at each control step. Converged: the error to the
-    scheduled reference stays below CONVERGE_EPS from a step within CONVERGE_WINDOW s of
-    the last exit from Gamma to the end of the run.
+    A random scene whose reference passes through one obstacle's zone D (placed on
+    p_d(t) for a t drawn in 5-15 s); freeze modes alternate jump, resume.
     """
-    result = simulate(experiment)
+    exp = scene_experiment(seed, index, base, max_obstacles, duration)
+    rng = np.random.default_rng([seed, index, 7])
+    ref = make_reference(exp.scenario)
+    p = ref.sample(float(rng.uniform(5.0, 15.0)))
+    rows = np.asarray(exp.scenario.obstacles).reshape(-1, 4)
+    keep = [row for row in rows if np.hypot(row[0] - p.x, row[1] - p.y) > row[3] + 0.35]
+    obstacles = np.vstack([[p.x, p.y, 0.1, 0.3]] + keep)
+    scenario = dataclasses.replace(exp.scenario, obstacles=tuple(obstacles.ravel().tolist()))
+    mode = ('jump', 'resume')[index % 2]
+    return dataclasses.replace(exp, scenario=scenario, controller=dataclasses.replace(
+        exp.controller, freeze_mode=mode))
+
+
+def window_flags(result: SimResult, m: Mapping[str, Any]) -> Tuple[bool, bool, bool]:
+    """Return (converged, ends_in_gamma, deadlocked) of a run from its compute_metrics ``m``.
+
+    Converged: the error to the scheduled reference stays below CONVERGE_EPS from a step
+    within CONVERGE_WINDOW s of the last exit from Gamma to the end of the run (on the
+    true pose). Deadlocked: in Gamma for the last DEADLOCK_TIME seconds.
+    """
     truth = result.true_pose
-    m = compute_metrics(result.trace, result.obstacles, CONVERGE_EPS, true_pose=truth,
-                        truth=result.truth.as_dict())
     t = truth[:, 0]
     in_gamma = gamma_mask(truth[:, 1], truth[:, 2], result.obstacles)
     last = int(np.flatnonzero(in_gamma)[-1]) + 1 if in_gamma.any() else 0
@@ -106,11 +123,24 @@ def evaluate(experiment: Experiment, seed: int = 0, index: int = 0) -> SceneOutc
     outside = np.flatnonzero(~in_gamma)
     stuck_since = t[outside[-1] + 1] if outside.size and outside[-1] + 1 < len(t) else t[0]
     deadlocked = bool(in_gamma[-1] and t[-1] - stuck_since >= DEADLOCK_TIME)
+    return converged, bool(in_gamma[-1]), deadlocked
+
+
+def evaluate(experiment: Experiment, seed: int = 0, index: int = 0) -> SceneOutcome:
+    """Simulate one experiment and judge it on the ground truth.
+
+    Collisions and clearance come from the drive-rate monitor; the tracking errors and
+    the zones from the true pose at each control step; convergence as ``window_flags``.
+    """
+    result = simulate(experiment)
+    m = compute_metrics(result.trace, result.obstacles, CONVERGE_EPS,
+                        true_pose=result.true_pose, truth=result.truth.as_dict())
+    converged, ends_in_gamma, deadlocked = window_flags(result, m)
     clearance = result.truth.min_clearance
     final = m['final_error_m']
     return SceneOutcome(seed, index, experiment.controller.freeze_mode,
                         len(result.obstacles), int(m['collisions']), float(clearance),
-                        converged, bool(in_gamma[-1]), deadlocked, len(result.saddle_events),
+                        converged, ends_in_gamma, deadlocked, len(result.saddle_events),
                         bool(m['converged_nominal']),
                         float('nan') if final is None else float(final))
 

@@ -1,69 +1,105 @@
 """``controller`` executable, node ``vfo_controller``: the VFO+APF law on ROS topics.
 
-Subscribes ``pose`` (geometry_msgs/PoseStamped, best effort: matches any publisher),
-``reference`` (nav_msgs/Path, time-parameterised: each pose's stamp is when the robot
-must be there) and ``obstacles`` (std_msgs/Float64MultiArray, rows [x, y, r, R]); both
-latched inputs accept latched and volatile publishers (see ``qos``). Publishes
-``wheel_velocities`` ([omega_R, omega_L] rad/s, scaled by eq. 38-39),
-``controller_state`` (one labelled row of ``control.state_row.STATE_FIELDS`` per control step)
-and the latched ``obstacle_markers``.
+Inputs (QoS in ``nodes.qos``):
+  pose source (``pose_source``, read-only): ``pose`` geometry_msgs/PoseStamped (mocap,
+      vision), ``odom`` nav_msgs/Odometry (diff_drive_controller, robot_localization) or
+      ``pose`` geometry_msgs/PoseWithCovarianceStamped (AMCL); best effort, so it matches
+      any publisher. Its frame must be ``expected_frame`` (default: the Path's frame).
+  ``reference`` nav_msgs/Path, time-parameterised: each pose's stamp is when the robot
+      must be there. A Path that agrees with the current one where their times overlap
+      continues the mission (the freezing's schedule carries over); any other is a new
+      mission (control.missions).
+  ``obstacles`` std_msgs/Float64MultiArray, rows [x, y, r, R].
+Outputs (``command_output``, read-only): ``wheel_velocities`` Float64MultiArray
+  [omega_R, omega_L] rad/s, scaled by eq. (38-39) (ros2_control's
+  JointGroupVelocityController with joints [right, left] takes it), and/or ``cmd_vel``
+  geometry_msgs/TwistStamped (v = u2, w = u1 after the scaling; diff_drive_controller).
+  Also ``controller_state`` (one labelled row of control.state_row.STATE_FIELDS per
+  step), the latched ``obstacle_markers``, and diagnostic_msgs/DiagnosticArray on
+  ``/diagnostics``.
 
-Parameters: every ``ControllerParams`` field, live-tunable, plus ``frame_id`` and
-``trigger`` ('timer': a step at control_rate with the latest pose; 'pose': one step per
-received pose, as lockstep simulation needs). The law's time is the pose's stamp.
+Triggers (``trigger``, read-only): 'pose' (default) runs one step per received pose, the
+lowest latency, with a watchdog at control_rate that sends exact zeros while the pose is
+stale; 'timer' runs one step per 1/control_rate with the latest pose.
 
-Safety: no pose yet, a pose older than ``pose_timeout`` (or stamped that far ahead of
-the node clock), no reference, the robot inside Delta: exact zeros, logged once per
-episode. Refused inputs (NaN, bad lengths, bad radii, empty or non-increasing paths)
-are dropped with a throttled warning. Right before publishing, a command that is not
-finite is replaced by zeros and one above omega_wheel_max is scaled down. On SIGINT or
+Nothing slow runs on the control path: obstacle lists and Paths are parsed, checked (A1,
+A3, margins) and turned into markers by a worker thread (nodes.input_worker: latest
+wins), and swapped in between two control steps; until then the controller keeps running
+with the previous ones, and a refused input changes nothing.
+
+Safety: no pose yet, a pose older than the pose timeout (``pose_timeout``, or 3 periods
+of ``pose_rate``; also a stamp that far ahead of the node clock), a pose in the wrong
+frame, no reference, no obstacle list yet, the robot inside Delta: exact zeros, logged
+once per episode. Refused inputs (NaN, bad lengths, bad radii, empty or non-increasing
+paths) are dropped with a throttled warning. Right before publishing, a command that is
+not finite is replaced by zeros and one above omega_wheel_max is scaled down (both are
+reported as errors: that guard must never be what keeps the output clean). On SIGINT or
 SIGTERM a last zero command is published.
 """
 
 from __future__ import annotations
 
-from collections import Counter
+from collections import Counter, deque
 import math
-from typing import Any, List, Optional, Tuple
+import time
+from typing import Any, Deque, Dict, List, Optional, Tuple
 
-from geometry_msgs.msg import PoseStamped
-from nav_msgs.msg import Path
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, TwistStamped
+from nav_msgs.msg import Odometry, Path
+import numpy as np
+from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
+from vfo_avoid_ros.control.apf import Obstacles
 from vfo_avoid_ros.control.controller import ControlOutput, VfoController
-from vfo_avoid_ros.control.params import ControllerParams
-from vfo_avoid_ros.control.reference_types import Reference
-from vfo_avoid_ros.control.scene import check_scene
+from vfo_avoid_ros.control.missions import continues, merge_windows
+from vfo_avoid_ros.control.params import ControllerParams, effective_pose_timeout
+from vfo_avoid_ros.control.references import SampledReference
+from vfo_avoid_ros.control.scene import check_scene, SceneIssue
 from vfo_avoid_ros.control.state_row import FIELD_INDEX
-from vfo_avoid_ros.control.wheels import scale_wheels
+from vfo_avoid_ros.control.wheels import scale_wheels, wheels_to_unicycle
 from vfo_avoid_ros.conversion.messages import (
+    diagnostic_array,
+    diagnostic_status,
     InvalidMessageError,
     obstacle_markers,
     obstacles_from_msg,
+    path_from_msg,
+    pose_from_covariance_msg,
     pose_from_msg,
-    reference_from_msg,
+    pose_from_odometry,
     stamp_seconds,
     state_msg,
+    twist_msg,
     wheels_msg,
 )
 from vfo_avoid_ros.conversion.node_params import CONTROLLER_NODE, ControllerNodeParams
 from vfo_avoid_ros.nodes import qos
+from vfo_avoid_ros.nodes.input_worker import InputWorker
 from vfo_avoid_ros.nodes.params import ParameterSet
 from vfo_avoid_ros.nodes.runtime import run_node, SceneLog
 from visualization_msgs.msg import MarkerArray
 
 NODE_NAME = CONTROLLER_NODE
-#: longest stretch of a reference checked against A1 at start-up [s]
+#: longest stretch of a reference checked against A1 [s]
 SCENE_HORIZON = 3600.0
 #: throttle period of refused-input warnings [s]
 THROTTLE = 1.0
 NAN = float('nan')
 IN_DELTA = FIELD_INDEX['in_delta']
-
-
 #: how often the controller looks for a first listener of obstacle_markers [s]
 MARKER_CHECK_PERIOD = 0.5
+#: a continued Path keeps the old samples from this long before the schedule's point [s]
+MERGE_MARGIN = 2.0
+#: the pose topic and message type of each pose_source
+POSE_TOPICS = {'pose': ('pose', PoseStamped, pose_from_msg),
+               'odometry': ('odom', Odometry, pose_from_odometry),
+               'pose_with_covariance': ('pose', PoseWithCovarianceStamped,
+                                        pose_from_covariance_msg)}
+#: steps kept for the rate and gap statistics of the diagnostics
+STATS_WINDOW = 512
 
 
 def limit_command(omega_r: float, omega_l: float, limit: float) -> Tuple[float, float]:
@@ -81,51 +117,84 @@ class ControllerNode(Node):
         super().__init__(NODE_NAME, **kwargs)
         self._scene = SceneLog(self)
         self.params = ParameterSet(self, ControllerParams, on_change=self._on_params)
-        self.node_params = ParameterSet(self, ControllerNodeParams, read_only=('trigger',),
+        self.node_params = ParameterSet(self, ControllerNodeParams,
                                         on_change=self._on_node_params)
         self.controller = VfoController(self.params.value)
-        self.reference: Optional[Reference] = None
+        self.reference: Optional[SampledReference] = None
+        self._reference_start = 0.0
+        self._reference_samples: Optional[Tuple[np.ndarray, ...]] = None
+        self.reference_frame = ''
         self.obstacles_received = False
         self.steps = 0
-        #: refused messages per input topic; accepted references and obstacle lists
+        self.watchdog_steps = 0      # steps the stale-pose watchdog ran ('pose' trigger)
+        #: refused messages per input topic; applied references and obstacle lists;
+        #: commands the last guard had to change (never expected)
         self.refused: Counter = Counter()
         self.applied: Counter = Counter()
+        self.guard_interventions = 0
+        self.new_missions = 0
         self._pose: Optional[Tuple[float, float, float, float]] = None
+        self._pose_wall: Optional[float] = None     # steady time the pose arrived [s]
+        self._pose_arrivals: Deque[float] = deque(maxlen=STATS_WINDOW)
+        self._fresh_steps: Deque[float] = deque(maxlen=STATS_WINDOW)   # steady times
+        self._last_out: Optional[ControlOutput] = None
         self._stop_reason: Optional[str] = 'not started'  # logs the first running step
-        self._wheels_pub = self.create_publisher(
-            Float64MultiArray, 'wheel_velocities', qos.RELIABLE,
-            qos_overriding_options=qos.overridable())
+        self._scene_issues: List[SceneIssue] = []
+        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
+        out = self.node_params.value.command_output
+        self._wheels_pub = None
+        self._twist_pub = None
+        if out in ('wheels', 'both'):
+            self._wheels_pub = self.create_publisher(
+                Float64MultiArray, 'wheel_velocities', qos.RELIABLE,
+                qos_overriding_options=qos.overridable())
+        if out in ('twist', 'both'):
+            self._twist_pub = self.create_publisher(
+                TwistStamped, 'cmd_vel', qos.RELIABLE, qos_overriding_options=qos.overridable())
         self._state_pub = self.create_publisher(
             Float64MultiArray, 'controller_state', qos.RELIABLE,
             qos_overriding_options=qos.overridable())
         self._markers_pub = self.create_publisher(MarkerArray, 'obstacle_markers', qos.LATCHED)
+        self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics',
+                                                      qos.RELIABLE)
         self._markers_due = False
-        # markers are built only once someone listens (10,000 obstacles cost ~0.7 s)
-        self.create_timer(MARKER_CHECK_PERIOD, self._markers_if_due)
-        self.create_subscription(PoseStamped, 'pose', self._on_pose, qos.SENSOR,
+        self._worker = InputWorker(self, self._prepare, self._apply, self._refuse_input)
+        self.create_timer(MARKER_CHECK_PERIOD, self._markers_if_due, clock=self._steady)
+        topic, msg_type, self._parse_pose = POSE_TOPICS[self.node_params.value.pose_source]
+        self.pose_topic = topic
+        self.create_subscription(msg_type, topic, self._on_pose, qos.SENSOR,
                                  qos_overriding_options=qos.overridable())
-        self._reference_sub = qos.LatchedSubscription(self, Path, 'reference',
-                                                      self._on_reference)
-        self._obstacles_sub = qos.LatchedSubscription(self, Float64MultiArray, 'obstacles',
-                                                      self._on_obstacles)
+        self._reference_sub = qos.LatchedSubscription(
+            self, Path, 'reference', lambda msg: self._worker.submit('reference', msg))
+        self._obstacles_sub = qos.LatchedSubscription(
+            self, Float64MultiArray, 'obstacles',
+            lambda msg: self._worker.submit('obstacles', msg))
         self._timer = None
-        if self.trigger == 'timer':
-            self._start_timer()
+        self._start_timer()
+        self.create_timer(self.node_params.value.diagnostics_period, self._publish_diagnostics,
+                          clock=self._steady)
+        p = self.params.value
         self.get_logger().info(
-            f'trigger {self.trigger}, control_rate {self.params.value.control_rate:g} Hz, '
-            f'k1 {self.params.value.k1:g}, kp {self.params.value.kp:g}, '
-            f'omega_wheel_max {self.params.value.omega_wheel_max:g} rad/s')
+            f'trigger {self.trigger}, pose from {topic} ({self.node_params.value.pose_source}),'
+            f' commands on {out}, control_rate {p.control_rate:g} Hz, k1 {p.k1:g}, '
+            f'kp {p.kp:g}, omega_wheel_max {p.omega_wheel_max:g} rad/s, pose timeout '
+            f'{effective_pose_timeout(p):.3f} s')
 
     # -- properties ---------------------------------------------------------------------
     @property
     def trigger(self) -> str:
-        """'timer' or 'pose'."""
+        """Return the trigger: 'pose' or 'timer'."""
         return self.node_params.value.trigger
 
     @property
     def ready(self) -> bool:
-        """True once a reference and an obstacle list were received."""
+        """Tell whether a reference and an obstacle list are in force."""
         return self.reference is not None and self.obstacles_received
+
+    @property
+    def inputs_idle(self) -> bool:
+        """Tell whether every received reference and obstacle list has been handled."""
+        return self._worker.idle
 
     # -- parameters ---------------------------------------------------------------------
     def _on_params(self, old: ControllerParams, new: ControllerParams) -> None:
@@ -133,94 +202,175 @@ class ControllerNode(Node):
         changed = [f'{k} {getattr(old, k)!r} -> {getattr(new, k)!r}'
                    for k in vars(new) if getattr(old, k) != getattr(new, k)]
         self.get_logger().info('parameters changed: ' + ', '.join(changed))
-        if new.control_rate != old.control_rate and self._timer is not None:
+        if new.control_rate != old.control_rate:
             self.destroy_timer(self._timer)
             self._start_timer()
-        self._check_scene()
+        self._report_scene(self._check_scene(self.controller.obstacles, self.reference))
 
     def _on_node_params(self, _old: ControllerNodeParams, _new: ControllerNodeParams) -> None:
         if self.obstacles_received:
-            self._publish_markers()
+            self._request_markers()
 
     def _start_timer(self) -> None:
-        self._timer = self.create_timer(1.0 / self.params.value.control_rate, self._on_timer)
+        """Start the control timer ('timer') or the stale-pose watchdog ('pose')."""
+        period = 1.0 / self.params.value.control_rate
+        if self.trigger == 'timer':
+            self._timer = self.create_timer(period, self._control)
+        else:
+            self._timer = self.create_timer(period, self._watchdog, clock=self._steady)
 
-    # -- inputs -------------------------------------------------------------------------
-    def _on_pose(self, msg: PoseStamped) -> None:
+    # -- slow inputs: prepared by the worker, applied between steps ---------------------
+    def _prepare(self, kind: str, msg: Any) -> Any:
+        """Parse and check one input on the worker thread (InvalidMessageError: refused)."""
+        if kind == 'obstacles':
+            table = obstacles_from_msg(msg)
+            obstacles = Obstacles.from_array(table)
+            return obstacles, self._check_scene(obstacles, self.reference)
+        if kind == 'reference':
+            return self._prepare_reference(msg)
+        table, frame_id = msg   # 'markers'
+        self._markers_pub.publish(obstacle_markers(table, frame_id))
+        return None
+
+    def _prepare_reference(self, msg: Path) -> Tuple[Any, ...]:
+        samples = path_from_msg(msg)
+        reference = self._reference_of(samples)
+        start = int(samples[0][0]) * 1e-9
+        new_mission = self.reference is None or not continues(
+            self.reference, self._reference_start, reference, start)
+        if not new_mission and self.controller.schedule is not None:
+            schedule = self.controller.schedule
+            last = schedule.last_time
+            clock = schedule.start_time if last is None else last
+            now = schedule.start_time + schedule.reference_time(clock)
+            keep_from = int(round((now - MERGE_MARGIN) * 1e9))
+            samples = merge_windows(self._reference_samples, samples, keep_from)
+            if samples[0][0] < int(round(start * 1e9)):
+                reference = self._reference_of(samples)
+                start = int(samples[0][0]) * 1e-9
+        issues = self._check_scene(self.controller.obstacles, reference)
+        return reference, start, samples, msg.header.frame_id, new_mission, issues, \
+            len(msg.poses)
+
+    @staticmethod
+    def _reference_of(samples: Tuple[np.ndarray, ...]) -> SampledReference:
+        stamps, x, y, theta = samples
         try:
-            self._pose = pose_from_msg(msg)
+            return SampledReference((stamps - stamps[0]).astype(float) * 1e-9, x, y, theta)
+        except ValueError as err:
+            raise InvalidMessageError(str(err)) from err
+
+    def _refuse_input(self, kind: str, err: BaseException) -> None:
+        self.refused[kind] += 1
+        if not isinstance(err, InvalidMessageError):
+            self.get_logger().error(f'{kind} could not be prepared ({err!r}): ignored',
+                                    throttle_duration_sec=THROTTLE)
+            return
+        self.get_logger().warning(f'{kind} refused: {err}', throttle_duration_sec=THROTTLE)
+
+    def _apply(self, kind: str, result: Any) -> None:
+        """Put a prepared input in force (on the executor's thread, between two steps)."""
+        if kind == 'obstacles':
+            obstacles, issues = result
+            self.controller.set_obstacles(obstacles)
+            self.obstacles_received = True
+            self.applied['obstacles'] += 1
+            self.get_logger().info(f'obstacles: {len(obstacles)}')
+            self._request_markers()
+        elif kind == 'reference':
+            reference, start, samples, frame_id, new_mission, issues, poses = result
+            self.controller.set_reference(reference, start, new_mission)
+            self.reference, self._reference_start = reference, start
+            self._reference_samples, self.reference_frame = samples, frame_id
+            self.applied['reference'] += 1
+            self.new_missions += int(new_mission)
+            self.get_logger().info(
+                f'reference ({"new mission" if new_mission else "continued"}): {poses} '
+                f'poses, {reference.duration:.2f} s from t = {start:.3f} s, frame '
+                f'{frame_id!r}')
+        else:
+            return
+        self._report_scene(issues)
+
+    def _check_scene(self, obstacles: Obstacles,
+                     reference: Optional[SampledReference]) -> List[SceneIssue]:
+        p = self.params.value
+        horizon = SCENE_HORIZON if reference is None else min(reference.duration,
+                                                              SCENE_HORIZON)
+        pose = self._pose
+        start = None if pose is None else pose[1:3]
+        return check_scene(obstacles, reference, start, p.omega_wheel_max, p.wheel_radius,
+                           p.control_rate, p.expected_delay, horizon,
+                           effective_pose_timeout(p))
+
+    def _report_scene(self, issues: List[SceneIssue]) -> None:
+        self._scene_issues = list(issues)
+        self._scene.report(issues)
+
+    # -- markers: built off the control path, once someone listens ---------------------
+    def _request_markers(self) -> None:
+        self._markers_due = self._markers_pub.get_subscription_count() == 0
+        if not self._markers_due:
+            self._worker.submit('markers', (self.controller.obstacles.as_array(),
+                                            self.node_params.value.frame_id))
+
+    def _markers_if_due(self) -> None:
+        if self._markers_due:
+            self._request_markers()
+
+    # -- the pose -----------------------------------------------------------------------
+    def _on_pose(self, msg: Any) -> None:
+        arrived = time.monotonic()
+        try:
+            pose = self._parse_pose(msg)
+            reason = self._frame_problem(msg.header.frame_id)
+            if reason:
+                raise InvalidMessageError(reason)
         except InvalidMessageError as err:
             self.refused['pose'] += 1
-            self.get_logger().warning(f'pose refused: {err}', throttle_duration_sec=THROTTLE)
+            self.get_logger().error(f'{self.pose_topic} refused: {err}',
+                                    throttle_duration_sec=THROTTLE)
             if self.trigger == 'pose':  # still answer, with zeros
                 self._publish(self.controller.zero(stamp_seconds(msg.header.stamp),
                                                    (NAN, NAN, NAN), 'pose refused'), str(err))
             return
+        self._pose, self._pose_wall = pose, arrived
+        self._pose_arrivals.append(arrived)
         if self.trigger == 'pose':
             self._control()
 
-    def _on_reference(self, msg: Path) -> None:
-        try:
-            reference, start = reference_from_msg(msg)
-        except InvalidMessageError as err:
-            self.refused['reference'] += 1
-            self.get_logger().warning(f'reference refused: {err}',
-                                      throttle_duration_sec=THROTTLE)
-            return
-        self.controller.set_reference(reference, start)
-        self.reference = reference
-        self.applied['reference'] += 1
-        self.get_logger().info(f'reference: {len(msg.poses)} poses, {reference.duration:.2f} s'
-                               f' from t = {start:.3f} s')
-        self._check_scene()
-
-    def _on_obstacles(self, msg: Float64MultiArray) -> None:
-        try:
-            table = obstacles_from_msg(msg)
-        except InvalidMessageError as err:
-            self.refused['obstacles'] += 1
-            self.get_logger().warning(f'obstacles refused: {err}',
-                                      throttle_duration_sec=THROTTLE)
-            return
-        self.controller.set_obstacles(table)
-        self.obstacles_received = True
-        self.applied['obstacles'] += 1
-        self.get_logger().info(f'obstacles: {len(table)}')
-        self._publish_markers()
-        self._check_scene()
-
-    def _markers_if_due(self) -> None:
-        if self._markers_due:
-            self._publish_markers()
-
-    def _publish_markers(self) -> None:
-        self._markers_due = self._markers_pub.get_subscription_count() == 0
-        if self._markers_due:
-            return
-        self._markers_pub.publish(obstacle_markers(self.controller.obstacles.as_array(),
-                                                   self.node_params.value.frame_id))
-
-    def _check_scene(self) -> None:
-        p = self.params.value
-        horizon = SCENE_HORIZON
-        if self.reference is not None:
-            horizon = min(self.reference.duration, SCENE_HORIZON)
-        start = None if self._pose is None else self._pose[1:3]
-        self._scene.report(check_scene(
-            self.controller.obstacles, self.reference, start, p.omega_wheel_max,
-            p.wheel_radius, p.control_rate, p.expected_delay, horizon))
+    def _frame_problem(self, frame_id: str) -> Optional[str]:
+        """Say why a pose in ``frame_id`` cannot be used (None: it can)."""
+        configured = self.node_params.value.expected_frame
+        expected = configured or self.reference_frame
+        if expected and frame_id != expected:
+            source = 'expected_frame' if configured else 'the reference Path frame'
+            return (f'pose in frame {frame_id!r}, expected {expected!r} ({source}): no '
+                    'transform is applied')
+        return None
 
     # -- the control step ---------------------------------------------------------------
-    def _on_timer(self) -> None:
-        self._control()
-
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
 
+    def _watchdog(self) -> None:
+        """Send zeros while the pose is stale ('pose' trigger; on the steady clock).
+
+        Stale means older than the pose timeout on the node clock and no pose received
+        for that long on the steady clock, so that a simulation slower or faster than
+        real time (or in lockstep) is judged by its own time only when poses really stop.
+        """
+        if self._pose is None or self._pose_wall is None:
+            return
+        timeout = effective_pose_timeout(self.params.value)
+        if time.monotonic() - self._pose_wall > timeout and self._now() - self._pose[0] > timeout:
+            self.watchdog_steps += 1
+            self._control()
+
     def _control(self) -> None:
-        """One control step with the latest pose (or a zero command saying why)."""
+        """Run one control step with the latest pose (or send a zero command saying why)."""
         now = self._now()
-        timeout = self.params.value.pose_timeout
+        timeout = effective_pose_timeout(self.params.value)
         if self._pose is None:
             self._publish(self.controller.zero(now, (NAN, NAN, NAN), 'no pose yet'))
             return
@@ -231,17 +381,20 @@ class ControllerNode(Node):
         age = now - t
         if age > timeout:
             self._publish(self.controller.zero(now, (x, y, theta), 'stale pose'),
-                          f'the pose is {age:.3f} s old (pose_timeout {timeout:g} s; check '
+                          f'the pose is {age:.3f} s old (pose timeout {timeout:g} s; check '
                           'use_sim_time if this persists)')
         elif age < -timeout:
             self._publish(self.controller.zero(now, (x, y, theta), 'pose from the future'),
                           f'the pose stamp is {-age:.3f} s ahead of the node clock (check '
                           'use_sim_time)')
         else:
-            self._publish(self._step(t, x, y, theta, now))
+            out = self._step(t, x, y, theta, now)
+            if out.reason is None or out.reason.startswith('reference finished'):
+                self._fresh_steps.append(time.monotonic())
+            self._publish(out)
 
     def _step(self, t: float, x: float, y: float, theta: float, now: float) -> ControlOutput:
-        """Run the controller's step; should it ever raise, the robot stops instead of the node."""
+        """Run the controller's step; should it ever raise, the robot stops, not the node."""
         try:
             return self.controller.step(t, x, y, theta, now)
         except (ArithmeticError, ValueError) as err:
@@ -250,17 +403,24 @@ class ControllerNode(Node):
             return self.controller.zero(now, (x, y, theta), f'control step failed: {err}')
 
     def _publish(self, out: ControlOutput, detail: str = '') -> None:
-        """Guard, publish wheel_velocities and controller_state of one step."""
+        """Guard and publish the commands and controller_state of one step."""
         self._report(out, detail)
         p = self.params.value
         omega_r, omega_l = limit_command(out.omega_R, out.omega_L, p.omega_wheel_max)
         if (omega_r, omega_l) != (out.omega_R, out.omega_L):
+            self.guard_interventions += 1
             self.get_logger().error(
                 f'command ({out.omega_R!r}, {out.omega_L!r}) rad/s outside the limit '
                 f'{p.omega_wheel_max:g}: sent ({omega_r:g}, {omega_l:g})',
                 throttle_duration_sec=THROTTLE)
-        self._wheels_pub.publish(wheels_msg(omega_r, omega_l))
+        if self._wheels_pub is not None:
+            self._wheels_pub.publish(wheels_msg(omega_r, omega_l))
+        if self._twist_pub is not None:
+            w, v = wheels_to_unicycle(omega_r, omega_l, p.wheel_radius, p.wheel_base)
+            self._twist_pub.publish(twist_msg(self.get_clock().now().nanoseconds, v, w,
+                                              self.node_params.value.cmd_vel_frame_id))
         self._state_pub.publish(state_msg(out.row))
+        self._last_out = out
         self.steps += 1
 
     def _report(self, out: ControlOutput, detail: str) -> None:
@@ -279,11 +439,96 @@ class ControllerNode(Node):
         else:
             self.get_logger().warning(text)
 
+    # -- diagnostics --------------------------------------------------------------------
+    def status(self) -> Dict[str, Any]:
+        """Return the node's state as the diagnostics report it (plain values)."""
+        now_wall = time.monotonic()
+        period = self.node_params.value.diagnostics_period
+        fresh = [t for t in self._fresh_steps if t > now_wall - period]
+        poses = [t for t in self._pose_arrivals if t > now_wall - period]
+        steps = list(self._fresh_steps)
+        gaps = np.diff(steps[-min(len(steps), STATS_WINDOW):]) if len(steps) > 1 else []
+        row = None if self._last_out is None else self._last_out.row
+
+        def flag(name: str) -> bool:
+            return row is not None and row[FIELD_INDEX[name]] == 1.0
+
+        return {
+            'state': self._state_name(),
+            'stop_reason': '' if self._last_out is None else (self._last_out.reason or ''),
+            'in_gamma': flag('in_gamma'), 'frozen': flag('frozen'),
+            'saddle_escape': flag('saddle'),
+            'pose_age_s': (math.nan if self._pose is None else self._now() - self._pose[0]),
+            'pose_rate_hz': len(poses) / period,
+            'control_rate_hz': len(fresh) / period,
+            'largest_gap_s': float(np.max(gaps)) if len(gaps) else math.nan,
+            'pose_timeout_s': effective_pose_timeout(self.params.value),
+            'obstacles': len(self.controller.obstacles), 'reference_s': (
+                math.nan if self.reference is None else self.reference.duration),
+            'refused': dict(self.refused), 'guard_interventions': self.guard_interventions,
+            'scene_issues': len(self._scene_issues),
+        }
+
+    def _state_name(self) -> str:
+        out = self._last_out
+        if out is None:
+            return 'waiting'
+        if out.reason is not None:
+            return 'stopped'
+        row = out.row
+        if row[FIELD_INDEX['saddle']] == 1.0:
+            return 'saddle escape'
+        if row[FIELD_INDEX['frozen']] == 1.0:
+            return 'frozen'
+        if row[FIELD_INDEX['in_gamma']] == 1.0:
+            return 'in Gamma'
+        return 'tracking'
+
+    def _publish_diagnostics(self) -> None:
+        s = self.status()
+        name = self.get_fully_qualified_name()
+        state = s['state']
+        if state == 'stopped' and ('Delta' in s['stop_reason'] or 'failed' in s['stop_reason']
+                                   or 'non-finite' in s['stop_reason']):
+            level = 'error'
+        elif state in ('stopped', 'waiting') or s['guard_interventions']:
+            level = 'warn'
+        else:
+            level = 'ok'
+        message = state + (f': {s["stop_reason"]}' if s['stop_reason'] else '')
+        control = diagnostic_status(
+            f'{name}: control', name, level, message,
+            {k: s[k] for k in ('state', 'stop_reason', 'in_gamma', 'frozen', 'saddle_escape',
+                               'guard_interventions')})
+        fresh_pose = not math.isnan(s['pose_age_s']) and s['pose_age_s'] <= s['pose_timeout_s']
+        pose = diagnostic_status(
+            f'{name}: pose', name, 'ok' if fresh_pose else 'warn',
+            f'{self.pose_topic}: {s["pose_rate_hz"]:.1f} Hz, age {s["pose_age_s"]:.3f} s',
+            {k: s[k] for k in ('pose_age_s', 'pose_rate_hz', 'pose_timeout_s')})
+        loop = diagnostic_status(
+            f'{name}: loop', name, 'ok',
+            f'{s["control_rate_hz"]:.1f} Hz of commands from fresh poses',
+            {k: s[k] for k in ('control_rate_hz', 'largest_gap_s')})
+        inputs = diagnostic_status(
+            f'{name}: inputs', name, 'warn' if s['scene_issues'] else 'ok',
+            f'{s["obstacles"]} obstacles, reference {s["reference_s"]:.1f} s, '
+            f'{s["scene_issues"]} scene issue(s)',
+            {'obstacles': s['obstacles'], 'reference_s': s['reference_s'],
+             'scene_issues': '; '.join(str(i) for i in self._scene_issues) or 'none',
+             **{f'refused_{k}': v for k, v in s['refused'].items()}})
+        self._diagnostics_pub.publish(diagnostic_array(self.get_clock().now().nanoseconds,
+                                                       [control, pose, loop, inputs]))
+
     # -- shutdown -----------------------------------------------------------------------
     def stop(self) -> None:
         """Publish an exact zero command and wait (briefly) until it is acknowledged."""
-        self._wheels_pub.publish(wheels_msg(0.0, 0.0))
-        self._wheels_pub.wait_for_all_acked(Duration(seconds=0.5))
+        if self._wheels_pub is not None:
+            self._wheels_pub.publish(wheels_msg(0.0, 0.0))
+            self._wheels_pub.wait_for_all_acked(Duration(seconds=0.5))
+        if self._twist_pub is not None:
+            self._twist_pub.publish(twist_msg(self.get_clock().now().nanoseconds, 0.0, 0.0,
+                                              self.node_params.value.cmd_vel_frame_id))
+            self._twist_pub.wait_for_all_acked(Duration(seconds=0.5))
 
     def on_exit(self) -> None:
         """Stop the robot; called by main() before the node is destroyed."""
@@ -291,6 +536,11 @@ class ControllerNode(Node):
             self.stop()
         except Exception as err:  # the context may be gone already
             self.get_logger().error(f'could not publish the final zero command: {err}')
+
+    def destroy_node(self) -> None:
+        """Stop the input worker, then destroy the node."""
+        self._worker.stop()
+        super().destroy_node()
 
 
 def main(args: Optional[List[str]] = None) -> int:

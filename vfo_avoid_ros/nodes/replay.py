@@ -2,7 +2,11 @@
 
 ``play`` publishes every recorded message (the serialized bytes as stored) on its topic
 with the recorded timing, as ``ros2 bag play`` does: latched topics as transient local,
-/clock best effort, the rest reliable.
+/clock best effort, the rest reliable with a deep history (REPLAY_DEPTH), so that a
+subscriber that falls behind on a busy machine (no CPU for its DDS threads, a slow
+callback) loses nothing: the player keeps each message until every subscriber has
+acknowledged it, and waits for those acknowledgements before it goes away. A late
+message is published late, never dropped; none is published before its time.
 
 ``rerun_controller`` feeds the recorded reference, obstacles, /clock and poses to a new
 ``vfo_controller`` node (trigger ``pose``, simulated time), one pose at a time, and
@@ -23,14 +27,25 @@ from mcap.reader import make_reader
 import numpy as np
 import rclpy
 from rclpy.context import Context
+from rclpy.duration import Duration
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray
 from vfo_avoid_ros.bag.reader import leaf_name, mcap_files
 from vfo_avoid_ros.conversion.topics import LATCHED_TOPICS, message_class
 from vfo_avoid_ros.nodes import qos
+
+#: messages per replayed topic the player keeps for a subscriber that has not yet
+#: acknowledged them (more than 20 s of a 45 Hz topic)
+REPLAY_DEPTH = 1000
+#: replayed (not latched, not /clock) topics: reliable, and a history deep enough that a
+#: subscriber that lags behind (a busy machine) gets every message
+REPLAYED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=REPLAY_DEPTH,
+                      reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.VOLATILE)
 
 
 class RawMessage(NamedTuple):
@@ -55,7 +70,7 @@ def raw_messages(bag: Path) -> Iterator[RawMessage]:
 def _profile(topic: str):
     if topic == '/clock':
         return qos.CLOCK
-    return qos.LATCHED if leaf_name(topic) in LATCHED_TOPICS else qos.RELIABLE
+    return qos.LATCHED if leaf_name(topic) in LATCHED_TOPICS else REPLAYED
 
 
 class BagPlayer(Node):
@@ -82,13 +97,27 @@ class BagPlayer(Node):
                 p.get_subscription_count() == 0 for p in self._by_topic.values()):
             time.sleep(0.01)
 
+    def wait_for_acknowledgements(self, timeout: float) -> bool:
+        """Wait up to ``timeout`` s until every subscriber acknowledged every message."""
+        end = time.monotonic() + timeout
+        acked = True
+        for pub in self._by_topic.values():
+            left = max(0.0, end - time.monotonic())
+            acked = pub.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9))) and acked
+        return acked
+
 
 def play(bag: Path, rate: float = 1.0, context: Optional[Context] = None,
-         topics: Optional[List[str]] = None, wait_for_subscribers: float = 1.0) -> int:
+         topics: Optional[List[str]] = None, wait_for_subscribers: float = 1.0,
+         wait_for_acknowledgements: float = 10.0) -> int:
     """Publish the bag with its recorded timing scaled by 1 / rate; return the count.
 
     All publishers are made first; playback starts once each has a subscriber, or after
     ``wait_for_subscribers`` seconds, so that the first messages are not lost to discovery.
+    Message k is published ``(t_k - t_0) / rate`` after the first one, or later when the
+    machine is busy (never skipped). After the last one the player waits until the
+    subscribers acknowledged everything (at most ``wait_for_acknowledgements`` seconds,
+    for a subscriber that stopped), so that a lagging one still gets the end of the bag.
     """
     if rate <= 0.0 or not math.isfinite(rate):
         raise ValueError('rate must be a positive number')
@@ -107,17 +136,22 @@ def play(bag: Path, rate: float = 1.0, context: Optional[Context] = None,
             if wanted(msg):
                 player.publisher_for(msg.topic, msg.msgtype)
         player.wait_for_subscribers(wait_for_subscribers)
-        start_wall = time.monotonic()
+        start_wall = 0.0
         first: Optional[int] = None
         for msg in raw_messages(bag):
             if not wanted(msg):
                 continue
-            first = msg.log_time if first is None else first
+            if first is None:  # the timing is counted from the first publication
+                first, start_wall = msg.log_time, time.monotonic()
             delay = start_wall + (msg.log_time - first) * 1e-9 / rate - time.monotonic()
             if delay > 0.0:
                 time.sleep(delay)
             player.publish_raw(msg)
             count += 1
+        if not player.wait_for_acknowledgements(wait_for_acknowledgements):
+            player.get_logger().warning(
+                f'a subscriber did not acknowledge every message within '
+                f'{wait_for_acknowledgements:g} s')
     finally:
         player.destroy_node()
         if own:

@@ -5,18 +5,24 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from vfo_avoid_ros.control.baselines import LawParams
 from vfo_avoid_ros.control.params import ControllerParams, ScenarioParams
 from vfo_avoid_ros.plant.params import DriveParams
 
 
 @dataclass(frozen=True)
 class Experiment:
-    """Everything one experiment file holds (one section per node)."""
+    """Everything one experiment file holds (one section per node).
+
+    ``law`` (the file's ``law`` section) selects the law the offline simulator runs: the
+    paper's VFO + APF by default, or a baseline of ``control.baselines``.
+    """
 
     controller: ControllerParams
     drive: DriveParams
     scenario: ScenarioParams
     duration: float = 30.0
+    law: LawParams = LawParams()
 
 
 def obstacle_table(scenario: ScenarioParams) -> np.ndarray:

@@ -10,9 +10,10 @@ later, unless the frame is lost. The same controller object runs in the ROS node
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Callable, Dict, List, Optional, Tuple
+from typing import Any, Callable, Dict, List, Optional, Tuple
 
 import numpy as np
+from vfo_avoid_ros.control.baselines import make_baseline
 from vfo_avoid_ros.control.controller import VfoController
 from vfo_avoid_ros.control.kinematics import integrate_unicycle
 from vfo_avoid_ros.control.references import make_reference
@@ -75,16 +76,23 @@ class SimResult:
     frames_lost: int = 0
 
 
-def build_controller(experiment: Experiment) -> VfoController:
-    """Build a controller configured with the experiment's gains, reference and obstacles."""
-    controller = VfoController(experiment.controller)
+def build_controller(experiment: Experiment) -> Any:
+    """Build a controller configured with the experiment's gains, reference and obstacles.
+
+    The VfoController, or the baseline of ``control.baselines`` that the experiment's
+    ``law.controller`` names.
+    """
+    if experiment.law.controller == 'vfo':
+        controller = VfoController(experiment.controller)
+    else:
+        controller = make_baseline(experiment.law, experiment.controller)
     controller.set_obstacles(obstacle_table(experiment.scenario))
     controller.set_reference(make_reference(experiment.scenario),
                              experiment.scenario.start_time)
     return controller
 
 
-def scene_issues(experiment: Experiment, controller: VfoController,
+def scene_issues(experiment: Experiment, controller: Any,
                  duration: float) -> List[SceneIssue]:
     """Run the scene checks of control.scene for an experiment and its configured controller."""
     c, d = experiment.controller, experiment.drive
@@ -94,15 +102,18 @@ def scene_issues(experiment: Experiment, controller: VfoController,
 
 
 def simulate(experiment: Experiment, duration: Optional[float] = None, ideal: bool = False,
-             progress: Optional[Callable[[float], None]] = None) -> SimResult:
+             progress: Optional[Callable[[float], None]] = None,
+             controller: Any = None) -> SimResult:
     """Run the closed loop for ``duration`` seconds (default: the experiment's).
 
     ``ideal`` replaces the MTV3 drive by :class:`IdealDrive` (the paper's theory: no
     delay, no motor dynamics). ``progress`` is called with the simulated time now and
-    then (for a progress bar).
+    then (for a progress bar). ``controller`` replaces the one ``build_controller``
+    makes: any object with the VfoController's ``step``, ``obstacles`` and ``schedule``,
+    configured with the experiment's reference and obstacles.
     """
     T = experiment.duration if duration is None else float(duration)
-    controller = build_controller(experiment)
+    controller = build_controller(experiment) if controller is None else controller
     issues = scene_issues(experiment, controller, T)
     drive = IdealDrive(experiment.drive) if ideal else Mtv3Drive(experiment.drive)
     vision = VisionSensor(experiment.drive)
@@ -127,8 +138,9 @@ def simulate(experiment: Experiment, duration: Optional[float] = None, ideal: bo
             progress(t)
             next_report += 1.0
     link = getattr(drive, 'link', None)
+    saddle = getattr(controller, 'saddle', None)   # the baselines have no saddle escape
     return SimResult(
         trace=rows_to_trace(rows), true_pose=np.asarray(truth, dtype=float).reshape(-1, 4),
         obstacles=obstacle_table(experiment.scenario), truth=monitor.summary(), issues=issues,
-        saddle_events=list(controller.saddle.events),
+        saddle_events=[] if saddle is None else list(saddle.events),
         frames_sent=getattr(link, 'sent', len(rows)), frames_lost=getattr(link, 'lost', 0))
