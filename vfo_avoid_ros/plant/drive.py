@@ -210,6 +210,8 @@ class Mtv3Drive:
         self._mid_step = False   # True when step k is sampled and partly integrated
         self._last_delivery: Optional[float] = None   # time of the last frame delivered
         self.watchdog_stops = 0  # times the command watchdog zeroed the setpoints
+        self.last_delivery: Optional[float] = None   # public copies for tests and tools
+        self.watchdog_time: Optional[float] = None   # when the watchdog last fired
 
     # -- inputs ---------------------------------------------------------------------
     def send_command(self, t: float, omega_r: float, omega_l: float) -> Optional[float]:
@@ -295,10 +297,11 @@ class Mtv3Drive:
         if frames:
             self.right.setpoint = frames[-1].omega_r
             self.left.setpoint = frames[-1].omega_l
-            self._last_delivery = frames[-1].arrival
+            self._last_delivery = self.last_delivery = frames[-1].arrival
         elif t >= self._watchdog_time() - TIME_EPS:
             self.right.setpoint = self.left.setpoint = 0.0   # the link went silent
             self.watchdog_stops += 1
+            self.watchdog_time = t
 
     def _watchdog_time(self) -> float:
         """Return when the watchdog zeroes the setpoints (inf: never, or already zero)."""
