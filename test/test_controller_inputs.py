@@ -1,0 +1,167 @@
+"""Slow inputs never block the control step; they are swapped in whole, or not at all."""
+
+from __future__ import annotations
+
+import threading
+
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Path
+from nodes_harness import Harness
+import numpy as np
+import pytest
+from std_msgs.msg import Float64MultiArray
+from test_nodes_controller import lissajous_path, OBSTACLE
+from vfo_avoid_ros.control.references import Line
+from vfo_avoid_ros.control.state_row import FIELD_INDEX
+from vfo_avoid_ros.conversion.messages import obstacles_msg, pose_msg, reference_path_msg
+from vfo_avoid_ros.nodes import qos
+from vfo_avoid_ros.nodes.controller import ControllerNode
+
+SEC = 10**9
+IN_GAMMA_FIELD = FIELD_INDEX['in_gamma']
+IN_GAMMA = (0.48 + 0.15, -0.3, np.pi)     # 0.15 m from obstacle 1: r < l < R
+
+
+@pytest.fixture
+def h(ros_context):
+    harness = Harness(ros_context)
+    yield harness
+    harness.close()
+
+
+class Rig:
+    def __init__(self, h: Harness, **params) -> None:
+        params.setdefault('pose_timeout', 0.5)
+        self.h = h
+        self.node = h.add(ControllerNode, **params)
+        self.wheels = h.collect(Float64MultiArray, 'wheel_velocities')
+        self.pose_pub = h.publisher(PoseStamped, 'pose')
+        self.obs_pub = h.publisher(Float64MultiArray, 'obstacles', qos.LATCHED)
+        self.ref_pub = h.publisher(Path, 'reference', qos.LATCHED)
+        h.spin_until(lambda: h.matched(self.pose_pub), what='pose subscription')
+
+    def now(self) -> int:
+        return self.node.get_clock().now().nanoseconds
+
+    def answer(self, pose=IN_GAMMA) -> tuple:
+        n = self.node.steps
+        self.pose_pub.publish(pose_msg(self.now(), *pose, 'map'))
+        self.h.spin_until(lambda: self.node.steps > n, what='the answer to a pose')
+        return tuple(self.node._last_out.row)
+
+
+def _hold(node: ControllerNode, kind: str) -> threading.Event:
+    """Make the node's worker wait on the returned event before preparing ``kind``."""
+    release = threading.Event()
+    prepare = node._worker._prepare
+
+    def held(k, msg):
+        if k == kind:
+            assert release.wait(30.0)
+        return prepare(k, msg)
+
+    node._worker._prepare = held
+    return release
+
+
+def test_control_continues_with_the_old_obstacles_while_new_ones_are_prepared(h):
+    rig = Rig(h)
+    rig.ref_pub.publish(lissajous_path(rig.now()))
+    rig.obs_pub.publish(obstacles_msg(np.array([OBSTACLE])))
+    h.spin_until(lambda: rig.node.ready, what='ready')
+    before = rig.answer()
+    release = _hold(rig.node, 'obstacles')
+    moved = np.array([[5.0, 5.0, 0.1, 0.3]] + [[6.0 + 0.1 * k, 6.0, 0.01, 0.03]
+                                              for k in range(2000)])
+    rig.obs_pub.publish(obstacles_msg(moved))
+    for _ in range(5):                          # steps keep coming, with obstacle 1
+        row = rig.answer()
+        assert row[IN_GAMMA_FIELD] == 1.0                   # in_gamma: the old obstacle still acts
+    assert len(rig.node.controller.obstacles) == 1
+    release.set()
+    h.spin_until(lambda: len(rig.node.controller.obstacles) == len(moved), what='the swap')
+    assert rig.answer()[24] == 0.0 and before[IN_GAMMA_FIELD] == 1.0
+
+
+def test_latest_obstacle_list_wins_and_a_refused_one_changes_nothing(h):
+    rig = Rig(h)
+    rig.ref_pub.publish(lissajous_path(rig.now()))
+    rig.obs_pub.publish(obstacles_msg(np.array([OBSTACLE])))
+    h.spin_until(lambda: rig.node.ready, what='ready')
+    release = _hold(rig.node, 'obstacles')
+    first = np.array([[1.0, 1.0, 0.1, 0.3]])
+    rig.obs_pub.publish(obstacles_msg(first))             # being prepared, held
+    h.spin_until(lambda: not rig.node._worker._inbox, what='the worker to take it')
+    for k in range(3):                                     # these queue: the last one wins
+        rig.obs_pub.publish(obstacles_msg(np.array([[2.0 + k, 2.0, 0.1, 0.3]])))
+        h.spin_for(0.05)
+    release.set()
+    h.spin_until(lambda: rig.node._worker.idle, what='the worker to finish')
+    assert rig.node.controller.obstacles.x.tolist() == [4.0]
+    assert rig.node._worker.superseded >= 1
+    bad = Float64MultiArray(data=[1.0, 1.0, 0.3, 0.1])    # R < r: refused
+    rig.obs_pub.publish(bad)
+    h.spin_until(lambda: rig.node.refused['obstacles'] == 1, what='the refusal')
+    assert rig.node.controller.obstacles.x.tolist() == [4.0]
+
+
+def test_saddle_state_follows_its_obstacle_not_its_index(h):
+    rig = Rig(h)
+    rig.ref_pub.publish(lissajous_path(rig.now()))
+    rig.obs_pub.publish(obstacles_msg(np.array([OBSTACLE])))
+    h.spin_until(lambda: rig.node.ready, what='ready')
+    saddle = rig.node.controller.saddle
+    rig.answer()
+    assert saddle._centre == (OBSTACLE[0], OBSTACLE[1])
+    kept = np.array([[3.0, 3.0, 0.1, 0.3], OBSTACLE])      # the obstacle moves to index 1
+    rig.obs_pub.publish(obstacles_msg(kept))
+    h.spin_until(lambda: len(rig.node.controller.obstacles) == 2, what='the swap')
+    assert saddle._centre == (OBSTACLE[0], OBSTACLE[1])
+    rig.obs_pub.publish(obstacles_msg(np.array([[3.0, 3.0, 0.1, 0.3]])))   # it is gone
+    h.spin_until(lambda: len(rig.node.controller.obstacles) == 1, what='the swap')
+    assert saddle._centre is None and not saddle.active
+
+
+def test_a_rolling_window_survives_a_pause_longer_than_itself(h):
+    """Resume mode: the robot waits in Gamma 1.5 s, longer than the 1 s window it got."""
+    rig = Rig(h, freeze_mode='resume')
+    line = Line((0.0, 0.5), 0.0, 0.05)
+    t0 = rig.now()
+    rig.ref_pub.publish(reference_path_msg(line, t0, 1.0, 0.02, 'map'))
+    rig.obs_pub.publish(obstacles_msg(np.array([OBSTACLE])))
+    h.spin_until(lambda: rig.node.ready, what='ready')
+    rig.answer((0.0, 0.5, 0.0))                            # outside Gamma: the clock runs
+    while rig.now() < t0 + int(1.6 * SEC):                 # then 1.5 s held in Gamma
+        rig.answer()
+        h.spin_for(0.02)
+    schedule = rig.node.controller.schedule
+    tau = schedule.reference_time(rig.now() * 1e-9)
+    assert tau < 0.6                                       # the reference clock paused
+    # the source rolls its window on: 1 s of trajectory from 0.8 s on (a continuation)
+    later = Line((0.04, 0.5), 0.0, 0.05)
+    rig.ref_pub.publish(reference_path_msg(later, t0 + int(0.8 * SEC), 1.0, 0.02, 'map'))
+    h.spin_until(lambda: rig.node.applied['reference'] == 2, what='the second window')
+    assert rig.node.new_missions == 1                      # the first one only
+    sample = schedule.reference.sample(schedule.reference_time(rig.now() * 1e-9))
+    assert sample.x == pytest.approx(0.05 * tau, abs=0.01)  # where it paused, not 0.04
+    assert sample.dx == pytest.approx(0.05, rel=0.01)       # and moving on
+
+
+def test_a_different_trajectory_starts_a_new_schedule(h):
+    rig = Rig(h, freeze_mode='resume')
+    t0 = rig.now()
+    rig.ref_pub.publish(reference_path_msg(Line((0.0, 0.5), 0.0, 0.05), t0, 5.0, 0.02,
+                                           'map'))
+    rig.obs_pub.publish(obstacles_msg(np.array([OBSTACLE])))
+    h.spin_until(lambda: rig.node.ready, what='ready')
+    for _ in range(10):
+        rig.answer()
+        h.spin_for(0.02)
+    assert rig.node.controller.schedule.reference_time(rig.now() * 1e-9) < (
+        (rig.now() - t0) * 1e-9 - 0.1)                     # paused
+    rig.ref_pub.publish(reference_path_msg(Line((1.0, -1.0), 1.0, 0.05), t0, 5.0, 0.02,
+                                           'map'))
+    h.spin_until(lambda: rig.node.new_missions == 2, what='the new mission')
+    now = rig.now()
+    tau = rig.node.controller.schedule.reference_time(now * 1e-9)
+    assert tau == pytest.approx((now - t0) * 1e-9, abs=1e-6)   # no pause carried
