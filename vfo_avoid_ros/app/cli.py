@@ -76,8 +76,9 @@ def cmd_analyse(args: argparse.Namespace) -> int:
     claim_outputs([out / 'summary.json', out / 'figures'], args.overwrite)
     omega_max = args.omega_max if args.omega_max is not None else run.omega_max
     extra = {'messages': run.counts, 'source': str(bag),
-             'undecodable_messages': run.stats.skipped}
-    summary = write_run(out, run.trace, run.obstacles, omega_max, bag.name, extra)
+             'undecodable_messages': run.stats.skipped, 'measured_on': run.pose_source}
+    summary = write_run(out, run.trace, run.obstacles, omega_max, bag.name, extra,
+                        true_pose=run.true_pose, truth=run.truth)
     print_table(bag.name, summary)
     print(f'wrote {out / "summary.json"} and {out / "figures"}')
     return 0
@@ -102,7 +103,8 @@ def cmd_compare(args: argparse.Namespace) -> int:
     if len(set(labels)) != len(labels):
         labels = list(args.bags)
     runs = {label: load_run(Path(b)) for label, b in zip(labels, args.bags)}
-    table = {label: compute_metrics(r.trace, r.obstacles, omega_max=r.omega_max)
+    table = {label: compute_metrics(r.trace, r.obstacles, omega_max=r.omega_max,
+                                    true_pose=r.true_pose, truth=r.truth)
              for label, r in runs.items()}
     print(format_table(table))
     if args.out:

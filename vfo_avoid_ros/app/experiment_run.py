@@ -71,9 +71,9 @@ def run_experiment(config: Path, out: Path, duration: Optional[float] = None,
              'wall_time_s': round(result.wall_time, 3),
              'real_time_factor': round(T / result.wall_time, 2) if result.wall_time else None,
              'frames_sent': result.frames_sent, 'frames_lost': result.frames_lost,
-             'messages': run.counts}
+             'messages': run.counts, 'measured_on': run.pose_source}
     summary = write_run(out, run.trace, run.obstacles, experiment.controller.omega_wheel_max,
-                        config.stem, extra)
+                        config.stem, extra, true_pose=run.true_pose, truth=run.truth)
     print_table(config.stem, summary)
     print(f'bag: {bag}\nsummary: {out / "summary.json"}\nfigures: {out / "figures"}')
     return summary

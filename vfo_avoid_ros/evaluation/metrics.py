@@ -215,6 +215,8 @@ def compute_metrics(trace: Mapping[str, np.ndarray], obstacles: Any,
             raise ValueError(f'true_pose has {len(true_pose)} rows, the trace {len(x)}')
     if x is not None:
         known = np.isfinite(x) & np.isfinite(_col(trace, 'y'))
+        if true_pose is not None:   # rows the truth does not cover carry no geometry
+            known &= np.isfinite(true_pose[:, 1]) & np.isfinite(true_pose[:, 2])
         if not known.all():
             trace = {k: np.asarray(v)[known] for k, v in trace.items()}
             true_pose = None if true_pose is None else true_pose[known]
