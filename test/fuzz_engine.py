@@ -304,6 +304,7 @@ class ControllerFuzzer:
             self.node.get_logger().set_level(LoggingSeverity.FATAL)
         self.commands = 0        # wheel_velocities messages received
         self.expected = 0        # poses answered so far (one command each)
+        self.guarded = 0         # commands the node's last guard had to change
         self.tried = 0           # inputs handled
         self.bad: List[str] = []
         self.nonzero = 0         # commands that were not exact zeros
@@ -367,6 +368,11 @@ class ControllerFuzzer:
             self.publish_latched(self.obs_pub, 'obstacles', obstacles_message(item))
         else:
             self.set_parameter(item.name, item.value)
+        guarded = self.node.guard_interventions
+        if guarded > self.guarded:   # the last guard must never be what keeps it clean
+            self.bad.append(f'the last guard before publishing intervened {guarded - self.guarded}'
+                            f' time(s) after {item!r}')
+            self.guarded = guarded
         answers = self._answers()
         if answers > self.expected:
             self.bad.append(f'{answers - self.expected} commands without a pose')
