@@ -176,6 +176,7 @@ FAULT_LEVELS: Dict[str, Iterable[float]] = {
     'transport_delay': (0.0, 0.022, 0.05, 0.075, 0.1),
     'frame_loss': (0.0, 0.01, 0.05, 0.1, 0.2),
     'pose_noise_xy': (0.0, 0.002, 0.005, 0.01, 0.02),
+    'pose_noise_theta': (0.0, 0.005, 0.01, 0.02, 0.05),
     'pose_latency': (0.0, 0.02, 0.05, 0.1),
     'pose_drop': (0.0, 0.05, 0.1, 0.2, 0.4),
 }
