@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any, Dict, List, Sequence, Tuple
 
 from geometry_msgs.msg import PoseStamped
+from nodes_harness import EVERY_MESSAGE, NO_LOCKSTEP_TIMEOUT
 import numpy as np
 import pytest
 from rclpy.context import Context
@@ -27,6 +28,7 @@ from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray
+from vfo_avoid_ros.control.params import effective_pose_timeout
 from vfo_avoid_ros.control.state_row import FIELD_INDEX
 from vfo_avoid_ros.conversion.messages import stamp_ns
 from vfo_avoid_ros.conversion.params_file import load_experiment
@@ -38,7 +40,7 @@ from vfo_avoid_ros.plant.experiment import obstacle_table
 CONFIG = Path(__file__).resolve().parents[1] / 'config' / 'experiment1.yaml'
 EXPERIMENT = load_experiment(CONFIG)
 LIMIT = EXPERIMENT.controller.omega_wheel_max
-TIMEOUT = EXPERIMENT.controller.pose_timeout
+TIMEOUT = effective_pose_timeout(EXPERIMENT.controller)
 FRAME = 1.0 / EXPERIMENT.drive.vision_rate
 SLACK = 3 * FRAME
 T, X, Y = FIELD_INDEX['t'], FIELD_INDEX['x'], FIELD_INDEX['y']
@@ -67,9 +69,10 @@ class Watcher(Node):
         self._client = AsyncParameterClient(self, f'{namespace}/mtv3_emulator')
         self.create_subscription(PoseStamped, 'pose',
                                  lambda m: self.stamps.append(stamp_ns(m.header.stamp)),
-                                 qos.RELIABLE)
+                                 EVERY_MESSAGE)
         self.create_subscription(Float64MultiArray, 'wheel_velocities',
-                                 lambda m: self.commands.append(tuple(m.data)), qos.RELIABLE)
+                                 lambda m: self.commands.append(tuple(m.data)),
+                                 EVERY_MESSAGE)
         self.create_subscription(Clock, '/clock', self._on_clock, qos.CLOCK)
 
     def _on_clock(self, msg: Clock) -> None:
@@ -92,6 +95,8 @@ def run(context: Context, duration: float, emulator: Dict[str, Any],
         watchers.append(Watcher(context, namespace, switches))
         return watchers[-1]
 
+    # every test counts on no lockstep timeout: none that a busy machine could reach
+    emulator = {'lockstep_timeout': NO_LOCKSTEP_TIMEOUT, **emulator}
     result = run_lockstep(CONFIG, duration, context=context, extra_nodes=[factory],
                           overrides={'mtv3_emulator': emulator})
     return result, watchers[0]
@@ -119,6 +124,10 @@ def test_link_and_camera_faults_keep_the_robot_out_of_delta(ros_context, faults)
     duration = 12.0
     result, watcher = run(ros_context, duration, faults)
     rows = result.rows
+    # on the ground truth at every drive step, not on the (noisy, dropped) measured poses
+    truth = result.truth
+    assert truth['drive_steps'] >= duration * EXPERIMENT.drive.drive_rate - 1
+    assert truth['delta_steps'] == 0 and truth['min_clearance_m'] > 0.0
     assert not delta_mask(rows[:, X], rows[:, Y], obstacle_table(EXPERIMENT.scenario)).any()
     assert not rows[:, IN_DELTA].any()
     assert rows[:, FIELD_INDEX['in_gamma']].any()  # the avoidance was exercised

@@ -1,18 +1,16 @@
 """ament_python packaging: colcon build installs what `ros2 run` and the params files need."""
 
-import os
-from pathlib import Path
 import re
-import shutil
 import signal
 import subprocess
 import sys
+import threading
 import xml.etree.ElementTree as ET
 
+from colcon_ws import build, have_colcon, NO_COLCON, ROOT
 from conftest import next_domain_id
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
 EXECUTABLES = ('controller', 'drive_emulator', 'scenario', 'recorder', 'vfo_avoid')
 
 
@@ -33,42 +31,40 @@ def test_setup_cfg_puts_scripts_where_ros2_run_looks():
     assert 'install_scripts=$base/lib/vfo_avoid_ros' in text
 
 
-@pytest.mark.skipif(shutil.which('colcon', path=str(Path(sys.executable).parent)) is None,
-                    reason='colcon is not installed in this environment')
+@pytest.mark.skipif(not have_colcon(), reason=NO_COLCON)
 def test_colcon_build_installs_executables_and_configs(tmp_path):
-    ws = tmp_path / 'ws'
-    src = ws / 'src' / 'vfo_avoid_ros'
-    shutil.copytree(ROOT, src, ignore=shutil.ignore_patterns(
-        '.venv', '.git', 'runs', 'build', 'install', 'log', '__pycache__', '*.egg-info'))
-    colcon = str(Path(sys.executable).parent / 'colcon')
-    env = dict(os.environ, PATH=f'{Path(sys.executable).parent}:{os.environ["PATH"]}')
-    build = subprocess.run([colcon, 'build', '--packages-select', 'vfo_avoid_ros'], cwd=ws,
-                           env=env, capture_output=True, text=True, timeout=300)
-    assert build.returncode == 0, build.stdout + build.stderr
-    prefix = ws / 'install' / 'vfo_avoid_ros'
+    install = build(tmp_path / 'ws')
+    prefix, site, env = install.prefix, install.site, install.env
     for name in EXECUTABLES:
         assert (prefix / 'lib' / 'vfo_avoid_ros' / name).is_file(), name
-    config = prefix / 'share' / 'vfo_avoid_ros' / 'config'
-    assert {f'experiment{n}.yaml' for n in range(1, 6)} <= {p.name for p in config.iterdir()}
+    config = install.share / 'config'
+    assert {f'experiment{n}.yaml' for n in range(1, 6)} | {'robot.yaml'} <= {
+        p.name for p in config.iterdir()}
+    for installed in ('launch/experiment.launch.py', 'launch/robot.launch.py',
+                      'rviz/vfo_avoid.rviz', 'foxglove/vfo_avoid_layout.json',
+                      'config/ros2_control_wheels.yaml'):
+        assert (install.share / installed).is_file(), installed
     assert (prefix / 'share' / 'ament_index' / 'resource_index' / 'packages' /
             'vfo_avoid_ros').exists()
     # what `ros2 run vfo_avoid_ros controller --ros-args --params-file ...` executes
-    site = next(prefix.glob('lib/python3*/site-packages'))
     run_env = dict(env, PYTHONPATH=str(site), ROS_DOMAIN_ID=str(next_domain_id()),
                    ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
     proc = subprocess.Popen(
         [sys.executable, str(prefix / 'lib' / 'vfo_avoid_ros' / 'controller'), '--ros-args',
          '--params-file', str(config / 'experiment5.yaml')],
         cwd=tmp_path, env=run_env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    hang = threading.Timer(120.0, proc.kill)     # only a hang gets here
+    hang.start()
     try:
         out = ''
-        for line in proc.stdout:
+        for line in proc.stdout:                  # the start-up line, then stop it
             out += line
-            if 'no pose yet' in line or 'Traceback' in line:
+            if 'pose timeout' in line or 'Traceback' in line:
                 break
         proc.send_signal(signal.SIGINT)
-        out += proc.communicate(timeout=20)[0]
+        out += proc.communicate(timeout=60)[0]
     finally:
+        hang.cancel()
         if proc.poll() is None:
             proc.kill()
     assert proc.returncode == 0, out

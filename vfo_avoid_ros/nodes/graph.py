@@ -50,7 +50,7 @@ FORCED: Dict[str, Dict[str, Any]] = {
 #: the same for a run on the wall clock (the controller on its own 45 Hz timer)
 FORCED_REAL_TIME: Dict[str, Dict[str, Any]] = {
     'scenario': {'use_sim_time': False},
-    'vfo_controller': {'use_sim_time': False, 'trigger': 'timer'},
+    'vfo_controller': {'use_sim_time': False},
     'mtv3_emulator': {'use_sim_time': False, 'clock_mode': 'system',
                       'publish_clock': False},
 }
@@ -67,6 +67,8 @@ class GraphResult:
     frames_sent: int            # commands sent into the link (may include the one
     frames_lost: int            # answering the first pose after ``duration``)
     lockstep_timeouts: int
+    #: the emulator's drive-rate ground truth (plant.ground_truth.TruthSummary.as_dict())
+    truth: Optional[Dict[str, Any]] = None
 
     @property
     def trace(self) -> Dict[str, np.ndarray]:
@@ -185,7 +187,8 @@ def run_lockstep(config: Union[str, FilePath], duration: Optional[float] = None,
         link = emulator.drive.link
         return GraphResult(rows=rows, duration=T, wall_time=t2 - t1, setup_time=t1 - t0,
                            frames_sent=link.sent, frames_lost=link.lost,
-                           lockstep_timeouts=emulator.lockstep_timeouts)
+                           lockstep_timeouts=emulator.lockstep_timeouts,
+                           truth=emulator.drive.monitor.summary().as_dict())
     finally:
         for node in nodes:
             executor.remove_node(node)

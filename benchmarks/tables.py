@@ -1,0 +1,233 @@
+"""The README's result tables, generated from the stamped benchmark files, never typed.
+
+Each table sits in README.md between ``<!-- BEGIN generated:NAME -->`` and
+``<!-- END generated:NAME -->`` and is rebuilt from benchmarks/*.json; under each table a
+line names the file, its commit and the command that produced it.
+
+Run: python benchmarks/tables.py            (rewrite the README's generated tables)
+     python benchmarks/tables.py --check    (exit 1 if the README differs: the test suite)
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+import re
+import sys
+from typing import Any, Callable, Dict, List, Optional, Sequence
+
+ROOT = Path(__file__).resolve().parents[1]
+BENCH = ROOT / 'benchmarks'
+README = ROOT / 'README.md'
+BLOCK = re.compile(r'(<!-- BEGIN generated:(?P<name>[a-z0-9_]+) -->\n)(.*?)'
+                   r'(<!-- END generated:(?P=name) -->)', re.S)
+
+
+def load(name: str) -> Optional[Dict[str, Any]]:
+    """Return benchmarks/<name>.json, or None when it has not been produced.
+
+    A file without a provenance stamp counts as not produced: its numbers cannot be
+    traced to a commit.
+    """
+    path = BENCH / f'{name}.json'
+    if not path.exists():
+        return None
+    data = json.loads(path.read_text())
+    return data if 'provenance' in data else None
+
+
+def fmt(value: Any, digits: int = 3) -> str:
+    """Format one cell: None as '-', floats to ``digits`` significant figures."""
+    if value is None:
+        return '-'
+    if isinstance(value, bool):
+        return 'yes' if value else 'no'
+    if isinstance(value, int):
+        return f'{value:,}'
+    if isinstance(value, float):
+        return f'{value:.{digits}g}' if abs(value) < 1e4 else f'{value:,.0f}'
+    return str(value)
+
+
+def table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
+    """Return a markdown table."""
+    lines = ['| ' + ' | '.join(header) + ' |', '| ' + ' | '.join('---' for _ in header) + ' |']
+    lines += ['| ' + ' | '.join(c if isinstance(c, str) else fmt(c) for c in row) + ' |'
+              for row in rows]
+    return '\n'.join(lines)
+
+
+def source(*names: str) -> str:
+    """Return the line naming the files, their commits and commands."""
+    parts = []
+    for name in names:
+        data = load(name) or {}
+        prov = data.get('provenance', {})
+        commit = (prov.get('commit') or 'unknown')[:10]
+        dirty = ' (uncommitted changes)' if prov.get('dirty') else ''
+        parts.append(f'`benchmarks/{name}.json` (commit {commit}{dirty}; '
+                     f'`{prov.get("command", "?")}`)')
+    return 'Source: ' + '; '.join(parts) + '.'
+
+
+def missing(name: str, command: str) -> str:
+    return f'_Not measured yet: run `{command}` (it writes benchmarks/{name}.json)._'
+
+
+# -- the tables ---------------------------------------------------------------------------
+EXPERIMENT_COLUMNS = (
+    ('min_clearance_m', 'min clearance l - r [m]'), ('collisions', 'collisions'),
+    ('gamma_entries', 'Gamma entries'), ('time_in_gamma_s', 'time in Gamma [s]'),
+    ('final_error_m', 'final error to p_d(t) [m]'),
+    ('final_error_held_m', 'final error to the held reference [m]'),
+    ('rms_error_outside_m', 'RMS error outside D [m]'), ('converged', 'converged'),
+    ('convergence_time_s', 'convergence time [s]'),
+    ('saturation_fraction', 'steps saturated (s > 1)'), ('peak_w_norm', 'peak ‖w‖'),
+    ('wall_clock_s', 'wall clock [s]'))
+
+
+def experiments(kind: str) -> str:
+    data = load('experiments')
+    if data is None:
+        return missing('experiments', 'python benchmarks/experiments.py')
+    rows = [[name[len('experiment'):]] + [run[kind].get(key) for key, _ in EXPERIMENT_COLUMNS]
+            for name, run in data.items() if name.startswith('experiment')]
+    return (table(['exp'] + [label for _, label in EXPERIMENT_COLUMNS], rows) + '\n\n'
+            + source('experiments'))
+
+
+def before_after() -> str:
+    old, new = load('before/experiments'), load('experiments')
+    if old is None or new is None:
+        return missing('experiments', 'python benchmarks/experiments.py')
+    rows = []
+    for name in sorted(k for k in new if k.startswith('experiment')):
+        o, n = old[name]['ros'], new[name]['ros']
+        rows.append([name[len('experiment'):], o.get('min_clearance_m'),
+                     n.get('min_clearance_m'), o.get('final_error_m'), n.get('final_error_m'),
+                     n.get('final_error_held_m'), o.get('convergence_time_s'),
+                     n.get('convergence_time_s')])
+    header = ['exp', 'min clearance, camera frames (before)', 'min clearance, 512 Hz truth',
+              'final error (before: the law e as logged)', 'final error, true pose to p_d(t)',
+              'final error, true pose to held reference', 'convergence time (before) [s]',
+              'convergence time, true pose [s]']
+    return (table(header, rows) + '\n\n' + source('before/experiments', 'experiments'))
+
+
+def before_after_montecarlo() -> str:
+    old, new = load('before/montecarlo'), load('montecarlo')
+    if old is None or new is None:
+        return missing('montecarlo', 'python benchmarks/montecarlo.py')
+    keys = (('montecarlo_scenes', 'scenes'), ('montecarlo_collisions', 'collisions'),
+            ('montecarlo_min_clearance_m', 'min clearance [m]'),
+            ('montecarlo_converged_fraction', 'converged fraction'))
+    rows = [[label, old.get(key), new.get(key)] for key, label in keys]
+    for level in sorted(k for k in new.get('fault_sweep', {}) if k.startswith('pose_noise')):
+        for field in ('min_clearance_m', 'converged_fraction'):
+            before = old.get('fault_sweep', {}).get(level, {}).get(field)
+            rows.append([f'fault sweep {level}: {field}', before,
+                         new['fault_sweep'][level].get(field)])
+    return (table(['Monte-Carlo measure', 'before (camera frames, measured pose)',
+                   'now (512 Hz truth, true pose)'], rows) + '\n\n'
+            + source('before/montecarlo', 'montecarlo'))
+
+
+def fault_sweep() -> str:
+    data = load('montecarlo')
+    if data is None or 'fault_sweep' not in data:
+        return missing('montecarlo', 'python benchmarks/montecarlo.py')
+    groups: Dict[str, List[tuple]] = {}
+    for level, row in data['fault_sweep'].items():
+        name, value = level.split('=')
+        groups.setdefault(name, []).append((float(value), row))
+    rows = []
+    for name, levels in groups.items():
+        levels.sort()
+        rows.append([name, ' / '.join(fmt(v) for v, _ in levels),
+                     ' / '.join(fmt(r['collisions']) for _, r in levels),
+                     ' / '.join(fmt(r['min_clearance_m']) for _, r in levels),
+                     ' / '.join(fmt(r['converged_fraction']) for _, r in levels)])
+    return (table(['fault', 'levels (SI units)', 'collisions', 'min clearance [m]',
+                   'converged fraction'], rows) + '\n\n' + source('montecarlo'))
+
+
+def robustness() -> str:
+    core, mc = load('core'), load('montecarlo')
+    if core is None or mc is None:
+        return missing('core', 'python benchmarks/run.py')
+    rows = [
+        ['Monte-Carlo scenes (random A1/A3 scenes, 22 ms delay, 1 % frame loss)',
+         mc.get('montecarlo_scenes'), '>= 1000'],
+        ['... collisions (true motion at every 512 Hz drive step)',
+         mc.get('montecarlo_collisions'), '0'],
+        ['... min clearance over all scenes [m]', mc.get('montecarlo_min_clearance_m'), '> 0'],
+        ['... converged (true pose within 1 cm of the held reference, 20 s after Gamma)',
+         mc.get('montecarlo_converged_fraction'), '>= 0.99'],
+        ['one control step, 1 obstacle (median) [µs]', core.get('step_us_m1'), '<= 20'],
+        ['one control step, 10,000 obstacles packed round the path (median) [µs]',
+         core.get('step_us_m10000'), '<= 500'],
+        ['offline simulator, 30 s of experiment 1 [s]', core.get('sim_s_30s'), '<= 0.2'],
+    ]
+    return table(['measure', 'value', 'goal'], rows) + '\n\n' + source('core', 'montecarlo')
+
+
+def ros_latency() -> str:
+    data = load('ros')
+    if data is None:
+        return missing('ros', 'python benchmarks/ros.py')
+    goals = data.get('goals', [])
+    rows = [[g.get('what', g.get('name')), g.get('measured'), g.get('goal'),
+             'met' if g.get('met') else 'not met'] for g in goals]
+    return table(['measure', 'measured', 'goal', ''], rows) + '\n\n' + source('ros')
+
+
+def parameters() -> str:
+    """Return every node's parameter table (from the dataclasses, not a benchmark)."""
+    from vfo_avoid_ros.app.docs import node_parameter_sets, parameter_table
+
+    return '\n\n'.join(f'#### `{node}`\n\n{parameter_table(classes)}'
+                         for node, classes in node_parameter_sets())
+
+
+TABLES: Dict[str, Callable[[], str]] = {
+    'parameters': parameters,
+    'before_after_montecarlo': before_after_montecarlo,
+    'fault_sweep': fault_sweep,
+    'robustness': robustness,
+    'ros_latency': ros_latency,
+    'experiments_ros': lambda: experiments('ros'),
+    'experiments_offline': lambda: experiments('offline'),
+    'before_after_experiments': before_after,
+}
+
+
+def render(text: str, tables: Dict[str, Callable[[], str]]) -> str:
+    """Return ``text`` with every generated block rebuilt."""
+    def one(m: 're.Match[str]') -> str:
+        name = m.group('name')
+        if name not in tables:
+            raise KeyError(f'README block {name!r} has no generator in benchmarks/tables.py')
+        return m.group(1) + tables[name]().rstrip() + '\n' + m.group(4)
+    return BLOCK.sub(one, text)
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--check', action='store_true',
+                        help='exit 1 when the README differs from the benchmark files')
+    args = parser.parse_args(argv)
+    text = README.read_text()
+    new = render(text, TABLES)
+    if args.check:
+        if new != text:
+            print('README.md tables differ from benchmarks/*.json: run python '
+                  'benchmarks/tables.py', file=sys.stderr)
+            return 1
+        return 0
+    README.write_text(new)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
