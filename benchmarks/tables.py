@@ -186,8 +186,9 @@ def parameters() -> str:
     """Return every node's parameter table (from the dataclasses, not a benchmark)."""
     from vfo_avoid_ros.app.docs import node_parameter_sets, parameter_table
 
-    return '\n\n'.join(f'#### `{node}`\n\n{parameter_table(classes)}'
-                         for node, classes in node_parameter_sets())
+    blocks = [f'#### `{node}`\n\n{parameter_table(classes)}'
+              for node, classes in node_parameter_sets()]
+    return '\n\n'.join(blocks)
 
 
 TABLES: Dict[str, Callable[[], str]] = {

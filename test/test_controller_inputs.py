@@ -30,6 +30,8 @@ def h(ros_context):
 
 
 class Rig:
+    """A controller under test with its input publishers."""
+
     def __init__(self, h: Harness, **params) -> None:
         params.setdefault('pose_timeout', 0.5)
         self.h = h
@@ -71,8 +73,8 @@ def test_control_continues_with_the_old_obstacles_while_new_ones_are_prepared(h)
     h.spin_until(lambda: rig.node.ready, what='ready')
     before = rig.answer()
     release = _hold(rig.node, 'obstacles')
-    moved = np.array([[5.0, 5.0, 0.1, 0.3]] + [[6.0 + 0.1 * k, 6.0, 0.01, 0.03]
-                                              for k in range(2000)])
+    far = [[6.0 + 0.1 * k, 6.0, 0.01, 0.03] for k in range(2000)]
+    moved = np.array([[5.0, 5.0, 0.1, 0.3]] + far)
     rig.obs_pub.publish(obstacles_msg(moved))
     for _ in range(5):                          # steps keep coming, with obstacle 1
         row = rig.answer()

@@ -61,8 +61,8 @@ def _controller(h: Harness, **params) -> ControllerNode:
 
 
 @pytest.mark.parametrize('source, topic, make', [
-    ('odometry', 'odom', lambda ns, frame: odometry_msg(ns, *POSE, 0.0, 0.0, frame,
-                                                       'base_link')),
+    ('odometry', 'odom',
+     lambda ns, frame: odometry_msg(ns, *POSE, 0.0, 0.0, frame, 'base_link')),
     ('pose_with_covariance', 'pose', lambda ns, frame: _with_covariance(ns, frame)),
     ('pose', 'pose', lambda ns, frame: pose_msg(ns, *POSE, frame)),
 ])

@@ -339,8 +339,8 @@ def pose_from_odometry(msg: Odometry) -> Tuple[float, float, float, float]:
     return _planar_pose(msg.pose.pose, msg.header.stamp)
 
 
-def pose_from_covariance_msg(msg: PoseWithCovarianceStamped) -> Tuple[float, float, float,
-                                                                     float]:
+def pose_from_covariance_msg(
+        msg: PoseWithCovarianceStamped) -> Tuple[float, float, float, float]:
     """(stamp [s], x, y, yaw) of a PoseWithCovarianceStamped; InvalidMessageError if unusable."""
     return _planar_pose(msg.pose.pose, msg.header.stamp)
 

@@ -39,12 +39,12 @@ class ControllerNodeParams:
     frame_id: str = param('map', 'frame of obstacle_markers (the frame of pose and path)')
     trigger: str = param(
         'pose', "'pose': one control step per received pose, with a watchdog at "
-        "control_rate that sends exact zeros once the pose is stale (lowest latency; "
+        'control_rate that sends exact zeros once the pose is stale (lowest latency; '
         "lockstep simulation); 'timer': one step per 1/control_rate with the latest pose",
         choices=TRIGGERS, read_only=True)
     pose_source: str = param(
         'pose', "'pose': geometry_msgs/PoseStamped on pose (mocap, vision); 'odometry': "
-        "nav_msgs/Odometry on odom (diff_drive_controller, robot_localization); "
+        'nav_msgs/Odometry on odom (diff_drive_controller, robot_localization); '
         "'pose_with_covariance': geometry_msgs/PoseWithCovarianceStamped on pose (AMCL)",
         choices=POSE_SOURCES, read_only=True)
     expected_frame: str = param(
@@ -52,7 +52,7 @@ class ControllerNodeParams:
         'frame is refused (no transform is applied)')
     command_output: str = param(
         'wheels', "'wheels': std_msgs/Float64MultiArray [omega_R, omega_L] on "
-        "wheel_velocities (ros2_control JointGroupVelocityController, joints [right, "
+        'wheel_velocities (ros2_control JointGroupVelocityController, joints [right, '
         "left]); 'twist': geometry_msgs/TwistStamped on cmd_vel (diff_drive_controller), "
         "v = u2 and w = u1 after the scaling of eq. (38-39); 'both'",
         choices=COMMAND_OUTPUTS, read_only=True)
