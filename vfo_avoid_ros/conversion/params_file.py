@@ -18,7 +18,8 @@ from __future__ import annotations
 
 import dataclasses
 from pathlib import Path
-from typing import Any, Dict, Mapping, Optional, Union
+import tempfile
+from typing import Any, Dict, Mapping, Optional, Sequence, Union
 
 from vfo_avoid_ros.control.baselines import LawParams
 from vfo_avoid_ros.control.schema import field_default, from_mapping
@@ -132,3 +133,23 @@ def write_experiment(path: Union[str, Path], experiment: Experiment,
                      sort_keys=False, width=88)
     path.write_text(head + body, encoding='utf-8')
     return path
+
+
+def namespaced_params_file(path: Union[str, Path], nodes: Sequence[str],
+                           namespace: str) -> str:
+    """Return ``path``, or under a namespace a copy whose sections name the full node names.
+
+    A section ``vfo_controller`` applies to the node ``/vfo_controller`` only; under
+    ``/robot1`` the copy holds ``/robot1/vfo_controller`` instead, values unchanged. The
+    copy is a temporary file that is left in place, as launch_ros does with its own.
+    """
+    if not namespace or namespace == '/':
+        return str(path)
+    with open(path, encoding='utf-8') as f:
+        doc = yaml.safe_load(f) or {}
+    rewritten = {f'{namespace}/{node}': {'ros__parameters': section(doc, node)}
+                 for node in nodes}
+    with tempfile.NamedTemporaryFile('w', prefix='vfo_avoid_', suffix='.yaml',
+                                     delete=False, encoding='utf-8') as f:
+        yaml.safe_dump(rewritten, f)
+    return f.name

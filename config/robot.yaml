@@ -1,0 +1,21 @@
+# The controller alone on a standard ROS 2 differential-drive robot (launch/robot.launch.py):
+# the pose from nav_msgs/Odometry on odom (remapped by odom_topic, e.g. /odom of a
+# TurtleBot or diff_drive_controller, or robot_localization's odometry/filtered), the
+# command as geometry_msgs/TwistStamped on cmd_vel (remapped by cmd_vel_topic, e.g.
+# /diff_drive_controller/cmd_vel). The reference (a time-stamped nav_msgs/Path) and the
+# obstacles (rows [x, y, r, R]) come from your planner, in the odometry's frame.
+vfo_controller:
+  ros__parameters:
+    pose_source: odometry     # nav_msgs/Odometry on odom
+    command_output: twist     # geometry_msgs/TwistStamped on cmd_vel: v = u2, w = u1
+    trigger: pose             # one control step per odometry message
+    # EXAMPLE values of a TurtleBot-class robot (TurtleBot3 Burger: 33 mm wheel radius,
+    # 160 mm between the wheels, 0.22 m/s top speed = 6.67 rad/s at the wheels).
+    # Replace them with your robot's: the limit of eq. (39) scales every command below it.
+    wheel_radius: 0.033       # [m], example value
+    wheel_base: 0.160         # [m], example value
+    omega_wheel_max: 6.6      # [rad/s], example value
+    pose_rate: 20.0           # odometry rate [Hz]: a pose older than 3 periods stops the robot
+    control_rate: 20.0        # watchdog rate [Hz]: zeros while the odometry is stale
+    frame_id: odom            # frame of obstacle_markers: the odometry's frame
+    cmd_vel_frame_id: base_link
