@@ -1,25 +1,66 @@
-"""Benchmarks of the ROS 2 nodes: load, latency, recording, lockstep speed, fuzzing.
+"""Benchmarks of the ROS 2 nodes: latency floor, loop under load, jitter, CPU, recording.
 
-realtime_rate(count)       controller (timer trigger, 45 Hz, wall clock) with ``count``
-                           obstacles (plant.random_scenes.obstacle_field: packed round the
-                           path, A1 and A3 kept), fed by the emulator on the system
-                           clock: wheel_velocities rate over 10 s and the percentiles of
-                           the inter-arrival time.
-pose_to_command_latency()  a controller process (trigger 'pose'): time from publishing a
-                           pose to receiving its command, 540 poses at 45 Hz.
-recorder_loss()            a recorder process receiving 5x experiment 1's message rate
-                           (pose, joint_states, wheel_velocities, controller_state and
-                           /clock at 225 Hz each, 1125 msg/s) for 10 s, then SIGINT:
-                           messages sent minus messages in the bag.
-lockstep_rtf()             30 s of experiment 1 / wall time of run_lockstep (no recorder).
-fuzz_controller(n, seed)   test/fuzz_engine.fuzz: inputs tried and bad outputs.
+A node under test runs as its own process, started as ``ros2 run`` would start it
+(``python -m vfo_avoid_ros.nodes.<node> --ros-args --params-file P -r __ns:=/<unique>``,
+P being config/experiment1.yaml keyed by the namespaced node names: rcl matches a plain
+``vfo_controller:`` key only in the root namespace), on a DDS domain of its own with
+ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST. The probe that publishes poses and times the
+answers is a node in this process (time.perf_counter at publish and in the receiving
+callback). A command is *fresh* when its controller_state row (paired with it by DDS
+source timestamps: a step publishes its command, then its row) has stopped == 0; the
+rates, gaps and jitters count fresh commands only.
 
-Run: python benchmarks/ros.py (prints a JSON dict); benchmarks/run.py runs them all.
+Parts (``--parts``, all by default):
+
+latency   pose-to-command latency, ``--samples`` poses (600) after 1 s of warm-up, for
+          benchmarks/echo_node.py (a bare rclpy node: pose in, Float64MultiArray out:
+          the floor) and the controller with trigger 'pose' and trigger 'timer', each
+          with 1 and ``--obstacles`` (10,000: plant.random_scenes.obstacle_field, a dense
+          A1/A3 field round the path) obstacles, latched. The poses are sent every
+          (1 + 1/samples)/45 s, so that their phase against a 45 Hz timer sweeps one
+          whole period: the 'timer' latency includes the wait for the next tick.
+load      the measured problem: the controller (each trigger), poses at 45 Hz for
+          ``--seconds`` (10) from the probe, a latched Path, the obstacles republished at
+          ``--republish-hz`` (10) by benchmarks/load_node.py (another process), which also
+          listens to obstacle_markers: rate of fresh commands, largest gap, jitter p99
+          (|inter-arrival - 1/45|), fraction of non-zero commands, latency.
+jitter    ``--jitter-seconds`` (60) of the scenario, controller (trigger 'timer'), drive
+          emulator (system clock) and recorder processes, plus load_node (the obstacles at
+          10 Hz, a markers listener): control period jitter p99 (|period - 1/45|) at the
+          controller (source timestamps of its fresh commands) and at a listener, and the
+          CPU share of every process.
+cpu       the same graph at experiment 1's rates (45 Hz control and vision, 512 Hz drive
+          loops, recorder) with its 1 obstacle for ``--seconds``: CPU share of each process
+          (/proc/<pid>/stat utime + stime over the window / wall time; 1.0 = one core).
+recorder  a recorder process at 5x experiment 1's message rate (1125 msg/s) for 10 s,
+          then SIGINT: messages sent minus messages in the bag.
+lockstep  30 s of experiment 1 / wall time of nodes.graph.run_lockstep (no recorder).
+fuzz      test/fuzz_engine.py run as a script (``--fuzz-inputs``, 10,000).
+
+Experiments, off by default: ``--vary-obstacles`` (load_node shifts the table by 0.1 mm
+more at each republication, so that caching unchanged lists cannot skip the work) and
+``--tuned-controller`` (benchmarks/tuned_controller.py: the package's node with the GC
+frozen after start-up and a 0.5 ms GIL switch interval, the change proposed for it).
+
+benchmarks/ros.json (``--out``): ``latency``, ``load``, ``jitter``, ``cpu`` (one entry per
+run, keyed <target>_<obstacles>_obstacles; each with its ``stream`` of commands and, for
+the graph runs, ``cpu_share``), ``obstacle_field`` (the large load and its A1/A3 checks),
+the flat keys of fuzz (fuzz_*), recorder (recorder_*) and lockstep (lockstep_*),
+``goals`` (a list, what benchmarks/tables.py puts in the README: name, what, measured,
+goal, met (the computed pass flag; None: not measured), derived (this script's reading
+of "never late", not an issue's number)), ``controller_variant``,
+``part_wall_s`` and ``provenance``.
+
+Run: python benchmarks/ros.py [--parts latency,load,...] [--seconds 10]
+     [--jitter-seconds 60] [--samples 600] [--obstacles 10000] [--republish-hz 10]
+     [--fuzz-inputs 10000] [--vary-obstacles] [--tuned-controller]
+     [--out benchmarks/ros.json]; benchmarks/run.py runs it with the other benchmarks.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import os
@@ -29,45 +70,85 @@ import subprocess
 import sys
 import tempfile
 import time
-from typing import Any, Callable, Dict, List, Optional
+from typing import (
+    Any,
+    Callable,
+    Dict,
+    Iterator,
+    List,
+    Mapping,
+    NamedTuple,
+    Optional,
+    Sequence,
+    Tuple,
+)
 
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path as PathMsg
 import numpy as np
 import rclpy
 from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
+from scipy.spatial import cKDTree
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from vfo_avoid_ros.bag.reader import read_messages
+from vfo_avoid_ros.control.apf import Obstacles
 from vfo_avoid_ros.control.references import make_reference
-from vfo_avoid_ros.control.state_row import STATE_FIELDS
+from vfo_avoid_ros.control.scene import check_reference, overlapping_pairs
+from vfo_avoid_ros.control.state_row import FIELD_INDEX, STATE_FIELDS
 from vfo_avoid_ros.conversion.messages import (
     obstacles_msg,
     pose_msg,
     reference_path_msg,
+    state_from_msg,
     state_msg,
     time_msg,
     wheels_msg,
 )
-from vfo_avoid_ros.conversion.params_file import load_experiment
+from vfo_avoid_ros.conversion.params_file import load_experiment, section
+from vfo_avoid_ros.conversion.topics import PACKAGE_TOPICS
 from vfo_avoid_ros.evaluation.provenance import stamp
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.drive_emulator import JOINT_NAMES
 from vfo_avoid_ros.nodes.graph import run_lockstep
 from vfo_avoid_ros.plant.experiment import obstacle_table
 from vfo_avoid_ros.plant.random_scenes import obstacle_field
+import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
+BENCH = ROOT / 'benchmarks'
 CONFIG = ROOT / 'config' / 'experiment1.yaml'
 EXPERIMENT = load_experiment(CONFIG)
 REFERENCE = make_reference(EXPERIMENT.scenario)
+RATE = EXPERIMENT.controller.control_rate          # 45 Hz: control and vision
+PERIOD = 1.0 / RATE
 SEC = 1_000_000_000
-#: wall-clock seconds discarded at the start of a real-time run
+#: wall-clock seconds of poses discarded between "ready" and the measuring window
 WARM_UP = 1.0
-#: experiment 1's recorded topics, each at the 45 Hz vision rate
+#: how long a node process may take to answer (start-up, 10,000 obstacles prepared) [s]
+READY_TIMEOUT = 120.0
+#: experiment 1's recorded topics, each at the 45 Hz vision rate (recorder part)
 RECORDED = ('pose', 'joint_states', 'wheel_velocities', 'controller_state', '/clock')
+#: the nodes of the experiment file, by name
+NODES = ('scenario', 'vfo_controller', 'mtv3_emulator', 'recorder')
+STOPPED, T, X, Y, IN_DELTA = (FIELD_INDEX[k] for k in ('stopped', 't', 'x', 'y', 'in_delta'))
+#: the issues' goals (and derived ones, marked so)
+LATENCY_RATIO_GOAL = 1.25        # controller p50 / echo p50, trigger 'pose'
+LATENCY_P99_GOAL_MS = 5.0        # trigger 'pose'
+JITTER_P99_GOAL_MS = 1.0
+CPU_GOAL = 0.10                  # of one core, controller with 1 obstacle
+RATE_FRACTION_GOAL = 0.99        # derived: fresh commands >= 99 % of control_rate
+#: which controller runs: 'package' (python -m vfo_avoid_ros.nodes.controller) or
+#: 'tuned' (benchmarks/tuned_controller.py: the package's node, GC frozen, 0.5 ms switch)
+CONTROLLER = {'variant': 'package'}
+#: load_node arguments besides the table, rate and report (--vary-obstacles: ['--vary'])
+LOAD_ARGS: List[str] = []
+_DOMAINS = 0
+_NAMESPACES = 0
 
 
 def next_domain_id() -> int:
@@ -77,11 +158,15 @@ def next_domain_id() -> int:
     return 1 + (os.getpid() * 7 + _DOMAINS) % 200
 
 
-_DOMAINS = 0
+def next_namespace(part: str) -> str:
+    """Return a namespace no other run (nor another process's) uses."""
+    global _NAMESPACES
+    _NAMESPACES += 1
+    return f'/bench_{part}_{os.getpid()}_{_NAMESPACES}'
 
 
 def obstacle_load(count: int) -> np.ndarray:
-    """Experiment 1's obstacle and count - 1 small ones packed round its path."""
+    """Experiment 1's obstacle and count - 1 small ones packed round its path (A1, A3)."""
     first = obstacle_table(EXPERIMENT.scenario)[:1]
     if count <= 1:
         return first
@@ -89,125 +174,581 @@ def obstacle_load(count: int) -> np.ndarray:
                           start=EXPERIMENT.drive.initial_pose)
 
 
+def field_summary(count: int) -> Dict[str, Any]:
+    """Describe the large obstacle load: how it is made and that A1 and A3 hold."""
+    table = obstacle_load(count)
+    obstacles = Obstacles.from_array(table)
+    centres = table[1:, :2]
+    spacing = float(np.min(cKDTree(centres).query(centres, k=2)[0][:, 1])) if count > 2 \
+        else None
+    return {'obstacles': count, 'made_by': 'plant.random_scenes.obstacle_field: experiment '
+            "1's obstacle, then a square grid of small zones packed round the reference "
+            'path, the cells nearest the path first',
+            'small_r_m': _r(table[1:, 2].min()) if count > 1 else None,
+            'small_R_m': _r(table[1:, 3].min()) if count > 1 else None,
+            'grid_spacing_m': _r(spacing, 4),
+            'A3_overlapping_pairs': int(len(overlapping_pairs(obstacles))),
+            'A1_issues_60s': len(check_reference(obstacles, REFERENCE, 60.0)),
+            'nearest_zone_to_path_m': _r(float(np.min(
+                cKDTree(REFERENCE.positions(np.arange(0.0, 60.0, 0.01))).query(table[:, :2])[0]
+                - table[:, 3])), 4)}
+
+
+def probe_pose(k: int) -> Tuple[float, float, float]:
+    """Pose k of the probe: round obstacle 1 in its Gamma (the APF and A2 at work)."""
+    a = 0.05 * k
+    return 0.48 + 0.28 * math.cos(a), -0.3 + 0.28 * math.sin(a), 2.24 + 0.02 * k
+
+
 def _child_env(domain: int) -> Dict[str, str]:
     return dict(os.environ, ROS_DOMAIN_ID=str(domain), PYTHONPATH=str(ROOT),
                 ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
 
 
-def _percentiles(values_s: List[float], prefix: str) -> Dict[str, float]:
-    ms = np.asarray(values_s) * 1e3
-    return {f'{prefix}_p50_ms': round(float(np.percentile(ms, 50)), 3),
-            f'{prefix}_p99_ms': round(float(np.percentile(ms, 99)), 3),
-            f'{prefix}_max_ms': round(float(ms.max()), 3)}
+def _r(value: Optional[float], digits: int = 3) -> Optional[float]:
+    return None if value is None or not math.isfinite(value) else round(float(value), digits)
 
 
-def _spin_until(node: Node, executor: Any, done: Callable[[], bool], timeout: float,
-                what: str) -> None:
+def _percentiles(values_s: Sequence[float], prefix: str) -> Dict[str, Optional[float]]:
+    if not len(values_s):
+        return {f'{prefix}_p50_ms': None, f'{prefix}_p99_ms': None, f'{prefix}_max_ms': None}
+    ms = np.asarray(values_s, dtype=float) * 1e3
+    return {f'{prefix}_p50_ms': _r(np.percentile(ms, 50)),
+            f'{prefix}_p99_ms': _r(np.percentile(ms, 99)),
+            f'{prefix}_max_ms': _r(ms.max())}
+
+
+def _spin_until(executor: Any, done: Callable[[], bool], timeout: float, what: str,
+                check: Callable[[], None] = lambda: None) -> None:
     deadline = time.monotonic() + timeout
     while not done():
+        check()
         if time.monotonic() > deadline:
             raise TimeoutError(f'{what} did not happen within {timeout:g} s')
         executor.spin_once(timeout_sec=0.01)
 
 
-# -- (a) the real-time loop under load ------------------------------------------------------
-class Arrivals(Node):
-    """Wall-clock arrival times of wheel_velocities."""
+# -- processes ------------------------------------------------------------------------------
+def cpu_seconds(pid: int) -> Optional[float]:
+    """Return the CPU time (user + system, all threads) of process ``pid`` so far [s]."""
+    try:
+        text = Path(f'/proc/{pid}/stat').read_text()
+    except OSError:
+        return None
+    fields = text[text.rindex(')') + 2:].split()   # fields 3.. of proc(5)
+    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
 
-    def __init__(self, context: Context, namespace: str) -> None:
-        super().__init__('arrivals', context=context, namespace=namespace,
-                         start_parameter_services=False)
-        self.times: List[float] = []
-        self.create_subscription(Float64MultiArray, 'wheel_velocities',
-                                 lambda _m: self.times.append(time.monotonic()), qos.RELIABLE)
+
+class Child:
+    """A node process with its log; stopped by SIGINT (then SIGKILL) at the end."""
+
+    def __init__(self, name: str, argv: List[str], env: Mapping[str, str],
+                 log_dir: Path) -> None:
+        self.name = name
+        self.log_path = log_dir / f'{name}.log'
+        with self.log_path.open('w') as log:
+            self.proc = subprocess.Popen(argv, env=dict(env), cwd=ROOT, stdout=log,
+                                         stderr=subprocess.STDOUT)
+        self.exit_code: Optional[int] = None
+
+    def check(self) -> None:
+        """Raise RuntimeError if the process has ended."""
+        if self.proc.poll() is not None:
+            raise RuntimeError(f'{self.name} exited with {self.proc.returncode}:\n'
+                               + self.log_tail())
+
+    def log_tail(self, lines: int = 30) -> str:
+        """Return the end of the process's output."""
+        return '\n'.join(self.log_path.read_text(errors='replace').splitlines()[-lines:])
+
+    def cpu(self) -> Optional[float]:
+        """Return the process's CPU time so far [s]."""
+        return cpu_seconds(self.proc.pid)
+
+    def stop(self, timeout: float = 20.0) -> Optional[int]:
+        """SIGINT, wait, SIGKILL if it has to; return the exit code."""
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGINT)
+            try:
+                self.proc.wait(timeout=timeout)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+        self.exit_code = self.proc.returncode
+        return self.exit_code
 
 
-def realtime_rate(count: int, seconds: float = 10.0) -> Dict[str, Any]:
-    """wheel_velocities rate [Hz] and inter-arrival percentiles with ``count`` obstacles."""
-    nodes: List[Arrivals] = []
+@contextlib.contextmanager
+def _logs_on_timeout(children: Sequence[Child]) -> Iterator[None]:
+    """Add the end of each process's output to a TimeoutError."""
+    try:
+        yield
+    except TimeoutError as err:
+        logs = '\n'.join(f'--- {c.name}:\n{c.log_tail()}' for c in children)
+        raise TimeoutError(f'{err}\n{logs}') from err
 
-    def factory(context: Context, namespace: str) -> Arrivals:
-        nodes.append(Arrivals(context, namespace))
-        return nodes[-1]
 
-    table = obstacle_load(count)
-    t0 = time.monotonic()
-    result = run_lockstep(CONFIG, WARM_UP + seconds, real_time=True, extra_nodes=[factory],
-                          domain_id=next_domain_id(), timeout=120.0,
-                          overrides={'scenario': {'obstacles': table.ravel().tolist()}})
-    arrivals = np.array(nodes[0].times)
-    start = t0 + result.setup_time + WARM_UP
-    window = arrivals[(arrivals > start) & (arrivals <= start + seconds)]
-    out = {'obstacles': count, 'rate_hz': round(len(window) / seconds, 3),
-           'setup_s': round(result.setup_time, 2)}
-    out.update(_percentiles(np.diff(window).tolist(), 'period'))
+def node_argv(node: str, params: Path, namespace: str, *extra: str) -> List[str]:
+    """Return the command line of a package node, as ``ros2 run`` would start it.
+
+    With ``--tuned-controller`` the controller is benchmarks/tuned_controller.py instead.
+    """
+    program = ['-m', f'vfo_avoid_ros.nodes.{node}']
+    if node == 'controller' and CONTROLLER['variant'] == 'tuned':
+        program = [str(BENCH / 'tuned_controller.py')]
+    return [sys.executable, *program, '--ros-args', '--params-file', str(params), '-r',
+            f'__ns:={namespace}', *extra]
+
+
+def namespaced_params(path: Path, namespace: str,
+                      overrides: Optional[Mapping[str, Mapping[str, Any]]] = None) -> Path:
+    """Write experiment 1's parameter file keyed by ``namespace/node``; return its path."""
+    doc = yaml.safe_load(CONFIG.read_text()) or {}
+    out = {}
+    for name in NODES:
+        values = section(doc, name)
+        values.update((overrides or {}).get(name, {}))
+        out[f'{namespace}/{name}'] = {'ros__parameters': values}
+    path.write_text(yaml.safe_dump(out, sort_keys=False))
+    return path
+
+
+# -- what the probe receives ----------------------------------------------------------------
+class Command(NamedTuple):
+    """A command as received: arrival [perf_counter s], DDS source stamp [ns], values."""
+
+    arrival: float
+    source_ns: int
+    data: Tuple[float, ...]
+    row: Optional[Tuple[float, ...]]     # its controller_state row (None: echo node)
+
+
+class Listener:
+    """wheel_velocities, controller_state and the controller's diagnostics, time-stamped."""
+
+    def __init__(self, node: Node, namespace: str) -> None:
+        self.wheels: List[Tuple[float, int, Tuple[float, ...]]] = []
+        self.states: List[Tuple[float, int, Float64MultiArray]] = []
+        self.obstacles_in_force: Optional[int] = None
+        self._status = f'{namespace}/vfo_controller: inputs'
+        node.create_subscription(Float64MultiArray, 'wheel_velocities', self._on_wheels,
+                                 qos.RELIABLE)
+        node.create_subscription(Float64MultiArray, 'controller_state', self._on_state,
+                                 qos.RELIABLE)
+        node.create_subscription(DiagnosticArray, '/diagnostics', self._on_diagnostics,
+                                 qos.RELIABLE)
+
+    def _on_wheels(self, msg: Float64MultiArray, info: Any) -> None:
+        self.wheels.append((time.perf_counter(), int(info['source_timestamp']),
+                            tuple(msg.data)))
+
+    def _on_state(self, msg: Float64MultiArray, info: Any) -> None:
+        self.states.append((time.perf_counter(), int(info['source_timestamp']), msg))
+
+    def _on_diagnostics(self, msg: DiagnosticArray) -> None:
+        for status in msg.status:
+            if status.name == self._status:
+                for kv in status.values:
+                    if kv.key == 'obstacles':
+                        self.obstacles_in_force = int(kv.value)
+
+    def last_row(self) -> Optional[Tuple[float, ...]]:
+        """Return the newest controller_state row received (None: none yet)."""
+        return state_from_msg(self.states[-1][2]) if self.states else None
+
+    def commands(self, echo: bool = False) -> Tuple[List[Command], Dict[str, int]]:
+        """Return the commands with their rows, in arrival order, and what stayed unpaired."""
+        if echo:
+            return [Command(a, s, d, None) for a, s, d in self.wheels], {}
+        return pair_commands(self.wheels,
+                             [(a, s, state_from_msg(m)) for a, s, m in self.states])
+
+
+def pair_commands(wheels: Sequence[Tuple[float, int, Tuple[float, ...]]],
+                  states: Sequence[Tuple[float, int, Tuple[float, ...]]]
+                  ) -> Tuple[List[Command], Dict[str, int]]:
+    """Join each controller_state row to the command of its step.
+
+    The controller publishes a step's command, then its row, so the row's source
+    timestamp is the latest command source timestamp not after it; a command taken by
+    an earlier row, or more than a period before, means the row's command was lost.
+    """
+    order = sorted(range(len(wheels)), key=lambda i: wheels[i][1])
+    src = np.array([wheels[i][1] for i in order], dtype=np.int64)
+    used = set()
+    out = []
+    for _arrival, source, row in states:
+        j = int(np.searchsorted(src, source, side='right')) - 1
+        if j < 0 or j in used or source - src[j] > PERIOD * SEC:
+            continue
+        used.add(j)
+        arrival, source_ns, data = wheels[order[j]]
+        out.append(Command(arrival, source_ns, data, row))
+    out.sort(key=lambda c: c.arrival)
+    return out, {'unpaired_commands': len(wheels) - len(used),
+                 'unpaired_rows': len(states) - len(out)}
+
+
+def fresh(command: Command) -> bool:
+    """Tell whether a command was computed from a fresh pose (row stopped == 0)."""
+    return command.row is None or command.row[STOPPED] == 0.0
+
+
+def _jitter(times_s: np.ndarray, period: float, prefix: str) -> Dict[str, Optional[float]]:
+    dev = np.abs(np.diff(times_s) - period)
+    if not dev.size:
+        return {f'{prefix}_p99_ms': None, f'{prefix}_max_ms': None}
+    return {f'{prefix}_p99_ms': _r(np.percentile(dev, 99) * 1e3),
+            f'{prefix}_max_ms': _r(dev.max() * 1e3)}
+
+
+def stream_stats(commands: Sequence[Command], t0: float, t1: float,
+                 period: float = PERIOD) -> Dict[str, Any]:
+    """Return rate, gaps and jitter of the fresh commands that arrived in [t0, t1].
+
+    Jitter is |inter-arrival - ``period``| (the control period, or the pose period for
+    commands that answer poses) between consecutive fresh commands, at the listener
+    (arrival times) and at the controller (DDS source timestamps of the commands).
+    """
+    inside = [c for c in commands if t0 <= c.arrival <= t1]
+    good = [c for c in inside if fresh(c)]
+    arrivals = np.array([c.arrival for c in good])
+    sources = np.array([c.source_ns for c in good], dtype=np.int64)
+    span = t1 - t0
+    edges = np.diff(np.concatenate([[t0], arrivals, [t1]]))
+    same_pose = sum(1 for a, b in zip(good, good[1:])
+                    if a.row is not None and b.row is not None and a.row[T] == b.row[T])
+    out: Dict[str, Any] = {
+        'window_s': _r(span), 'nominal_period_ms': _r(period * 1e3, 4),
+        'commands': len(inside), 'fresh_commands': len(good),
+        'fresh_rate_hz': _r(len(good) / span), 'all_rate_hz': _r(len(inside) / span),
+        'largest_gap_ms': _r(edges.max() * 1e3),
+        'nonzero_fraction': _r(sum(1 for c in inside if any(c.data)) / len(inside), 4)
+        if inside else None,
+        'fresh_from_a_repeated_pose': same_pose,
+        'in_delta_rows': sum(1 for c in inside if c.row is not None and c.row[IN_DELTA] == 1.0),
+    }
+    out.update(_jitter(arrivals, period, 'jitter_at_listener'))
+    out.update(_jitter((sources - (sources[0] if sources.size else 0)) * 1e-9, period,
+                       'jitter_at_controller'))
     return out
 
 
-# -- (b) pose-to-command latency ------------------------------------------------------------
-def pose_to_command_latency(samples: int = 540, rate: float = 45.0) -> Dict[str, Any]:
-    """Publish a pose, wait for its command: percentiles over ``samples`` poses [ms]."""
-    domain = next_domain_id()
-    namespace = f'/latency{os.getpid()}'
-    proc = subprocess.Popen(
-        [sys.executable, '-m', 'vfo_avoid_ros.nodes.controller', '--ros-args', '--params-file',
-         str(CONFIG), '-r', f'__ns:={namespace}', '-p', 'trigger:=pose'],
-        env=_child_env(domain), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    context = Context()
-    rclpy.init(context=context, domain_id=domain)
-    node = rclpy.create_node('latency_probe', namespace=namespace, context=context)
-    executor = rclpy.executors.SingleThreadedExecutor(context=context)
-    executor.add_node(node)
-    answers: List[tuple] = []
-    node.create_subscription(Float64MultiArray, 'wheel_velocities',
-                             lambda m: answers.append((time.perf_counter(), tuple(m.data))),
-                             qos.RELIABLE)
-    pose_pub = node.create_publisher(PoseStamped, 'pose', qos.RELIABLE)
-    ref_pub = node.create_publisher(PathMsg, 'reference', qos.LATCHED)
-    obs_pub = node.create_publisher(Float64MultiArray, 'obstacles', qos.LATCHED)
-    now = node.get_clock().now
-    try:
-        ref_pub.publish(reference_path_msg(REFERENCE, now().nanoseconds, 60.0, 0.02, 'map'))
-        obs_pub.publish(obstacles_msg(np.asarray(EXPERIMENT.scenario.obstacles)))
+def latency_stats(sent: Sequence[Tuple[float, float, float]],
+                  commands: Sequence[Command]) -> Dict[str, Any]:
+    """Match each sent pose (time, x, y) to the first command computed from it."""
+    first: Dict[Tuple[float, float], Command] = {}
+    for c in commands:
+        key = (c.data[0], c.data[1]) if c.row is None else (c.row[X], c.row[Y])
+        first.setdefault(key, c)
+    latencies, answered_fresh = [], 0
+    for t_sent, x, y in sent:
+        c = first.get((x, y))
+        if c is not None:
+            latencies.append(c.arrival - t_sent)
+            answered_fresh += fresh(c)
+    out: Dict[str, Any] = {'poses': len(sent), 'answered': len(latencies),
+                           'answered_fresh': answered_fresh}
+    out.update(_percentiles(latencies, 'latency'))
+    return out
 
-        def send(k: int) -> float:
-            a = 2.24 + 0.02 * k  # around obstacle 1, in and out of its Gamma
-            pose = pose_msg(now().nanoseconds, 0.48 + 0.28 * math.cos(0.05 * k),
-                            -0.3 + 0.28 * math.sin(0.05 * k), a, 'map')
-            n = len(answers)
-            sent = time.perf_counter()
-            pose_pub.publish(pose)
-            _spin_until(node, executor, lambda: len(answers) > n, 5.0, 'a command')
-            return answers[-1][0] - sent
 
-        def controlling() -> bool:  # the process is up and has the reference and obstacles
-            if pose_pub.get_subscription_count() == 0:
-                return False
-            n = len(answers)
-            pose_pub.publish(pose_msg(now().nanoseconds, 0.0, 0.1, 0.0, 'map'))
-            deadline = time.monotonic() + 0.2
-            while len(answers) == n and time.monotonic() < deadline:
-                executor.spin_once(timeout_sec=0.01)
-            return len(answers) > n and answers[-1][1] != (0.0, 0.0)
+def _load_report(path: Path, t0: float, t1: float) -> Dict[str, Any]:
+    """Summarise load_node's report over the window [t0, t1]."""
+    if not path.exists():
+        return {'error': 'load_node wrote no report'}
+    report = json.loads(path.read_text())
+    out = {k: report[k] for k in ('obstacles', 'rate_hz', 'vary', 'markers_listener',
+                                  'marker_bytes_mean')}
+    for key, times in (('published', report['published_times']),
+                       ('markers', report['marker_times'])):
+        inside = np.array([t for t in times if t0 <= t <= t1])
+        out[f'{key}_in_window'] = int(inside.size)
+        out[f'{key}_rate_hz'] = _r(inside.size / (t1 - t0))
+        out[f'{key}_largest_gap_ms'] = _r(np.diff(inside).max() * 1e3) if inside.size > 1 \
+            else None
+    return out
 
-        _spin_until(node, executor, controlling, 60.0, 'the controller process answering')
-        latencies = []
-        start = time.perf_counter()
-        for k in range(samples):
-            latencies.append(send(k))
-            time.sleep(max(0.0, start + (k + 1) / rate - time.perf_counter()))
-        out = {'samples': samples}
-        out.update(_percentiles(latencies, 'pose_to_command'))
+
+# -- (a) the probe: pose-to-command latency and the loop under input load -------------------
+class Probe:
+    """A node in this process that publishes poses, a Path, obstacles, and listens."""
+
+    def __init__(self, domain: int, namespace: str) -> None:
+        self.context = Context()
+        rclpy.init(context=self.context, domain_id=domain)
+        self.node = rclpy.create_node('probe', namespace=namespace, context=self.context,
+                                      start_parameter_services=False)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.listener = Listener(self.node, namespace)
+        self.pose_pub = self.node.create_publisher(PoseStamped, 'pose', qos.RELIABLE)
+        self.ref_pub = self.node.create_publisher(PathMsg, 'reference', qos.LATCHED)
+        self.obs_pub = self.node.create_publisher(Float64MultiArray, 'obstacles', qos.LATCHED)
+        self.sent: List[Tuple[int, float, float, float]] = []   # (k, perf_counter, x, y)
+        self._k = 0
+        self._due: Optional[float] = None
+
+    def now_ns(self) -> int:
+        """Return the node clock (system time) [ns]."""
+        return self.node.get_clock().now().nanoseconds
+
+    def send_pose(self) -> None:
+        """Publish the next probe pose, stamped now."""
+        x, y, theta = probe_pose(self._k)
+        msg = pose_msg(self.now_ns(), x, y, theta, 'map')
+        self.sent.append((self._k, time.perf_counter(), x, y))
+        self._k += 1
+        self.pose_pub.publish(msg)
+
+    def stream(self, period: float, until: Callable[[], bool], check: Callable[[], None],
+               timeout: float, what: str) -> None:
+        """Send poses every ``period`` s until ``until()``, spinning in between.
+
+        The schedule continues the previous stream's: the first pose is due one period
+        (of that stream) after its last one.
+        """
+        deadline = time.perf_counter() + timeout
+        if self._due is None:
+            self._due = time.perf_counter()
+        while not until():
+            while (wait := self._due - time.perf_counter()) > 0:
+                self.executor.spin_once(timeout_sec=wait)
+            self.send_pose()
+            self._due += period
+            check()
+            if time.perf_counter() > deadline:
+                raise TimeoutError(f'{what} did not happen within {timeout:g} s')
+
+    def spin_for(self, seconds: float) -> None:
+        """Spin (receive) for ``seconds``."""
+        end = time.perf_counter() + seconds
+        while (wait := end - time.perf_counter()) > 0:
+            self.executor.spin_once(timeout_sec=wait)
+
+    def close(self) -> None:
+        """Destroy the node and shut its context down."""
+        self.node.destroy_node()
+        self.executor.shutdown()
+        rclpy.try_shutdown(context=self.context)
+
+
+def probe_run(target: str, count: int, period: float, poses: int,
+              republish_hz: float = 0.0) -> Dict[str, Any]:
+    """Run ``target`` ('echo', or a controller trigger) against the probe.
+
+    The probe publishes a latched Path and, unless ``republish_hz``, the obstacle table
+    latched; with ``republish_hz`` load_node republishes it and listens to the markers.
+    Once the target answers (and the controller has the table in force), 1 s of warm-up
+    poses, then ``poses`` poses every ``period`` s: the latency of each and the stream of
+    commands during them.
+    """
+    domain, namespace = next_domain_id(), next_namespace(target)
+    table = obstacle_load(count)
+    env = _child_env(domain)
+    echo = target == 'echo'
+    with tempfile.TemporaryDirectory() as tmp, contextlib.ExitStack() as stack:
+        work = Path(tmp)
+        children: List[Child] = []
+
+        def start(name: str, argv: List[str]) -> None:
+            children.append(Child(name, argv, env, work))
+            stack.callback(children[-1].stop)
+
+        if echo:
+            start('echo', [sys.executable, str(BENCH / 'echo_node.py'), '--ros-args', '-r',
+                           f'__ns:={namespace}'])
+        else:
+            params = namespaced_params(work / 'params.yaml', namespace)
+            start('controller', node_argv('controller', params, namespace, '-p',
+                                          f'trigger:={target}'))
+        load_out = work / 'load.json'
+        if republish_hz:
+            np.save(work / 'obstacles.npy', table)
+            start('load', [sys.executable, str(BENCH / 'load_node.py'), '--obstacles',
+                           str(work / 'obstacles.npy'), '--rate', str(republish_hz), '--out',
+                           str(load_out), *LOAD_ARGS, '--ros-args', '-r',
+                           f'__ns:={namespace}'])
+        probe = Probe(domain, namespace)
+        stack.callback(probe.close)
+        listen = probe.listener
+        horizon = max(60.0, 2.0 * (WARM_UP + poses * period) + 30.0)
+        probe.ref_pub.publish(reference_path_msg(REFERENCE, probe.now_ns(), horizon, 0.02,
+                                                 'map'))
+        if not republish_hz:
+            probe.obs_pub.publish(obstacles_msg(table))
+
+        def check() -> None:
+            for child in children:
+                child.check()
+
+        def ready() -> bool:
+            if echo:
+                return bool(listen.wheels)
+            row = listen.last_row()
+            return (row is not None and row[STOPPED] == 0.0
+                    and listen.obstacles_in_force == len(table))
+
+        t_start = time.perf_counter()
+        with _logs_on_timeout(children):
+            probe.stream(PERIOD, ready, check, READY_TIMEOUT, f'{target} answering with '
+                         f'{len(table)} obstacles in force')
+        setup = time.perf_counter() - t_start
+        warm_end = time.perf_counter() + WARM_UP
+        probe.stream(PERIOD, lambda: time.perf_counter() >= warm_end, check, 2 * WARM_UP + 5,
+                     'the warm-up')
+        first = len(probe.sent)
+        cpu0, wall0 = children[0].cpu(), time.perf_counter()
+        probe.stream(period, lambda: len(probe.sent) >= first + poses, check,
+                     2 * poses * period + 10, f'{poses} poses')
+        cpu1, wall1 = children[0].cpu(), time.perf_counter()
+        t0 = probe.sent[first][1]
+        t1 = t0 + poses * period
+        probe.spin_for(0.5)
+        stack.close()   # stops the processes: load_node writes its report
+        codes = {c.name: c.exit_code for c in children}
+        commands, unpaired = listen.commands(echo)
+        window = [(t, x, y) for _k, t, x, y in probe.sent[first:]]
+        out: Dict[str, Any] = {'target': 'echo node' if echo else f'controller, trigger '
+                               f'{target}', 'obstacles': len(table), 'setup_s': _r(setup, 2),
+                               'pose_period_ms': _r(period * 1e3, 4)}
+        out.update(latency_stats(window, commands))
+        if cpu0 is not None and cpu1 is not None:   # the target's CPU work, load or not
+            out['target_cpu_share'] = _r((cpu1 - cpu0) / (wall1 - wall0), 4)
+            out['target_cpu_ms_per_pose'] = _r((cpu1 - cpu0) / poses * 1e3, 4)
+        # the timer steps at the control period, the rest answer each pose
+        out['stream'] = stream_stats(commands, t0, t1, PERIOD if target == 'timer' else period)
+        out['stream'].update(unpaired)
+        if republish_hz:
+            out['load'] = _load_report(load_out, t0, t1)
+        out['exit_codes'] = codes
         return out
-    finally:
-        proc.send_signal(signal.SIGINT)
-        try:
-            proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-        node.destroy_node()
-        executor.shutdown()
-        rclpy.try_shutdown(context=context)
+
+
+def latency_part(samples: int, big: int) -> Dict[str, Any]:
+    """Pose-to-command latency of the echo node and both triggers, 1 and ``big`` obstacles."""
+    period = PERIOD * (1.0 + 1.0 / samples)   # the phase against a 45 Hz timer sweeps once
+    out: Dict[str, Any] = {}
+    for count in (1, big):
+        for target in ('echo', 'pose', 'timer'):
+            print(f'... latency: {target}, {count} obstacles', file=sys.stderr, flush=True)
+            out[f'{target}_{count}_obstacles'] = probe_run(target, count, period, samples)
+    return out
+
+
+def load_part(seconds: float, big: int, republish_hz: float) -> Dict[str, Any]:
+    """Run the measured problem per trigger: 45 Hz poses, obstacles at 10 Hz, markers."""
+    out: Dict[str, Any] = {}
+    for target in ('pose', 'timer'):
+        print(f'... load: trigger {target}', file=sys.stderr, flush=True)
+        out[f'{target}_{big}_obstacles'] = probe_run(target, big, PERIOD,
+                                                     int(round(seconds * RATE)),
+                                                     republish_hz=republish_hz)
+    return out
+
+
+# -- (b) the whole graph as processes: jitter and CPU -------------------------------------
+def graph_run(count: int, seconds: float, trigger: str = 'timer',
+              republish_hz: float = 0.0) -> Dict[str, Any]:
+    """Scenario, controller, emulator (system clock) and recorder as processes.
+
+    With ``republish_hz``, load_node republishes ``count`` obstacles and listens to the
+    markers. Once the controller sends fresh commands with the table in force: 1 s of
+    warm-up, then ``seconds`` of commands and of each process's CPU time.
+    """
+    domain, namespace = next_domain_id(), next_namespace('graph')
+    table = obstacle_load(count)
+    env = _child_env(domain)
+    with tempfile.TemporaryDirectory() as tmp, contextlib.ExitStack() as stack:
+        work = Path(tmp)
+        bag = work / 'bag'
+        params = namespaced_params(work / 'params.yaml', namespace, {
+            'scenario': {'use_sim_time': False},
+            'vfo_controller': {'use_sim_time': False, 'trigger': trigger},
+            'mtv3_emulator': {'use_sim_time': False, 'clock_mode': 'system',
+                              'publish_clock': False},
+            # what `vfo_avoid experiment` records; /clock is not published on the wall
+            # clock (and is global: another process's could get in)
+            'recorder': {'output': str(bag),
+                         'topics': [t for t in PACKAGE_TOPICS if t != '/clock']}})
+        children: Dict[str, Child] = {}
+
+        def start(name: str, argv: List[str]) -> None:
+            children[name] = Child(name, argv, env, work)
+            stack.callback(children[name].stop)
+
+        start('scenario', node_argv('scenario', params, namespace))
+        start('controller', node_argv('controller', params, namespace, '-p',
+                                      f'trigger:={trigger}'))
+        start('emulator', node_argv('drive_emulator', params, namespace))
+        start('recorder', node_argv('recorder', params, namespace))
+        load_out = work / 'load.json'
+        if republish_hz:
+            np.save(work / 'obstacles.npy', table)
+            start('load', [sys.executable, str(BENCH / 'load_node.py'), '--obstacles',
+                           str(work / 'obstacles.npy'), '--rate', str(republish_hz), '--out',
+                           str(load_out), *LOAD_ARGS, '--ros-args', '-r',
+                           f'__ns:={namespace}'])
+        context = Context()
+        rclpy.init(context=context, domain_id=domain)
+        stack.callback(rclpy.try_shutdown, context=context)
+        node = rclpy.create_node('listener', namespace=namespace, context=context,
+                                 start_parameter_services=False)
+        stack.callback(node.destroy_node)
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        listen = Listener(node, namespace)
+
+        def check() -> None:
+            for child in children.values():
+                child.check()
+
+        def ready() -> bool:
+            row = listen.last_row()
+            return (row is not None and row[STOPPED] == 0.0
+                    and listen.obstacles_in_force == len(table))
+
+        t_start = time.perf_counter()
+        with _logs_on_timeout(list(children.values())):
+            _spin_until(executor, ready, READY_TIMEOUT,
+                        f'fresh commands with {len(table)} obstacles in force', check)
+        setup = time.perf_counter() - t_start
+        warm_end = time.perf_counter() + WARM_UP
+        _spin_until(executor, lambda: time.perf_counter() >= warm_end, WARM_UP + 5, 'warm-up')
+        cpu0 = {name: child.cpu() for name, child in children.items()}
+        t0 = time.perf_counter()
+        end = t0 + seconds
+        while (wait := end - time.perf_counter()) > 0:
+            executor.spin_once(timeout_sec=min(wait, 0.5))
+            check()
+        t1 = time.perf_counter()
+        cpu1 = {name: child.cpu() for name, child in children.items()}
+        executor.spin_once(timeout_sec=0.2)
+        stack.close()
+        commands, unpaired = listen.commands()
+        out: Dict[str, Any] = {'obstacles': len(table), 'trigger': trigger,
+                               'republish_hz': republish_hz, 'setup_s': _r(setup, 2)}
+        out['stream'] = stream_stats(commands, t0, t1)
+        out['stream'].update(unpaired)
+        out['cpu_share'] = {name: (_r((cpu1[name] - cpu0[name]) / (t1 - t0), 4)
+                                   if cpu0[name] is not None and cpu1[name] is not None
+                                   else None) for name in children}
+        out['exit_codes'] = {name: child.exit_code for name, child in children.items()}
+        out['bag_mb'] = _r(sum(f.stat().st_size for f in bag.rglob('*') if f.is_file()) / 1e6,
+                           1) if bag.exists() else None
+        if republish_hz:
+            out['load'] = _load_report(load_out, t0, t1)
+        return out
+
+
+def jitter_part(seconds: float, big: int, republish_hz: float) -> Dict[str, Any]:
+    """Control period jitter with the whole graph and the obstacles republished."""
+    return {f'timer_{big}_obstacles': graph_run(big, seconds, 'timer', republish_hz)}
+
+
+def cpu_part(seconds: float) -> Dict[str, Any]:
+    """CPU share of each node at experiment 1's rates, with its 1 obstacle."""
+    return {'timer_1_obstacles': graph_run(1, seconds, 'timer')}
 
 
 # -- (c) the recorder at 5x the experiment's message rate ------------------------------------
@@ -232,23 +773,25 @@ def _messages(k: int) -> Dict[str, Any]:
 def recorder_loss(factor: int = 5, seconds: float = 10.0) -> Dict[str, Any]:
     """Messages lost by a recorder process at ``factor`` x 45 Hz on each recorded topic."""
     rate = factor * EXPERIMENT.drive.vision_rate
-    domain = next_domain_id()
+    domain, namespace = next_domain_id(), next_namespace('recorder')
     context = Context()
     rclpy.init(context=context, domain_id=domain)
-    node = rclpy.create_node('load', context=context)
+    node = rclpy.create_node('load', namespace=namespace, context=context)
     types = {'pose': PoseStamped, 'joint_states': JointState,
              'wheel_velocities': Float64MultiArray, 'controller_state': Float64MultiArray,
              '/clock': Clock}
     pubs = {topic: node.create_publisher(types[topic], topic,
                                          qos.CLOCK if topic == '/clock' else qos.RELIABLE)
             for topic in RECORDED}
+    resolved = {node.resolve_topic_name(topic): topic for topic in RECORDED}
     with tempfile.TemporaryDirectory() as tmp:
         bag = Path(tmp) / 'bag'
         log = Path(tmp) / 'recorder.log'
         with log.open('w') as out:
             proc = subprocess.Popen(
-                [sys.executable, '-m', 'vfo_avoid_ros.nodes.recorder', '--ros-args', '-p',
-                 f'output:={bag}', '-p', f'topics:=[{",".join(RECORDED)}]'],
+                [sys.executable, '-m', 'vfo_avoid_ros.nodes.recorder', '--ros-args', '-r',
+                 f'__ns:={namespace}', '-p', f'output:={bag}', '-p',
+                 f'topics:=[{",".join(RECORDED)}]'],
                 env=_child_env(domain), stdout=out, stderr=subprocess.STDOUT)
         sent = dict.fromkeys(RECORDED, 0)
         try:
@@ -275,19 +818,24 @@ def recorder_loss(factor: int = 5, seconds: float = 10.0) -> Dict[str, Any]:
             node.destroy_node()
             rclpy.try_shutdown(context=context)
         recorded = dict.fromkeys(RECORDED, 0)
+        foreign = 0
         for m in read_messages(bag):
-            recorded[m.topic.lstrip('/') if m.topic != '/clock' else m.topic] += 1
+            if m.topic in resolved:
+                recorded[resolved[m.topic]] += 1
+            else:
+                foreign += 1
     lost = {topic: sent[topic] - recorded[topic] for topic in RECORDED}
     return {'recorder_rate_msg_s': round(sum(sent.values()) / wall, 1),
             'recorder_sent': sum(sent.values()), 'recorder_recorded': sum(recorded.values()),
             'recorder_lost_messages': sum(lost.values()), 'recorder_lost_by_topic': lost,
-            'recorder_exit_code': code}
+            'recorder_foreign_messages': foreign, 'recorder_exit_code': code}
 
 
 # -- (d) lockstep speed; fuzzing -------------------------------------------------------------
 def lockstep_rtf(duration: float = 30.0) -> Dict[str, Any]:
     """Time run_lockstep: simulated seconds per wall-clock second (experiment 1, no recorder)."""
-    result = run_lockstep(CONFIG, duration, domain_id=next_domain_id())
+    result = run_lockstep(CONFIG, duration, domain_id=next_domain_id(),
+                          namespace=next_namespace('lockstep'))
     return {'lockstep_rtf': round(duration / result.wall_time, 2),
             'lockstep_wall_s': round(result.wall_time, 3)}
 
@@ -302,41 +850,158 @@ def fuzz_controller(n_inputs: int = 10_000, seed: int = 0) -> Dict[str, Any]:
         return json.loads(out.read_text())
 
 
-def realtime_part(seconds: float) -> Dict[str, Any]:
-    """Run realtime_rate with 1,000 and 10,000 obstacles."""
-    out: Dict[str, Any] = {}
-    for count in (1000, 10000):
-        r = realtime_rate(count, seconds)
-        out[f'rate_hz_{count}_obstacles'] = r['rate_hz']
-        out[f'realtime_period_p99_ms_{count}_obstacles'] = r['period_p99_ms']
-        out[f'realtime_{count}_obstacles'] = r
+# -- goals and the table ---------------------------------------------------------------------
+def goal(name: str, measured: Optional[float], op: str, limit: float, unit: str,
+         what: str, derived: bool = False) -> Dict[str, Any]:
+    """Return one goal: the measured value next to its bound and the computed verdict.
+
+    ``met`` is None when the value could not be measured. The list of these dicts is
+    what benchmarks/tables.py turns into the README's table.
+    """
+    tests = {'<=': lambda v: v <= limit, '<': lambda v: v < limit, '>=': lambda v: v >= limit}
+    return {'name': name, 'what': what + (' (derived goal)' if derived else ''),
+            'measured': measured, 'goal': f'{op} {limit:g}{unit}',
+            'met': None if measured is None else bool(tests[op](measured)),
+            'derived': derived}
+
+
+def goals_of(results: Mapping[str, Any], big: int) -> List[Dict[str, Any]]:
+    """Return the goals that the parts run can judge."""
+    out: List[Dict[str, Any]] = []
+    latency = results.get('latency', {})
+    for count in (1, big):
+        echo, pose = latency.get(f'echo_{count}_obstacles'), latency.get(f'pose_{count}_obstacles')
+        if echo and pose:
+            e50, p50 = echo['latency_p50_ms'], pose['latency_p50_ms']
+            ratio = _r(p50 / e50) if e50 and p50 is not None else None
+            out.append(goal(
+                f'latency_pose_p50_vs_echo_{count}_obstacles', ratio, '<=',
+                LATENCY_RATIO_GOAL, 'x', f'pose-to-command p50, controller (trigger pose) / '
+                f'echo node: {p50} / {e50} ms, {count:,} obstacle(s)'))
+            out.append(goal(
+                f'latency_pose_p99_{count}_obstacles', pose['latency_p99_ms'], '<=',
+                LATENCY_P99_GOAL_MS, ' ms', f'pose-to-command p99 [ms], controller (trigger '
+                f'pose), {count:,} obstacle(s)'))
+    for key, run in results.get('jitter', {}).items():
+        out.append(goal(
+            f'jitter_p99_{key}', run['stream']['jitter_at_controller_p99_ms'], '<=',
+            JITTER_P99_GOAL_MS, ' ms', f'control period jitter p99, abs(period - 1/{RATE:g} s), '
+            f'[ms] at the controller (trigger {run["trigger"]}), {run["stream"]["window_s"]:g} '
+            f's with emulator, scenario, recorder, {run["obstacles"]:,} obstacles republished '
+            f'at {run["republish_hz"]:g} Hz and a markers listener'))
+    for key, run in results.get('cpu', {}).items():
+        out.append(goal(
+            f'cpu_controller_{key}', run['cpu_share'].get('controller'), '<', CPU_GOAL,
+            ' core', f'controller CPU share of one core, {run["obstacles"]:,} obstacle(s), '
+            f'trigger {run["trigger"]}, experiment 1 rates'))
+    for key, run in results.get('load', {}).items():
+        s = run['stream']
+        hz = run.get('load', {}).get('rate_hz', math.nan)
+        out.append(goal(
+            f'load_rate_{key}', s['fresh_rate_hz'], '>=', round(RATE_FRACTION_GOAL * RATE, 3),
+            ' Hz', f'fresh commands per second [Hz], {run["target"]}, {RATE:g} Hz poses, '
+            f'{run["obstacles"]:,} obstacles republished at {hz:g} Hz, markers listener',
+            derived=True))
+        out.append(goal(
+            f'load_largest_gap_{key}', s['largest_gap_ms'], '<=', round(3e3 * PERIOD, 1),
+            ' ms', f'largest gap between fresh commands [ms], {run["target"]}, same load: '
+            'at most the pose timeout (3 periods)', derived=True))
     return out
 
 
-PARTS = ('lockstep', 'fuzz', 'latency', 'recorder', 'realtime')
+def print_table(results: Mapping[str, Any]) -> None:
+    """Print the parts' main numbers and the goals."""
+    rows: List[Tuple[str, ...]] = []
+    for key, run in results.get('latency', {}).items():
+        rows.append((f'latency {key}', f'p50 {run["latency_p50_ms"]} / p99 '
+                     f'{run["latency_p99_ms"]} / max {run["latency_max_ms"]} ms',
+                     f'{run["answered"]}/{run["poses"]} answered, '
+                     f'{run["answered_fresh"]} fresh'))
+    for part in ('load', 'jitter', 'cpu'):
+        for key, run in results.get(part, {}).items():
+            s = run['stream']
+            rows.append((f'{part} {key}', f'{s["fresh_rate_hz"]} Hz fresh, gap '
+                         f'{s["largest_gap_ms"]} ms, jitter p99 {s["jitter_at_listener_p99_ms"]}'
+                         f' (listener) / {s["jitter_at_controller_p99_ms"]} ms (controller)',
+                         f'non-zero {s["nonzero_fraction"]}'
+                         + (f', latency p50/p99 {run["latency_p50_ms"]}/'
+                            f'{run["latency_p99_ms"]} ms' if 'latency_p50_ms' in run else '')))
+            if 'cpu_share' in run:
+                rows.append((f'{part} {key} CPU', ', '.join(
+                    f'{n} {v}' for n, v in run['cpu_share'].items()), 'of one core'))
+    for key in ('lockstep_rtf', 'fuzz_inputs', 'fuzz_bad_outputs', 'recorder_lost_messages'):
+        if key in results:
+            rows.append((key, str(results[key]), ''))
+    for g in results.get('goals', []):
+        verdict = {True: 'met', False: 'NOT MET', None: 'n/a'}[g['met']]
+        rows.append((f'goal {g["name"]}', f'{g["measured"]} (goal {g["goal"]})',
+                     verdict + (' (derived)' if g['derived'] else '')))
+    width = max(len(r[0]) for r in rows) if rows else 0
+    for row in rows:
+        print(f'{row[0]:<{width}}  {row[1]}  {row[2]}')
+
+
+PARTS = ('lockstep', 'fuzz', 'latency', 'load', 'jitter', 'cpu', 'recorder')
 
 
 def main(argv: Optional[List[str]] = None) -> None:
+    """Run the parts asked for; write the JSON file and print the table."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--parts', default=','.join(PARTS),
                         help=f'comma-separated subset of {",".join(PARTS)}')
     parser.add_argument('--fuzz-inputs', type=int, default=10_000)
     parser.add_argument('--fuzz-seed', type=int, default=0)
     parser.add_argument('--seconds', type=float, default=10.0,
-                        help='measuring window of the real-time runs [s]')
-    parser.add_argument('--out', type=Path, default=ROOT / 'benchmarks' / 'ros.json')
+                        help='measuring window of the load and cpu parts [s]')
+    parser.add_argument('--jitter-seconds', type=float, default=60.0,
+                        help='measuring window of the jitter part [s]')
+    parser.add_argument('--samples', type=int, default=600,
+                        help='poses per latency measurement')
+    parser.add_argument('--obstacles', type=int, default=10_000,
+                        help='the large obstacle count')
+    parser.add_argument('--republish-hz', type=float, default=10.0,
+                        help='obstacle republication rate of the load and jitter parts')
+    parser.add_argument('--vary-obstacles', action='store_true',
+                        help='load_node shifts the table by 0.1 mm more at each '
+                        'republication (defeats content caching)')
+    parser.add_argument('--tuned-controller', action='store_true',
+                        help='run benchmarks/tuned_controller.py (an experiment: GC frozen, '
+                        '0.5 ms switch interval) instead of the package controller')
+    parser.add_argument('--out', type=Path, default=BENCH / 'ros.json')
     args = parser.parse_args(argv)
-    run = {'lockstep': lockstep_rtf,
-           'fuzz': lambda: fuzz_controller(args.fuzz_inputs, args.fuzz_seed),
-           'latency': pose_to_command_latency, 'recorder': recorder_loss,
-           'realtime': lambda: realtime_part(args.seconds)}
+    CONTROLLER['variant'] = 'tuned' if args.tuned_controller else 'package'
+    LOAD_ARGS[:] = ['--vary'] if args.vary_obstacles else []
+    parts = [p for p in args.parts.split(',') if p]
+    unknown = sorted(set(parts) - set(PARTS))
+    if unknown:
+        parser.error(f'unknown parts {unknown}; choose from {",".join(PARTS)}')
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'   # this process's nodes too
+    run: Dict[str, Callable[[], Dict[str, Any]]] = {
+        'lockstep': lockstep_rtf,
+        'fuzz': lambda: fuzz_controller(args.fuzz_inputs, args.fuzz_seed),
+        'latency': lambda: {'latency': latency_part(args.samples, args.obstacles)},
+        'load': lambda: {'load': load_part(args.seconds, args.obstacles, args.republish_hz)},
+        'jitter': lambda: {'jitter': jitter_part(args.jitter_seconds, args.obstacles,
+                                                 args.republish_hz)},
+        'cpu': lambda: {'cpu': cpu_part(args.seconds)},
+        'recorder': recorder_loss,
+    }
     results: Dict[str, Any] = {}
-    for part in args.parts.split(','):
+    if {'latency', 'load', 'jitter'} & set(parts):
+        results['obstacle_field'] = field_summary(args.obstacles)
+    wall: Dict[str, float] = {}
+    for part in parts:
         print(f'... {part}', file=sys.stderr, flush=True)
+        t0 = time.perf_counter()
         results.update(run[part]())
+        wall[part] = round(time.perf_counter() - t0, 1)
+    results['controller_variant'] = CONTROLLER['variant']
+    results['goals'] = goals_of(results, args.obstacles)
+    results['part_wall_s'] = wall
     results['provenance'] = stamp(ROOT)
-    print(json.dumps(results, indent=2))
+    print_table(results)
     args.out.write_text(json.dumps(results, indent=2) + '\n')
+    print(f'wrote {args.out}', file=sys.stderr)
 
 
 if __name__ == '__main__':

@@ -5,7 +5,9 @@ benchmarks/core.py (core.json: control step with 1 and 10,000 obstacles, offline
 simulator speed), benchmarks/ros.py (ros.json: the lockstep graph, the controller fuzzer,
 pose-to-command latency, recorder losses, the real-time rate under load) and
 benchmarks/montecarlo.py (montecarlo.json: the random-scene campaign, the fault sweep,
-deadlock-free freezing). results.json merges them, each under its own key with the
+deadlock-free freezing, from config/campaigns/) and benchmarks/campaign.py (campaign.json:
+campaign scenes per second on 1 and 2 local workers and a 2-worker Dask LocalCluster).
+results.json merges them, each under its own key with the
 provenance of its file.
 
 Run: python benchmarks/run.py [--scenes 1000] [--fuzz-inputs 10000] [--seconds 10]
@@ -54,8 +56,9 @@ def main(argv: Optional[List[str]] = None) -> None:
         wall['montecarlo'] = 'reused'
     else:
         wall['montecarlo'] = run_script('montecarlo', '--scenes', str(args.scenes))
+    wall['campaign'] = run_script('campaign')
     results: Dict[str, Any] = {name: json.loads((BENCH / f'{name}.json').read_text())
-                               for name in ('core', 'ros', 'montecarlo')}
+                               for name in ('core', 'ros', 'montecarlo', 'campaign')}
     results['montecarlo_source'] = ('reused benchmarks/montecarlo.json'
                                     if args.reuse_montecarlo else 'run')
     results['part_wall_s'] = wall

@@ -11,9 +11,20 @@ from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from vfo_avoid_ros.nodes import qos
 
 _NAMESPACES = itertools.count()
+#: what ``collect`` subscribes with unless told: reliable and KEEP_ALL, so that a test
+#: that counts messages loses none while its thread waits for a busy CPU
+EVERY_MESSAGE = QoSProfile(history=HistoryPolicy.KEEP_ALL,
+                           reliability=ReliabilityPolicy.RELIABLE,
+                           durability=DurabilityPolicy.VOLATILE)
+#: wall-clock limit [s] of ``spin_until``: a busy machine is slow, only a hang gets there
+HANG = 30.0
+#: the emulator's lockstep_timeout where a test counts on none: no busy machine reaches
+#: it (a lost pose or command fails a test's own wall-clock limit first)
+NO_LOCKSTEP_TIMEOUT = 3600.0
 
 
 def unique_namespace() -> str:
@@ -55,7 +66,7 @@ class Harness:
     def publisher(self, msg_type: Any, topic: str, profile=qos.RELIABLE) -> Any:
         return self.node.create_publisher(msg_type, topic, profile)
 
-    def collect(self, msg_type: Any, topic: str, profile=qos.RELIABLE,
+    def collect(self, msg_type: Any, topic: str, profile=EVERY_MESSAGE,
                 callback: Optional[Callable[[Any], None]] = None) -> List[Any]:
         """Subscribe and keep every message in the returned list."""
         received: List[Any] = []
@@ -68,7 +79,7 @@ class Harness:
         self.node.create_subscription(msg_type, topic, on_message, profile)
         return received
 
-    def spin_until(self, done: Callable[[], bool], timeout: float = 5.0,
+    def spin_until(self, done: Callable[[], bool], timeout: float = HANG,
                    what: str = 'condition') -> None:
         """Spin everything until ``done()``; fail the test after ``timeout`` seconds."""
         deadline = time.monotonic() + timeout

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator
+import itertools
 import os
 from pathlib import Path
 import random
@@ -15,6 +16,7 @@ from geometry_msgs.msg import PoseStamped
 import pytest
 import rclpy
 from rclpy.context import Context
+from rclpy.duration import Duration
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -35,6 +37,10 @@ LATCHED = QoSProfile(
 FLUSH_PERIOD = 0.5
 MARGIN = 0.5
 RATE = 50.0
+#: wall-clock limit [s] for what a busy machine only delays: only a hang reaches it
+HANG = 60.0
+#: the numbers publisher keeps every message until the recorder acknowledged it
+NUMBERS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 
 
 class Graph:
@@ -232,11 +238,11 @@ class Publisher:
         self.ctx = Context()
         rclpy.init(context=self.ctx, domain_id=domain)
         self.node = rclpy.create_node('numbers', context=self.ctx)
-        self.pub = self.node.create_publisher(Float64MultiArray, topic, 100)
+        self.pub = self.node.create_publisher(Float64MultiArray, topic, NUMBERS)
         self.sent: list[float] = []  # monotonic send time by sequence number
 
     def wait_for_recorder(self, proc: subprocess.Popen, log: Path) -> None:
-        deadline = time.monotonic() + 30.0
+        deadline = time.monotonic() + HANG
         while self.pub.get_subscription_count() == 0:
             assert proc.poll() is None, log.read_text()
             assert time.monotonic() < deadline, log.read_text()
@@ -257,6 +263,16 @@ class Publisher:
 
 def sequence_numbers(bag: Path) -> list[int]:
     return [int(m.msg.data[0]) for m in read_messages(bag)]
+
+
+def wait_until_on_disk(bag: Path, n: int, probes: Path, log: Path) -> None:
+    """Wait until the running recorder has flushed ``n`` messages into its MCAP file."""
+    deadline = time.monotonic() + HANG
+    for k in itertools.count():
+        if recover_bag(bag, probes / f'probe{k}').messages >= n:
+            return
+        assert time.monotonic() < deadline, log.read_text()
+        time.sleep(0.1)
 
 
 def test_sigkill_then_recover_loses_only_the_last_flush_period(
@@ -302,7 +318,10 @@ def test_sigint_and_sigterm_leave_a_complete_bag(
     try:
         publisher.wait_for_recorder(proc, log)
         publisher.publish_for(1.0)
-        time.sleep(1.0)  # let the last messages arrive before the signal
+        # the signal comes once the recorder has every message (not after a fixed time
+        # that a busy machine can exceed): acknowledged, then written and flushed
+        assert publisher.pub.wait_for_all_acked(Duration(seconds=HANG))
+        wait_until_on_disk(bag, len(publisher.sent), tmp_path / 'probes', log)
         proc.send_signal(signum)
         assert proc.wait(timeout=30) == 0, log.read_text()
     finally:

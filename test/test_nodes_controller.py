@@ -10,7 +10,7 @@ import sys
 
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path
-from nodes_harness import Harness
+from nodes_harness import HANG, Harness
 import numpy as np
 import pytest
 from rcl_interfaces.msg import ParameterType
@@ -131,13 +131,16 @@ def test_rows_match_the_core_controller_step_for_step(h):
     core.set_obstacles(np.array([OBSTACLE]))
     limit = ControllerParams().omega_wheel_max
     for k in range(8):
-        msg = pose_msg(start + k * SEC // 45, 0.68 - 0.01 * k, -0.55 + 0.01 * k, 2.2, 'map')
+        # stamped when sent: the set-up (prepared by the input worker) may have taken a
+        # while on a busy machine, a pose stamped from `start` could be stale already
+        stamp = rig.now_ns()
+        msg = pose_msg(stamp, 0.68 - 0.01 * k, -0.55 + 0.01 * k, 2.2, 'map')
         cmd, row = rig.send(msg)
         expected = core.step(*pose_from_msg(msg))
         np.testing.assert_array_equal(row, expected.row)
         assert cmd == (expected.omega_R, expected.omega_L)
         assert max(abs(v) for v in cmd) <= limit
-        assert row[0] == pytest.approx((start + k * SEC // 45) * 1e-9)  # t is the stamp
+        assert row[0] == pytest.approx(stamp * 1e-9)  # t is the stamp
     assert any(v != 0.0 for v in cmd)
     assert state_labels(rig.states[-1]) == STATE_FIELDS
 
@@ -162,10 +165,10 @@ def test_non_finite_or_invalid_pose_is_refused(h, field, value):
     rig = Rig(h)
     start = rig.now_ns()
     rig.setup(start)
-    good = rig.step(start, 0.0, 0.1, 0.0)
+    good = rig.step(rig.now_ns(), 0.0, 0.1, 0.0)  # stamped when sent, as all here
     assert good[0] != (0.0, 0.0)
     theta_a = rig.node.controller._theta_a
-    msg = pose_msg(start + SEC // 45, 0.0, 0.1, 0.0, 'map')
+    msg = pose_msg(rig.now_ns(), 0.0, 0.1, 0.0, 'map')
     if field in ('x', 'y'):
         setattr(msg.pose.position, field, value)
     else:
@@ -180,7 +183,7 @@ def test_inside_delta_gives_zeros_and_an_error(h, capfd):
     rig = Rig(h)
     start = rig.now_ns()
     rig.setup(start, obstacles=[0.0, 0.0, 0.1, 0.3])
-    cmd, row = rig.step(start, 0.05, 0.0, 0.0)
+    cmd, row = rig.step(rig.now_ns(), 0.05, 0.0, 0.0)
     assert cmd == (0.0, 0.0) and stopped(row)
     assert row[FIELD_INDEX['in_delta']] == 1.0
     err = capfd.readouterr().err
@@ -199,8 +202,12 @@ def test_timer_mode_publishes_zeros_without_pose_then_tracks(h):
     h.spin_until(lambda: len(rig.wheels) >= 3, what='timer commands')
     assert all(tuple(m.data) == (0.0, 0.0) for m in rig.wheels)
     rig.setup(rig.now_ns())
-    rig.pose_pub.publish(pose_msg(rig.now_ns(), 0.0, 0.1, 0.0, 'map'))
-    h.spin_until(lambda: tuple(rig.wheels[-1].data) != (0.0, 0.0), what='tracking')
+
+    def tracking() -> bool:  # fresh poses until one is used within its pose_timeout
+        rig.pose_pub.publish(pose_msg(rig.now_ns(), 0.0, 0.1, 0.0, 'map'))
+        return tuple(rig.wheels[-1].data) != (0.0, 0.0)
+
+    h.spin_until(tracking, what='tracking')
     # no more poses: after pose_timeout the commands are zeros again
     h.spin_until(lambda: tuple(rig.wheels[-1].data) == (0.0, 0.0)
                  and stopped(state_from_msg(rig.states[-1])), what='stale stop')
@@ -286,11 +293,11 @@ def test_k1_set_through_the_parameter_service(h):
     start = rig.now_ns()
     path = rig.setup(start)
     client = AsyncParameterClient(h.node, f'{h.namespace}/vfo_controller')
-    assert client.wait_for_services(timeout_sec=5.0)
+    assert client.wait_for_services(timeout_sec=HANG)
 
     def set_param(name, value):
         fut = client.set_parameters([Parameter(name, value=value)])
-        h.executor.spin_until_future_complete(fut, timeout_sec=5.0)
+        h.executor.spin_until_future_complete(fut, timeout_sec=HANG)
         return fut.result().results[0]
 
     refused = set_param('k1', -1.0)
@@ -308,7 +315,7 @@ def test_k1_set_through_the_parameter_service(h):
     core = VfoController(replace(ControllerParams(), k1=3.0))
     core.set_reference(*reference_from_msg(path))
     core.set_obstacles(np.array([OBSTACLE]))
-    msg = pose_msg(start, 0.0, 0.1, 1.0, 'map')
+    msg = pose_msg(rig.now_ns(), 0.0, 0.1, 1.0, 'map')  # after the service calls: fresh
     _, row = rig.send(msg)
     np.testing.assert_array_equal(row, core.step(*pose_from_msg(msg)).row)
     base = VfoController(ControllerParams())
@@ -417,15 +424,17 @@ def test_signal_publishes_a_last_zero_command(h, sig):
             pose_pub.publish(pose_msg(now().nanoseconds, 0.0, 0.1, 0.0, 'map'))
             return bool(wheels) and tuple(wheels[-1].data) != (0.0, 0.0)
 
-        h.spin_until(moving, timeout=20.0, what='non-zero commands from the process')
+        h.spin_until(moving, timeout=2 * HANG, what='non-zero commands from the process')
         proc.send_signal(sig)
 
         def exited() -> bool:
             pose_pub.publish(pose_msg(now().nanoseconds, 0.0, 0.1, 0.0, 'map'))
             return proc.poll() is not None
 
-        h.spin_until(exited, timeout=10.0, what='the process to exit')
-        h.spin_for(0.3)
+        h.spin_until(exited, what='the process to exit')
+        # what it sent is here (its last command waited for our acknowledgement)
+        h.spin_until(lambda: tuple(wheels[-1].data) == (0.0, 0.0), what='the zero command')
+        h.spin_for(0.3)  # nothing may follow it
     finally:
         if proc.poll() is None:
             proc.kill()

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 from geometry_msgs.msg import PoseStamped
-from nodes_harness import Harness
+from nodes_harness import Harness, NO_LOCKSTEP_TIMEOUT
 import numpy as np
 import pytest
 from rclpy.parameter import Parameter
@@ -56,7 +56,9 @@ class Responder:
         self.wheels = h.publisher(Float64MultiArray, 'wheel_velocities')
         self.clocks = h.collect(Clock, '/clock', qos.CLOCK)
         self.joints = h.collect(JointState, 'joint_states')
-        h.collect(PoseStamped, 'pose', qos.SENSOR, callback=self._on_pose)
+        # every pose is asserted on: reliable and KEEP_ALL (the harness's default), as a
+        # best-effort depth-10 queue drops poses that a paced burst brings to a busy CPU
+        h.collect(PoseStamped, 'pose', callback=self._on_pose)
 
     def _on_pose(self, msg: PoseStamped) -> None:
         self.poses.append(msg)
@@ -67,7 +69,8 @@ class Responder:
 def test_lockstep_reproduces_the_core_drive_and_camera(h):
     n = 90
     bot = Responder(h)
-    node = h.add(EmulatorNode, clock_mode='lockstep', **DRIVE)
+    node = h.add(EmulatorNode, clock_mode='lockstep', lockstep_timeout=NO_LOCKSTEP_TIMEOUT,
+                 **DRIVE)
     h.spin_until(lambda: len(bot.poses) >= n, what=f'{n} poses')
     expected = offline(DriveParams(**{**DRIVE, 'initial_pose': (0.1, -0.2, 0.5)}), n)
     for msg, m in zip(bot.poses[:n], expected, strict=True):
@@ -91,20 +94,28 @@ def test_lockstep_waits_for_the_command_or_the_timeout(h):
     h.spin_until(lambda: len(bot.poses) >= 4, what='poses after timeouts')
     # unanswered: every pose after the first came from a timeout
     assert node.poses_published == node.lockstep_timeouts + 1
-    # an answer releases the next pose at once
-    timeouts = node.lockstep_timeouts
-    count = len(bot.poses)
-    bot.wheels.publish(wheels_msg(1.0, 1.0))
-    h.spin_until(lambda: len(bot.poses) > count, what='the answered step')
-    assert node.lockstep_timeouts == timeouts
-    assert node.drive.link.sent == 1
+    # an answer releases the next pose, and nothing else does: on an emulator whose
+    # timeout no busy machine reaches (with 0.1 s, a slow answer could race the timer)
+    other = Harness(h.context)
+    try:
+        bot = Responder(other, silent=True)
+        node = other.add(EmulatorNode, clock_mode='lockstep', lockstep_timeout=NO_LOCKSTEP_TIMEOUT)
+        other.spin_until(lambda: bot.poses and other.matched(bot.wheels), what='the first pose')
+        other.spin_for(0.2)
+        assert len(bot.poses) == node.poses_published == 1  # waiting for its command
+        bot.wheels.publish(wheels_msg(1.0, 1.0))
+        other.spin_until(lambda: len(bot.poses) > 1, what='the answered step')
+        assert node.lockstep_timeouts == 0
+        assert node.drive.link.sent == 1
+    finally:
+        other.close()
 
 
 @pytest.mark.parametrize('data', [[math.nan, 1.0], [1.0, math.inf], [1.0, 2.0, 3.0], [1.0]],
                          ids=['nan', 'inf', 'three', 'one'])
 def test_bad_commands_are_refused(h, data):
     bot = Responder(h, answer=lambda k: Float64MultiArray(data=data))
-    node = h.add(EmulatorNode, clock_mode='lockstep')
+    node = h.add(EmulatorNode, clock_mode='lockstep', lockstep_timeout=NO_LOCKSTEP_TIMEOUT)
     h.spin_until(lambda: len(bot.poses) >= 10, what='poses')
     assert node.commands_refused >= 9
     assert node.drive.link.sent == 0

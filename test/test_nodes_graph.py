@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 import time
 
-from nodes_harness import Harness
+from nodes_harness import Harness, NO_LOCKSTEP_TIMEOUT
 import numpy as np
 import pytest
 from rclpy.node import Node
@@ -29,7 +29,8 @@ CONFIG = Path(__file__).resolve().parents[1] / 'config' / 'experiment1.yaml'
 
 def test_lockstep_graph_reproduces_the_offline_simulator(ros_context):
     experiment = load_experiment(CONFIG)
-    result = run_lockstep(CONFIG, 30.0, context=ros_context)
+    result = run_lockstep(CONFIG, 30.0, context=ros_context, overrides={
+        'mtv3_emulator': {'lockstep_timeout': NO_LOCKSTEP_TIMEOUT}})  # it counts on none
     print(f'lockstep: 30 s of experiment 1 in {result.wall_time:.2f} s wall clock '
           f'(+{result.setup_time:.2f} s set-up)')
     offline = simulate(experiment, 30.0)

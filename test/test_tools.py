@@ -1,7 +1,10 @@
 """Every `vfo_avoid` verb on a short experiment through the ROS nodes."""
 
 import json
+import os
 from pathlib import Path
+import subprocess
+import sys
 import threading
 import time
 
@@ -11,15 +14,22 @@ import numpy as np
 import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import serialize_message
 from vfo_avoid_ros.app.cli import main
 from vfo_avoid_ros.bag.analysis import load_run
 from vfo_avoid_ros.bag.reader import read_messages, read_messages_mcap, to_plain
+from vfo_avoid_ros.bag.writer import BagWriter
 from vfo_avoid_ros.evaluation.metrics import SUMMARY_KEYS
-from vfo_avoid_ros.nodes import qos
-from vfo_avoid_ros.nodes.replay import play, raw_messages
+from vfo_avoid_ros.nodes.replay import play, raw_messages, REPLAY_DEPTH
 import yaml
 
 CONFIG = Path(__file__).resolve().parents[1] / 'config'
+#: a listener that loses nothing it was sent: every test here counts messages
+EVERY_MESSAGE = QoSProfile(history=HistoryPolicy.KEEP_ALL,
+                           reliability=ReliabilityPolicy.RELIABLE)
+#: wall-clock limit [s] that only a hang reaches
+HANG = 120.0
 
 
 @pytest.fixture(autouse=True)
@@ -57,25 +67,36 @@ def test_experiment_writes_bag_summary_and_figures(runs):
     assert (d / 'params.yaml').exists()
 
 
-def test_analysis_agrees_with_the_bag_messages(runs, tmp_path):
+def test_analysis_measures_on_the_recorded_ground_truth(runs, tmp_path):
+    """The clearance is the emulator's drive-rate truth; errors use the true pose."""
     bag = runs[1] / 'bag'
     assert main(['analyse', str(bag), '--out', str(tmp_path / 'a')]) == 0
     summary = json.loads((tmp_path / 'a' / 'summary.json').read_text())
-    poses, obstacles, state = [], None, []
+    poses, truth, truth_state, obstacles, state = [], {}, None, None, []
     for m in read_messages(bag):
         if m.topic == '/pose':
             poses.append((m.msg.pose.position.x, m.msg.pose.position.y))
+        elif m.topic == '/ground_truth':
+            s = m.msg.header.stamp
+            position = m.msg.pose.pose.position
+            truth[s.sec * 10**9 + s.nanosec] = (position.x, position.y)
+        elif m.topic == '/ground_truth_state':
+            truth_state = dict(zip(m.msg.layout.dim[0].label.split(','), m.msg.data))
         elif m.topic == '/obstacles':
             obstacles = np.asarray(m.msg.data).reshape(-1, 4)
         elif m.topic == '/controller_state':
-            state.append(np.asarray(m.msg.data))
+            labels = m.msg.layout.dim[0].label.split(',')
+            state.append(dict(zip(labels, m.msg.data)))
+    assert summary['measured_on'] == 'ground truth' and summary['pose_source'] == 'true'
+    assert summary['min_clearance_m'] == pytest.approx(truth_state['min_clearance'], abs=1e-12)
+    assert summary['collisions'] == int(truth_state['delta_steps']) == 0
     p = np.asarray(poses)
-    clearance = np.hypot(p[:, 0] - obstacles[0, 0], p[:, 1] - obstacles[0, 1]) - obstacles[0, 2]
-    # every pose the controller used (all but a last one it had no time to answer)
-    assert summary['min_clearance_m'] == pytest.approx(clearance[:len(state)].min(), abs=1e-12)
-    assert summary['collisions'] == int(np.sum(clearance[:len(state)] <= 0.0))
+    sampled = np.hypot(p[:, 0] - obstacles[0, 0], p[:, 1] - obstacles[0, 1]) - obstacles[0, 2]
+    assert summary['min_clearance_m'] <= sampled.min() + 1e-12   # the truth sees between frames
     last = state[-1]
-    assert summary['final_error_m'] == pytest.approx(np.hypot(last[7], last[8]), abs=1e-12)
+    x, y = truth[round(last['t'] * 1e9)]
+    expect = np.hypot(last['xd_nominal'] - x, last['yd_nominal'] - y)
+    assert summary['final_error_m'] == pytest.approx(expect, abs=1e-9)
     assert summary['samples'] == len(state)
 
 
@@ -106,10 +127,15 @@ def test_rerun_controller_reproduces_a_lockstep_run_exactly(runs, capsys):
 
 def test_replay_publishes_every_message_with_its_timing(runs, ros_context):
     bag = runs[1] / 'bag'
-    expected = sum(1 for m in raw_messages(bag) if m.topic == '/pose')
+    recorded = [m.log_time for m in raw_messages(bag) if m.topic == '/pose']
     node = rclpy.create_node('replay_listener', context=ros_context)
-    got = []
-    node.create_subscription(PoseStamped, 'pose', got.append, qos.RELIABLE)
+    got, sent = [], []
+
+    def on_pose(msg, info):
+        got.append(msg)
+        sent.append(info.get('source_timestamp'))
+
+    node.create_subscription(PoseStamped, 'pose', on_pose, EVERY_MESSAGE)
     executor = SingleThreadedExecutor(context=ros_context)
     executor.add_node(node)
     stop = threading.Event()
@@ -122,15 +148,74 @@ def test_replay_publishes_every_message_with_its_timing(runs, ros_context):
     spinner.start()
     try:
         count = play(bag, rate=4.0, context=ros_context, topics=['pose'],
-                     wait_for_subscribers=5.0)
-        deadline = time.monotonic() + 3.0
-        while len(got) < expected and time.monotonic() < deadline:
+                     wait_for_subscribers=HANG)
+        deadline = time.monotonic() + HANG  # play() returned: everything is delivered
+        while len(got) < len(recorded) and time.monotonic() < deadline:
             time.sleep(0.05)
     finally:
         stop.set()
         spinner.join()
         node.destroy_node()
-    assert count == expected and len(got) == expected
+    assert count == len(recorded) and len(got) == len(recorded)
+    # the recorded timing, scaled by the rate: a message may be late (a busy machine),
+    # never early; 2 ms of slack for the system clock that stamps the publications
+    due = (np.asarray(recorded) - recorded[0]) / 4.0
+    published = np.asarray(sent, dtype=np.int64) - sent[0]
+    assert np.all(published >= due - 2e6)
+
+
+#: a listener in its own process: KEEP_ALL, a slow callback, prints what it received
+SLOW_LISTENER = """
+import json, sys, time
+from geometry_msgs.msg import PoseStamped
+import rclpy
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+n, delay, idle = int(sys.argv[1]), float(sys.argv[2]), float(sys.argv[3])
+rclpy.init()
+node = rclpy.create_node('slow_listener')
+got, last = [], [time.monotonic()]
+def on_pose(msg):
+    got.append(int(msg.pose.position.x))
+    last[0] = time.monotonic()
+    time.sleep(delay)
+node.create_subscription(PoseStamped, 'slow_pose', on_pose, QoSProfile(
+    history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE))
+while len(got) < n and time.monotonic() < last[0] + idle:  # idle: no progress for so long
+    rclpy.spin_once(node, timeout_sec=0.05)
+print(json.dumps(got), flush=True)
+"""
+
+
+def test_replay_loses_nothing_to_a_slow_subscriber(ros_context, tmp_path):
+    """A listener in another process that takes 2 ms per message gets a 10 kHz burst.
+
+    Its reader fills up and stops acknowledging, so the player has to keep every
+    message until it is acknowledged (its history depth) and stay until then (with a
+    depth of 10 and no waiting at the end, about a third of these 1000 was lost).
+    """
+    n = REPLAY_DEPTH
+    bag = tmp_path / 'bag'
+    with BagWriter(bag) as writer:
+        writer.add_topic('/slow_pose', 'geometry_msgs/msg/PoseStamped')
+        for k in range(n):
+            msg = PoseStamped()
+            msg.pose.position.x = float(k)
+            writer.write('/slow_pose', serialize_message(msg), 10**9 + k * 100_000)
+    env = dict(os.environ, ROS_DOMAIN_ID=str(ros_context.get_domain_id()))
+    proc = subprocess.Popen([sys.executable, '-c', SLOW_LISTENER, str(n), '0.002', '30'],
+                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    try:
+        count = play(bag, context=ros_context, wait_for_subscribers=HANG,
+                     wait_for_acknowledgements=HANG)
+        out, err = proc.communicate(timeout=HANG)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+    assert count == n
+    got = json.loads(out.splitlines()[-1])
+    assert len(got) == n and got == list(range(n)), err
 
 
 def test_recover_of_a_complete_bag_keeps_every_message(runs, tmp_path, capsys):

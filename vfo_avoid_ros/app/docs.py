@@ -9,6 +9,7 @@ from __future__ import annotations
 import dataclasses
 from typing import Iterable, List, Tuple, Type
 
+from vfo_avoid_ros.control.baselines import LawParams
 from vfo_avoid_ros.control.schema import field_default
 from vfo_avoid_ros.conversion.node_params import NODE_PARAMETERS
 
@@ -47,6 +48,8 @@ def parameter_table(classes: Iterable[Type]) -> str:
 def main() -> None:
     for node, classes in node_parameter_sets():
         print(f'#### `{node}`\n\n{parameter_table(classes)}\n')
+    print('#### `law` (read by the vfo_avoid tools only: the law the offline simulator runs)'
+          f'\n\n{parameter_table([LawParams])}\n')
 
 
 if __name__ == '__main__':

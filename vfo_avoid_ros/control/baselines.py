@@ -71,8 +71,8 @@ class LawParams:
                           '[chosen] 2 sqrt(K_y): critically damped lateral error', 0.0, 1e4)
     stop_clearance: float = param(
         0.03, 'stop-at-obstacle rule: below this clearance l - r the robot may turn but '
-        'not move toward the obstacle [m]; [chosen] twice the distance covered in one '
-        'control period plus the 22 ms delay at the wheel limit', 0.0, 10.0)
+        'not move toward the obstacle [m]; [chosen] 2.5 times the 1.2 cm covered at the '
+        'wheel limit in one control period plus the 22 ms delay', 0.0, 10.0)
 
 
 def stop_at_obstacle(x: float, y: float, theta: float, u2: float, obstacles: Obstacles,

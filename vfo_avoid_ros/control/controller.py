@@ -11,10 +11,14 @@ The step is the paper's chain: APF terms (eq. 10), the reference as scheduled by
 freezing (A2), the VFO law (eq. 8-12), the saddle escape (Remark 4.1), the wheel map and
 scaling (eq. 37-39). The options beyond the paper enter through named hooks, each a small
 object of its own module that returns its input unchanged while disabled:
-``delay`` (``predictor.DelayCompensation``: when and where the law is evaluated),
-``apf_limit`` (``sampled.SampledApfLimit``: a factor on u2), ``theta_a_rate``
+``pose_filter`` (``pose_filter.PoseFilter``: the estimated pose the law and the delay
+compensation use, fusing the measured poses with the commands sent), ``delay``
+(``predictor.DelayCompensation``: when and where the law is evaluated), ``gamma``
+(``zones.GammaLatch``: the in-Gamma test that decides the freezing, with hysteresis on
+the rim), ``apf_limit`` (``sampled.SampledApfLimit``: a factor on u2), ``theta_a_rate``
 (``sampled.SampledThetaARate``: the feed-forward of theta_a) and the schedule's
-``advance`` (``advance.AdvanceOutOfD``: deadlock-free freezing).
+``advance`` (``advance.AdvanceOutOfD``: deadlock-free freezing). The pose filter and the
+delay compensation share one command history (``delay.predictor``).
 """
 
 from __future__ import annotations
@@ -28,6 +32,7 @@ from vfo_avoid_ros.control.angles import unwrap_towards
 from vfo_avoid_ros.control.apf import apf_terms, ApfTerms, Obstacles
 from vfo_avoid_ros.control.freeze import ReferenceSchedule, ScheduledSample
 from vfo_avoid_ros.control.params import ControllerParams, effective_pose_timeout
+from vfo_avoid_ros.control.pose_filter import PoseFilter
 from vfo_avoid_ros.control.predictor import DelayCompensation
 from vfo_avoid_ros.control.reference_types import Reference, ReferenceSample
 from vfo_avoid_ros.control.saddle import SaddleEscape
@@ -35,6 +40,7 @@ from vfo_avoid_ros.control.sampled import SampledApfLimit, SampledThetaARate
 from vfo_avoid_ros.control.state_row import STATE_FIELDS
 from vfo_avoid_ros.control.vfo import vfo_law, VfoOutput
 from vfo_avoid_ros.control.wheels import scale_wheels, unicycle_to_wheels
+from vfo_avoid_ros.control.zones import GammaLatch
 
 NAN = float('nan')
 
@@ -64,6 +70,8 @@ class VfoController:
         # beyond the paper, each configured by set_params
         self.delay = DelayCompensation(params.delay_compensation, params.expected_delay,
                                        params.wheel_radius, params.wheel_base)
+        self.pose_filter = PoseFilter(self.delay.predictor)   # shares the command history
+        self.gamma = GammaLatch()
         self.apf_limit = SampledApfLimit()
         self.theta_a_rate = SampledThetaARate()
         self._theta_a: Optional[float] = None
@@ -81,9 +89,19 @@ class VfoController:
         self.saddle.enabled = params.saddle_escape
         self._configure_schedule()
         # keep every command that can still act on the oldest pose the law accepts
-        history = max(2.0, effective_pose_timeout(params) + params.expected_delay + 0.5)
+        delay = max(params.expected_delay,
+                    params.pose_filter_delay if params.pose_filter else 0.0)
+        history = max(2.0, effective_pose_timeout(params) + delay + 0.5)
         self.delay.configure(params.delay_compensation, params.expected_delay,
                              params.wheel_radius, params.wheel_base, history)
+        self.delay.keep_history = params.pose_filter
+        # the filter replays late frames over half the command history
+        self.pose_filter.configure(
+            params.pose_filter, params.pose_filter_delay, params.pose_filter_process_xy,
+            params.pose_filter_process_theta, params.pose_filter_process_step,
+            params.pose_filter_noise_xy, params.pose_filter_noise_theta,
+            params.pose_filter_gate, 0.5 * history)
+        self.gamma.band = params.zone_hysteresis
         self.apf_limit.enabled = params.sampled_apf_limit
         self.theta_a_rate.enabled = params.sampled_theta_a_rate
 
@@ -148,23 +166,28 @@ class VfoController:
     def _step(self, t: float, x: float, y: float, theta: float, now: float) -> ControlOutput:
         """Run one step.
 
-        With delay compensation the row holds the measured pose and the error of the
-        predicted one (the error expected when the command acts).
+        The row holds the measured pose (x, y, theta) and the pose the law used (x_law,
+        y_law, theta_law): with the pose filter the estimate, with delay compensation the
+        one predicted for when the command acts (ex, ey are the error of that pose).
         """
         pose = (x, y, theta)
         if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(theta)):
             return self.zero(t, pose, 'non-finite pose')
+        t_est, estimate = self.pose_filter.estimate(t, pose)                  # hook
         if self.schedule is None:
             return self.zero(t, pose, 'no reference')
         p = self.params
-        apf = apf_terms(x, y, self.obstacles)                                  # eq. (10)
+        apf = apf_terms(estimate[0], estimate[1], self.obstacles)             # eq. (10)
         if apf.in_delta:
             return self.zero(t, pose, 'robot inside an obstacle collision area Delta',
                              in_delta=True)
-        t_law, (x, y, theta), apf = self.delay.law_inputs(t, now, pose, apf,   # hook
-                                                          self.obstacles)
+        t_law, (x, y, theta), apf = self.delay.law_inputs(t_est, now, estimate,  # hook
+                                                          apf, self.obstacles)
         theta_c = unwrap_towards(theta, self._theta)
-        scheduled = self.schedule(t_law, apf.in_gamma)                         # A2
+        in_gamma = self.gamma.update(apf.in_gamma,                             # hook
+                                     lambda: self.obstacles.distances(x, y),
+                                     self.obstacles.r, self.obstacles.R)
+        scheduled = self.schedule(t_law, in_gamma)                             # A2
         ref = scheduled.sample
         held = ref if t_law == t else self.schedule.peek(t, scheduled.frozen)
         nominal = self.schedule.nominal(t)
@@ -184,7 +207,7 @@ class VfoController:
         w_norm = math.hypot(apf.wx, apf.wy)
         row = (t, *pose, ref.x, ref.y, ref.theta, law.ex, law.ey, law.e_theta,
                law.e_a, law.theta_a, law.dtheta_a, u1, u2, wR, wL, s, cR, cL, apf.wx,
-               apf.wy, w_norm, float(apf.in_gamma), 0.0, float(scheduled.frozen),
+               apf.wy, w_norm, float(in_gamma), 0.0, float(scheduled.frozen),
                float(self.saddle.active), float(reason is not None), nominal.x, nominal.y,
                held.x, held.y, x, y, theta)
         return ControlOutput(cR, cL, row, reason)

@@ -74,6 +74,40 @@ class ControllerParams:
         False, 'predict the pose at the time the command acts (beyond the paper)')
     expected_delay: float = param(
         0.022, 'transport delay assumed by the delay compensation [s]', 0.0, 1.0)
+    pose_filter: bool = param(
+        False, 'beyond the paper: run the law and the delay compensation on a Kalman '
+        'estimate of the pose that fuses the measured poses with the wheel commands sent '
+        '(control.pose_filter) instead of the measured pose')
+    pose_filter_delay: float = param(
+        0.033, 'pose filter: time from sending a wheel command to the motion it causes [s]; '
+        '[chosen] the 22 ms transport delay plus the 11 ms time constant of the wheel loops',
+        0.0, 1.0)
+    pose_filter_process_xy: float = param(
+        0.003, 'pose filter: process noise density on x and y, how far the robot drifts '
+        'from the commanded motion [m/sqrt(s)]; [chosen] tuned on experiments 1 and 5',
+        0.0, 10.0)
+    pose_filter_process_theta: float = param(
+        0.01, 'pose filter: process noise density on theta [rad/sqrt(s)]; [chosen] tuned '
+        'on experiments 1 and 5', 0.0, 100.0)
+    pose_filter_process_step: float = param(
+        0.01, 'pose filter: uncertainty of the time the drive takes to follow a change of '
+        'command; each change adds (this x the change of u2)^2 to the variance along the '
+        'heading and (this x the change of u1)^2 to that of theta [s]; [chosen] the model '
+        'error of the MTV3 drive at full-speed reversals in experiment 5', 0.0, 1.0)
+    pose_filter_noise_xy: float = param(
+        0.005, 'pose filter: standard deviation of the measured x and y [m]; [chosen] the '
+        'camera noise level of the noise benchmark', 1e-6, 1.0)
+    pose_filter_noise_theta: float = param(
+        0.01, 'pose filter: standard deviation of the measured theta [rad]; [chosen] as '
+        'pose_filter_noise_xy', 1e-6, 3.2)
+    pose_filter_gate: float = param(
+        16.3, 'pose filter: a pose whose squared Mahalanobis distance from the prediction '
+        'exceeds this is not fused (5 in a row restart the filter); 0: no gating; 16.3 is '
+        'the 99.9 % point of chi-square with 3 degrees of freedom', 0.0, 1e6)
+    zone_hysteresis: float = param(
+        0.0, 'beyond the paper: width of a band centred on each rim R within which the '
+        'in-Gamma test that decides the freezing (A2) keeps its previous value, so a noisy '
+        'pose cannot toggle it; 0: the paper [m]', 0.0, 0.05)
 
 
 @dataclass(frozen=True)

@@ -12,13 +12,15 @@ from __future__ import annotations
 
 from bisect import bisect_right
 from collections import deque
-from typing import Deque, Tuple
+from typing import Deque, Iterator, Optional, Tuple
 
 from vfo_avoid_ros.control.apf import apf_terms, ApfTerms, Obstacles
 from vfo_avoid_ros.control.kinematics import integrate_unicycle
 from vfo_avoid_ros.control.wheels import wheels_to_unicycle
 
 Pose = Tuple[float, float, float]
+#: (duration [s], (u1 [rad/s], u2 [m/s]) of the command acting, or None: none yet)
+Segment = Tuple[float, Optional[Tuple[float, float]]]
 
 
 class DelayPredictor:
@@ -47,23 +49,40 @@ class DelayPredictor:
         self._times.clear()
         self._commands.clear()
 
-    def predict(self, stamp: float, pose: Pose, t_act: float) -> Pose:
-        """Predict the pose at ``t_act`` given the pose measured at ``stamp``."""
-        x, y, theta = pose
-        t = stamp
+    def segments(self, start: float, end: float,
+                 delay: Optional[float] = None) -> Iterator[Segment]:
+        """Yield the pieces of [start, end] over which one recorded command acts.
+
+        Each piece is (duration, (u1, u2)) with the unicycle controls of eq. (37) of the
+        command acting then, or (duration, None) where no recorded command acts yet. A
+        command sent at t_k acts from t_k + ``delay`` (default: the predictor's). The
+        pose predictor and the pose filter (``control.pose_filter``) both roll a pose
+        through these pieces with the kinematics (1).
+        """
+        delay = self.delay if delay is None else delay
+        t = start
         times = list(self._times)
         commands = list(self._commands)
         # the command acting at t was sent at or before t - delay
-        k = bisect_right(times, t - self.delay) - 1
-        while t < t_act:
-            t_next = t_act
+        k = bisect_right(times, t - delay) - 1
+        while t < end:
+            t_next = end
             if k + 1 < len(times):
-                t_next = min(t_act, times[k + 1] + self.delay)
+                t_next = min(end, times[k + 1] + delay)
             if k >= 0:
-                u1, u2 = wheels_to_unicycle(*commands[k], self.wheel_radius, self.wheel_base)
-                x, y, theta = integrate_unicycle(x, y, theta, u1, u2, t_next - t)
+                yield t_next - t, wheels_to_unicycle(*commands[k], self.wheel_radius,
+                                                     self.wheel_base)
+            else:
+                yield t_next - t, None
             t = t_next
             k += 1
+
+    def predict(self, stamp: float, pose: Pose, t_act: float) -> Pose:
+        """Predict the pose at ``t_act`` given the pose measured at ``stamp``."""
+        x, y, theta = pose
+        for dt, u in self.segments(stamp, t_act):
+            if u is not None:
+                x, y, theta = integrate_unicycle(x, y, theta, u[0], u[1], dt)
         return x, y, theta
 
 
@@ -73,12 +92,15 @@ class DelayCompensation:
     Disabled (the paper): the law runs at the measurement time on the measured pose.
     Enabled: at ``now + delay`` on the pose the predictor expects then; if that pose falls
     inside Delta, where the APF is undefined, the measured pose is used. Every command
-    sent, zeros included, goes into the predictor's history.
+    sent, zeros included, goes into the predictor's history, which the pose filter
+    (``control.pose_filter``) shares: ``keep_history`` records it while only the filter
+    needs it.
     """
 
     def __init__(self, enabled: bool, delay: float, wheel_radius: float,
                  wheel_base: float) -> None:
         self.enabled = enabled
+        self.keep_history = False
         self.predictor = DelayPredictor(delay, wheel_radius, wheel_base)
 
     def configure(self, enabled: bool, delay: float, wheel_radius: float, wheel_base: float,
@@ -103,6 +125,6 @@ class DelayCompensation:
         return t_law, predicted, terms
 
     def record(self, t_sent: float, omega_R: float, omega_L: float) -> None:
-        """Remember a command sent (only while enabled)."""
-        if self.enabled:
+        """Remember a command sent (only while enabled or ``keep_history``)."""
+        if self.enabled or self.keep_history:
             self.predictor.record(t_sent, omega_R, omega_L)

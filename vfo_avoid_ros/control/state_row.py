@@ -14,7 +14,7 @@ import numpy as np
 #: Order of the values in one controller state row (and in controller_state.data).
 STATE_FIELDS: tuple = (
     't',            # time of the control step [s]
-    'x', 'y', 'theta',           # measured pose used by the law
+    'x', 'y', 'theta',           # measured pose (the frame as received)
     'xd', 'yd', 'thetad',        # q_d as used (frozen or perturbed), eq. (6-7); with delay
                                  # compensation q_d at the time the command acts
     'ex', 'ey',                  # e = p_d - p, eq. (7), as the law used it: with delay
@@ -30,7 +30,8 @@ STATE_FIELDS: tuple = (
     's',                         # scaling factor, eq. (39)
     'omega_R_cmd', 'omega_L_cmd',  # scaled wheel speeds, eq. (38)
     'wx', 'wy', 'w_norm',        # APF term w, eq. (10)
-    'in_gamma',                  # 1 while p is in Gamma
+    'in_gamma',                  # 1 while p is in Gamma, as the freezing saw it: with
+                                 # zone_hysteresis the latched test (control.zones)
     'in_delta',                  # 1 if p is inside Delta (a collision)
     'frozen',                    # 1 while the reference is held (A2)
     'saddle',                    # 1 while the saddle-point perturbation acts
@@ -39,7 +40,8 @@ STATE_FIELDS: tuple = (
     'xd_held', 'yd_held',        # the reference as scheduled (A2: held while frozen) at t,
                                  # without the saddle shift
     'x_law', 'y_law', 'theta_law',  # the pose the law was evaluated at: the measured pose,
-                                    # or with delay compensation the predicted one
+                                    # with pose_filter its estimate, and with delay
+                                    # compensation the pose predicted from it
 )
 
 FIELD_INDEX: Dict[str, int] = {name: i for i, name in enumerate(STATE_FIELDS)}

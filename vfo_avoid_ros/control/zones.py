@@ -9,6 +9,10 @@ For an obstacle with collision radius r and APF radius R, at distance l from its
 The predicates take distances and radii, as floats or numpy arrays (elementwise), so the
 law, the freezing, the scene checks and the metrics all test membership the same way;
 the ``*_mask`` functions evaluate them for N points against M obstacles.
+
+Beyond the paper, against measurement noise: ``in_gamma_hysteresis`` widens or narrows
+Gamma's outer rim by half a band depending on whether the point was inside, and
+``GammaLatch`` remembers that, so a pose jittering across R does not toggle membership.
 """
 
 from __future__ import annotations
@@ -31,6 +35,46 @@ def in_gamma(dist: Any, r: Any, R: Any) -> Any:
 def in_d(dist: Any, R: Any, margin: float = 0.0) -> Any:
     """Test l < R + margin (l = dist): inside D = Delta u Gamma (widened by ``margin``)."""
     return dist < R + margin
+
+
+def in_gamma_hysteresis(dist: Any, r: Any, R: Any, inside: Any, band: float) -> Any:
+    """Test Gamma with a band of width ``band`` centred on the rim R (l = dist).
+
+    A point not inside before enters at r < l < R - band / 2; a point inside stays while
+    r < l < R + band / 2. ``band`` = 0 is :func:`in_gamma`.
+    """
+    half = 0.5 * band
+    return (dist > r) & (dist < R + np.where(inside, half, -half))
+
+
+class GammaLatch:
+    """Whether the robot is in Gamma of some obstacle, with hysteresis on the rim.
+
+    ``band`` [m] (``zone_hysteresis``) is the width of the band round R_i within which the
+    membership keeps its previous value, so one noisy pose near the rim cannot toggle it
+    (and the freezing of A2 with it). With ``band`` = 0 it returns the paper's test
+    unchanged. The robot is inside while one obstacle holds it by the test above.
+    """
+
+    def __init__(self, band: float = 0.0) -> None:
+        self.band = band
+        self.inside = False
+
+    def update(self, in_gamma_now: bool, dist: Any, r: Any, R: Any) -> bool:
+        """Return the membership for this step.
+
+        ``in_gamma_now`` is the paper's test r < l < R at the pose; ``dist`` (l_i to every
+        obstacle, an array or a callable returning it: evaluated only inside the band),
+        ``r`` and ``R`` the obstacles' radii.
+        """
+        if self.band <= 0.0:
+            self.inside = bool(in_gamma_now)
+            return self.inside
+        if not in_gamma_now and not self.inside:
+            return False    # outside R, hence outside R - band / 2: stays outside
+        dist = dist() if callable(dist) else dist
+        self.inside = bool(np.any(in_gamma_hysteresis(dist, r, R, self.inside, self.band)))
+        return self.inside
 
 
 def obstacle_table(obstacles: Any) -> np.ndarray:

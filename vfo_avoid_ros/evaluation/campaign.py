@@ -68,6 +68,7 @@ from pathlib import Path
 import re
 import shutil
 import signal
+import threading
 import time
 from typing import Any, Callable, Dict, Iterator, List, Mapping, Optional, Sequence, Tuple
 
@@ -428,7 +429,7 @@ def parse_campaign(doc: Any, name: str, where: str = '<campaign>',
     generator, args = _scene_args(doc, where)
     if generator == 'file' and base is None:
         raise CampaignError(f'{where}: scene.generator file needs base: an experiment file')
-    check = base if base is not None else scene_experiment(seed, 0)
+    check = base if base is not None else _DEFAULTS
     fixed = {check_name(k, f'{where}: set'): _yaml_value(v)
              for k, v in _mapping(doc.get('set'), f'{where}: set').items()}
     _check_values(check, fixed, f'{where}: set')
@@ -547,14 +548,25 @@ def _ignore_sigint() -> None:
 
 def _local(campaign: Campaign, runs: Sequence[Run], workers: int) -> Iterator[Dict[str, Any]]:
     context = multiprocessing.get_context('spawn')
-    with ProcessPoolExecutor(workers, mp_context=context, initializer=_ignore_sigint) as pool:
-        futures = [pool.submit(run_one, campaign, run) for run in runs]
+    pool = ProcessPoolExecutor(workers, mp_context=context, initializer=_ignore_sigint)
+    finished = False
+    try:
+        # The workers start while submitting. Ignoring SIGINT meanwhile makes them ignore
+        # it from birth (a Ctrl-C reaches the whole process group, and a worker still
+        # importing would die of it and break the pool). The parent stops them.
+        main = threading.current_thread() is threading.main_thread()
+        previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
         try:
-            for future in as_completed(futures):
-                yield future.result()
+            futures = [pool.submit(run_one, campaign, run) for run in runs]
         finally:
-            for future in futures:
-                future.cancel()
+            if main:
+                signal.signal(signal.SIGINT, previous)
+        for future in as_completed(futures):
+            yield future.result()
+        finished = True
+    finally:
+        # cancel_futures, not Future.cancel: cancelled futures can hang 3.11's shutdown
+        pool.shutdown(wait=True, cancel_futures=not finished)
 
 
 def _dask(campaign: Campaign, runs: Sequence[Run], scheduler: Any) -> Iterator[Dict[str, Any]]:
@@ -562,7 +574,10 @@ def _dask(campaign: Campaign, runs: Sequence[Run], scheduler: Any) -> Iterator[D
     from distributed import Client
 
     own = not isinstance(scheduler, Client)
-    client = Client(scheduler) if own else scheduler
+    try:
+        client = Client(scheduler) if own else scheduler
+    except (OSError, TimeoutError, ValueError) as err:
+        raise CampaignError(f'cannot reach the Dask scheduler at {scheduler}: {err}') from err
     futures = []
     try:
         shared = client.scatter(campaign, broadcast=True)
@@ -743,6 +758,8 @@ def run_campaign(campaign: Campaign, out: Path, workers: Optional[int] = None,
     re-run resumes.
     """
     out = Path(out)
+    if workers is not None and workers < 1:
+        raise CampaignError(f'workers must be >= 1, got {workers}')
     prepare_folder(out, campaign, overwrite)
     if spec_text is not None:
         (out / 'campaign.yaml').write_text(spec_text, encoding='utf-8')
@@ -785,7 +802,8 @@ def run_campaign(campaign: Campaign, out: Path, workers: Optional[int] = None,
     return CampaignResult(campaign, out, sorted(rows.values(), key=lambda r: order[r['run']]),
                           len(runs), len(done), complete and len(rows) == len(runs),
                           time.perf_counter() - t0,
-                          None if scheduler is not None else workers,
+                          None if scheduler is not None else
+                          (os.cpu_count() or 1) if workers is None else workers,
                           None if scheduler is None else str(getattr(
                               scheduler, 'scheduler', scheduler)))
 
@@ -793,14 +811,19 @@ def run_campaign(campaign: Campaign, out: Path, workers: Optional[int] = None,
 def _write_seed(campaign: Campaign, run: Run, row: Mapping[str, Any], out: Path,
                 write_seed: SeedWriter) -> str:
     relative = Path('seeds') / f'{run.key}.yaml'
-    why = ', '.join(k for k, bad in (
-        ('error', row.get('error')), ('collisions', (row.get('collisions') or 0) > 0),
-        ('not converged', not row.get('converged_in_window')),
-        ('deadlocked', row.get('deadlocked'))) if bad)
+    try:
+        experiment = campaign.experiment(run)
+    except ValueError:   # the run's own error: there is no experiment to write
+        return ''
+    kinds = campaign.failure_when
+    why = ', '.join(what for what, bad in (
+        ('error', row.get('error')),
+        ('collisions', 'collision' in kinds and (row.get('collisions') or 0) > 0),
+        ('not converged', 'not_converged' in kinds and not row.get('converged_in_window')),
+        ('deadlocked', 'deadlock' in kinds and row.get('deadlocked'))) if bad)
     comment = (f'Failure of campaign {campaign.name}, run {run.key} (scene {run.scene}, seed '
                f'{campaign.seed}, point {campaign.point_label(run.point) or "-"}, variant '
-               f'{run.variant}): {why}.\nReplay, in the campaign folder: vfo_avoid simulate {relative} --out DIR '
-               '(the same metrics as results.csv)')
-    write_seed(out / relative, campaign.experiment(run),
-               f'{campaign.name} {run.key}', comment)
+               f'{run.variant}): {why}.\nReplay, in the campaign folder: '
+               f'vfo_avoid simulate {relative} --out DIR (the same metrics as results.csv)')
+    write_seed(out / relative, experiment, f'{campaign.name} {run.key}', comment)
     return str(relative)

@@ -219,8 +219,15 @@ def _spin_until(executor: SingleThreadedExecutor, done, timeout: float) -> bool:
 
 
 def rerun_controller(bag: Path, controller_params: Mapping[str, Any],
-                     context: Optional[Context] = None, timeout: float = 2.0) -> RerunReport:
-    """Re-run a new controller node on the bag's inputs and compare its commands."""
+                     context: Optional[Context] = None, timeout: float = 10.0) -> RerunReport:
+    """Re-run a new controller node on the bag's inputs and compare its commands.
+
+    ``timeout`` is the wall-clock limit [s] for each step (the clock, then the answer to
+    the pose); a busy machine is slow, only a lost message or a hang should reach it.
+    The controller answers each pose with one command, so the k-th answer is compared
+    with the k-th recorded command: an answer that came after its timeout does not
+    shift the later comparisons.
+    """
     from vfo_avoid_ros.nodes.controller import ControllerNode
     from vfo_avoid_ros.nodes.params import parameter_overrides
 
@@ -242,11 +249,13 @@ def rerun_controller(bag: Path, controller_params: Mapping[str, Any],
         for m in messages:
             if leaf_name(m.topic) in ('reference', 'obstacles'):
                 feeder.player.publish_raw(m)
-        if not _spin_until(executor, lambda: controller.ready, 10.0):
+        if not _spin_until(executor, lambda: controller.ready, max(timeout, 30.0)):
             raise RuntimeError('the controller did not accept the recorded reference and '
                                'obstacles')
         clock_class = message_class('rosgraph_msgs/msg/Clock')
-        for pose, recorded, clock in pairs:
+        theirs = [deserialize_message(recorded.data, Float64MultiArray).data
+                  for _, recorded, _ in pairs]
+        for k, (pose, _, clock) in enumerate(pairs):
             if clock is None:  # no /clock recorded: time the controller by the pose stamp
                 stamp = deserialize_message(pose.data, message_class(pose.msgtype)).header.stamp
                 clock = RawMessage('/clock', 'rosgraph_msgs/msg/Clock', 0,
@@ -256,15 +265,14 @@ def rerun_controller(bag: Path, controller_params: Mapping[str, Any],
             feeder.player.publish_raw(clock)
             _spin_until(executor, lambda target=target:
                         controller.get_clock().now().nanoseconds >= target, timeout)
-            before = len(feeder.answers)
             feeder.player.publish_raw(pose)
-            if not _spin_until(executor, lambda before=before: len(feeder.answers) > before,
-                               timeout):
-                unanswered += 1
-                continue
-            ours = np.asarray(feeder.answers[before], dtype=float)
-            theirs = np.asarray(deserialize_message(recorded.data, Float64MultiArray).data)
-            worst = max(worst, float(np.max(np.abs(ours - theirs))))
+            _spin_until(executor, lambda k=k: len(feeder.answers) > k, timeout)
+        # late answers still count; the k-th answer belongs to the k-th pose
+        _spin_until(executor, lambda: len(feeder.answers) >= len(pairs), timeout)
+        for ours, recorded in zip(feeder.answers, theirs):
+            difference = np.abs(np.asarray(ours, dtype=float) - np.asarray(recorded))
+            worst = max(worst, float(np.max(difference)))
+        unanswered = max(0, len(pairs) - len(feeder.answers))
     finally:
         for node in (controller, feeder.player, feeder):
             executor.remove_node(node)
