@@ -291,12 +291,12 @@ class Lissajous(_Analytic):
             _scan_speed(self._velocities, 0.0, span, self._speed_step(), 'Lissajous: ')
 
     def _velocities(self, t: np.ndarray) -> np.ndarray:
-        """p_d' of the moving curve at many times, shape (N, 2) (no rest at the ends)."""
+        """Return p_d' of the moving curve at many times, shape (N, 2) (no rest at the ends)."""
         return np.column_stack([self._axw * np.cos(self._wx * t + self._px),
                                 self._ayw * np.cos(self._wy * t + self._py)])
 
     def _speed_step(self) -> float:
-        """Speed sampling step: SAMPLES_PER_PERIOD samples per period of the faster axis."""
+        """Return the speed sampling step: SAMPLES_PER_PERIOD per period of the faster axis."""
         return 2.0 * math.pi / (SAMPLES_PER_PERIOD * max(abs(self._wx), abs(self._wy)))
 
     def _eval(self, t: float) -> ReferenceSample:
@@ -371,11 +371,11 @@ class Line(_Analytic):
         return np.column_stack([self.start[0] + self._vx * t, self.start[1] + self._vy * t])
 
     def _velocities(self, t: np.ndarray) -> np.ndarray:
-        """p_d' of the moving line at many times, shape (N, 2) (no rest at the end)."""
+        """Return p_d' of the moving line at many times, shape (N, 2) (no rest at the end)."""
         return np.tile([self._vx, self._vy], (len(t), 1))
 
     def _speed_step(self) -> float:
-        """Speed sampling step: the speed is constant, the two ends suffice."""
+        """Return the speed sampling step: the speed is constant, the two ends suffice."""
         return math.inf
 
 
@@ -473,11 +473,11 @@ class SampledReference:
         return self._spline(tc)
 
     def _velocities(self, t: np.ndarray) -> np.ndarray:
-        """Spline p_d' at many times in [0, duration], shape (N, 2) (no rest at the end)."""
+        """Return the spline p_d' at times in [0, duration], shape (N, 2) (no rest at the end)."""
         return self._spline(np.clip(t, 0.0, self.duration), 1)
 
     def _speed_step(self) -> float:
-        """Speed sampling step: a quarter of the shortest spline piece."""
+        """Return the speed sampling step: a quarter of the shortest spline piece."""
         return 0.25 * float(np.min(np.diff(self._knots + [self.duration])))
 
 
@@ -505,7 +505,7 @@ def make_reference(params: ScenarioParams, horizon: Optional[float] = None) -> R
 
 
 def _velocity_of(reference: Reference) -> Velocity:
-    """Bulk p_d' of the moving reference; through ``sample`` for a foreign Reference."""
+    """Return the bulk p_d' of the moving reference (through ``sample`` for a foreign one)."""
     bulk = getattr(reference, '_velocities', None)
     if bulk is not None:
         return bulk
@@ -518,7 +518,7 @@ def _velocity_of(reference: Reference) -> Velocity:
 
 
 def _listed_times(times: np.ndarray, limit: int = 5) -> str:
-    """'3.20, 9.81 s' or '3.20, 9.81 s, ... (12 in all)': dips are summarised, not flooded."""
+    """List times as '3.20, 9.81 s' or '3.20, 9.81 s, ... (12 in all)', never flooded."""
     items = ', '.join(f'{t:.2f}' for t in times[:limit].tolist()) + ' s'
     return items + (f', ... ({len(times)} in all)' if len(times) > limit else '')
 

@@ -24,8 +24,8 @@ from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
 from vfo_avoid_ros.control.apf import Obstacles
 from vfo_avoid_ros.control.params import ScenarioParams
-from vfo_avoid_ros.control.references import make_reference, path_samples
-from vfo_avoid_ros.control.scene import check_scene
+from vfo_avoid_ros.control.references import check_speed, make_reference, path_samples
+from vfo_avoid_ros.control.scene import check_scene, SceneIssue
 from vfo_avoid_ros.conversion.messages import obstacles_msg, path_msg, seconds_to_ns
 from vfo_avoid_ros.conversion.node_params import SCENARIO_NODE, ScenarioNodeParams
 from vfo_avoid_ros.nodes import qos
@@ -118,8 +118,16 @@ class ScenarioNode(Node):
         if obstacles:
             self._obstacles_pub.publish(obstacles_msg(table))
             self.get_logger().info(f'obstacles: {len(table)}')
+        # each rolling window is checked as it goes out: an endless reference runs past
+        # the path_horizon that the parameter check covered
+        start = (max(0.0, self._reference_time() - 0.25 * p.path_horizon)
+                 if math.isinf(p.duration) else 0.0)
+        try:
+            speed = check_speed(ref, min(p.duration, p.path_horizon), start)
+        except ValueError as err:
+            speed = [SceneIssue('error', 'PE', str(err))]
         self._scene.report(check_scene(Obstacles.from_array(table), ref,
-                                       horizon=min(p.duration, p.path_horizon)))
+                                       horizon=min(p.duration, p.path_horizon)) + speed)
 
 
 def main(args: Optional[List[str]] = None) -> int:

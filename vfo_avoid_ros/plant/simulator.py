@@ -16,7 +16,8 @@ import numpy as np
 from vfo_avoid_ros.control.baselines import make_baseline
 from vfo_avoid_ros.control.controller import VfoController
 from vfo_avoid_ros.control.kinematics import integrate_unicycle
-from vfo_avoid_ros.control.references import make_reference
+from vfo_avoid_ros.control.params import effective_pose_timeout
+from vfo_avoid_ros.control.references import check_speed, make_reference
 from vfo_avoid_ros.control.saddle import SaddleEvent
 from vfo_avoid_ros.control.scene import check_scene, SceneIssue
 from vfo_avoid_ros.control.state_row import rows_to_trace
@@ -76,8 +77,11 @@ class SimResult:
     frames_lost: int = 0
 
 
-def build_controller(experiment: Experiment) -> Any:
+def build_controller(experiment: Experiment, horizon: Optional[float] = None) -> Any:
     """Build a controller configured with the experiment's gains, reference and obstacles.
+
+    ``horizon`` (default: the experiment's duration) is the span over which a reference
+    without a common period must keep moving (control.references.check_speed).
 
     The VfoController, or the baseline of ``control.baselines`` that the experiment's
     ``law.controller`` names.
@@ -87,7 +91,8 @@ def build_controller(experiment: Experiment) -> Any:
     else:
         controller = make_baseline(experiment.law, experiment.controller)
     controller.set_obstacles(obstacle_table(experiment.scenario))
-    controller.set_reference(make_reference(experiment.scenario),
+    span = experiment.duration if horizon is None else horizon
+    controller.set_reference(make_reference(experiment.scenario, span),
                              experiment.scenario.start_time)
     return controller
 
@@ -96,9 +101,14 @@ def scene_issues(experiment: Experiment, controller: Any,
                  duration: float) -> List[SceneIssue]:
     """Run the scene checks of control.scene for an experiment and its configured controller."""
     c, d = experiment.controller, experiment.drive
-    return check_scene(controller.obstacles, controller.schedule.reference, d.initial_pose,
-                       c.omega_wheel_max, c.wheel_radius, d.vision_rate, d.transport_delay,
-                       horizon=duration)
+    reference = controller.schedule.reference
+    issues = check_scene(controller.obstacles, reference, d.initial_pose,
+                         c.omega_wheel_max, c.wheel_radius, d.vision_rate, d.transport_delay,
+                         horizon=duration, pose_timeout=effective_pose_timeout(c))
+    try:
+        return issues + check_speed(reference, duration)
+    except ValueError as err:   # the reference stops within the run
+        return issues + [SceneIssue('error', 'PE', str(err))]
 
 
 def simulate(experiment: Experiment, duration: Optional[float] = None, ideal: bool = False,
@@ -113,7 +123,7 @@ def simulate(experiment: Experiment, duration: Optional[float] = None, ideal: bo
     configured with the experiment's reference and obstacles.
     """
     T = experiment.duration if duration is None else float(duration)
-    controller = build_controller(experiment) if controller is None else controller
+    controller = build_controller(experiment, T) if controller is None else controller
     issues = scene_issues(experiment, controller, T)
     drive = IdealDrive(experiment.drive) if ideal else Mtv3Drive(experiment.drive)
     vision = VisionSensor(experiment.drive)
