@@ -11,7 +11,7 @@ experiment:
   ros__parameters:
     duration: 36.0
     description: 'A1 violated: the reference crosses the obstacle zone (deadlock-free freezing)'
-vfo_controller:
+/**/vfo_controller:
   ros__parameters:
     k1: 2.0
     kp: 1.0
@@ -21,7 +21,7 @@ vfo_controller:
     control_rate: 45.0
     freeze_mode: jump
     advance_out_of_d: true
-mtv3_emulator:
+/**/mtv3_emulator:
   ros__parameters:
     wheel_radius: 0.026
     wheel_base: 0.066
@@ -31,7 +31,7 @@ mtv3_emulator:
     vision_rate: 45.0
     seed: 1
     initial_pose: [0.0, 0.256, 0.889]
-scenario:
+/**/scenario:
   ros__parameters:
     trajectory: lissajous
     center: [0.0, 0.0]

@@ -7,7 +7,7 @@ experiment:
   ros__parameters:
     duration: 30.0
     description: 'Experiment 2: single obstacle, reference not frozen'
-vfo_controller:
+/**/vfo_controller:
   ros__parameters:
     k1: 2.0
     kp: 1.0
@@ -16,7 +16,7 @@ vfo_controller:
     wheel_base: 0.066
     control_rate: 45.0
     freeze_mode: none
-mtv3_emulator:
+/**/mtv3_emulator:
   ros__parameters:
     wheel_radius: 0.026
     wheel_base: 0.066
@@ -26,7 +26,7 @@ mtv3_emulator:
     vision_rate: 45.0
     seed: 2
     initial_pose: [0.679, -0.551, 2.24]
-scenario:
+/**/scenario:
   ros__parameters:
     trajectory: lissajous
     center: [0.0, 0.0]

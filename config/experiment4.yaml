@@ -10,7 +10,7 @@ experiment:
   ros__parameters:
     duration: 30.0
     description: 'Experiment 4: two obstacles, reference not frozen'
-vfo_controller:
+/**/vfo_controller:
   ros__parameters:
     k1: 2.0
     kp: 1.0
@@ -19,7 +19,7 @@ vfo_controller:
     wheel_base: 0.066
     control_rate: 45.0
     freeze_mode: none
-mtv3_emulator:
+/**/mtv3_emulator:
   ros__parameters:
     wheel_radius: 0.026
     wheel_base: 0.066
@@ -29,7 +29,7 @@ mtv3_emulator:
     vision_rate: 45.0
     seed: 4
     initial_pose: [0.679, -0.551, 2.24]
-scenario:
+/**/scenario:
   ros__parameters:
     trajectory: lissajous
     center: [0.0, 0.0]

@@ -4,7 +4,7 @@
 # command as geometry_msgs/TwistStamped on cmd_vel (remapped by cmd_vel_topic, e.g.
 # /diff_drive_controller/cmd_vel). The reference (a time-stamped nav_msgs/Path) and the
 # obstacles (rows [x, y, r, R]) come from your planner, in the odometry's frame.
-vfo_controller:
+/**/vfo_controller:
   ros__parameters:
     pose_source: odometry     # nav_msgs/Odometry on odom
     command_output: twist     # geometry_msgs/TwistStamped on cmd_vel: v = u2, w = u1

@@ -59,8 +59,10 @@ def test_experiment_files_load_and_respect_a1_a3(path):
     issues = scene_issues(exp, build_controller(exp), exp.duration)
     assert not [i for i in issues if i.code in ('A1', 'A3') or i.level == 'error'], issues
     doc = yaml.safe_load(path.read_text())
-    assert {'vfo_controller', 'mtv3_emulator', 'scenario'} <= set(doc)
-    assert all('ros__parameters' in doc[k] for k in ('vfo_controller', 'mtv3_emulator'))
+    # wildcard keys: the sections apply to the nodes in any namespace (-r __ns:=/robot1)
+    nodes = {'/**/vfo_controller', '/**/mtv3_emulator', '/**/scenario'}
+    assert nodes <= set(doc)
+    assert all('ros__parameters' in doc[k] for k in nodes)
 
 
 def test_paper_settings_per_experiment():
@@ -149,3 +151,20 @@ def test_scene_checks_summarise_large_obstacle_lists():
     d = np.hypot(rows[:, None, 0] - rows[None, :, 0], rows[:, None, 1] - rows[None, :, 1])
     pairs = int(np.sum(np.triu(d < 0.6, k=1)))
     assert f'for {pairs} obstacle pair(s)' in a3.message
+
+
+def test_overlapping_pairs_agree_with_brute_force_on_mixed_zone_sizes():
+    """One large zone among small ones (the two-group search) finds exactly the pairs."""
+    from vfo_avoid_ros.control.apf import Obstacles
+    from vfo_avoid_ros.control.scene import overlapping_pairs
+
+    rng = np.random.default_rng(7)
+    for _ in range(200):
+        m = int(rng.integers(2, 40))
+        r = rng.uniform(0.01, 0.05, m)
+        table = np.column_stack([rng.uniform(-1, 1, (m, 2)), r,
+                                 r + rng.choice([0.02, 0.05, 0.4], m, p=[0.5, 0.4, 0.1])])
+        got = {tuple(p) for p in overlapping_pairs(Obstacles.from_array(table)).tolist()}
+        want = {(i, j) for i in range(m) for j in range(i + 1, m)
+                if np.hypot(*(table[i, :2] - table[j, :2])) < table[i, 3] + table[j, 3]}
+        assert got == want

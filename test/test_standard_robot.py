@@ -206,3 +206,15 @@ def test_experiment1_through_odometry_and_twist_matches_the_package_topics():
     assert theirs['convergence_time_s'] == pytest.approx(ours['convergence_time_s'], abs=0.05)
     assert theirs['final_error_m'] == pytest.approx(ours['final_error_m'], abs=1e-6)
     assert math.isfinite(theirs['final_error_m'])
+
+
+def test_the_experiment_files_apply_to_nodes_in_any_namespace(ros_context):
+    """The files' sections are /**/<node>: `-r __ns:=/robot1` keeps the parameters."""
+    path = CONFIG.parent / 'experiment5.yaml'
+    node = ControllerNode(context=ros_context, namespace='/robot1/sub',
+                          cli_args=['--ros-args', '--params-file', str(path)])
+    try:
+        assert node.params.value.omega_wheel_max == 40.0
+        assert node.get_fully_qualified_name() == '/robot1/sub/vfo_controller'
+    finally:
+        node.destroy_node()

@@ -46,18 +46,38 @@ def _listed(indices: Sequence, limit: int = 10) -> str:
 def overlapping_pairs(obstacles: Obstacles) -> np.ndarray:
     """(K, 2) index pairs i < j whose zones overlap: ||p_oi - p_oj|| < R_i + R_j.
 
-    A k-d tree finds the candidates within 2 max(R), so 10,000 obstacles cost
-    milliseconds, not the M^2 distances of a dense comparison.
+    k-d trees find the candidates, in two groups so that one large zone among many
+    small ones does not widen every search: pairs of small zones (R <= twice the median)
+    within twice their largest R, and each large zone against all within R_large + max(R).
+    10,000 obstacles cost milliseconds, not the M^2 distances of a dense comparison.
     """
     if len(obstacles) < 2:
         return np.zeros((0, 2), dtype=int)
     centres = np.column_stack([obstacles.x, obstacles.y])
-    pairs = cKDTree(centres).query_pairs(2.0 * float(obstacles.R.max()), output_type='ndarray')
+    R = obstacles.R
+    bound = 2.0 * float(np.median(R))
+    small = np.flatnonzero(R <= bound)
+    candidates = [np.zeros((0, 2), dtype=int)]
+    if small.size > 1:
+        reach = 2.0 * float(R[small].max())
+        local = cKDTree(centres[small]).query_pairs(reach, output_type='ndarray')
+        candidates.append(small[local.reshape(-1, 2)])
+    large = np.flatnonzero(R > bound)
+    if large.size:
+        tree = cKDTree(centres)
+        reach = R[large] + float(R.max())
+        for i, near in zip(large.tolist(), tree.query_ball_point(centres[large], reach),
+                           strict=True):
+            near = np.asarray([j for j in near if j != i], dtype=int)
+            candidates.append(np.column_stack([np.full(near.size, i), near]))
+    pairs = np.vstack(candidates)
+    if large.size:   # a large-large pair is found from both ends
+        pairs = np.unique(np.sort(pairs, axis=1), axis=0)
     if len(pairs) == 0:
         return np.zeros((0, 2), dtype=int)
     i, j = pairs[:, 0], pairs[:, 1]
     d = np.hypot(obstacles.x[i] - obstacles.x[j], obstacles.y[i] - obstacles.y[j])
-    return pairs[d < obstacles.R[i] + obstacles.R[j]]
+    return pairs[d < R[i] + R[j]]
 
 
 def check_disjoint(obstacles: Obstacles) -> List[SceneIssue]:

@@ -39,7 +39,7 @@ LAW_SECTION = 'law'
 
 def section(doc: Mapping[str, Any], node: str) -> Dict[str, Any]:
     """Return the ``ros__parameters`` of one node (also found under a namespace or ``/**``)."""
-    for key in (node, '/' + node, '/**'):
+    for key in (node, '/' + node, '/**/' + node, '/**'):
         if key in doc and isinstance(doc[key], Mapping):
             return dict(doc[key].get('ros__parameters', {}))
     for value in doc.values():  # namespaced: {ns: {node: {ros__parameters: ...}}}

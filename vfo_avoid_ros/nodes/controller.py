@@ -41,6 +41,7 @@ from __future__ import annotations
 
 from collections import Counter, deque
 import math
+import sys
 import time
 from typing import Any, Deque, Dict, List, Optional, Tuple
 
@@ -337,6 +338,7 @@ class ControllerNode(Node):
         self._pose, self._pose_wall = pose, arrived
         self._pose_arrivals.append(arrived)
         if self.trigger == 'pose':
+            self._timer.reset()   # the watchdog fires only a full period without poses
             self._control()
 
     def _frame_problem(self, frame_id: str) -> Optional[str]:
@@ -543,8 +545,15 @@ class ControllerNode(Node):
         super().destroy_node()
 
 
+#: GIL switch interval of the controller process [s]: while the input worker runs, the
+#: control thread waits at most about this long for the interpreter (Python's default 5 ms
+#: would be a quarter of a 45 Hz period)
+SWITCH_INTERVAL = 5e-4
+
+
 def main(args: Optional[List[str]] = None) -> int:
     """Entry point of the ``controller`` executable."""
+    sys.setswitchinterval(SWITCH_INTERVAL)
     return run_node(ControllerNode, args)
 
 

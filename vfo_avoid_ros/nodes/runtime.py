@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 import signal
 import sys
 from typing import Any, Callable, Iterable, List, Optional, Set
@@ -44,6 +45,10 @@ def run_node(factory: Callable[[], Node], args: Optional[List[str]] = None) -> i
     status = 0
     try:
         node = factory()
+        # what start-up allocated never needs collecting again: a full collection over it
+        # would hold the GIL for tens of milliseconds in the middle of a control step
+        gc.collect()
+        gc.freeze()
         executor = SingleThreadedExecutor()
         executor.add_node(node)
         while rclpy.ok() and stop.signal is None:

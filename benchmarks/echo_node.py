@@ -1,0 +1,64 @@
+"""A bare rclpy echo node: the floor of pose-to-command latency for benchmarks/ros.py.
+
+Pose in, Float64MultiArray out, nothing else: each geometry_msgs/PoseStamped on ``pose``
+(best effort, depth 10, as the controller subscribes) is answered at once by a
+std_msgs/Float64MultiArray [x, y] on ``wheel_velocities`` (reliable, depth 10, as the
+controller publishes), so that the probe can tell which pose an answer belongs to. It
+spins as the package's nodes do (one SingleThreadedExecutor, spin_once with a 0.1 s
+timeout) and stops on SIGINT or SIGTERM. No package code is imported: this is rclpy alone.
+
+Run: python benchmarks/echo_node.py [--ros-args -r __ns:=/ns]
+"""
+
+from __future__ import annotations
+
+import signal
+from typing import Any, List, Optional
+
+from geometry_msgs.msg import PoseStamped
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
+from std_msgs.msg import Float64MultiArray
+
+SENSOR = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                    reliability=ReliabilityPolicy.BEST_EFFORT,
+                    durability=DurabilityPolicy.VOLATILE)
+RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                      reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.VOLATILE)
+
+
+def main(args: Optional[List[str]] = None) -> int:
+    """Echo poses until SIGINT or SIGTERM."""
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    stop: List[int] = []
+
+    def on_signal(signum: int, _frame: Any) -> None:
+        stop.append(signum)
+
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, on_signal)
+    node = rclpy.create_node('echo')
+    publisher = node.create_publisher(Float64MultiArray, 'wheel_velocities', RELIABLE)
+
+    def on_pose(msg: PoseStamped) -> None:
+        out = Float64MultiArray()
+        out.data = [msg.pose.position.x, msg.pose.position.y]
+        publisher.publish(out)
+
+    node.create_subscription(PoseStamped, 'pose', on_pose, SENSOR)
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    try:
+        while rclpy.ok() and not stop:
+            executor.spin_once(timeout_sec=0.1)
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
