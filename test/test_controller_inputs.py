@@ -4,17 +4,15 @@ from __future__ import annotations
 
 import threading
 
-from geometry_msgs.msg import PoseStamped
-from nav_msgs.msg import Path
 from nodes_harness import Harness
 import numpy as np
 import pytest
 from std_msgs.msg import Float64MultiArray
 from test_nodes_controller import lissajous_path, OBSTACLE
+from test_nodes_controller import Rig as NodeRig
 from vfo_avoid_ros.control.references import Line
 from vfo_avoid_ros.control.state_row import FIELD_INDEX
 from vfo_avoid_ros.conversion.messages import obstacles_msg, pose_msg, reference_path_msg
-from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.controller import ControllerNode
 
 SEC = 10**9
@@ -29,23 +27,14 @@ def h(ros_context):
     harness.close()
 
 
-class Rig:
-    """A controller under test with its input publishers."""
-
-    def __init__(self, h: Harness, **params) -> None:
-        params.setdefault('pose_timeout', 0.5)
-        self.h = h
-        self.node = h.add(ControllerNode, **params)
-        self.wheels = h.collect(Float64MultiArray, 'wheel_velocities')
-        self.pose_pub = h.publisher(PoseStamped, 'pose')
-        self.obs_pub = h.publisher(Float64MultiArray, 'obstacles', qos.LATCHED)
-        self.ref_pub = h.publisher(Path, 'reference', qos.LATCHED)
-        h.spin_until(lambda: h.matched(self.pose_pub), what='pose subscription')
+class Rig(NodeRig):
+    """The controller rig of test_nodes_controller, answering poses in Gamma by default."""
 
     def now(self) -> int:
-        return self.node.get_clock().now().nanoseconds
+        return self.now_ns()
 
     def answer(self, pose=IN_GAMMA) -> tuple:
+        """Publish one pose stamped now; return the state row of the answer."""
         n = self.node.steps
         self.pose_pub.publish(pose_msg(self.now(), *pose, 'map'))
         self.h.spin_until(lambda: self.node.steps > n, what='the answer to a pose')
