@@ -182,6 +182,92 @@ def ros_latency() -> str:
     return table(['measure', 'measured', 'goal', ''], rows) + '\n\n' + source('ros')
 
 
+def _times(value: Any, ref: Any) -> str:
+    """Format ``value`` with its ratio to ``ref`` ('2.09 (1.01x)')."""
+    if value is None or not ref:
+        return fmt(value)
+    return f'{fmt(value)} ({value / ref:.2f}x)'
+
+
+def noise_goals() -> str:
+    data = load('noise')
+    if data is None or 'goal_table' not in data:
+        return missing('noise', 'python benchmarks/noise.py')
+    rows = []
+    for name, row in data['goal_table'].items():
+        ref = data['goal_table'][name.split(',')[0] + ", no noise, the paper's law"]
+        if 'goals' not in row:
+            verdict = 'reference' if name.endswith("the paper's law") else '-'
+        elif row['all_goals_met']:
+            verdict = 'met'
+        else:
+            verdict = 'missed: ' + ', '.join(k for k, g in row['goals'].items()
+                                             if not g['pass'])
+        rows.append([name, _times(row['u1_sign_changes_per_s'], ref['u1_sign_changes_per_s']),
+                     _times(round(row['wheel_total_variation']), ref['wheel_total_variation']),
+                     row['final_error_m'], row['final_error_max_m'], row['min_clearance_m'],
+                     row['collisions'], f'{row["converged"]} / {row["seeds"]}',
+                     row['gamma_entries'], verdict])
+    seeds = next(iter(data['goal_table'].values()))['seeds']
+    header = [f'run (mean of {seeds} seeds)', 'u1 sign changes / s', 'wheel command total '
+              'variation [rad/s]', 'final error to p_d(t), mean [m]', '... worst [m]',
+              'min clearance, worst [m]', 'collisions', 'converged', 'Gamma entries', 'goals']
+    return table(header, rows) + '\n\n' + source('noise')
+
+
+def noise_sweep() -> str:
+    data = load('noise')
+    if data is None or 'fault_sweep' not in data:
+        return missing('noise', 'python benchmarks/noise.py')
+    groups: Dict[tuple, List[tuple]] = {}
+    for label, row in data['fault_sweep'].items():
+        variant, level = label.split(' ', 1)
+        name, value = level.split('=')
+        groups.setdefault((name, variant), []).append((float(value), row))
+    rows = []
+    for (name, variant), levels in groups.items():
+        levels.sort()
+        rows.append([name, variant.replace('_', ' '), ' / '.join(fmt(v) for v, _ in levels)]
+                    + [' / '.join(fmt(r[key]) for _, r in levels)
+                       for key in ('collisions', 'min_clearance_m', 'converged_fraction',
+                                   'u1_sign_changes_per_s', 'wheel_total_variation')])
+    return (table(['fault', 'pose filter + hysteresis', 'levels (SI units)', 'collisions',
+                   'min clearance [m]', 'converged fraction', 'u1 sign changes / s (mean)',
+                   'wheel total variation (mean) [rad/s]'], rows) + '\n\n' + source('noise'))
+
+
+def noise_montecarlo() -> str:
+    data = load('noise')
+    if data is None or 'montecarlo' not in data:
+        return missing('noise', 'python benchmarks/noise.py')
+    mc = data['montecarlo']
+    rows = [[key.replace('_', ' '), mc[key]['scenes'], mc[key]['collisions'],
+             mc[key]['min_clearance_m'], mc[key]['converged_fraction'], mc[key]['deadlocks'],
+             'met' if mc[key]['pass'] else 'not met']
+            for key in ('options_off', 'options_on') if key in mc]
+    return (table(['pose filter + hysteresis', 'scenes (5 mm / 0.01 rad noise)', 'collisions',
+                   'min clearance [m]', 'converged fraction', 'deadlocks',
+                   'goal (0 collisions, >= 0.99 converged)'], rows)
+            + '\n\n' + source('noise'))
+
+
+def controllers() -> str:
+    """Return the controllers compared on the same scenes (config/campaigns/controllers.yaml)."""
+    data = load('controllers')
+    if data is None:
+        return missing('controllers', 'python benchmarks/controllers.py')
+    keys = ('collision_runs', 'min_clearance_m', 'mean_min_clearance_m', 'converged_fraction',
+            'deadlocks', 'median_convergence_time_s', 'mean_rms_error_outside_m',
+            'mean_u1_sign_changes_per_s', 'mean_wheel_total_variation')
+    rows = [[label.replace('_', ' ')] + [g.get(k) for k in keys]
+            for label, g in data['groups'].items()]
+    header = [f'controller ({data["scenes"]} scenes each)', 'runs with collisions',
+              'min clearance [m]', 'mean min clearance [m]', 'converged',
+              'deadlocks (10 s in Gamma at the end)', 'median convergence time [s]',
+              'RMS error outside D [m]', 'u1 sign changes / s', 'wheel total variation [rad/s]']
+    return table(header, rows) + '\n\n' + source('controllers')
+
+
 def parameters() -> str:
     """Return every node's parameter table (from the dataclasses, not a benchmark)."""
     from vfo_avoid_ros.app.docs import node_parameter_sets, parameter_table
@@ -200,6 +286,10 @@ TABLES: Dict[str, Callable[[], str]] = {
     'experiments_ros': lambda: experiments('ros'),
     'experiments_offline': lambda: experiments('offline'),
     'before_after_experiments': before_after,
+    'noise_goals': noise_goals,
+    'noise_sweep': noise_sweep,
+    'noise_montecarlo': noise_montecarlo,
+    'controllers': controllers,
 }
 
 

@@ -91,6 +91,8 @@ def cmd_compare(args: argparse.Namespace) -> int:
     from vfo_avoid_ros.evaluation.figures import compare_figures
     from vfo_avoid_ros.evaluation.metrics import compute_metrics, format_table
 
+    if args.out:   # once, for the campaigns' figures and the bags'
+        claim_outputs([Path(args.out)], args.overwrite)
     campaigns = [b for b in args.bags if is_campaign_folder(Path(b))]
     if campaigns:
         _compare_campaigns(campaigns, args.out)
@@ -108,7 +110,6 @@ def cmd_compare(args: argparse.Namespace) -> int:
              for label, r in runs.items()}
     print(format_table(table))
     if args.out:
-        claim_outputs([Path(args.out)], args.overwrite)
         first = next(iter(runs.values()))
         compare_figures({k: r.trace for k, r in runs.items()}, first.obstacles, Path(args.out))
         print(f'wrote figures to {args.out}')
