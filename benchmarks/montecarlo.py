@@ -66,11 +66,28 @@ def deadlocks(scenes: int, args: argparse.Namespace) -> Dict[str, Any]:
                     'collisions': g['collision_steps']} for label, g in s['groups'].items()}
 
 
+def guarantee(scenes: int, args: argparse.Namespace) -> Dict[str, Any]:
+    """Run config/campaigns/guarantee.yaml: 1,000 runs, starts in Gamma, omega_max 10/40."""
+    s = _run('guarantee', scenes, args)
+    totals = s['totals']
+    return {'runs': totals['runs'], 'collision_steps': totals['collision_steps'],
+            'min_clearance_m': round(totals['min_clearance_m'], 4),
+            'converged_fraction': round(totals['converged_fraction'], 4),
+            'deadlocks': totals['deadlocks'], 'failures': s['failures'],
+            'groups': {label: {'runs': g['runs'], 'collision_steps': g['collision_steps'],
+                               'min_clearance_m': round(g['min_clearance_m'], 4),
+                               'converged_fraction': round(g['converged_fraction'], 4)}
+                       for label, g in s['groups'].items()},
+            'campaign': 'config/campaigns/guarantee.yaml'}
+
+
 def main(argv: Optional[list] = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--scenes', type=int, default=1000)
     parser.add_argument('--sweep-scenes', type=int, default=60)
     parser.add_argument('--deadlock-scenes', type=int, default=100)
+    parser.add_argument('--guarantee-scenes', type=int, default=500,
+                        help='scenes of the guarantee campaign (each run at 2 wheel limits)')
     parser.add_argument('--workers', type=int, help='local processes (default: every core)')
     parser.add_argument('--campaign-dir', type=Path, default=ROOT / 'runs' / 'campaigns')
     parser.add_argument('--out', type=Path, default=ROOT / 'benchmarks' / 'montecarlo.json')
@@ -88,6 +105,10 @@ def main(argv: Optional[list] = None) -> None:
     results = campaign(args.scenes, args)
     results['fault_sweep'] = sweep(args.sweep_scenes, args)
     results['deadlock_free_freezing'] = deadlocks(args.deadlock_scenes, args)
+    results['guarantee'] = guarantee(args.guarantee_scenes, args)
+    print(f'guarantee: {results["guarantee"]["runs"]} runs, '
+          f'{results["guarantee"]["collision_steps"]} collision steps, converged '
+          f'{results["guarantee"]["converged_fraction"]:.4f}')
     print(f'scenes {results["montecarlo_scenes"]}  collisions '
           f'{results["montecarlo_collisions"]}  converged '
           f'{results["montecarlo_converged_fraction"]:.3f}  min clearance '

@@ -217,10 +217,10 @@ class PoseFilter:
             return Estimate(stamp, pose, state, cov, command)
         self._rejected = 0
         self.fused += 1
-        dx, dy, dt = _sym_apply(cov, w)                 # K nu with K = P S^-1
+        dx, dy, dtheta = _sym_apply(cov, w)             # K nu with K = P S^-1
         shrink = _sym_sandwich(cov, S_inv)             # K P = P S^-1 P
         posterior = tuple(p - q for p, q in zip(cov, shrink, strict=True))
-        return Estimate(stamp, pose, (x + dx, y + dy, theta + dt),
+        return Estimate(stamp, pose, (x + dx, y + dy, theta + dtheta),
                         posterior, command)  # type: ignore[arg-type]
 
     def _predict(self, prior: Estimate,
