@@ -277,7 +277,39 @@ def parameters() -> str:
     return '\n\n'.join(blocks)
 
 
+def guarantee() -> str:
+    data = load('montecarlo')
+    if data is None or 'guarantee' not in data:
+        return missing('montecarlo', 'python benchmarks/montecarlo.py')
+    g = data['guarantee']
+    rows = [[label.replace('_', ' '), row['runs'], row['collision_steps'],
+             row['min_clearance_m'], row['converged_fraction']]
+            for label, row in g['groups'].items()]
+    rows.append(['all', g['runs'], g['collision_steps'], g['min_clearance_m'],
+                 g['converged_fraction']])
+    return (table(['runs', 'count', 'drive steps in Delta', 'true min clearance [m]',
+                   'converged (true pose)'], rows) + '\n\n'
+            + 'Goal: 0 drive steps in Delta, converged >= 0.99 over >= 1,000 runs.\n\n'
+            + source('montecarlo'))
+
+
+def campaign_scaling() -> str:
+    data = load('campaign')
+    if data is None:
+        return missing('campaign', 'python benchmarks/campaign.py')
+    rows = [[way.replace('_', ' '), w.get('scenes_per_s'), w.get('speedup'),
+             w.get('cluster_start_s')] for way, w in data['ways'].items()]
+    load_avg = data.get('load_average_1_5_15_min', {}).get('before')
+    note = (f'{data["scenes"]} scenes of {data["scene_duration_s"]:g} s, best of '
+            f'{data["rounds"]} rounds, {data["cpus"]} CPUs; identical rows every way: '
+            f'{fmt(data["same_rows_every_way"])}; load average before: {load_avg}.')
+    return (table(['how', 'scenes / s', 'speed-up', 'cluster start [s]'], rows) + '\n\n'
+            + note + '\n\n' + source('campaign'))
+
+
 TABLES: Dict[str, Callable[[], str]] = {
+    'guarantee': guarantee,
+    'campaign_scaling': campaign_scaling,
     'parameters': parameters,
     'before_after_montecarlo': before_after_montecarlo,
     'fault_sweep': fault_sweep,
