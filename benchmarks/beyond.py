@@ -16,6 +16,7 @@ import json
 from pathlib import Path
 
 from vfo_avoid_ros.conversion.params_file import load_experiment
+from vfo_avoid_ros.evaluation.provenance import stamp
 from vfo_avoid_ros.evaluation.seeds import mean_over_seeds, OPTION_KEYS, with_delay_options
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -45,7 +46,9 @@ def main() -> None:
     print(f'{"run":<52}' + ''.join(f'{k:>24}' for k in KEYS))
     for name, row in rows.items():
         print(f'{name:<52}' + ''.join(f'{row[k]:>24.4g}' for k in KEYS))
-    (ROOT / 'benchmarks' / 'beyond.json').write_text(json.dumps(rows, indent=2) + '\n')
+    out = {'rows': rows, 'seeds': '1-10', 'experiment': 'config/experiment5.yaml',
+           'provenance': stamp(ROOT)}
+    (ROOT / 'benchmarks' / 'beyond.json').write_text(json.dumps(out, indent=2) + '\n')
 
 
 if __name__ == '__main__':

@@ -29,11 +29,11 @@ KEYS = ('runs', 'collision_runs', 'collision_steps', 'min_clearance_m',
         'mean_u1_sign_changes_per_s', 'mean_wheel_total_variation')
 
 
-def from_summary(summary: Dict[str, Any]) -> Dict[str, Any]:
+def from_summary(summary: Dict[str, Any], campaign: Path = CAMPAIGN) -> Dict[str, Any]:
     """Return controllers.json from a campaign's summary.json."""
     if not summary.get('complete'):
         raise SystemExit('the campaign is not complete: run it to the end first')
-    return {'campaign': 'config/campaigns/controllers.yaml', 'scenes': summary['scenes'],
+    return {'campaign': str(campaign.relative_to(ROOT)), 'scenes': summary['scenes'],
             'seed': summary['seed'], 'variants': summary['variants'],
             'groups': {label: {k: g[k] for k in KEYS} for label, g in
                        summary['groups'].items()},
@@ -46,14 +46,18 @@ def main(argv: Optional[list] = None) -> None:
     parser.add_argument('--workers', type=int, help='local processes (default: every core)')
     parser.add_argument('--campaign-dir', type=Path, default=ROOT / 'runs' / 'campaigns')
     parser.add_argument('--reuse', type=Path, help='a finished campaign folder to convert')
+    parser.add_argument('--campaign', type=Path, default=CAMPAIGN,
+                        help='the campaign file whose variants are compared (e.g. '
+                             'config/campaigns/options.yaml)')
     parser.add_argument('--out', type=Path, default=ROOT / 'benchmarks' / 'controllers.json')
     args = parser.parse_args(argv)
     if args.reuse:
         summary = json.loads((args.reuse / 'summary.json').read_text())
     else:
-        summary = run_file(CAMPAIGN, args.campaign_dir / 'controllers', args.scenes,
+        campaign = args.campaign.resolve()
+        summary = run_file(campaign, args.campaign_dir / campaign.stem, args.scenes,
                            args.workers, overwrite=True).summary
-    results = from_summary(summary)
+    results = from_summary(summary, args.campaign.resolve())
     for label, g in results['groups'].items():
         print(f'{label:<22} collisions {g["collision_runs"]:>3}  min clearance '
               f'{g["min_clearance_m"]:.4f} m  converged {g["converged_fraction"]:.3f}  '

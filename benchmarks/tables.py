@@ -37,7 +37,7 @@ def load(name: str) -> Optional[Dict[str, Any]]:
     return data if 'provenance' in data else None
 
 
-def fmt(value: Any, digits: int = 3) -> str:
+def fmt(value: Any, digits: int = 4) -> str:
     """Format one cell: None as '-', floats to ``digits`` significant figures."""
     if value is None:
         return '-'
@@ -251,21 +251,22 @@ def noise_montecarlo() -> str:
             + '\n\n' + source('noise'))
 
 
-def controllers() -> str:
-    """Return the controllers compared on the same scenes (config/campaigns/controllers.yaml)."""
-    data = load('controllers')
+def controllers(name: str = 'controllers',
+                command: str = 'python benchmarks/controllers.py') -> str:
+    """Return the variants of a campaign compared on the same scenes."""
+    data = load(name)
     if data is None:
-        return missing('controllers', 'python benchmarks/controllers.py')
+        return missing(name, command)
     keys = ('collision_runs', 'min_clearance_m', 'mean_min_clearance_m', 'converged_fraction',
             'deadlocks', 'median_convergence_time_s', 'mean_rms_error_outside_m',
             'mean_u1_sign_changes_per_s', 'mean_wheel_total_variation')
     rows = [[label.replace('_', ' ')] + [g.get(k) for k in keys]
             for label, g in data['groups'].items()]
-    header = [f'controller ({data["scenes"]} scenes each)', 'runs with collisions',
+    header = [f'variant ({data["scenes"]} scenes each)', 'runs with collisions',
               'min clearance [m]', 'mean min clearance [m]', 'converged',
               'deadlocks (10 s in Gamma at the end)', 'median convergence time [s]',
               'RMS error outside D [m]', 'u1 sign changes / s', 'wheel total variation [rad/s]']
-    return table(header, rows) + '\n\n' + source('controllers')
+    return table(header, rows) + '\n\n' + source(name)
 
 
 def parameters() -> str:
@@ -307,7 +308,25 @@ def campaign_scaling() -> str:
             + note + '\n\n' + source('campaign'))
 
 
+def beyond() -> str:
+    data = load('beyond')
+    if data is None:
+        return missing('beyond', 'python benchmarks/beyond.py')
+    keys = (('min_clearance_m', 'worst min clearance [m]'), ('peak_w_norm', 'peak ‖w‖'),
+            ('u1_sign_changes_per_s', 'u1 sign changes / s'),
+            ('wheel_total_variation', 'wheel command total variation [rad/s]'),
+            ('rms_error_outside_m', 'RMS error outside D [m]'),
+            ('final_error_m', 'final error to p_d(t) [m]'))
+    rows = [[name] + [row.get(k) for k, _ in keys] for name, row in data['rows'].items()]
+    return (table(['experiment 5, mean of drive seeds 1-10'] + [label for _, label in keys],
+                  rows) + '\n\n' + source('beyond'))
+
+
 TABLES: Dict[str, Callable[[], str]] = {
+    'beyond': beyond,
+    'options': lambda: controllers(
+        'options', 'python benchmarks/controllers.py --campaign '
+        'config/campaigns/options.yaml --out benchmarks/options.json'),
     'guarantee': guarantee,
     'campaign_scaling': campaign_scaling,
     'parameters': parameters,

@@ -441,3 +441,15 @@ def test_signal_publishes_a_last_zero_command(h, sig):
         stderr = proc.communicate(timeout=5)[1].decode()
     assert proc.returncode == 0, stderr
     assert tuple(wheels[-1].data) == (0.0, 0.0)
+
+
+def test_scene_log_reports_errors_and_warnings_from_one_node(h):
+    """An error and a warning in one report: rclpy allows one severity per call site."""
+    from vfo_avoid_ros.control.scene import SceneIssue
+    from vfo_avoid_ros.nodes.runtime import SceneLog
+
+    log = SceneLog(h.node)
+    issues = [SceneIssue('warning', 'a', 'one'), SceneIssue('error', 'b', 'two'),
+              SceneIssue('warning', 'c', 'three')]
+    assert log.report(issues) == issues
+    assert log.report(issues) == []

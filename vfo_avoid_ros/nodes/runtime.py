@@ -84,6 +84,10 @@ class SceneLog:
                 continue
             self._seen.add(key)
             new.append(issue)
-            log = self._logger.error if issue.level == 'error' else self._logger.warning
-            log(f'scene check {issue.code}: {issue.message}')
+            # one call site per severity: rclpy refuses a call site whose severity changes
+            text = f'scene check {issue.code}: {issue.message}'
+            if issue.level == 'error':
+                self._logger.error(text)
+            else:
+                self._logger.warning(text)
         return new
