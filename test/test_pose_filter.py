@@ -95,6 +95,20 @@ def test_filter_rejects_an_outlier_and_restarts_after_several():
     assert f.starts == 2 and est[0] == pytest.approx(poses[k][0] + 0.3, abs=0.02)
 
 
+def test_filter_averages_a_camera_noisier_than_it_was_told():
+    """20 mm of noise against the 5 mm default: persistent disagreement is down-weighted."""
+    commands, poses, measured = _drive(400, seed=4, noise=0.02)
+    f = _filter(commands)
+    errors, raw = [], []
+    for (t, z), true in zip(measured, poses, strict=True):
+        errors.append(_error(f.estimate(t, z)[1], true))
+        raw.append(_error(z, true))
+    assert f.rejected > 50                                       # the gate disagrees often
+    assert np.sqrt(np.mean(np.square(errors[100:]))) < 0.5 * np.sqrt(np.mean(
+        np.square(raw[100:])))
+    assert f.starts <= 2
+
+
 def test_filter_without_gate_fuses_every_frame():
     commands, _, measured = _drive(50)
     f = _filter(commands, gate=0.0)

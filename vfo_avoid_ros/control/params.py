@@ -102,8 +102,10 @@ class ControllerParams:
         'pose_filter_noise_xy', 1e-6, 3.2)
     pose_filter_gate: float = param(
         16.3, 'pose filter: a pose whose squared Mahalanobis distance from the prediction '
-        'exceeds this is not fused (5 in a row restart the filter); 0: no gating; 16.3 is '
-        'the 99.9 % point of chi-square with 3 degrees of freedom', 0.0, 1e6)
+        'exceeds this is not fused; after 5 such poses in a row the next are fused '
+        'down-weighted onto the gate, and 5 in a row beyond 10 times the gate restart the '
+        'filter; 0: no gating; 16.3 is the 99.9 % point of chi-square with 3 degrees of '
+        'freedom', 0.0, 1e6)
     zone_hysteresis: float = param(
         0.0, 'beyond the paper: width of a band centred on each rim R within which the '
         'in-Gamma test that decides the freezing (A2) keeps its previous value, so a noisy '

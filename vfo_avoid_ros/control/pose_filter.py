@@ -20,9 +20,15 @@ frame then corrects it (the measurement is the pose itself, H = I).
   (``pose_filter_process_step`` |delta u1|)^2: the filter follows the model while the
   commands are smooth and the measurements while they jump (the full-speed reversals of
   experiment 5, where the motors saturate and the model is centimetres off per frame).
-- Outliers: a frame whose innovation has a squared Mahalanobis distance above
-  ``pose_filter_gate`` is not fused. After ``MAX_REJECTED`` such frames in a row the filter
-  restarts from the measurement (the robot really is elsewhere: lifted, slipped).
+- Outliers: a frame whose innovation has a squared Mahalanobis distance d2 above
+  ``pose_filter_gate`` is not fused. Once ``MAX_REJECTED`` frames in a row disagree, the
+  next ones are down-weighted instead: fused with their noise covariance scaled by
+  d2 / gate, so that each sits on the gate. So a single outlier or a short burst of them
+  (a misdetection, a few frames of model error) leaves the estimate alone, while a
+  camera noisier than ``pose_filter_noise_*`` says is still averaged rather than thrown
+  away. A frame beyond ``RESTART_FACTOR`` x the gate is never fused, and
+  ``MAX_REJECTED`` of those in a row restart the filter from the measurement (the robot
+  really is elsewhere: lifted, slipped).
 - Dropped frames: the next frame is fused after a prediction over the whole gap.
 - Late (out-of-order) frames: the filter keeps the frames and estimates of the last
   ``horizon`` seconds. A frame older than the newest is fused at its own stamp, rolled
@@ -51,8 +57,10 @@ Pose = Tuple[float, float, float]
 #: a symmetric 3x3 matrix in (x, y, theta) as its upper triangle: xx, xy, xt, yy, yt, tt
 Sym = Tuple[float, float, float, float, float, float]
 
-#: frames rejected by the gate in a row before the filter restarts from the measurement
+#: frames beyond the gate in a row after which the next ones are down-weighted, not
+#: rejected; frames beyond RESTART_FACTOR x the gate in a row that restart the filter
 MAX_REJECTED = 5
+RESTART_FACTOR = 10.0
 
 
 class Estimate(NamedTuple):
@@ -117,6 +125,7 @@ class PoseFilter:
         self.horizon = 2.0           # frames kept for late ones [s]
         self._kept: Deque[Estimate] = deque()
         self._rejected = 0
+        self._far = 0
         self.fused = 0
         self.rejected = 0
         self.starts = 0              # first frame, restarts after outliers or a gap
@@ -208,14 +217,25 @@ class PoseFilter:
         w = _sym_apply(S_inv, nu)
         d2 = nu[0] * w[0] + nu[1] * w[1] + nu[2] * w[2]
         if self.gate > 0.0 and not d2 <= self.gate:
-            self._rejected += 1
             self.rejected += 1
-            if self._rejected >= MAX_REJECTED:
-                self._rejected = 0
+            self._rejected += 1
+            far = not d2 <= RESTART_FACTOR * self.gate
+            self._far = self._far + 1 if far else 0
+            if self._far >= MAX_REJECTED:
+                self._rejected = self._far = 0
                 self.starts += 1
                 return Estimate(stamp, pose, pose, self._measurement_cov(), command)
-            return Estimate(stamp, pose, state, cov, command)
-        self._rejected = 0
+            if far or self._rejected < MAX_REJECTED:
+                return Estimate(stamp, pose, state, cov, command)
+            # down-weighted: the frame's noise scaled so that it sits on the gate
+            scale = d2 / self.gate
+            S_inv = _sym_inverse(tuple(p + scale * r for p, r in zip(  # type: ignore[arg-type]
+                cov, self._measurement_cov(), strict=True)))
+            if S_inv is None:
+                return Estimate(stamp, pose, state, cov, command)
+            w = _sym_apply(S_inv, nu)
+        else:
+            self._rejected = self._far = 0
         self.fused += 1
         dx, dy, dtheta = _sym_apply(cov, w)             # K nu with K = P S^-1
         shrink = _sym_sandwich(cov, S_inv)             # K P = P S^-1 P
