@@ -235,7 +235,11 @@ def test_experiment_in_real_time_records_and_analyses(tmp_path):
     assert summary['collisions'] == 0 and summary['samples'] > 0
     assert 'real time' in summary['source']
     run = load_run(out / 'bag')
-    # the summary leaves out the zero commands sent before the first pose arrived
-    assert 0 < summary['samples'] <= run.trace['t'].size
-    assert np.isnan(run.trace['x'][:run.trace['t'].size - summary['samples']]).all()
+    # the summary leaves out the steps without a pose (the zero commands sent before the
+    # first one) and those without a recorded ground truth near them (on a busy machine
+    # the first truth can go out before the recorder has matched its topic)
+    covered = np.isfinite(run.trace['x'])
+    if run.true_pose is not None:
+        covered &= np.isfinite(run.true_pose[:, 1])
+    assert 0 < summary['samples'] == int(covered.sum()) <= run.trace['t'].size
     assert np.all(np.abs(run.wheel_commands[:, 1:]) <= 10.0)
