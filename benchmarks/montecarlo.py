@@ -63,7 +63,9 @@ def sweep(scenes: int, args: argparse.Namespace) -> Dict[str, Any]:
 def deadlocks(scenes: int, args: argparse.Namespace) -> Dict[str, Any]:
     s = _run('deadlocks', scenes, args)
     return {label: {'scenes': g['runs'], 'deadlocks': g['deadlocks'],
-                    'collisions': g['collision_steps']} for label, g in s['groups'].items()}
+                    'collisions': g['collision_steps'],
+                    'converged_fraction': round(g['converged_fraction'], 3)}
+            for label, g in s['groups'].items()}
 
 
 def guarantee(scenes: int, args: argparse.Namespace) -> Dict[str, Any]:

@@ -322,7 +322,19 @@ def beyond() -> str:
                   rows) + '\n\n' + source('beyond'))
 
 
+def deadlocks() -> str:
+    data = load('montecarlo')
+    if data is None or 'deadlock_free_freezing' not in data:
+        return missing('montecarlo', 'python benchmarks/montecarlo.py')
+    rows = [[label.replace('_', ' '), g.get('scenes'), g.get('deadlocks'), g.get('collisions'),
+             g.get('converged_fraction')]
+            for label, g in data['deadlock_free_freezing'].items()]
+    return (table(['deadlock-free freezing', 'scenes (A1 violated)', 'deadlocks',
+                   'drive steps in Delta', 'converged'], rows) + '\n\n' + source('montecarlo'))
+
+
 TABLES: Dict[str, Callable[[], str]] = {
+    'deadlocks': deadlocks,
     'beyond': beyond,
     'options': lambda: controllers(
         'options', 'python benchmarks/controllers.py --campaign '
