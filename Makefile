@@ -4,6 +4,9 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 OUT ?= runs
+# `make experiment OVERWRITE=1` replaces an earlier run (otherwise it is refused)
+OVERWRITE ?=
+FLAGS := $(if $(OVERWRITE),--overwrite,)
 
 .PHONY: venv experiment experiments test lint bench clean
 
@@ -18,12 +21,12 @@ $(STAMP): requirements.txt setup.py
 
 ## Experiment 1 end to end through the ROS nodes: bag, summary.json, figures
 experiment: venv
-	$(VENV)/bin/vfo_avoid experiment config/experiment1.yaml --out $(OUT)/experiment1
+	$(VENV)/bin/vfo_avoid experiment config/experiment1.yaml --out $(OUT)/experiment1 $(FLAGS)
 
 ## All five experiments
 experiments: venv
 	for n in 1 2 3 4 5; do \
-	  $(VENV)/bin/vfo_avoid experiment config/experiment$$n.yaml --out $(OUT)/experiment$$n \
+	  $(VENV)/bin/vfo_avoid experiment config/experiment$$n.yaml --out $(OUT)/experiment$$n $(FLAGS) \
 	  || exit 1; done
 
 test: venv
