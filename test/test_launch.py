@@ -259,8 +259,15 @@ class Described(NamedTuple):
 
 
 def _applies(key, name):
-    """Tell whether a parameter file section applies to the node ``name``, as rcl does."""
-    return key == '/**' or '/' + key.lstrip('/') == name
+    """Tell whether a parameter file section applies to the node ``name``, as rcl does.
+
+    rcl's wildcards: ``/**`` stands for any namespace (none included), ``*`` for one token.
+    """
+    if key == '/**':
+        return True
+    pattern = re.escape('/' + key.lstrip('/')).replace(r'/\*\*', '(?:/[^/]+)*')
+    pattern = pattern.replace(r'\*', '[^/]+')
+    return re.fullmatch(pattern, name) is not None
 
 
 def _described(nodes):
@@ -495,6 +502,10 @@ def test_ros2_launch_experiment_drives_the_wheels_and_records(install, harness_o
             h, launched, lambda: any(np.any(np.asarray(m.data) != 0.0) for m in wheels)
             and f'to {bag}' in launched.output,    # and the recorder is past its start-up
             'non-zero wheel_velocities and a recording recorder')
+        # let the recorder's subscriptions match and take 2 s of commands before stopping
+        started = len(wheels)
+        _spin_while_launched(h, launched, lambda: len(wheels) >= started + 90,
+                             '2 s of wheel_velocities after the recorder started')
         assert all(len(m.data) == 2 and np.all(np.isfinite(m.data)) for m in wheels)
         code = _stopped_cleanly(launched, ('scenario', 'drive_emulator', 'controller',
                                            'recorder'))
