@@ -34,7 +34,7 @@ from rclpy.logging import LoggingSeverity
 from rclpy.parameter import Parameter
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 from test_nodes_controller import lissajous_path, OBSTACLE
-from vfo_avoid_ros.control.params import ControllerParams, ScenarioParams
+from vfo_avoid_ros.control.params import ControllerParams, effective_pose_timeout, ScenarioParams
 from vfo_avoid_ros.control.references import make_reference
 from vfo_avoid_ros.conversion.messages import obstacles_msg, pose_msg
 from vfo_avoid_ros.nodes import qos
@@ -429,10 +429,23 @@ class ControllerFuzzer:
                 self.set_parameter(name, value)
 
     def alive(self) -> Tuple[float, float]:
-        """Return the command sent for a fresh valid pose near experiment 1's start (NaN: none)."""
-        n = self.commands
-        self.publish_pose(pose_msg(self.now_ns(), 0.0, 0.1, 0.0, 'map'))
-        return self.last if self.commands > n else (math.nan, math.nan)
+        """Return the command sent for a fresh valid pose near experiment 1's start (NaN: none).
+
+        A busy machine can hand the pose to the node later than its pose timeout (three
+        pose periods by default); the node rightly answers that stale pose with zeros.
+        Only an answer that came within the timeout counts: otherwise a new pose is sent,
+        for up to ANSWER_TIMEOUT seconds.
+        """
+        deadline = time.monotonic() + ANSWER_TIMEOUT
+        while True:
+            n, stamp = self.commands, self.now_ns()
+            self.publish_pose(pose_msg(stamp, 0.0, 0.1, 0.0, 'map'))
+            if self.commands <= n:
+                return (math.nan, math.nan)
+            age = (self.now_ns() - stamp) * 1e-9  # at least the pose's age when it was used
+            if (self.last != (0.0, 0.0) or age <= effective_pose_timeout(self.node.params.value)
+                    or time.monotonic() > deadline):
+                return self.last
 
 
 def fuzz(n_inputs: int, seed_value: int = 0, batch: int = 10,
