@@ -181,6 +181,11 @@ def cmd_recover(args: argparse.Namespace) -> int:
     return 0
 
 
+def _overwrite_flag(p: argparse.ArgumentParser) -> None:
+    p.add_argument('--overwrite', action='store_true',
+                   help='replace results already in the output folder')
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog='vfo_avoid', description='VFO + APF trajectory tracking: experiments and tools')
@@ -189,8 +194,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('config', help='experiment parameter file (config/experimentN.yaml)')
     p.add_argument('--out', required=True, help='output folder')
     p.add_argument('--duration', type=float, help="simulated seconds (default: the file's)")
-    p.add_argument('--overwrite', action='store_true',
-                   help='replace results already in the output folder')
+    _overwrite_flag(p)
     p.set_defaults(func=cmd_simulate)
     p = sub.add_parser('experiment', help='run an experiment file through the ROS nodes, '
                        'record a bag, write summary.json and figures')
@@ -199,23 +203,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--duration', type=float, help="seconds to run (default: the file's)")
     p.add_argument('--real-time', action='store_true',
                    help='wall-clock time instead of lockstep simulated time')
-    p.add_argument('--overwrite', action='store_true',
-                   help='replace results already in the output folder')
+    _overwrite_flag(p)
     p.set_defaults(func=cmd_experiment)
     p = sub.add_parser('analyse', aliases=['analyze'], help='metrics and figures of a bag')
     p.add_argument('bag', help='rosbag2 folder (or .mcap file)')
     p.add_argument('--out', help='output folder (default: BAG_analysis beside the bag)')
     p.add_argument('--omega-max', type=float, help='wheel limit for the figures [rad/s]')
-    p.add_argument('--overwrite', action='store_true',
-                   help='replace results already in the output folder')
+    _overwrite_flag(p)
     p.set_defaults(func=cmd_analyse)
     p = sub.add_parser('compare', help='overlay several bags with a metrics table; campaign '
                        'folders as a table of their groups')
     p.add_argument('bags', nargs='+', metavar='BAG_OR_CAMPAIGN',
                    help='bags (rosbag2 folder or .mcap) and folders of vfo_avoid campaign')
     p.add_argument('--out', help='folder for the overlay figures')
-    p.add_argument('--overwrite', action='store_true',
-                   help='replace results already in the output folder')
+    _overwrite_flag(p)
     p.set_defaults(func=cmd_compare)
     p = sub.add_parser('campaign', help='Monte-Carlo, sweeps and controller comparisons from '
                        'a campaign file (config/campaigns/), resumable')
@@ -241,8 +242,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser('recover', help='make a valid bag of what a crash left')
     p.add_argument('path', help='bag folder or .mcap file left by a crash')
     p.add_argument('--out', required=True, help='folder of the recovered bag')
-    p.add_argument('--overwrite', action='store_true',
-                   help='replace results already in the output folder')
+    _overwrite_flag(p)
     p.set_defaults(func=cmd_recover)
     return parser
 

@@ -36,7 +36,7 @@ from typing import Optional, Tuple
 import numpy as np
 from vfo_avoid_ros.control.angles import wrap
 from vfo_avoid_ros.control.apf import Obstacles
-from vfo_avoid_ros.control.controller import ControlOutput, VfoController
+from vfo_avoid_ros.control.controller import ControlOutput, VfoController, zero_output
 from vfo_avoid_ros.control.freeze import ReferenceSchedule
 from vfo_avoid_ros.control.params import ControllerParams
 from vfo_avoid_ros.control.reference_types import Reference
@@ -117,14 +117,7 @@ class _Baseline:
     def zero(self, t: float, pose: Tuple[float, float, float], reason: str,
              in_delta: bool = False) -> ControlOutput:
         """Return an exact zero command with a state row that says why."""
-        row = [NAN] * len(STATE_FIELDS)
-        row[0] = t
-        row[1:4] = pose
-        for name, value in (('omega_R', 0.0), ('omega_L', 0.0), ('s', 1.0),
-                            ('omega_R_cmd', 0.0), ('omega_L_cmd', 0.0), ('u1', 0.0),
-                            ('u2', 0.0), ('in_delta', float(in_delta)), ('stopped', 1.0)):
-            row[FIELD_INDEX[name]] = value
-        return ControlOutput(0.0, 0.0, tuple(row), reason)
+        return zero_output(t, pose, reason, in_delta)
 
     def _guarded(self, t: float, pose: Tuple[float, float, float]) -> Optional[ControlOutput]:
         """Return the zero command the pose calls for (no pose, no reference, Delta)."""

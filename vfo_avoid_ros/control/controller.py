@@ -59,6 +59,19 @@ class ControlOutput:
         return self.reason is not None
 
 
+def zero_output(t: float, pose: Tuple[float, float, float], reason: str,
+                in_delta: bool = False) -> ControlOutput:
+    """Return an exact zero command with a state row that says why (any controller)."""
+    row = [NAN] * len(STATE_FIELDS)
+    row[0] = t
+    row[1:4] = pose
+    for name, value in (('omega_R', 0.0), ('omega_L', 0.0), ('s', 1.0),
+                        ('omega_R_cmd', 0.0), ('omega_L_cmd', 0.0), ('u1', 0.0),
+                        ('u2', 0.0), ('in_delta', float(in_delta)), ('stopped', 1.0)):
+        row[STATE_FIELDS.index(name)] = value
+    return ControlOutput(0.0, 0.0, tuple(row), reason)
+
+
 class VfoController:
     """The VFO tracking controller with APF obstacle avoidance (paper Sec. 3 and 5)."""
 
@@ -140,14 +153,7 @@ class VfoController:
     def zero(self, t: float, pose: Tuple[float, float, float], reason: str,
              in_delta: bool = False) -> ControlOutput:
         """Return an exact zero command with a state row that says why."""
-        row = [NAN] * len(STATE_FIELDS)
-        row[0] = t
-        row[1:4] = pose
-        for name, value in (('omega_R', 0.0), ('omega_L', 0.0), ('s', 1.0),
-                            ('omega_R_cmd', 0.0), ('omega_L_cmd', 0.0), ('u1', 0.0),
-                            ('u2', 0.0), ('in_delta', float(in_delta)), ('stopped', 1.0)):
-            row[STATE_FIELDS.index(name)] = value
-        return ControlOutput(0.0, 0.0, tuple(row), reason)
+        return zero_output(t, pose, reason, in_delta)
 
     def step(self, t: float, x: float, y: float, theta: float,
              now: Optional[float] = None) -> ControlOutput:
