@@ -162,15 +162,20 @@ def path_from_msg(msg: Path) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.nda
     return stamps, table[:, 0].copy(), table[:, 1].copy(), table[:, 2].copy()
 
 
-def reference_from_msg(msg: Path) -> Tuple[SampledReference, float]:
-    """Return the SampledReference of a Path and its start time (first stamp) [s]."""
-    stamps, x, y, theta = path_from_msg(msg)
+def reference_from_samples(samples: Tuple[np.ndarray, ...]) -> Tuple[SampledReference, float]:
+    """Return the SampledReference of path samples (stamps [ns], x, y, yaw) and its start [s]."""
+    stamps, x, y, theta = samples
     rel = (stamps - stamps[0]).astype(float) * 1e-9
     try:
         reference = SampledReference(rel, x, y, theta)
     except ValueError as err:
         raise InvalidMessageError(str(err)) from err
     return reference, int(stamps[0]) * 1e-9
+
+
+def reference_from_msg(msg: Path) -> Tuple[SampledReference, float]:
+    """Return the SampledReference of a Path and its start time (first stamp) [s]."""
+    return reference_from_samples(path_from_msg(msg))
 
 
 # -- obstacles --------------------------------------------------------------------------

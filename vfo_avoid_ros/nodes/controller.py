@@ -71,6 +71,7 @@ from vfo_avoid_ros.conversion.messages import (
     pose_from_covariance_msg,
     pose_from_msg,
     pose_from_odometry,
+    reference_from_samples,
     stamp_seconds,
     state_msg,
     twist_msg,
@@ -235,8 +236,7 @@ class ControllerNode(Node):
 
     def _prepare_reference(self, msg: Path) -> Tuple[Any, ...]:
         samples = path_from_msg(msg)
-        reference = self._reference_of(samples)
-        start = int(samples[0][0]) * 1e-9
+        reference, start = reference_from_samples(samples)
         new_mission = self.reference is None or not continues(
             self.reference, self._reference_start, reference, start)
         if not new_mission and self.controller.schedule is not None:
@@ -247,19 +247,10 @@ class ControllerNode(Node):
             keep_from = int(round((now - MERGE_MARGIN) * 1e9))
             samples = merge_windows(self._reference_samples, samples, keep_from)
             if samples[0][0] < int(round(start * 1e9)):
-                reference = self._reference_of(samples)
-                start = int(samples[0][0]) * 1e-9
+                reference, start = reference_from_samples(samples)
         issues = self._check_scene(self.controller.obstacles, reference)
         return reference, start, samples, msg.header.frame_id, new_mission, issues, \
             len(msg.poses)
-
-    @staticmethod
-    def _reference_of(samples: Tuple[np.ndarray, ...]) -> SampledReference:
-        stamps, x, y, theta = samples
-        try:
-            return SampledReference((stamps - stamps[0]).astype(float) * 1e-9, x, y, theta)
-        except ValueError as err:
-            raise InvalidMessageError(str(err)) from err
 
     def _refuse_input(self, kind: str, err: BaseException) -> None:
         self.refused[kind] += 1
@@ -449,7 +440,7 @@ class ControllerNode(Node):
         fresh = [t for t in self._fresh_steps if t > now_wall - period]
         poses = [t for t in self._pose_arrivals if t > now_wall - period]
         steps = list(self._fresh_steps)
-        gaps = np.diff(steps[-min(len(steps), STATS_WINDOW):]) if len(steps) > 1 else []
+        gaps = np.diff(steps) if len(steps) > 1 else []   # the deque keeps STATS_WINDOW
         row = None if self._last_out is None else self._last_out.row
 
         def flag(name: str) -> bool:
