@@ -213,6 +213,27 @@ def test_timer_mode_publishes_zeros_without_pose_then_tracks(h):
                  and stopped(state_from_msg(rig.states[-1])), what='stale stop')
 
 
+def test_pose_watchdog_waits_one_pose_timeout_then_sends_zeros_at_control_rate(h):
+    """'pose' trigger: no watchdog wake while poses come; zeros once one pose timeout passed."""
+    rig = Rig(h, pose_timeout=0.3)
+    rig.setup(rig.now_ns())
+    control_ns = round(1e9 / rig.node.params.value.control_rate)
+    cmd, _row = rig.step(rig.now_ns(), 0.0, 0.1, 0.0)
+    last_pose = rig.node._pose_wall
+    assert cmd != (0.0, 0.0)
+    # armed at the pose timeout, not at one control period (which a late pose would hit)
+    assert rig.node._timer.timer_period_ns == round(0.3e9)
+    h.spin_until(lambda: rig.node.watchdog_steps >= 3, what='the stale-pose watchdog')
+    assert tuple(rig.wheels[-1].data) == (0.0, 0.0)
+    assert stopped(state_from_msg(rig.states[-1]))
+    assert rig.node._timer.timer_period_ns == control_ns      # zeros at control_rate
+    assert rig.node._stale_since is not None
+    assert rig.node._stale_since - last_pose >= 0.3            # never before the timeout
+    rig.pose_pub.publish(pose_msg(rig.now_ns(), 0.0, 0.1, 0.0, 'map'))  # a pose re-arms it
+    h.spin_until(lambda: rig.node._stale_since is None, what='the answer to a fresh pose')
+    assert rig.node._timer.timer_period_ns == round(0.3e9)
+
+
 # -- refused inputs -------------------------------------------------------------------------
 def _obstacles(values, dims=None) -> Float64MultiArray:
     msg = Float64MultiArray(data=[float(v) for v in values])

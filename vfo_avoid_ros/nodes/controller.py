@@ -137,6 +137,7 @@ class ControllerNode(Node):
         self.new_missions = 0
         self._pose: Optional[Tuple[float, float, float, float]] = None
         self._pose_wall: Optional[float] = None     # steady time the pose arrived [s]
+        self._stale_since: Optional[float] = None   # steady time of the watchdog's 1st zero
         self._pose_arrivals: Deque[float] = deque(maxlen=STATS_WINDOW)
         self._fresh_steps: Deque[float] = deque(maxlen=STATS_WINDOW)   # steady times
         self._last_out: Optional[ControlOutput] = None
@@ -149,23 +150,27 @@ class ControllerNode(Node):
         if out in ('wheels', 'both'):
             self._wheels_pub = self.create_publisher(
                 Float64MultiArray, 'wheel_velocities', qos.RELIABLE,
-                qos_overriding_options=qos.overridable())
+                qos_overriding_options=qos.overridable(), event_callbacks=qos.no_events())
         if out in ('twist', 'both'):
             self._twist_pub = self.create_publisher(
-                TwistStamped, 'cmd_vel', qos.RELIABLE, qos_overriding_options=qos.overridable())
+                TwistStamped, 'cmd_vel', qos.RELIABLE, qos_overriding_options=qos.overridable(),
+                event_callbacks=qos.no_events())
         self._state_pub = self.create_publisher(
             Float64MultiArray, 'controller_state', qos.RELIABLE,
-            qos_overriding_options=qos.overridable())
-        self._markers_pub = self.create_publisher(MarkerArray, 'obstacle_markers', qos.LATCHED)
+            qos_overriding_options=qos.overridable(), event_callbacks=qos.no_events())
+        self._markers_pub = self.create_publisher(MarkerArray, 'obstacle_markers', qos.LATCHED,
+                                                  event_callbacks=qos.no_events())
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics',
-                                                      qos.RELIABLE)
+                                                      qos.RELIABLE,
+                                                      event_callbacks=qos.no_events())
         self._markers_due = False
         self._worker = InputWorker(self, self._prepare, self._apply, self._refuse_input)
         self.create_timer(MARKER_CHECK_PERIOD, self._markers_if_due, clock=self._steady)
         topic, msg_type, self._parse_pose = POSE_TOPICS[self.node_params.value.pose_source]
         self.pose_topic = topic
         self.create_subscription(msg_type, topic, self._on_pose, qos.SENSOR,
-                                 qos_overriding_options=qos.overridable())
+                                 qos_overriding_options=qos.overridable(),
+                                 event_callbacks=qos.no_events(subscription=True))
         self._reference_sub = qos.LatchedSubscription(
             self, Path, 'reference', lambda msg: self._worker.submit('reference', msg))
         self._obstacles_sub = qos.LatchedSubscription(
@@ -220,6 +225,22 @@ class ControllerNode(Node):
             self._timer = self.create_timer(period, self._control)
         else:
             self._timer = self.create_timer(period, self._watchdog, clock=self._steady)
+        self._timer_period_ns = self._timer.timer_period_ns
+
+    def _set_timer_period(self, seconds: float) -> None:
+        period_ns = max(1, int(round(seconds * 1e9)))
+        if period_ns != self._timer_period_ns:
+            self._timer.timer_period_ns = period_ns
+            self._timer_period_ns = period_ns
+
+    def _arm_watchdog(self) -> None:
+        """Make the watchdog fire one pose timeout after this pose ('pose' trigger).
+
+        Not one control period: poses from a 45 Hz camera come a little late about every
+        other period, and a watchdog woken just before each of them would delay it.
+        """
+        self._set_timer_period(effective_pose_timeout(self.params.value))
+        self._timer.reset()
 
     # -- slow inputs: prepared by the worker, applied between steps ---------------------
     def _prepare(self, kind: str, msg: Any) -> Any:
@@ -326,10 +347,10 @@ class ControllerNode(Node):
                 self._publish(self.controller.zero(stamp_seconds(msg.header.stamp),
                                                    (NAN, NAN, NAN), 'pose refused'), str(err))
             return
-        self._pose, self._pose_wall = pose, arrived
+        self._pose, self._pose_wall, self._stale_since = pose, arrived, None
         self._pose_arrivals.append(arrived)
         if self.trigger == 'pose':
-            self._timer.reset()   # the watchdog fires only a full period without poses
+            self._arm_watchdog()
             self._control()
 
     def _frame_problem(self, frame_id: str) -> Optional[str]:
@@ -347,16 +368,20 @@ class ControllerNode(Node):
         return self.get_clock().now().nanoseconds * 1e-9
 
     def _watchdog(self) -> None:
-        """Send zeros while the pose is stale ('pose' trigger; on the steady clock).
+        """Send zeros at control_rate while the pose is stale ('pose' trigger; steady clock).
 
         Stale means older than the pose timeout on the node clock and no pose received
         for that long on the steady clock, so that a simulation slower or faster than
         real time (or in lockstep) is judged by its own time only when poses really stop.
         """
+        self._set_timer_period(1.0 / self.params.value.control_rate)
         if self._pose is None or self._pose_wall is None:
             return
         timeout = effective_pose_timeout(self.params.value)
-        if time.monotonic() - self._pose_wall > timeout and self._now() - self._pose[0] > timeout:
+        now_wall = time.monotonic()
+        if now_wall - self._pose_wall > timeout and self._now() - self._pose[0] > timeout:
+            if self._stale_since is None:
+                self._stale_since = now_wall
             self.watchdog_steps += 1
             self._control()
 

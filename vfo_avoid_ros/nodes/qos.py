@@ -9,13 +9,21 @@ overridden with ``qos_overrides./<topic>.subscription.*`` parameters) and a VOLA
 (a plain ``ros2 topic pub`` works). A latched publisher reaches both; the duplicate is
 dropped by its source timestamp: a message is used only when it was published after the
 last one used.
+
+Event handlers: rclpy gives every publisher and subscription two by default (incompatible
+QoS, incompatible type), and its executor waits on and polls each of them at every wake.
+On the control path (the pose subscription, the command and state publishers) that
+is most of the executor's work between a pose and its command, so those endpoints are
+created with ``NO_EVENTS``: a QoS or type mismatch is still reported, by the other side's
+default handler. The latched inputs keep one incompatible-QoS handler each (a best-effort
+obstacle publisher would otherwise deliver nothing without a word).
 """
 
 from __future__ import annotations
 
 from typing import Any, Callable
 
-from rclpy.event_handler import SubscriptionEventCallbacks
+from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
 from rclpy.qos import (
     DurabilityPolicy,
@@ -48,6 +56,13 @@ CLOCK = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                    durability=DurabilityPolicy.VOLATILE)
 
 
+def no_events(subscription: bool = False) -> Any:
+    """Return event callbacks that create no event handler (see the module docstring)."""
+    if subscription:
+        return SubscriptionEventCallbacks(use_default_callbacks=False)
+    return PublisherEventCallbacks(use_default_callbacks=False)
+
+
 def overridable(durability: bool = False) -> QoSOverridingOptions:
     """Let users override history, depth, reliability (and durability) by parameters."""
     if not durability:
@@ -65,12 +80,18 @@ class LatchedSubscription:
         self._last_stamp = -1
         quiet = SubscriptionEventCallbacks(
             incompatible_qos=lambda _event: node.get_logger().debug(
-                f'{topic}: a volatile publisher; served by the volatile subscription'))
+                f'{topic}: a volatile publisher; served by the volatile subscription'),
+            use_default_callbacks=False)
+        warn = SubscriptionEventCallbacks(
+            incompatible_qos=lambda event: node.get_logger().warning(
+                f'{topic}: a publisher with incompatible QoS ({event.last_policy_kind}) '
+                'delivers nothing: publish it reliable'),
+            use_default_callbacks=False)
         self.latched = node.create_subscription(
             msg_type, topic, self._on_message, LATCHED,
             qos_overriding_options=overridable(durability=True), event_callbacks=quiet)
         self.volatile = node.create_subscription(
-            msg_type, topic, self._on_message, LATCHED_COMPANION)
+            msg_type, topic, self._on_message, LATCHED_COMPANION, event_callbacks=warn)
 
     def _on_message(self, msg: Any, info: Any) -> None:
         stamp = int(info.get('source_timestamp') or 0)
