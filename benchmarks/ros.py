@@ -28,7 +28,8 @@ jitter    ``--jitter-seconds`` (60) of the scenario, controller (trigger 'timer'
           emulator (system clock) and recorder processes, plus load_node (the obstacles at
           10 Hz, a markers listener): control period jitter p99 (|period - 1/45|) at the
           controller (source timestamps of its fresh commands) and at a listener, and the
-          CPU share of every process.
+          CPU share of every process (with its live descendants: the controller's input
+          process is counted as the controller's).
 cpu       the same graph at experiment 1's rates (45 Hz control and vision, 512 Hz drive
           loops, recorder) with its 1 obstacle for ``--seconds``: CPU share of each process
           (/proc/<pid>/stat utime + stime over the window / wall time; 1.0 = one core).
@@ -229,14 +230,40 @@ def _spin_until(executor: Any, done: Callable[[], bool], timeout: float, what: s
 
 
 # -- processes ------------------------------------------------------------------------------
-def cpu_seconds(pid: int) -> Optional[float]:
-    """Return the CPU time (user + system, all threads) of process ``pid`` so far [s]."""
+def _stat(pid: int) -> Optional[List[str]]:
+    """Return fields 3.. of /proc/<pid>/stat (proc(5)); None if the process is gone."""
     try:
         text = Path(f'/proc/{pid}/stat').read_text()
     except OSError:
         return None
-    fields = text[text.rindex(')') + 2:].split()   # fields 3.. of proc(5)
-    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
+    return text[text.rindex(')') + 2:].split()
+
+
+def cpu_seconds(pid: int) -> Optional[float]:
+    """Return the CPU time (user + system, all threads) of ``pid`` and its descendants [s].
+
+    The controller's input process is a grandchild (a child of multiprocessing's fork
+    server), and its work is the controller's. Live descendants only.
+    """
+    own = _stat(pid)
+    if own is None:
+        return None
+    parents = {}
+    for entry in Path('/proc').iterdir():
+        if entry.name.isdigit() and (fields := _stat(int(entry.name))) is not None:
+            parents[int(entry.name)] = (int(fields[1]), fields)
+    tree, total = {pid}, 0
+    changed = True
+    while changed:
+        changed = False
+        for child, (parent, _fields) in parents.items():
+            if parent in tree and child not in tree:
+                tree.add(child)
+                changed = True
+    for member in tree:
+        fields = own if member == pid else parents[member][1]
+        total += int(fields[11]) + int(fields[12])
+    return total / os.sysconf('SC_CLK_TCK')
 
 
 class Child:

@@ -350,7 +350,9 @@ class ControllerFuzzer:
         return True
 
     def _handled(self, topic: str) -> int:
-        return self.node.refused[topic] + self.node.applied[topic]
+        """Count the inputs refused, applied or skipped as equal to the one in force."""
+        node = self.node
+        return node.refused[topic] + node.applied[topic] + node.unchanged[topic]
 
     # -- inputs -----------------------------------------------------------------------------
     def now_ns(self) -> int:

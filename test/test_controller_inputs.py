@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+import signal
 import threading
 
 from nodes_harness import Harness
@@ -156,3 +158,19 @@ def test_a_different_trajectory_starts_a_new_schedule(h):
     now = rig.now()
     tau = rig.node.controller.schedule.reference_time(now * 1e-9)
     assert tau == pytest.approx((now - t0) * 1e-9, abs=1e-6)   # no pause carried
+
+
+def test_the_inputs_are_prepared_in_a_child_process_that_is_replaced_if_it_dies(h):
+    rig = Rig(h)
+    rig.ref_pub.publish(lissajous_path(rig.now()))
+    rig.obs_pub.publish(obstacles_msg(np.array([OBSTACLE])))
+    h.spin_until(lambda: rig.node.ready, what='ready')
+    first = rig.node._inputs.pid
+    assert first not in (None, os.getpid())
+    os.kill(first, signal.SIGKILL)
+    assert rig.answer()[IN_GAMMA_FIELD] == 1.0          # still controlling, obstacle 1 in force
+    moved = np.array([OBSTACLE, [5.0, 5.0, 0.1, 0.3]])
+    rig.obs_pub.publish(obstacles_msg(moved))           # the next list: a new child
+    h.spin_until(lambda: len(rig.node.controller.obstacles) == 2, what='the new list applied')
+    assert rig.node._inputs.pid != first and rig.node.refused['obstacles'] == 0
+    assert rig.answer()[IN_GAMMA_FIELD] == 1.0

@@ -366,11 +366,27 @@ def test_scene_issues_are_logged_once(h, capfd):
     start = rig.now_ns()
     obstacle = [0.0, 0.306, 0.05, 0.07]  # on p_d(0) (A1), with a thin APF ring (margin)
     rig.setup(start, obstacles=obstacle)
-    rig.obs_pub.publish(obstacles_msg(np.array([obstacle])))
-    h.spin_until(lambda: rig.node.applied['obstacles'] == 2, what='republished obstacles')
+    rig.obs_pub.publish(obstacles_msg(np.array([obstacle, [5.0, 5.0, 0.1, 0.9]])))
+    h.spin_until(lambda: rig.node.applied['obstacles'] == 2, what='a new obstacle list')
     err = capfd.readouterr().err
     assert err.count('scene check A1') == 1
     assert err.count('scene check margin') == 1
+
+
+def test_a_republished_unchanged_list_is_not_prepared_again(h):
+    """A perception node republishing the same list every frame costs a byte compare."""
+    rig = Rig(h)
+    table = np.array([OBSTACLE, [5.0, 5.0, 0.1, 0.3]])
+    rig.setup(rig.now_ns(), obstacles=table)
+    prepared = rig.node._worker.prepared
+    for k in range(3):
+        rig.obs_pub.publish(obstacles_msg(table))
+        h.spin_until(lambda n=k + 1: rig.node.unchanged['obstacles'] == n, what='the republished')
+    assert rig.node._worker.prepared == prepared and rig.node.applied['obstacles'] == 1
+    moved = table + [[0.0, 0.0, 0.0, 0.0], [0.1, 0.0, 0.0, 0.0]]
+    rig.obs_pub.publish(obstacles_msg(moved))           # one row moved: prepared, applied
+    h.spin_until(lambda: rig.node.applied['obstacles'] == 2, what='the moved list')
+    np.testing.assert_array_equal(rig.node.controller.obstacles.as_array(), moved)
 
 
 # -- QoS ------------------------------------------------------------------------------------

@@ -146,7 +146,7 @@ class VfoController:
         """
         self.obstacles = (obstacles if isinstance(obstacles, Obstacles)
                           else Obstacles.from_array(obstacles))
-        self.saddle.keep_only(self.obstacles.x.tolist(), self.obstacles.y.tolist())
+        self.saddle.keep_only(self.obstacles.x, self.obstacles.y)
         self._configure_schedule()
 
     # -- the step ------------------------------------------------------------------------

@@ -11,7 +11,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 import math
-from typing import List, Optional, Sequence, Tuple
+from typing import List, Optional, Tuple
+
+import numpy as np
 
 
 @dataclass
@@ -43,7 +45,7 @@ class SaddleEscape:
         self._shift = None
         self._centre = None
 
-    def keep_only(self, centres_x: Sequence[float], centres_y: Sequence[float]) -> None:
+    def keep_only(self, centres_x: np.ndarray, centres_y: np.ndarray) -> None:
         """Drop the state when its obstacle is not among the given centres any more.
 
         The state follows the obstacle, not its index: a new list that still holds the
@@ -52,7 +54,7 @@ class SaddleEscape:
         if self._centre is None:
             return
         cx, cy = self._centre
-        if not any(x == cx and y == cy for x, y in zip(centres_x, centres_y, strict=True)):
+        if not np.any((np.asarray(centres_x) == cx) & (np.asarray(centres_y) == cy)):
             self.reset()
 
     @property

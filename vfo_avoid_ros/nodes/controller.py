@@ -22,10 +22,11 @@ Triggers (``trigger``, read-only): 'pose' (default) runs one step per received p
 lowest latency, with a watchdog at control_rate that sends exact zeros while the pose is
 stale; 'timer' runs one step per 1/control_rate with the latest pose.
 
-Nothing slow runs on the control path: obstacle lists and Paths are parsed, checked (A1,
-A3, margins) and turned into markers by a worker thread (nodes.input_worker: latest
-wins), and swapped in between two control steps; until then the controller keeps running
-with the previous ones, and a refused input changes nothing.
+Nothing slow runs on the control path: obstacle lists and Paths are taken serialized,
+then parsed, checked (A1, A3, margins) and turned into markers in a child process
+(nodes.input_prep), fed by one input thread (nodes.input_worker: latest wins), and swapped
+in between two control steps; until then the controller keeps running with the previous
+ones, and a refused input changes nothing.
 
 Safety: no pose yet, a pose older than the pose timeout (``pose_timeout``, or 3 periods
 of ``pose_rate``; also a stamp that far ahead of the node clock), a pose in the wrong
@@ -53,25 +54,19 @@ from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
-from vfo_avoid_ros.control.apf import Obstacles
 from vfo_avoid_ros.control.controller import ControlOutput, VfoController
-from vfo_avoid_ros.control.missions import continues, merge_windows
 from vfo_avoid_ros.control.params import ControllerParams, effective_pose_timeout
 from vfo_avoid_ros.control.references import SampledReference
-from vfo_avoid_ros.control.scene import check_scene, SceneIssue
+from vfo_avoid_ros.control.scene import SceneIssue
 from vfo_avoid_ros.control.state_row import FIELD_INDEX
 from vfo_avoid_ros.control.wheels import scale_wheels, wheels_to_unicycle
 from vfo_avoid_ros.conversion.messages import (
     diagnostic_array,
     diagnostic_status,
     InvalidMessageError,
-    obstacle_markers,
-    obstacles_from_msg,
-    path_from_msg,
     pose_from_covariance_msg,
     pose_from_msg,
     pose_from_odometry,
-    reference_from_samples,
     stamp_seconds,
     state_msg,
     twist_msg,
@@ -79,22 +74,19 @@ from vfo_avoid_ros.conversion.messages import (
 )
 from vfo_avoid_ros.conversion.node_params import CONTROLLER_NODE, ControllerNodeParams
 from vfo_avoid_ros.nodes import qos
+from vfo_avoid_ros.nodes.input_prep import InForce, PreparerProcess, Situation
 from vfo_avoid_ros.nodes.input_worker import InputWorker
 from vfo_avoid_ros.nodes.params import ParameterSet
 from vfo_avoid_ros.nodes.runtime import run_node, SceneLog
 from visualization_msgs.msg import MarkerArray
 
 NODE_NAME = CONTROLLER_NODE
-#: longest stretch of a reference checked against A1 [s]
-SCENE_HORIZON = 3600.0
 #: throttle period of refused-input warnings [s]
 THROTTLE = 1.0
 NAN = float('nan')
 IN_DELTA = FIELD_INDEX['in_delta']
 #: how often the controller looks for a first listener of obstacle_markers [s]
 MARKER_CHECK_PERIOD = 0.5
-#: a continued Path keeps the old samples from this long before the schedule's point [s]
-MERGE_MARGIN = 2.0
 #: the pose topic and message type of each pose_source
 POSE_TOPICS = {'pose': ('pose', PoseStamped, pose_from_msg),
                'odometry': ('odom', Odometry, pose_from_odometry),
@@ -133,8 +125,11 @@ class ControllerNode(Node):
         #: commands the last guard had to change (never expected)
         self.refused: Counter = Counter()
         self.applied: Counter = Counter()
+        self.unchanged: Counter = Counter()   # inputs equal to the one in force: skipped
+        self._in_force_bytes: Dict[str, bytes] = {}
         self.guard_interventions = 0
         self.new_missions = 0
+        self._mission_running = False   # a fresh command sent since the mission began
         self._pose: Optional[Tuple[float, float, float, float]] = None
         self._pose_wall: Optional[float] = None     # steady time the pose arrived [s]
         self._stale_since: Optional[float] = None   # steady time of the watchdog's 1st zero
@@ -164,7 +159,9 @@ class ControllerNode(Node):
                                                       qos.RELIABLE,
                                                       event_callbacks=qos.no_events())
         self._markers_due = False
-        self._worker = InputWorker(self, self._prepare, self._apply, self._refuse_input)
+        self._inputs = PreparerProcess(f'{self.get_name()}-inputs', self._in_force)
+        self._worker = InputWorker(self, self._prepare, self._apply, self._refuse_input,
+                                   interrupt=self._inputs.stop)
         self.create_timer(MARKER_CHECK_PERIOD, self._markers_if_due, clock=self._steady)
         topic, msg_type, self._parse_pose = POSE_TOPICS[self.node_params.value.pose_source]
         self.pose_topic = topic
@@ -172,10 +169,10 @@ class ControllerNode(Node):
                                  qos_overriding_options=qos.overridable(),
                                  event_callbacks=qos.no_events(subscription=True))
         self._reference_sub = qos.LatchedSubscription(
-            self, Path, 'reference', lambda msg: self._worker.submit('reference', msg))
+            self, Path, 'reference', lambda data: self._submit('reference', data), raw=True)
         self._obstacles_sub = qos.LatchedSubscription(
-            self, Float64MultiArray, 'obstacles',
-            lambda msg: self._worker.submit('obstacles', msg))
+            self, Float64MultiArray, 'obstacles', lambda data: self._submit('obstacles', data),
+            raw=True)
         self._timer = None
         self._start_timer()
         self.create_timer(self.node_params.value.diagnostics_period, self._publish_diagnostics,
@@ -212,7 +209,7 @@ class ControllerNode(Node):
         if new.control_rate != old.control_rate:
             self.destroy_timer(self._timer)
             self._start_timer()
-        self._report_scene(self._check_scene(self.controller.obstacles, self.reference))
+        self._submit('check', None)   # the scene checks depend on the parameters
 
     def _on_node_params(self, _old: ControllerNodeParams, _new: ControllerNodeParams) -> None:
         if self.obstacles_received:
@@ -242,36 +239,44 @@ class ControllerNode(Node):
         self._set_timer_period(effective_pose_timeout(self.params.value))
         self._timer.reset()
 
-    # -- slow inputs: prepared by the worker, applied between steps ---------------------
-    def _prepare(self, kind: str, msg: Any) -> Any:
-        """Parse and check one input on the worker thread (InvalidMessageError: refused)."""
-        if kind == 'obstacles':
-            table = obstacles_from_msg(msg)
-            obstacles = Obstacles.from_array(table)
-            return obstacles, self._check_scene(obstacles, self.reference)
-        if kind == 'reference':
-            return self._prepare_reference(msg)
-        table, frame_id = msg   # 'markers'
-        self._markers_pub.publish(obstacle_markers(table, frame_id))
-        return None
+    # -- slow inputs: prepared by the child process, applied between steps -------------
+    def _submit(self, kind: str, data: Any) -> None:
+        """Hand an input (serialized) to the input thread, with the situation it meets.
 
-    def _prepare_reference(self, msg: Path) -> Tuple[Any, ...]:
-        samples = path_from_msg(msg)
-        reference, start = reference_from_samples(samples)
-        new_mission = self.reference is None or not continues(
-            self.reference, self._reference_start, reference, start)
-        if not new_mission and self.controller.schedule is not None:
-            schedule = self.controller.schedule
+        A message byte for byte the one in force (a perception node republishing an
+        unchanged list every frame) changes nothing and is not prepared again.
+        """
+        if data is not None and data == self._in_force_bytes.get(kind):
+            self.unchanged[kind] += 1
+            return
+        self._worker.submit(kind, (data, self._situation()))
+
+    def _situation(self) -> Situation:
+        schedule = self.controller.schedule
+        schedule_now = None
+        if schedule is not None:
             last = schedule.last_time
             clock = schedule.start_time if last is None else last
-            now = schedule.start_time + schedule.reference_time(clock)
-            keep_from = int(round((now - MERGE_MARGIN) * 1e9))
-            samples = merge_windows(self._reference_samples, samples, keep_from)
-            if samples[0][0] < int(round(start * 1e9)):
-                reference, start = reference_from_samples(samples)
-        issues = self._check_scene(self.controller.obstacles, reference)
-        return reference, start, samples, msg.header.frame_id, new_mission, issues, \
-            len(msg.poses)
+            schedule_now = schedule.start_time + schedule.reference_time(clock)
+        pose = self._pose
+        return Situation(self.params.value, None if pose is None else pose[1:3],
+                         self._mission_running, schedule_now)
+
+    def _in_force(self) -> InForce:
+        return InForce(self.controller.obstacles, self.reference, self._reference_start,
+                       self._reference_samples)
+
+    def _prepare(self, kind: str, item: Tuple[Any, Situation]) -> Tuple[Any, Any]:
+        """Prepare one input in the child (on the input thread; raises to refuse it).
+
+        Return (the serialized message, the prepared result).
+        """
+        data = item[0]
+        result = self._inputs.call(kind, *item)
+        if kind == 'markers':
+            self._markers_pub.publish(result)   # serialized already
+            result = None
+        return data, result
 
     def _refuse_input(self, kind: str, err: BaseException) -> None:
         self.refused[kind] += 1
@@ -281,40 +286,36 @@ class ControllerNode(Node):
             return
         self.get_logger().warning(f'{kind} refused: {err}', throttle_duration_sec=THROTTLE)
 
-    def _apply(self, kind: str, result: Any) -> None:
+    def _apply(self, kind: str, prepared: Tuple[Any, Any]) -> None:
         """Put a prepared input in force (on the executor's thread, between two steps)."""
+        data, result = prepared
+        if kind in ('obstacles', 'reference'):
+            self._in_force_bytes[kind] = data
         if kind == 'obstacles':
-            obstacles, issues = result
-            self.controller.set_obstacles(obstacles)
-            self.obstacles_received = True
+            changed = len(result.obstacles) != len(self.controller.obstacles)
+            self.controller.set_obstacles(result.obstacles)
             self.applied['obstacles'] += 1
-            self.get_logger().info(f'obstacles: {len(obstacles)}')
+            # a perception node republishes every frame: a line per change in the count
+            if changed or not self.obstacles_received:
+                self.get_logger().info(f'obstacles: {len(result.obstacles)}')
+            self.obstacles_received = True
             self._request_markers()
+            self._report_scene(result.issues)
         elif kind == 'reference':
-            reference, start, samples, frame_id, new_mission, issues, poses = result
-            self.controller.set_reference(reference, start, new_mission)
-            self.reference, self._reference_start = reference, start
-            self._reference_samples, self.reference_frame = samples, frame_id
+            reference = result.reference
+            self.controller.set_reference(reference, result.start, result.new_mission)
+            self.reference, self._reference_start = reference, result.start
+            self._reference_samples, self.reference_frame = result.samples, result.frame_id
             self.applied['reference'] += 1
-            self.new_missions += int(new_mission)
+            self.new_missions += int(result.new_mission)
+            self._mission_running &= not result.new_mission
             self.get_logger().info(
-                f'reference ({"new mission" if new_mission else "continued"}): {poses} '
-                f'poses, {reference.duration:.2f} s from t = {start:.3f} s, frame '
-                f'{frame_id!r}')
-        else:
-            return
-        self._report_scene(issues)
-
-    def _check_scene(self, obstacles: Obstacles,
-                     reference: Optional[SampledReference]) -> List[SceneIssue]:
-        p = self.params.value
-        horizon = SCENE_HORIZON if reference is None else min(reference.duration,
-                                                              SCENE_HORIZON)
-        pose = self._pose
-        start = None if pose is None else pose[1:3]
-        return check_scene(obstacles, reference, start, p.omega_wheel_max, p.wheel_radius,
-                           p.control_rate, p.expected_delay, horizon,
-                           effective_pose_timeout(p))
+                f'reference ({"new mission" if result.new_mission else "continued"}): '
+                f'{result.poses} poses, {reference.duration:.2f} s from t = '
+                f'{result.start:.3f} s, frame {result.frame_id!r}')
+            self._report_scene(result.issues)
+        elif kind == 'check':
+            self._report_scene(result)
 
     def _report_scene(self, issues: List[SceneIssue]) -> None:
         self._scene_issues = list(issues)
@@ -324,8 +325,7 @@ class ControllerNode(Node):
     def _request_markers(self) -> None:
         self._markers_due = self._markers_pub.get_subscription_count() == 0
         if not self._markers_due:
-            self._worker.submit('markers', (self.controller.obstacles.as_array(),
-                                            self.node_params.value.frame_id))
+            self._submit('markers', self.node_params.value.frame_id)
 
     def _markers_if_due(self) -> None:
         if self._markers_due:
@@ -409,6 +409,7 @@ class ControllerNode(Node):
             out = self._step(t, x, y, theta, now)
             if out.reason is None or out.reason.startswith('reference finished'):
                 self._fresh_steps.append(time.monotonic())
+                self._mission_running = True
             self._publish(out)
 
     def _step(self, t: float, x: float, y: float, theta: float, now: float) -> ControlOutput:
@@ -556,7 +557,7 @@ class ControllerNode(Node):
             self.get_logger().error(f'could not publish the final zero command: {err}')
 
     def destroy_node(self) -> None:
-        """Stop the input worker, then destroy the node."""
+        """Stop the input thread and process, then destroy the node."""
         self._worker.stop()
         super().destroy_node()
 

@@ -4,10 +4,10 @@ A perception node may republish 10,000 obstacles every frame; a planner a Path o
 hundreds of thousands of poses. Parsing, checking (A1, A3, margins) and marker building
 then take far longer than a control period. The subscription callback only drops the
 message into a slot (a newer message replaces one not yet started: latest wins, work
-never queues up); one worker thread prepares it; the prepared result is handed to the
-executor's thread through a guard condition, where it is applied between two control
-steps. Until then the controller keeps running with what it had, and a refused input
-changes nothing.
+never queues up); one worker thread prepares it (the controller's ``prepare`` hands it to
+a child process, nodes.input_prep); the prepared result is handed to the executor's
+thread through a guard condition, where it is applied between two control steps. Until
+then the controller keeps running with what it had, and a refused input changes nothing.
 """
 
 from __future__ import annotations
@@ -28,8 +28,11 @@ Refuse = Callable[[str, BaseException], None]
 class InputWorker:
     """One thread that prepares the latest message of each kind; results applied in order."""
 
-    def __init__(self, node: Node, prepare: Prepare, apply: Apply, refuse: Refuse) -> None:
+    def __init__(self, node: Node, prepare: Prepare, apply: Apply, refuse: Refuse,
+                 interrupt: Optional[Callable[[], None]] = None) -> None:
+        """``interrupt`` (called by stop) makes a ``prepare`` in progress return or raise."""
         self._prepare, self._apply, self._refuse = prepare, apply, refuse
+        self._interrupt = interrupt
         self._cond = threading.Condition()
         self._inbox: Dict[str, Any] = {}
         self._order: list = []
@@ -78,9 +81,11 @@ class InputWorker:
             try:
                 result = self._prepare(kind, msg)
             except Exception as err:  # any failure refuses this input, and only it
-                self._refuse(kind, err)
                 with self._cond:
                     self._busy = False
+                    if self._stopping:
+                        return   # interrupted by stop(): nothing to report
+                self._refuse(kind, err)
                 continue
             with self._cond:
                 self._done.append((kind, result))
@@ -99,4 +104,6 @@ class InputWorker:
         with self._cond:
             self._stopping = True
             self._cond.notify()
+        if self._interrupt is not None:
+            self._interrupt()
         self._thread.join(timeout=5.0)

@@ -75,7 +75,8 @@ class LatchedSubscription:
     """A TRANSIENT_LOCAL plus a VOLATILE subscription on one topic, deduplicated."""
 
     def __init__(self, node: Node, msg_type: Any, topic: str,
-                 callback: Callable[[Any], None]) -> None:
+                 callback: Callable[[Any], None], raw: bool = False) -> None:
+        """``raw``: the callback gets the serialized message (bytes), as rclpy's ``raw``."""
         self._callback = callback
         self._last_stamp = -1
         quiet = SubscriptionEventCallbacks(
@@ -89,9 +90,11 @@ class LatchedSubscription:
             use_default_callbacks=False)
         self.latched = node.create_subscription(
             msg_type, topic, self._on_message, LATCHED,
-            qos_overriding_options=overridable(durability=True), event_callbacks=quiet)
+            qos_overriding_options=overridable(durability=True), event_callbacks=quiet,
+            raw=raw)
         self.volatile = node.create_subscription(
-            msg_type, topic, self._on_message, LATCHED_COMPANION, event_callbacks=warn)
+            msg_type, topic, self._on_message, LATCHED_COMPANION, event_callbacks=warn,
+            raw=raw)
 
     def _on_message(self, msg: Any, info: Any) -> None:
         stamp = int(info.get('source_timestamp') or 0)

@@ -1,0 +1,289 @@
+"""The controller's slow inputs prepared in a process of its own: parse, check, draw.
+
+An obstacle list of 10,000 rows republished at 10 Hz costs tens of milliseconds of CPU
+per message: the scene checks (A1 along the reference, A3 pairs, margins) and the
+markers of RViz. In a thread of the controller's interpreter that work competes with
+the control step for the GIL: measured, it put 16 ms of jitter on a 45 Hz loop. So the
+controller's subscriptions take the inputs serialized (``raw``: a copy of bytes, no
+Python message objects) and one child process deserializes, checks and draws them; the
+controller's input thread only moves bytes and arrays through a pipe, which releases the
+GIL while it waits.
+
+The child keeps a mirror of what is in force (the obstacles and the reference it last
+prepared), because checking one input needs the other: the controller applies every
+prepared result, in order, so the mirror is what will be in force. What the preparation
+needs of the controller's own state (parameters, the robot's position, where the
+freezing's schedule is) travels with each job as a ``Situation``. Should the child die,
+the next job starts a new one and first restores the mirror from the controller.
+
+The child runs at a lower priority (``NICE``), ignores SIGINT (a Ctrl-C in a terminal
+reaches the whole process group; the controller decides when it stops) and ends when the
+controller's end of the pipe closes, also when the controller is killed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import multiprocessing
+from multiprocessing.connection import Connection
+import os
+import signal
+from typing import Any, Callable, List, Optional, Tuple
+
+from nav_msgs.msg import Path
+from rclpy.serialization import deserialize_message, serialize_message
+from std_msgs.msg import Float64MultiArray
+from vfo_avoid_ros.control.apf import Obstacles
+from vfo_avoid_ros.control.missions import continues, merge_windows
+from vfo_avoid_ros.control.params import ControllerParams, effective_pose_timeout
+from vfo_avoid_ros.control.references import SampledReference
+from vfo_avoid_ros.control.scene import check_scene, SceneIssue
+from vfo_avoid_ros.conversion.messages import (
+    obstacle_markers,
+    obstacles_from_msg,
+    path_from_msg,
+    reference_from_samples,
+)
+
+#: longest stretch of a reference checked against A1 [s]
+SCENE_HORIZON = 3600.0
+#: a continued Path keeps the old samples from this long before the schedule's point [s]
+MERGE_MARGIN = 2.0
+#: niceness added to the child: the control loop and the drive come first
+NICE = 10
+#: how long the child is given to end before it is killed [s]
+STOP_TIMEOUT = 2.0
+
+Samples = Tuple[Any, ...]
+
+
+@dataclass(frozen=True)
+class Situation:
+    """What preparing an input needs of the controller's state, taken when it arrived."""
+
+    params: ControllerParams
+    position: Optional[Tuple[float, float]] = None   # the robot's latest position
+    #: the controller has sent a command from a fresh pose in the current mission: the
+    #: position is no longer a start (being in Gamma then is avoidance, not a warning)
+    running: bool = False
+    schedule_now: Optional[float] = None   # absolute reference time the schedule is at [s]
+
+
+@dataclass(frozen=True)
+class InForce:
+    """What the controller has in force: restores a new child's mirror."""
+
+    obstacles: Obstacles
+    reference: Optional[SampledReference]
+    reference_start: float
+    samples: Optional[Samples]
+
+
+@dataclass(frozen=True)
+class ObstaclesResult:
+    obstacles: Obstacles
+    issues: List[SceneIssue]
+
+
+@dataclass(frozen=True)
+class ReferenceResult:
+    reference: SampledReference
+    start: float
+    samples: Samples
+    frame_id: str
+    new_mission: bool
+    issues: List[SceneIssue]
+    poses: int
+
+
+class InputPreparer:
+    """Prepare obstacle lists, Paths, scene checks and markers; mirror what is in force."""
+
+    def __init__(self) -> None:
+        self.obstacles = Obstacles.empty()
+        self.reference: Optional[SampledReference] = None
+        self.reference_start = 0.0
+        self.samples: Optional[Samples] = None
+
+    def prepare(self, kind: str, data: Any, situation: Optional[Situation]) -> Any:
+        """Prepare one job; raises (InvalidMessageError: refused) and then changes nothing."""
+        if kind == 'obstacles':
+            return self.prepare_obstacles(data, situation)
+        if kind == 'reference':
+            return self.prepare_reference(data, situation)
+        if kind == 'check':
+            return self.check(self.obstacles, self.reference, situation, not situation.running)
+        if kind == 'markers':
+            return serialize_message(obstacle_markers(self.obstacles.as_array(), data))
+        if kind == 'restore':
+            self.obstacles, self.reference = data.obstacles, data.reference
+            self.reference_start, self.samples = data.reference_start, data.samples
+            return None
+        raise ValueError(f'unknown input kind {kind!r}')
+
+    def prepare_obstacles(self, data: bytes, situation: Situation) -> ObstaclesResult:
+        """Parse a serialized Float64MultiArray [x, y, r, R] rows and check the scene."""
+        obstacles = Obstacles.from_array(obstacles_from_msg(
+            deserialize_message(data, Float64MultiArray)))
+        issues = self.check(obstacles, self.reference, situation, not situation.running)
+        self.obstacles = obstacles
+        return ObstaclesResult(obstacles, issues)
+
+    def prepare_reference(self, data: bytes, situation: Situation) -> ReferenceResult:
+        """Parse a serialized Path; a continuation keeps the old samples still needed."""
+        msg = deserialize_message(data, Path)
+        samples = path_from_msg(msg)
+        reference, start = reference_from_samples(samples)
+        new_mission = self.reference is None or not continues(
+            self.reference, self.reference_start, reference, start)
+        if not new_mission and situation.schedule_now is not None:
+            keep_from = int(round((situation.schedule_now - MERGE_MARGIN) * 1e9))
+            samples = merge_windows(self.samples, samples, keep_from)
+            if samples[0][0] < int(round(start * 1e9)):
+                reference, start = reference_from_samples(samples)
+        issues = self.check(self.obstacles, reference, situation,
+                            new_mission or not situation.running)
+        self.reference, self.reference_start, self.samples = reference, start, samples
+        return ReferenceResult(reference, start, samples, msg.header.frame_id, new_mission,
+                               issues, len(msg.poses))
+
+    @staticmethod
+    def check(obstacles: Obstacles, reference: Optional[SampledReference],
+              situation: Situation, at_start: bool) -> List[SceneIssue]:
+        """Run control.scene's checks with the controller's parameters.
+
+        ``at_start``: the robot's position is checked as the start of a mission.
+        """
+        p = situation.params
+        horizon = SCENE_HORIZON if reference is None else min(reference.duration,
+                                                              SCENE_HORIZON)
+        start = situation.position if at_start else None
+        return check_scene(obstacles, reference, start, p.omega_wheel_max,
+                           p.wheel_radius, p.control_rate, p.expected_delay, horizon,
+                           effective_pose_timeout(p))
+
+
+def serve(conn: Connection) -> None:
+    """Run in the child: answer each (kind, data, situation) with (ok, result or error)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        os.nice(NICE)
+    except OSError:
+        pass
+    preparer = InputPreparer()
+    while True:
+        try:
+            job = conn.recv()
+        except (EOFError, OSError):
+            return
+        if job is None:
+            return
+        try:
+            answer: Tuple[bool, Any] = (True, preparer.prepare(*job))
+        except Exception as err:  # refused (or failed): the controller reports it
+            answer = (False, err)
+        try:
+            conn.send(answer)
+        except (EOFError, OSError):
+            return
+        except Exception as err:  # an answer that does not pickle
+            conn.send((False, RuntimeError(f'{type(err).__name__}: {err}')))
+
+
+class InputProcessError(RuntimeError):
+    """The child process ended in the middle of a job."""
+
+
+def _context() -> Any:
+    """Return forkserver where the platform has it: children fork from a clean server."""
+    if 'forkserver' in multiprocessing.get_all_start_methods():
+        ctx = multiprocessing.get_context('forkserver')
+        ctx.set_forkserver_preload([__name__])
+        return ctx
+    return multiprocessing.get_context('spawn')
+
+
+class PreparerProcess:
+    """The child process; ``call`` blocks the calling thread only (the pipe frees the GIL).
+
+    One thread calls (the controller's input thread); ``stop`` may come from another.
+    """
+
+    def __init__(self, name: str, in_force: Callable[[], InForce]) -> None:
+        self._name = name
+        self._in_force = in_force
+        self._conn: Optional[Connection] = None
+        self._process: Any = None
+        self._stopped = False
+        self.starts = 0
+
+    @property
+    def pid(self) -> Optional[int]:
+        """Return the child's process id (None: not running)."""
+        return None if self._process is None else self._process.pid
+
+    def call(self, kind: str, data: Any, situation: Optional[Situation] = None) -> Any:
+        """Prepare one job in the child (started, or restarted and restored, if needed).
+
+        A child that ends during the job (killed, or found dead only then) is replaced and
+        the job tried once more; if that child ends too, the job is refused
+        (InputProcessError): it may be what kills them.
+        """
+        for attempt in range(2):
+            if self._conn is not None and not self._process.is_alive():
+                self._reap()
+            if self._conn is None:
+                self._start()
+                if self.starts > 1:
+                    self._exchange('restore', self._in_force(), None)
+            try:
+                return self._exchange(kind, data, situation)
+            except InputProcessError:
+                if attempt or self._stopped:
+                    raise
+        raise AssertionError('unreachable')
+
+    def _exchange(self, kind: str, data: Any, situation: Optional[Situation]) -> Any:
+        try:
+            self._conn.send((kind, data, situation))
+            ok, value = self._conn.recv()
+        except (EOFError, OSError) as err:
+            self._reap()
+            raise InputProcessError(f'the input process ended while preparing {kind}; '
+                                    'the next input starts a new one') from err
+        if not ok:
+            raise value
+        return value
+
+    def _start(self) -> None:
+        if self._stopped:
+            raise InputProcessError('the input process is stopped')
+        ctx = _context()
+        ours, theirs = ctx.Pipe()
+        self._process = ctx.Process(target=serve, args=(theirs,), name=self._name,
+                                    daemon=True)
+        self._process.start()
+        theirs.close()
+        self._conn = ours
+        self.starts += 1
+
+    def _reap(self) -> None:
+        process, conn = self._process, self._conn
+        self._process = self._conn = None
+        if process is not None:
+            process.join(timeout=STOP_TIMEOUT)
+            if process.is_alive():
+                process.kill()
+                process.join(timeout=STOP_TIMEOUT)
+        if conn is not None:
+            conn.close()
+
+    def stop(self) -> None:
+        """End the child; a call waiting for it raises InputProcessError, later calls too."""
+        self._stopped = True
+        process = self._process
+        if process is not None and process.is_alive():
+            process.terminate()
+            process.join(timeout=STOP_TIMEOUT)
+            if process.is_alive():
+                process.kill()
