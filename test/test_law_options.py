@@ -141,3 +141,32 @@ def test_advance_moves_a_held_point_to_the_first_one_outside_d_with_margin():
     assert x - 0.5 >= 0.3 + piece.margin - 1e-9         # beyond R + margin
     assert x - 0.5 < 0.3 + piece.margin + 0.1 * piece.search_step + 1e-9
     assert piece.advances == 1
+
+
+def _brute_first_outside(piece: AdvanceOutOfD, reference, tau: float) -> float:
+    end = min(reference.duration, tau + piece.search_horizon)
+    k = 1
+    while tau + k * piece.search_step <= end:
+        candidate = tau + k * piece.search_step
+        if not piece.inside_d(reference.sample(candidate)):
+            return candidate
+        k += 1
+    return tau
+
+
+@pytest.mark.parametrize('seed', range(6))
+def test_advance_search_near_the_path_finds_what_testing_every_obstacle_finds(seed):
+    """Thousands of zones along the path: the k-d tree batches change no answer."""
+    rng = np.random.default_rng(seed)
+    line = Line((0.0, 0.0), rng.uniform(-np.pi, np.pi), 0.1)
+    t = rng.uniform(0.0, 60.0, 3000)
+    along = np.column_stack([line.sample(ti).x for ti in t]), \
+        np.column_stack([line.sample(ti).y for ti in t])
+    side = rng.uniform(-0.08, 0.08, (2, t.size))
+    r = rng.uniform(0.005, 0.02, t.size)
+    table = np.column_stack([along[0][0] + side[0], along[1][0] + side[1], r,
+                             r + rng.uniform(0.005, 0.04, t.size)])
+    piece = AdvanceOutOfD(search_horizon=30.0)
+    piece.obstacles = Obstacles.from_array(table)
+    for tau in rng.uniform(0.0, 55.0, 8):
+        assert piece.first_outside(line, tau) == _brute_first_outside(piece, line, tau)
