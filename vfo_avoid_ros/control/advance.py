@@ -25,6 +25,7 @@ NEIGHBOURS = 8
 #: slack of the pre-test [m]: a point is skipped only when it is this far inside a D
 FILTER_SLACK = 1e-6
 
+
 class AdvanceOutOfD:
     """Finds where a held reference point inside D should move to; disabled without obstacles."""
 
