@@ -13,7 +13,6 @@ from __future__ import annotations
 from typing import Optional
 
 import numpy as np
-from scipy.spatial import cKDTree
 from vfo_avoid_ros.control.apf import Obstacles
 from vfo_avoid_ros.control.reference_types import Reference, ReferenceSample
 from vfo_avoid_ros.control.zones import in_d
@@ -36,8 +35,6 @@ class AdvanceOutOfD:
         self.search_step = search_step              # trajectory search step [s]
         self.search_horizon = search_horizon        # how far ahead to search [s]
         self.advances = 0                           # held points moved out of D
-        self._tree: Optional[cKDTree] = None        # k-d tree of the centres of ...
-        self._tree_of: Optional[Obstacles] = None   # ... these obstacles
 
     def inside_d(self, sample: ReferenceSample) -> bool:
         """Tell whether p_d is inside some D_i, or closer than ``margin`` to one.
@@ -77,11 +74,9 @@ class AdvanceOutOfD:
         obs = self.obstacles
         if obs is None or len(obs) == 0:
             return np.zeros(len(points), dtype=bool)
-        if self._tree_of is not obs:
-            self._tree, self._tree_of = cKDTree(np.column_stack([obs.x, obs.y])), obs
         k = min(NEIGHBOURS, len(obs))
         reach = float(obs.R.max()) + self.margin
-        dist, index = self._tree.query(points, k=k, distance_upper_bound=reach)
+        dist, index = obs.centre_tree().query(points, k=k, distance_upper_bound=reach)
         dist, index = dist.reshape(len(points), k), index.reshape(len(points), k)
         found = index < len(obs)
         radius = np.where(found, obs.R[np.minimum(index, len(obs) - 1)], -np.inf)

@@ -15,9 +15,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 import math
-from typing import NamedTuple
+from typing import NamedTuple, Optional
 
 import numpy as np
+from scipy.spatial import cKDTree
 from vfo_avoid_ros.control.zones import in_d, in_delta
 
 
@@ -30,6 +31,8 @@ class Obstacles:
     r: np.ndarray
     R: np.ndarray
     R2: np.ndarray = field(init=False, repr=False)  # R_i^2, for the screening pass
+    #: k-d tree of the centres, built on first use (pickled with the obstacles)
+    _tree: Optional[cKDTree] = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         with np.errstate(over='ignore'):  # an absurd R squares to inf: still correct
@@ -57,6 +60,12 @@ class Obstacles:
     def as_array(self) -> np.ndarray:
         """Return the (M, 4) [x, y, r, R] table."""
         return np.column_stack([self.x, self.y, self.r, self.R])
+
+    def centre_tree(self) -> cKDTree:
+        """Return a k-d tree of the centres p_oi (built once per obstacle list)."""
+        if self._tree is None:
+            object.__setattr__(self, '_tree', cKDTree(np.column_stack([self.x, self.y])))
+        return self._tree
 
     def distances(self, x: float, y: float) -> np.ndarray:
         """l_i = ||p - p_oi|| for every obstacle."""

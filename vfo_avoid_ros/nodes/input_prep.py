@@ -126,6 +126,7 @@ class InputPreparer:
         obstacles = Obstacles.from_array(obstacles_from_msg(
             deserialize_message(data, Float64MultiArray)))
         issues = self.check(obstacles, self.reference, situation, not situation.running)
+        obstacles.centre_tree()   # built here, not in a control step: it travels pickled
         self.obstacles = obstacles
         return ObstaclesResult(obstacles, issues)
 
