@@ -24,11 +24,20 @@ def _git(args: Sequence[str], cwd: Path) -> Optional[str]:
     return out.stdout.strip()
 
 
+#: what a benchmark run itself rewrites: changed results are not changed code
+RESULT_FILES = ':(top,exclude,glob)benchmarks/*.json'
+
+
 def commit_of(path: Path) -> Dict[str, Any]:
-    """Return the git commit of the checkout holding ``path`` and whether it had changes."""
+    """Return the git commit of the checkout holding ``path`` and whether it had changes.
+
+    Changes to benchmarks/*.json do not count: each benchmark rewrites its file, and a
+    run of several would otherwise call the later ones dirty.
+    """
     cwd = path if path.is_dir() else path.parent
     commit = _git(['rev-parse', 'HEAD'], cwd)
-    status = _git(['status', '--porcelain', '--untracked-files=no'], cwd)
+    status = _git(['status', '--porcelain', '--untracked-files=no', '--', ':(top)',
+                   RESULT_FILES], cwd)
     return {'commit': commit, 'dirty': bool(status) if status is not None else None}
 
 
