@@ -2,7 +2,7 @@
 
 Pose in, Float64MultiArray out, nothing else: each geometry_msgs/PoseStamped on ``pose``
 (best effort, depth 10, as the controller subscribes) is answered at once by a
-std_msgs/Float64MultiArray [x, y] on ``wheel_velocities`` (reliable, depth 10, as the
+std_msgs/Float64MultiArray [x, y] on ``wheel_velocities`` (reliable, depth 100, as the
 controller publishes), so that the probe can tell which pose an answer belongs to. It
 spins as the package's nodes do (one SingleThreadedExecutor, spin_once with a 0.1 s
 timeout) and stops on SIGINT or SIGTERM. No package code is imported: this is rclpy alone.
@@ -25,7 +25,7 @@ from std_msgs.msg import Float64MultiArray
 SENSOR = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                     reliability=ReliabilityPolicy.BEST_EFFORT,
                     durability=DurabilityPolicy.VOLATILE)
-RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
                       reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.VOLATILE)
 

@@ -142,7 +142,7 @@ LATENCY_RATIO_GOAL = 1.25        # controller p50 / echo p50, trigger 'pose'
 LATENCY_P99_GOAL_MS = 5.0        # trigger 'pose'
 JITTER_P99_GOAL_MS = 1.0
 CPU_GOAL = 0.10                  # of one core, controller with 1 obstacle
-RATE_FRACTION_GOAL = 0.99        # derived: fresh commands >= 99 % of control_rate
+RATE_TOLERANCE_HZ = 0.5         # issue 12: 45 +- 0.5 Hz of commands from fresh poses
 #: which controller runs: 'package' (python -m vfo_avoid_ros.nodes.controller) or
 #: 'tuned' (benchmarks/tuned_controller.py: the package's node, GC frozen, 0.5 ms switch)
 CONTROLLER = {'variant': 'package'}
@@ -925,14 +925,13 @@ def goals_of(results: Mapping[str, Any], big: int) -> List[Dict[str, Any]]:
         s = run['stream']
         hz = run.get('load', {}).get('rate_hz', math.nan)
         out.append(goal(
-            f'load_rate_{key}', s['fresh_rate_hz'], '>=', round(RATE_FRACTION_GOAL * RATE, 3),
+            f'load_rate_{key}', s['fresh_rate_hz'], '>=', RATE - RATE_TOLERANCE_HZ,
             ' Hz', f'fresh commands per second [Hz], {run["target"]}, {RATE:g} Hz poses, '
-            f'{run["obstacles"]:,} obstacles republished at {hz:g} Hz, markers listener',
-            derived=True))
+            f'{run["obstacles"]:,} obstacles republished at {hz:g} Hz, markers listener'))
         out.append(goal(
-            f'load_largest_gap_{key}', s['largest_gap_ms'], '<=', round(3e3 * PERIOD, 1),
+            f'load_largest_gap_{key}', s['largest_gap_ms'], '<=', round(2e3 * PERIOD, 1),
             ' ms', f'largest gap between fresh commands [ms], {run["target"]}, same load: '
-            'at most the pose timeout (3 periods)', derived=True))
+            'at most two periods'))
     return out
 
 

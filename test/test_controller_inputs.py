@@ -10,7 +10,7 @@ from nodes_harness import Harness
 import numpy as np
 import pytest
 from std_msgs.msg import Float64MultiArray
-from test_nodes_controller import lissajous_path, OBSTACLE
+from test_nodes_controller import OBSTACLE
 from test_nodes_controller import Rig as NodeRig
 from vfo_avoid_ros.control.references import Line
 from vfo_avoid_ros.control.state_row import FIELD_INDEX
@@ -59,9 +59,7 @@ def _hold(node: ControllerNode, kind: str) -> threading.Event:
 
 def test_control_continues_with_the_old_obstacles_while_new_ones_are_prepared(h):
     rig = Rig(h)
-    rig.ref_pub.publish(lissajous_path(rig.now()))
-    rig.obs_pub.publish(obstacles_msg(np.array([OBSTACLE])))
-    h.spin_until(lambda: rig.node.ready, what='ready')
+    rig.setup(rig.now())
     before = rig.answer()
     release = _hold(rig.node, 'obstacles')
     far = [[6.0 + 0.1 * k, 6.0, 0.01, 0.03] for k in range(2000)]
@@ -78,9 +76,7 @@ def test_control_continues_with_the_old_obstacles_while_new_ones_are_prepared(h)
 
 def test_latest_obstacle_list_wins_and_a_refused_one_changes_nothing(h):
     rig = Rig(h)
-    rig.ref_pub.publish(lissajous_path(rig.now()))
-    rig.obs_pub.publish(obstacles_msg(np.array([OBSTACLE])))
-    h.spin_until(lambda: rig.node.ready, what='ready')
+    rig.setup(rig.now())
     release = _hold(rig.node, 'obstacles')
     first = np.array([[1.0, 1.0, 0.1, 0.3]])
     rig.obs_pub.publish(obstacles_msg(first))             # being prepared, held
@@ -100,9 +96,7 @@ def test_latest_obstacle_list_wins_and_a_refused_one_changes_nothing(h):
 
 def test_saddle_state_follows_its_obstacle_not_its_index(h):
     rig = Rig(h)
-    rig.ref_pub.publish(lissajous_path(rig.now()))
-    rig.obs_pub.publish(obstacles_msg(np.array([OBSTACLE])))
-    h.spin_until(lambda: rig.node.ready, what='ready')
+    rig.setup(rig.now())
     saddle = rig.node.controller.saddle
     rig.answer()
     assert saddle._centre == (OBSTACLE[0], OBSTACLE[1])
@@ -162,9 +156,7 @@ def test_a_different_trajectory_starts_a_new_schedule(h):
 
 def test_the_inputs_are_prepared_in_a_child_process_that_is_replaced_if_it_dies(h):
     rig = Rig(h)
-    rig.ref_pub.publish(lissajous_path(rig.now()))
-    rig.obs_pub.publish(obstacles_msg(np.array([OBSTACLE])))
-    h.spin_until(lambda: rig.node.ready, what='ready')
+    rig.setup(rig.now())
     first = rig.node._inputs.pid
     assert first not in (None, os.getpid())
     os.kill(first, signal.SIGKILL)

@@ -42,8 +42,10 @@ LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
 LATCHED_COMPANION = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                                reliability=ReliabilityPolicy.RELIABLE,
                                durability=DurabilityPolicy.VOLATILE)
-#: wheel_velocities, controller_state, joint_states, pose publisher
-RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+#: wheel_velocities, controller_state, joint_states, pose publisher: a reliable reader (the
+#: recorder on a busy machine) may lag 100 messages (2.2 s at 45 Hz, 0.2 s of 512 Hz
+#: joint_states) before the writer's history lets one go
+RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
                       reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.VOLATILE)
 #: pose subscription: best effort matches reliable and best-effort publishers alike
