@@ -14,7 +14,8 @@ Parts (``--parts``, all by default):
 
 latency   pose-to-command latency, ``--samples`` poses (600) after 1 s of warm-up, for
           benchmarks/echo_node.py (a bare rclpy node: pose in, Float64MultiArray out:
-          the floor) and the controller with trigger 'pose' and trigger 'timer', each
+          the floor) and the controller with trigger 'pose' (the two take turns, three
+          rounds of a third of the poses each, pooled) and trigger 'timer', each
           with 1 and ``--obstacles`` (10,000: plant.random_scenes.obstacle_field, a dense
           A1/A3 field round the path) obstacles, latched. The poses are sent every
           (1 + 1/samples)/45 s, so that their phase against a 45 Hz timer sweeps one
@@ -143,6 +144,10 @@ LATENCY_P99_GOAL_MS = 5.0        # trigger 'pose'
 JITTER_P99_GOAL_MS = 1.0
 CPU_GOAL = 0.10                  # of one core, controller with 1 obstacle
 RATE_TOLERANCE_HZ = 0.5         # issue 12: 45 +- 0.5 Hz of commands from fresh poses
+#: the echo node and the controller take turns this many times (benchmarks.latency_part)
+LATENCY_ROUNDS = 3
+#: the key under which probe_run hands its raw latencies to latency_part
+RAW_LATENCIES = '_latencies_s'
 #: which controller runs: 'package' (python -m vfo_avoid_ros.nodes.controller) or
 #: 'tuned' (benchmarks/tuned_controller.py: the package's node, GC frozen, 0.5 ms switch)
 CONTROLLER = {'variant': 'package'}
@@ -477,6 +482,24 @@ def latency_stats(sent: Sequence[Tuple[float, float, float]],
     out: Dict[str, Any] = {'poses': len(sent), 'answered': len(latencies),
                            'answered_fresh': answered_fresh}
     out.update(_percentiles(latencies, 'latency'))
+    out[RAW_LATENCIES] = latencies   # pooled over rounds by latency_part, then dropped
+    return out
+
+
+def pooled(runs: Sequence[Dict[str, Any]]) -> Dict[str, Any]:
+    """Merge the rounds of one target: latency percentiles over all their poses.
+
+    The other fields (stream, CPU, set-up) are the last round's; ``round_p50_ms`` lists
+    each round's median, so that the spread between rounds shows.
+    """
+    out = dict(runs[-1])
+    latencies = [v for run in runs for v in run[RAW_LATENCIES]]
+    out.update({'rounds': len(runs), 'poses': sum(r['poses'] for r in runs),
+                'answered': sum(r['answered'] for r in runs),
+                'answered_fresh': sum(r['answered_fresh'] for r in runs),
+                'round_p50_ms': [r['latency_p50_ms'] for r in runs]})
+    out.update(_percentiles(latencies, 'latency'))
+    out.pop(RAW_LATENCIES)
     return out
 
 
@@ -652,14 +675,31 @@ def probe_run(target: str, count: int, period: float, poses: int,
         return out
 
 
-def latency_part(samples: int, big: int) -> Dict[str, Any]:
-    """Pose-to-command latency of the echo node and both triggers, 1 and ``big`` obstacles."""
-    period = PERIOD * (1.0 + 1.0 / samples)   # the phase against a 45 Hz timer sweeps once
+def latency_part(samples: int, big: int, rounds: int = LATENCY_ROUNDS) -> Dict[str, Any]:
+    """Pose-to-command latency of the echo node and both triggers, 1 and ``big`` obstacles.
+
+    The echo node and the controller (trigger 'pose') take turns, ``rounds`` times
+    ``samples / rounds`` poses each, and each one's latencies are pooled: the floor and
+    the controller are measured over the same stretch of the machine's life (on an idle
+    machine the echo's own p50 moves by half a millisecond from one minute to the next).
+    The 'timer' trigger, whose latency is the wait for its tick, runs once.
+    """
+    per_round = max(1, samples // rounds)
+    period = PERIOD * (1.0 + 1.0 / per_round)   # the phase against a timer sweeps once
     out: Dict[str, Any] = {}
     for count in (1, big):
-        for target in ('echo', 'pose', 'timer'):
-            print(f'... latency: {target}, {count} obstacles', file=sys.stderr, flush=True)
-            out[f'{target}_{count}_obstacles'] = probe_run(target, count, period, samples)
+        turns: Dict[str, List[Dict[str, Any]]] = {'echo': [], 'pose': []}
+        for k in range(rounds):
+            for target in turns:
+                print(f'... latency: {target}, {count} obstacles, round {k + 1}/{rounds}',
+                      file=sys.stderr, flush=True)
+                turns[target].append(probe_run(target, count, period, per_round))
+        for target, runs in turns.items():
+            out[f'{target}_{count}_obstacles'] = pooled(runs)
+        print(f'... latency: timer, {count} obstacles', file=sys.stderr, flush=True)
+        timer = probe_run('timer', count, PERIOD * (1.0 + 1.0 / samples), samples)
+        timer.pop(RAW_LATENCIES)
+        out[f'timer_{count}_obstacles'] = timer
     return out
 
 
@@ -668,9 +708,10 @@ def load_part(seconds: float, big: int, republish_hz: float) -> Dict[str, Any]:
     out: Dict[str, Any] = {}
     for target in ('pose', 'timer'):
         print(f'... load: trigger {target}', file=sys.stderr, flush=True)
-        out[f'{target}_{big}_obstacles'] = probe_run(target, big, PERIOD,
-                                                     int(round(seconds * RATE)),
-                                                     republish_hz=republish_hz)
+        run = probe_run(target, big, PERIOD, int(round(seconds * RATE)),
+                        republish_hz=republish_hz)
+        run.pop(RAW_LATENCIES)
+        out[f'{target}_{big}_obstacles'] = run
     return out
 
 
