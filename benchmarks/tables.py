@@ -182,6 +182,19 @@ def ros_latency() -> str:
     return table(['measure', 'measured', 'goal', ''], rows) + '\n\n' + source('ros')
 
 
+def before_after_ros() -> str:
+    """Return the ROS goals as measured before (benchmarks/before/ros.json) and now."""
+    old, new = load('before/ros'), load('ros')
+    if old is None or new is None:
+        return missing('ros', 'python benchmarks/ros.py')
+    before = {g['name']: g for g in old.get('goals', [])}
+    rows = [[g.get('what', g['name']), before.get(g['name'], {}).get('measured'),
+             g.get('measured'), g.get('goal'), 'met' if g.get('met') else 'not met']
+            for g in new.get('goals', [])]
+    return (table(['measure (now)', 'before', 'now', 'goal', 'now'], rows) + '\n\n'
+            + source('before/ros', 'ros'))
+
+
 def _times(value: Any, ref: Any) -> str:
     """Format ``value`` with its ratio to ``ref`` ('2.09 (1.01x)')."""
     if value is None or not ref:
@@ -346,6 +359,7 @@ TABLES: Dict[str, Callable[[], str]] = {
     'fault_sweep': fault_sweep,
     'robustness': robustness,
     'ros_latency': ros_latency,
+    'before_after_ros': before_after_ros,
     'experiments_ros': lambda: experiments('ros'),
     'experiments_offline': lambda: experiments('offline'),
     'before_after_experiments': before_after,
