@@ -433,9 +433,19 @@ class Launched:
         assert self.proc.poll() is None, f'ros2 launch exited early:\n{self.output}'
 
     def interrupt(self):
-        """Ctrl-C: SIGINT to ros2 launch only (it forwards it); return its exit code."""
+        """Ctrl-C: SIGINT to ros2 launch only (it forwards it); return its exit code.
+
+        A launch still running DEADLINE later fails with its output and what is left of
+        its process group, so that a hang says where it is.
+        """
         self.proc.send_signal(signal.SIGINT)
-        code = self.proc.wait(timeout=DEADLINE)
+        try:
+            code = self.proc.wait(timeout=DEADLINE)
+        except subprocess.TimeoutExpired:
+            tree = subprocess.run(['ps', '-o', 'pid,ppid,stat,etime,args', '-g',
+                                   str(self.proc.pid)], capture_output=True, text=True).stdout
+            raise AssertionError(f'ros2 launch still running {DEADLINE:g} s after SIGINT; '
+                                 f'processes:\n{tree}\noutput:\n{self.output}') from None
         self._reader.join(timeout=DEADLINE)
         return code
 
