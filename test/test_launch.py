@@ -18,6 +18,7 @@ import re
 import shutil
 import signal
 import subprocess
+import sys
 import tempfile
 import threading
 import time
@@ -404,6 +405,14 @@ def install(tmp_path_factory):
     return build(tmp_path_factory.mktemp('launch_ws'))
 
 
+#: exec argv[1:] with SIGINT at its default disposition. A test run started in the
+#: background of a non-interactive shell (a CI runner, nohup) has SIGINT ignored, which
+#: every child inherits through exec, and `ros2 launch` then never sees its Ctrl-C (seen:
+#: still running 60 s after SIGINT). rclpy's nodes install their own handlers.
+SIGINT_DEFAULT_EXEC = ('import os, signal, sys; signal.signal(signal.SIGINT, signal.SIG_DFL); '
+                       'os.execv(sys.argv[1], sys.argv[1:])')
+
+
 class Launched:
     """`ros2 launch` in its own process group, its output read as it comes."""
 
@@ -412,9 +421,9 @@ class Launched:
         env = sourced_env(install, ROS_DOMAIN_ID=str(self.domain),
                           ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', PYTHONUNBUFFERED='1')
         self.proc = subprocess.Popen(
-            [str(BIN / 'ros2'), 'launch', 'vfo_avoid_ros', *arguments], cwd=cwd, env=env,
-            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-            start_new_session=True)
+            [sys.executable, '-c', SIGINT_DEFAULT_EXEC, str(BIN / 'ros2'), 'launch',
+             'vfo_avoid_ros', *arguments], cwd=cwd, env=env, stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT, text=True, start_new_session=True)
         self.lines = []
         self.last_output = time.monotonic()
         self._reader = threading.Thread(target=self._read, daemon=True)
