@@ -1,11 +1,12 @@
 """A bare rclpy echo node: the floor of pose-to-command latency for benchmarks/ros.py.
 
 Pose in, Float64MultiArray out, nothing else: each geometry_msgs/PoseStamped on ``pose``
-(best effort, depth 10, as the controller subscribes) is answered at once by a
-std_msgs/Float64MultiArray [x, y] on ``wheel_velocities`` (reliable, depth 100, as the
-controller publishes), so that the probe can tell which pose an answer belongs to. It
-spins as the package's nodes do (one SingleThreadedExecutor, spin_once with a 0.1 s
-timeout) and stops on SIGINT or SIGTERM. No package code is imported: this is rclpy alone.
+is answered at once by a std_msgs/Float64MultiArray [x, y] on ``wheel_velocities``, so
+that the probe can tell which pose an answer belongs to. It subscribes and publishes with
+the controller's own QoS profiles (nodes.qos.SENSOR and RELIABLE, imported so that the
+two cannot drift apart), spins as the package's nodes do (one SingleThreadedExecutor,
+spin_once with a 0.1 s timeout) and stops on SIGINT or SIGTERM. Nothing else of the
+package is used: the path from pose to answer is rclpy alone.
 
 Run: python benchmarks/echo_node.py [--ros-args -r __ns:=/ns]
 """
@@ -18,16 +19,9 @@ from typing import Any, List, Optional
 from geometry_msgs.msg import PoseStamped
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import Float64MultiArray
-
-SENSOR = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
-                    reliability=ReliabilityPolicy.BEST_EFFORT,
-                    durability=DurabilityPolicy.VOLATILE)
-RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
-                      reliability=ReliabilityPolicy.RELIABLE,
-                      durability=DurabilityPolicy.VOLATILE)
+from vfo_avoid_ros.nodes.qos import RELIABLE, SENSOR
 
 
 def main(args: Optional[List[str]] = None) -> int:
