@@ -133,6 +133,16 @@ def test_schedule_modes():
         assert after.sample.x == pytest.approx(expect_after)
 
 
+def test_reached_time_is_where_the_schedule_is_on_the_reference_in_absolute_time():
+    sched = ReferenceSchedule(Ramp(0.1), 100.0, 'resume')
+    assert sched.reached_time == 100.0                    # before the first call: its start
+    sched(101.0, False)
+    assert sched.reached_time == pytest.approx(101.0)
+    sched(102.0, True)                                     # held from 102 s on: paused
+    sched(103.5, True)
+    assert sched.reached_time == pytest.approx(102.0)     # the 1.5 s of pause not counted
+
+
 def test_inside_delta_and_nan_pose_give_exact_zeros():
     c = VfoController(ControllerParams())
     c.set_reference(Ramp())

@@ -53,6 +53,16 @@ class ReferenceSchedule:
         """Return the clock time of the last call (None before the first)."""
         return self._last_t
 
+    @property
+    def reached_time(self) -> float:
+        """Return the absolute reference time the schedule has reached at its last call.
+
+        start_time + tau of the last call (start_time before the first): where a Path that
+        continues this mission must still hold samples.
+        """
+        clock = self.start_time if self._last_t is None else self._last_t
+        return self.start_time + self.reference_time(clock)
+
     def nominal(self, t: float) -> ReferenceSample:
         """Return p_d at clock time t as the user gave it: no freezing, no pause."""
         return self.reference.sample(t - self.start_time)

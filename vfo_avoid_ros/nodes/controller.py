@@ -253,14 +253,10 @@ class ControllerNode(Node):
 
     def _situation(self) -> Situation:
         schedule = self.controller.schedule
-        schedule_now = None
-        if schedule is not None:
-            last = schedule.last_time
-            clock = schedule.start_time if last is None else last
-            schedule_now = schedule.start_time + schedule.reference_time(clock)
         pose = self._pose
         return Situation(self.params.value, None if pose is None else pose[1:3],
-                         self._mission_running, schedule_now)
+                         self._mission_running,
+                         None if schedule is None else schedule.reached_time)
 
     def _in_force(self) -> InForce:
         return InForce(self.controller.obstacles, self.reference, self._reference_start,
