@@ -80,7 +80,7 @@ class AdvanceOutOfD:
         dist, index = dist.reshape(len(points), k), index.reshape(len(points), k)
         found = index < len(obs)
         radius = np.where(found, obs.R[np.minimum(index, len(obs) - 1)], -np.inf)
-        return np.any(found & (dist < radius + self.margin - FILTER_SLACK), axis=1)
+        return np.any(found & in_d(dist, radius, self.margin - FILTER_SLACK), axis=1)
 
     def held_time(self, reference: Reference, tau: float) -> float:
         """Return the reference time to hold when freezing at tau (tau unless inside D)."""
