@@ -14,7 +14,7 @@ Event handlers: rclpy gives every publisher and subscription two by default (inc
 QoS, incompatible type), and its executor waits on and polls each of them at every wake.
 On the control path (the pose subscription, the command and state publishers) that
 is most of the executor's work between a pose and its command, so those endpoints are
-created with ``NO_EVENTS``: a QoS or type mismatch is still reported, by the other side's
+created with ``no_events()``: a QoS or type mismatch is still reported, by the other side's
 default handler. The latched inputs keep one incompatible-QoS handler each (a best-effort
 obstacle publisher would otherwise deliver nothing without a word).
 """
