@@ -75,7 +75,7 @@ def test_w_zero_outside_every_D(x, y):
     else:
         assert terms.in_gamma and terms.potential >= 0.0
         # w points towards the obstacle centre (V decreases outwards), E = e - w repels.
-        i = int(terms.active[0])
+        i = terms.active[0].index
         toward = np.array([obs.x[i] - x, obs.y[i] - y])
         assert np.dot(toward, [terms.wx, terms.wy]) >= 0.0
 
@@ -87,7 +87,7 @@ def test_vectorised_sum_equals_single_obstacle_terms():
     single = apf_terms(x, y, Obstacles.from_array(rows[:1]))
     combined = apf_terms(x, y, many)
     assert combined.wx == pytest.approx(single.wx) and combined.hxy == pytest.approx(single.hxy)
-    assert list(combined.active) == [0]
+    assert [c.index for c in combined.active] == [0]
 
 
 @pytest.mark.parametrize('row', [[0, 0, 0.0, 0.3], [0, 0, 0.3, 0.3], [0, 0, 0.2, 0.1],
@@ -109,3 +109,40 @@ def test_outer_rim_in_double_precision_gives_zero_terms():
     obs = Obstacles.from_array(np.array([[0.48, -0.3, 0.1, 0.3]]))
     terms = apf_terms(0.7799994000002, -0.2994000003999999, obs)
     assert (terms.wx, terms.wy) == (0.0, 0.0) and not terms.in_gamma and not terms.in_delta
+
+
+def brute_force_near(obs, x, y):
+    """Every obstacle tested, vectorised: the screening's answer before the short list."""
+    dx, dy = x - obs.x, y - obs.y
+    return np.flatnonzero(dx * dx + dy * dy < obs.R2).tolist()
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(1, 400),
+       st.lists(st.tuples(st.floats(-1.0, 1.0), st.floats(-1.0, 1.0),
+                          st.sampled_from([1e-4, 0.01, 0.05, 0.3, 3.0])),
+                min_size=1, max_size=60))
+def test_screening_short_list_finds_what_testing_every_obstacle_finds(seed, m, moves):
+    """Obstacles.near along a walk (steps inside and beyond the short list's reach)."""
+    rng = np.random.default_rng(seed)
+    r = rng.uniform(0.01, 0.3, m)
+    table = np.column_stack([rng.uniform(-2, 2, m), rng.uniform(-2, 2, m), r,
+                             r + rng.uniform(1e-3, 0.5, m)])
+    obs = Obstacles.from_array(table)
+    x, y = rng.uniform(-2, 2, 2)
+    for ux, uy, size in moves:
+        x, y = x + ux * size, y + uy * size
+        assert [c.index for c in obs.near(x, y)] == brute_force_near(obs, x, y)
+        # and on the rim of D of one obstacle, where rounding decides
+        i, angle = int(rng.integers(m)), rng.uniform(0, 2 * math.pi)
+        rim = math.nextafter(obs.R[i], 0.0)
+        rx, ry = obs.x[i] + rim * math.cos(angle), obs.y[i] + rim * math.sin(angle)
+        assert [c.index for c in obs.near(rx, ry)] == brute_force_near(obs, rx, ry)
+
+
+def test_screening_answers_stay_exact_for_huge_and_non_finite_values():
+    obs = Obstacles.from_array(np.array([[0.0, 0.0, 0.1, 1e200], [5.0, 5.0, 0.1, 0.3]]))
+    assert [c.index for c in obs.near(1e150, 0.0)] == [0]
+    assert [c.index for c in obs.near(5.1, 5.0)] == [0, 1]
+    assert obs.near(float('nan'), 0.0) == () and obs.near(float('inf'), 0.0) == ()
+    assert [c.index for c in obs.near(5.1, 5.0)] == [0, 1]

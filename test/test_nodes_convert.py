@@ -22,6 +22,7 @@ from vfo_avoid_ros.conversion.messages import (
     state_from_msg,
     state_msg,
     wheels_from_msg,
+    wheels_msg,
 )
 from vfo_avoid_ros.nodes.params import descriptor, flatten_parameters, from_ros_value
 from vfo_avoid_ros.plant.params import DriveParams
@@ -65,6 +66,20 @@ def test_data_offset_is_honoured():
     msg = Float64MultiArray(data=[9.0, 9.0, 0.0, 0.0, 0.1, 0.3])
     msg.layout.data_offset = 2
     np.testing.assert_array_equal(obstacles_from_msg(msg), [[0.0, 0.0, 0.1, 0.3]])
+
+
+def test_refilled_messages_equal_new_ones():
+    """The controller refills one message per output: each equals one built afresh."""
+    wheels, state = wheels_msg(0.0, 0.0), None
+    for k in range(3):
+        row = tuple(float(i + k) for i in range(len(STATE_FIELDS)))
+        refilled = wheels_msg(1.5 + k, -2.0, wheels)
+        assert refilled is wheels and refilled == wheels_msg(1.5 + k, -2.0)
+        assert wheels_from_msg(refilled) == (1.5 + k, -2.0)
+        state = state_msg(row, state)
+        assert state == state_msg(row) and state_from_msg(state) == row
+    with pytest.raises(ValueError):
+        state_msg(row[:-1], state)
 
 
 def test_state_round_trip_follows_the_labels():

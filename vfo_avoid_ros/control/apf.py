@@ -15,11 +15,36 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 import math
-from typing import NamedTuple, Optional
+from typing import NamedTuple, Optional, Tuple
 
 import numpy as np
 from scipy.spatial import cKDTree
 from vfo_avoid_ros.control.zones import in_d, in_delta
+
+#: Verlet skin of the screening [m]: one vectorised pass keeps the obstacles with
+#: l_i < R_i + SCREEN_SKIN at the point where it ran, and while p stays within half the
+#: skin of that point the others cannot hold p in their D
+SCREEN_SKIN = 0.2
+
+
+class Candidate(NamedTuple):
+    """An obstacle of the screening's short list, as floats."""
+
+    index: int
+    x: float
+    y: float
+    r: float
+    R: float
+    R2: float
+
+
+class _Screen(NamedTuple):
+    """The short list made at (x0, y0): valid while ||p - p0||^2 < reach2."""
+
+    x0: float
+    y0: float
+    reach2: float
+    candidates: Tuple[Candidate, ...]
 
 
 @dataclass(frozen=True)
@@ -33,6 +58,8 @@ class Obstacles:
     R2: np.ndarray = field(init=False, repr=False)  # R_i^2, for the screening pass
     #: k-d tree of the centres, built on first use (pickled with the obstacles)
     _tree: Optional[cKDTree] = field(default=None, init=False, repr=False, compare=False)
+    #: the screening's short list, remade when p leaves its reach
+    _screen: Optional[_Screen] = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         with np.errstate(over='ignore'):  # an absurd R squares to inf: still correct
@@ -66,6 +93,38 @@ class Obstacles:
         if self._tree is None:
             object.__setattr__(self, '_tree', cKDTree(np.column_stack([self.x, self.y])))
         return self._tree
+
+    def near(self, x: float, y: float) -> Tuple[Candidate, ...]:
+        """Return the obstacles whose D holds p = (x, y) (l_i^2 < R_i^2), ascending index.
+
+        The screening pass of eq. (10), at every control step: it must stay cheap with
+        10,000 obstacles, and also with one once the caches have gone cold between two
+        poses (each numpy call then costs ~10 us). So it tests a short list (a Verlet
+        list, remade by one vectorised pass whenever p has moved half of SCREEN_SKIN from
+        where it was made) as floats, with the same arithmetic as a test of every
+        obstacle: the same answer. The short list is replaced as a whole, never edited.
+        """
+        screen = self._screen
+        if screen is None or not ((x - screen.x0) * (x - screen.x0)
+                                  + (y - screen.y0) * (y - screen.y0) < screen.reach2):
+            screen = self._rescreen(x, y)
+        out = []
+        for c in screen.candidates:
+            dx, dy = x - c.x, y - c.y
+            if in_d(dx * dx + dy * dy, c.R2):
+                out.append(c)
+        return tuple(out)
+
+    def _rescreen(self, x: float, y: float) -> _Screen:
+        dx, dy = x - self.x, y - self.y
+        with np.errstate(over='ignore', invalid='ignore'):
+            reach = self.R + SCREEN_SKIN
+            keep = np.flatnonzero(dx * dx + dy * dy < reach * reach)
+        columns = (a[keep].tolist() for a in (self.x, self.y, self.r, self.R, self.R2))
+        screen = _Screen(float(x), float(y), (0.5 * SCREEN_SKIN) ** 2,
+                         tuple(map(Candidate, keep.tolist(), *columns)))
+        object.__setattr__(self, '_screen', screen)
+        return screen
 
     def distances(self, x: float, y: float) -> np.ndarray:
         """l_i = ||p - p_oi|| for every obstacle."""
@@ -112,43 +171,41 @@ class ApfTerms(NamedTuple):
     hyy: float
     in_gamma: bool
     in_delta: bool
-    active: np.ndarray  # indices of the obstacles whose Gamma_i holds p
+    active: Tuple[Candidate, ...]  # the obstacles whose Gamma_i holds p
     potential: float    # sum of V_i at p
 
 
-ZERO_TERMS = ApfTerms(0.0, 0.0, 0.0, 0.0, 0.0, False, False, np.zeros(0, dtype=np.intp), 0.0)
+ZERO_TERMS = ApfTerms(0.0, 0.0, 0.0, 0.0, 0.0, False, False, (), 0.0)
 
 
 def apf_terms(x: float, y: float, obstacles: Obstacles) -> ApfTerms:
     """Evaluate w = sum_i grad V_i (eq. 10) and its Jacobian at p = (x, y).
 
-    Vectorised over the M obstacles: one screening pass finds those with l_i < R_i, and
-    only those few (under A3 at most one) are evaluated, as floats. grad V_i = V_i'(l) n_i with
+    The screening (Obstacles.near) finds those with l_i < R_i, and only those few (under
+    A3 at most one) are evaluated, as floats. grad V_i = V_i'(l) n_i with
     n_i = (p - p_oi) / l_i, and Hess V_i = V_i'' n n^T + V_i' / l (I - n n^T).
     Inside Delta (l_i <= r_i) the APF is undefined: ``in_delta`` is set and w is NaN.
     """
     if len(obstacles) == 0:
         return ZERO_TERMS
-    dx = x - obstacles.x
-    dy = y - obstacles.y
-    l2 = dx * dx + dy * dy
-    near = np.flatnonzero(in_d(l2, obstacles.R2))  # l^2 < R^2
-    if near.size == 0:
+    x, y = float(x), float(y)
+    near = obstacles.near(x, y)  # l^2 < R^2
+    if not near:
         return ZERO_TERMS
     # Under A3 at most one zone holds p: evaluate the few near obstacles as floats.
     wx = wy = hxx = hxy = hyy = potential = 0.0
     active = []
-    for i in near.tolist():
-        ex, ey = float(dx[i]), float(dy[i])
+    for c in near:
+        _i, ox, oy, r, R, _R2 = c
+        ex, ey = x - ox, y - oy
         dist = math.sqrt(ex * ex + ey * ey)
-        r, R = float(obstacles.r[i]), float(obstacles.R[i])
         if not in_d(dist, R):  # l^2 < R^2, but sqrt rounded up to R: the outer rim, V = 0
             continue
         # in Delta, or on its rim to double precision
         if in_delta(dist, r) or (dist - r) / (dist - R) == 0.0:
             nan = float('nan')
             return ApfTerms(nan, nan, nan, nan, nan, False, True, near, float('inf'))
-        active.append(i)
+        active.append(c)
         V, dV, ddV = potential_derivatives(dist, r, R, math.exp, math.expm1)
         nx, ny = ex / dist, ey / dist
         tangential = dV / dist
@@ -161,5 +218,4 @@ def apf_terms(x: float, y: float, obstacles: Obstacles) -> ApfTerms:
         potential += V
     if not active:
         return ZERO_TERMS
-    return ApfTerms(wx, wy, hxx, hxy, hyy, True, False, np.array(active, dtype=np.intp),
-                    potential)
+    return ApfTerms(wx, wy, hxx, hxy, hyy, True, False, tuple(active), potential)

@@ -225,8 +225,8 @@ class VfoController:
         p = self.params
         active = None
         if apf.in_gamma:
-            i = int(apf.active[0])
-            active = (i, float(self.obstacles.x[i]), float(self.obstacles.y[i]))
+            first = apf.active[0]
+            active = (first.index, first.x, first.y)
         ox, oy = self.saddle.update(t, x, y, apf.in_gamma, law.h_norm, active, ref.x, ref.y)
         if ox or oy:
             ref = ref.shifted(ox, oy)

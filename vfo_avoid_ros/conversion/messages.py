@@ -77,33 +77,30 @@ def quaternion_from_yaw(yaw: float) -> Quaternion:
     return Quaternion(x=0.0, y=0.0, z=math.sin(0.5 * yaw), w=math.cos(0.5 * yaw))
 
 
-def _check_quaternion(q: Quaternion) -> Optional[str]:
-    values = (q.x, q.y, q.z, q.w)
-    if not all(math.isfinite(v) for v in values):
+# -- pose -------------------------------------------------------------------------------
+def _pose_problem(pose: Any) -> Optional[str]:
+    """Why a geometry_msgs/Pose cannot be used, or None (on every pose: kept lean)."""
+    p, q = pose.position, pose.orientation
+    isfinite = math.isfinite
+    if not (isfinite(p.x) and isfinite(p.y) and isfinite(p.z)):
+        return 'position contains NaN or inf'
+    x, y, z, w = q.x, q.y, q.z, q.w
+    if not (isfinite(x) and isfinite(y) and isfinite(z) and isfinite(w)):
         return 'orientation contains NaN or inf'
-    norm = math.sqrt(sum(v * v for v in values))
+    norm = math.sqrt(x * x + y * y + z * z + w * w)
     if abs(norm - 1.0) > QUATERNION_TOLERANCE:
         return f'orientation quaternion is not unit (norm {norm:.3g})'
     return None
 
 
-# -- pose -------------------------------------------------------------------------------
 def check_pose(msg: PoseStamped) -> Optional[str]:
     """Why a PoseStamped cannot be used, or None."""
-    p = msg.pose.position
-    if not (math.isfinite(p.x) and math.isfinite(p.y) and math.isfinite(p.z)):
-        return 'position contains NaN or inf'
-    return _check_quaternion(msg.pose.orientation)
+    return _pose_problem(msg.pose)
 
 
 def pose_from_msg(msg: PoseStamped) -> Tuple[float, float, float, float]:
     """(stamp [s], x, y, yaw) of a PoseStamped; InvalidMessageError if it is unusable."""
-    reason = check_pose(msg)
-    if reason:
-        raise InvalidMessageError(reason)
-    p = msg.pose.position
-    return (stamp_seconds(msg.header.stamp), float(p.x), float(p.y),
-            yaw_from_quaternion(msg.pose.orientation))
+    return _planar_pose(msg.pose, msg.header.stamp)
 
 
 def pose_msg(ns: int, x: float, y: float, theta: float, frame_id: str) -> PoseStamped:
@@ -232,10 +229,17 @@ def obstacles_msg(table: np.ndarray) -> Float64MultiArray:
 
 
 # -- wheel commands and controller state ------------------------------------------------
-def wheels_msg(omega_r: float, omega_l: float) -> Float64MultiArray:
-    """wheel_velocities: [omega_R, omega_L] in rad/s."""
-    msg = Float64MultiArray()
-    msg.layout.dim = [MultiArrayDimension(label='wheels', size=2, stride=2)]
+def wheels_msg(omega_r: float, omega_l: float,
+               into: Optional[Float64MultiArray] = None) -> Float64MultiArray:
+    """wheel_velocities: [omega_R, omega_L] in rad/s.
+
+    ``into``: a message this function built before, refilled instead of a new one built
+    (rclpy serializes a message as it publishes it, so one can carry every command).
+    """
+    msg = into
+    if msg is None:
+        msg = Float64MultiArray()
+        msg.layout.dim = [MultiArrayDimension(label='wheels', size=2, stride=2)]
     msg.data = [float(omega_r), float(omega_l)]
     return msg
 
@@ -251,14 +255,21 @@ def wheels_from_msg(msg: Float64MultiArray) -> Tuple[float, float]:
     return float(data[0]), float(data[1])
 
 
-def labelled_msg(fields: Sequence[str], row: Sequence[float]) -> Float64MultiArray:
-    """Return a labelled row: one value per field, the layout label lists the names."""
-    if len(row) != len(fields):
-        raise ValueError(f'row needs {len(fields)} values, got {len(row)}')
-    msg = Float64MultiArray()
+def labelled_msg(fields: Sequence[str], row: Sequence[float],
+                 into: Optional[Float64MultiArray] = None) -> Float64MultiArray:
+    """Return a labelled row: one value per field, the layout label lists the names.
+
+    ``into``: a message this function built before for the same fields, refilled (see
+    wheels_msg).
+    """
     n = len(fields)
-    msg.layout.dim = [MultiArrayDimension(label=LABEL_SEPARATOR.join(fields), size=n,
-                                          stride=n)]
+    if len(row) != n:
+        raise ValueError(f'row needs {n} values, got {len(row)}')
+    msg = into
+    if msg is None:
+        msg = Float64MultiArray()
+        msg.layout.dim = [MultiArrayDimension(label=LABEL_SEPARATOR.join(fields), size=n,
+                                              stride=n)]
     msg.data = [float(v) for v in row]
     return msg
 
@@ -280,9 +291,10 @@ def labelled_from_msg(msg: Float64MultiArray, fields: Sequence[str]) -> Tuple[fl
     return tuple(float(data[index[name]]) if name in index else math.nan for name in fields)
 
 
-def state_msg(row: Sequence[float]) -> Float64MultiArray:
-    """Return controller_state: one row of STATE_FIELDS, labelled."""
-    return labelled_msg(STATE_FIELDS, row)
+def state_msg(row: Sequence[float],
+              into: Optional[Float64MultiArray] = None) -> Float64MultiArray:
+    """Return controller_state: one row of STATE_FIELDS, labelled (``into``: see wheels_msg)."""
+    return labelled_msg(STATE_FIELDS, row, into)
 
 
 def state_labels(msg: Float64MultiArray) -> Tuple[str, ...]:
@@ -330,13 +342,12 @@ def odometry_msg(ns: int, x: float, y: float, theta: float, v: float, w: float,
 
 def _planar_pose(pose: Any, stamp: Time) -> Tuple[float, float, float, float]:
     """(stamp [s], x, y, yaw) of a geometry_msgs/Pose, checked."""
-    p = pose.position
-    if not (math.isfinite(p.x) and math.isfinite(p.y) and math.isfinite(p.z)):
-        raise InvalidMessageError('position contains NaN or inf')
-    reason = _check_quaternion(pose.orientation)
+    reason = _pose_problem(pose)
     if reason:
         raise InvalidMessageError(reason)
-    return stamp_seconds(stamp), float(p.x), float(p.y), yaw_from_quaternion(pose.orientation)
+    p, q = pose.position, pose.orientation
+    return (stamp_seconds(stamp), float(p.x), float(p.y),
+            angles.yaw_from_quaternion(q.w, q.x, q.y, q.z))
 
 
 def pose_from_odometry(msg: Odometry) -> Tuple[float, float, float, float]:

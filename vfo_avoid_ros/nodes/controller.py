@@ -139,7 +139,13 @@ class ControllerNode(Node):
         self._stop_reason: Optional[str] = 'not started'  # logs the first running step
         self._scene_issues: List[SceneIssue] = []
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._clock_now = self.get_clock().handle.get_now   # the node clock, read at once
+        self._pose_timeout = effective_pose_timeout(self.params.value)
+        # one message per output, refilled at each step (rclpy serializes at publish)
+        self._wheels_out = wheels_msg(0.0, 0.0)
+        self._state_out: Optional[Float64MultiArray] = None
         out = self.node_params.value.command_output
+        self._on_each_pose = self.trigger == 'pose'   # read-only
         self._wheels_pub = None
         self._twist_pub = None
         if out in ('wheels', 'both'):
@@ -203,6 +209,7 @@ class ControllerNode(Node):
     # -- parameters ---------------------------------------------------------------------
     def _on_params(self, old: ControllerParams, new: ControllerParams) -> None:
         self.controller.set_params(new)
+        self._pose_timeout = effective_pose_timeout(new)
         changed = [f'{k} {getattr(old, k)!r} -> {getattr(new, k)!r}'
                    for k in vars(new) if getattr(old, k) != getattr(new, k)]
         self.get_logger().info('parameters changed: ' + ', '.join(changed))
@@ -236,7 +243,7 @@ class ControllerNode(Node):
         Not one control period: poses from a 45 Hz camera come a little late about every
         other period, and a watchdog woken just before each of them would delay it.
         """
-        self._set_timer_period(effective_pose_timeout(self.params.value))
+        self._set_timer_period(self._pose_timeout)
         self._timer.reset()
 
     # -- slow inputs: prepared by the child process, applied between steps -------------
@@ -339,13 +346,13 @@ class ControllerNode(Node):
             self.refused['pose'] += 1
             self.get_logger().error(f'{self.pose_topic} refused: {err}',
                                     throttle_duration_sec=THROTTLE)
-            if self.trigger == 'pose':  # still answer, with zeros
+            if self._on_each_pose:  # still answer, with zeros
                 self._publish(self.controller.zero(stamp_seconds(msg.header.stamp),
                                                    (NAN, NAN, NAN), 'pose refused'), str(err))
             return
         self._pose, self._pose_wall, self._stale_since = pose, arrived, None
         self._pose_arrivals.append(arrived)
-        if self.trigger == 'pose':
+        if self._on_each_pose:
             self._arm_watchdog()
             self._control()
 
@@ -361,7 +368,7 @@ class ControllerNode(Node):
 
     # -- the control step ---------------------------------------------------------------
     def _now(self) -> float:
-        return self.get_clock().now().nanoseconds * 1e-9
+        return self._clock_now().nanoseconds * 1e-9
 
     def _watchdog(self) -> None:
         """Send zeros at control_rate while the pose is stale ('pose' trigger; steady clock).
@@ -373,7 +380,7 @@ class ControllerNode(Node):
         self._set_timer_period(1.0 / self.params.value.control_rate)
         if self._pose is None or self._pose_wall is None:
             return
-        timeout = effective_pose_timeout(self.params.value)
+        timeout = self._pose_timeout
         now_wall = time.monotonic()
         if now_wall - self._pose_wall > timeout and self._now() - self._pose[0] > timeout:
             if self._stale_since is None:
@@ -384,7 +391,7 @@ class ControllerNode(Node):
     def _control(self) -> None:
         """Run one control step with the latest pose (or send a zero command saying why)."""
         now = self._now()
-        timeout = effective_pose_timeout(self.params.value)
+        timeout = self._pose_timeout
         if self._pose is None:
             self._publish(self.controller.zero(now, (NAN, NAN, NAN), 'no pose yet'))
             return
@@ -418,8 +425,7 @@ class ControllerNode(Node):
             return self.controller.zero(now, (x, y, theta), f'control step failed: {err}')
 
     def _publish(self, out: ControlOutput, detail: str = '') -> None:
-        """Guard and publish the commands and controller_state of one step."""
-        self._report(out, detail)
+        """Guard and publish the commands, then controller_state and the log of one step."""
         p = self.params.value
         omega_r, omega_l = limit_command(out.omega_R, out.omega_L, p.omega_wheel_max)
         if (omega_r, omega_l) != (out.omega_R, out.omega_L):
@@ -429,14 +435,16 @@ class ControllerNode(Node):
                 f'{p.omega_wheel_max:g}: sent ({omega_r:g}, {omega_l:g})',
                 throttle_duration_sec=THROTTLE)
         if self._wheels_pub is not None:
-            self._wheels_pub.publish(wheels_msg(omega_r, omega_l))
+            self._wheels_pub.publish(wheels_msg(omega_r, omega_l, self._wheels_out))
         if self._twist_pub is not None:
             w, v = wheels_to_unicycle(omega_r, omega_l, p.wheel_radius, p.wheel_base)
-            self._twist_pub.publish(twist_msg(self.get_clock().now().nanoseconds, v, w,
+            self._twist_pub.publish(twist_msg(self._clock_now().nanoseconds, v, w,
                                               self.node_params.value.cmd_vel_frame_id))
-        self._state_pub.publish(state_msg(out.row))
+        self._state_out = state_msg(out.row, self._state_out)
+        self._state_pub.publish(self._state_out)
         self._last_out = out
         self.steps += 1
+        self._report(out, detail)
 
     def _report(self, out: ControlOutput, detail: str) -> None:
         """Log once when the robot is stopped (and why), and when it runs again."""
@@ -477,7 +485,7 @@ class ControllerNode(Node):
             'pose_rate_hz': len(poses) / period,
             'control_rate_hz': len(fresh) / period,
             'largest_gap_s': float(np.max(gaps)) if len(gaps) else math.nan,
-            'pose_timeout_s': effective_pose_timeout(self.params.value),
+            'pose_timeout_s': self._pose_timeout,
             'obstacles': len(self.controller.obstacles), 'reference_s': (
                 math.nan if self.reference is None else self.reference.duration),
             'refused': dict(self.refused), 'guard_interventions': self.guard_interventions,
