@@ -12,10 +12,10 @@ rates, gaps and jitters count fresh commands only.
 
 Parts (``--parts``, all by default):
 
-latency   pose-to-command latency, ``--samples`` poses (600) after 1 s of warm-up, for
+latency   pose-to-command latency, ``--samples`` poses (800) after 1 s of warm-up, for
           benchmarks/echo_node.py (a bare rclpy node: pose in, Float64MultiArray out:
-          the floor) and the controller with trigger 'pose' (the two take turns, three
-          rounds of a third of the poses each, pooled) and trigger 'timer', each
+          the floor) and the controller with trigger 'pose' (the two take turns, eight
+          rounds of an eighth of the poses each, pooled) and trigger 'timer', each
           with 1 and ``--obstacles`` (10,000: plant.random_scenes.obstacle_field, a dense
           A1/A3 field round the path) obstacles, latched. The poses are sent every
           (1 + 1/samples)/45 s, so that their phase against a 45 Hz timer sweeps one
@@ -54,7 +54,7 @@ of "never late", not an issue's number)), ``controller_variant``,
 ``part_wall_s`` and ``provenance``.
 
 Run: python benchmarks/ros.py [--parts latency,load,...] [--seconds 10]
-     [--jitter-seconds 60] [--samples 600] [--obstacles 10000] [--republish-hz 10]
+     [--jitter-seconds 60] [--samples 800] [--obstacles 10000] [--republish-hz 10]
      [--fuzz-inputs 10000] [--vary-obstacles] [--tuned-controller]
      [--out benchmarks/ros.json]; benchmarks/run.py runs it with the other benchmarks.
 """
@@ -144,8 +144,10 @@ LATENCY_P99_GOAL_MS = 5.0        # trigger 'pose'
 JITTER_P99_GOAL_MS = 1.0
 CPU_GOAL = 0.10                  # of one core, controller with 1 obstacle
 RATE_TOLERANCE_HZ = 0.5         # issue 12: 45 +- 0.5 Hz of commands from fresh poses
-#: the echo node and the controller take turns this many times (benchmarks.latency_part)
-LATENCY_ROUNDS = 3
+#: the echo node and the controller take turns this many times (benchmarks.latency_part):
+#: a run's median moves by +-0.2 ms with where the scheduler puts its processes, so the
+#: pooled medians need many runs of each
+LATENCY_ROUNDS = 8
 #: the key under which probe_run hands its raw latencies to latency_part
 RAW_LATENCIES = '_latencies_s'
 #: which controller runs: 'package' (python -m vfo_avoid_ros.nodes.controller) or
@@ -1022,7 +1024,7 @@ def main(argv: Optional[List[str]] = None) -> None:
                         help='measuring window of the load and cpu parts [s]')
     parser.add_argument('--jitter-seconds', type=float, default=60.0,
                         help='measuring window of the jitter part [s]')
-    parser.add_argument('--samples', type=int, default=600,
+    parser.add_argument('--samples', type=int, default=800,
                         help='poses per latency measurement')
     parser.add_argument('--obstacles', type=int, default=10_000,
                         help='the large obstacle count')
