@@ -14,8 +14,8 @@ Parts (``--parts``, all by default):
 
 latency   pose-to-command latency, ``--samples`` poses (800) after 1 s of warm-up, for
           benchmarks/echo_node.py (a bare rclpy node: pose in, Float64MultiArray out:
-          the floor) and the controller with trigger 'pose' (the two take turns, eight
-          rounds of an eighth of the poses each, pooled) and trigger 'timer', each
+          the floor) and the controller with trigger 'pose' (the two take turns, 16
+          rounds of a sixteenth of the poses each, pooled) and trigger 'timer', each
           with 1 and ``--obstacles`` (10,000: plant.random_scenes.obstacle_field, a dense
           A1/A3 field round the path) obstacles, latched. The poses are sent every
           (1 + 1/samples)/45 s, so that their phase against a 45 Hz timer sweeps one
@@ -147,7 +147,7 @@ RATE_TOLERANCE_HZ = 0.5         # issue 12: 45 +- 0.5 Hz of commands from fresh 
 #: the echo node and the controller take turns this many times (benchmarks.latency_part):
 #: a run's median moves by +-0.2 ms with where the scheduler puts its processes, so the
 #: pooled medians need many runs of each
-LATENCY_ROUNDS = 8
+LATENCY_ROUNDS = 16
 #: the key under which probe_run hands its raw latencies to latency_part
 RAW_LATENCIES = '_latencies_s'
 #: which controller runs: 'package' (python -m vfo_avoid_ros.nodes.controller) or

@@ -78,13 +78,18 @@ def quaternion_from_yaw(yaw: float) -> Quaternion:
 
 
 # -- pose -------------------------------------------------------------------------------
-def _pose_problem(pose: Any) -> Optional[str]:
-    """Why a geometry_msgs/Pose cannot be used, or None (on every pose: kept lean)."""
+def _pose_values(pose: Any) -> Tuple[float, float, float, float, float, float, float]:
+    """(x, y, z, qx, qy, qz, qw) of a geometry_msgs/Pose: each field read once."""
     p, q = pose.position, pose.orientation
+    return p.x, p.y, p.z, q.x, q.y, q.z, q.w
+
+
+def _pose_problem(px: float, py: float, pz: float, x: float, y: float, z: float,
+                  w: float) -> Optional[str]:
+    """Why a pose (position, quaternion) cannot be used, or None (on every pose: lean)."""
     isfinite = math.isfinite
-    if not (isfinite(p.x) and isfinite(p.y) and isfinite(p.z)):
+    if not (isfinite(px) and isfinite(py) and isfinite(pz)):
         return 'position contains NaN or inf'
-    x, y, z, w = q.x, q.y, q.z, q.w
     if not (isfinite(x) and isfinite(y) and isfinite(z) and isfinite(w)):
         return 'orientation contains NaN or inf'
     norm = math.sqrt(x * x + y * y + z * z + w * w)
@@ -95,7 +100,7 @@ def _pose_problem(pose: Any) -> Optional[str]:
 
 def check_pose(msg: PoseStamped) -> Optional[str]:
     """Why a PoseStamped cannot be used, or None."""
-    return _pose_problem(msg.pose)
+    return _pose_problem(*_pose_values(msg.pose))
 
 
 def pose_from_msg(msg: PoseStamped) -> Tuple[float, float, float, float]:
@@ -342,12 +347,13 @@ def odometry_msg(ns: int, x: float, y: float, theta: float, v: float, w: float,
 
 def _planar_pose(pose: Any, stamp: Time) -> Tuple[float, float, float, float]:
     """(stamp [s], x, y, yaw) of a geometry_msgs/Pose, checked."""
-    reason = _pose_problem(pose)
+    values = _pose_values(pose)
+    reason = _pose_problem(*values)
     if reason:
         raise InvalidMessageError(reason)
-    p, q = pose.position, pose.orientation
-    return (stamp_seconds(stamp), float(p.x), float(p.y),
-            angles.yaw_from_quaternion(q.w, q.x, q.y, q.z))
+    x, y, _z, qx, qy, qz, qw = values
+    return (stamp_seconds(stamp), float(x), float(y),
+            angles.yaw_from_quaternion(qw, qx, qy, qz))
 
 
 def pose_from_odometry(msg: Odometry) -> Tuple[float, float, float, float]:

@@ -351,10 +351,10 @@ class ControllerNode(Node):
                                                    (NAN, NAN, NAN), 'pose refused'), str(err))
             return
         self._pose, self._pose_wall, self._stale_since = pose, arrived, None
-        self._pose_arrivals.append(arrived)
         if self._on_each_pose:
-            self._arm_watchdog()
             self._control()
+            self._arm_watchdog()   # after the command: nothing to wait for before it
+        self._pose_arrivals.append(arrived)
 
     def _frame_problem(self, frame_id: str) -> Optional[str]:
         """Say why a pose in ``frame_id`` cannot be used (None: it can)."""
@@ -410,10 +410,10 @@ class ControllerNode(Node):
                           'use_sim_time)')
         else:
             out = self._step(t, x, y, theta, now)
+            self._publish(out)
             if out.reason is None or out.reason.startswith('reference finished'):
                 self._fresh_steps.append(time.monotonic())
                 self._mission_running = True
-            self._publish(out)
 
     def _step(self, t: float, x: float, y: float, theta: float, now: float) -> ControlOutput:
         """Run the controller's step; should it ever raise, the robot stops, not the node."""
