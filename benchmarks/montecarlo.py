@@ -32,11 +32,15 @@ ROOT = Path(__file__).resolve().parents[1]
 CAMPAIGNS = ROOT / 'config' / 'campaigns'
 
 
-def _run(name: str, scenes: int, args: argparse.Namespace) -> Dict[str, Any]:
-    """Run config/campaigns/NAME.yaml afresh; return its summary."""
-    result = run_file(CAMPAIGNS / f'{name}.yaml', args.campaign_dir / name, scenes,
-                      args.workers, overwrite=True)
+def run_campaign(name: str, scenes: int, campaign_dir: Path, workers: int) -> Dict[str, Any]:
+    """Run config/campaigns/NAME.yaml afresh into campaign_dir/NAME; return its summary."""
+    result = run_file(CAMPAIGNS / f'{name}.yaml', campaign_dir / name, scenes, workers,
+                      overwrite=True)
     return result.summary
+
+
+def _run(name: str, scenes: int, args: argparse.Namespace) -> Dict[str, Any]:
+    return run_campaign(name, scenes, args.campaign_dir, args.workers)
 
 
 def campaign(scenes: int, args: argparse.Namespace) -> Dict[str, Any]:

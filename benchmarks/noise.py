@@ -34,15 +34,14 @@ import json
 from pathlib import Path
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
+from montecarlo import run_campaign  # a sibling script: benchmarks/ is on sys.path
 import numpy as np
-from vfo_avoid_ros.app.campaign_run import run_file
 from vfo_avoid_ros.conversion.params_file import load_experiment
 from vfo_avoid_ros.evaluation.provenance import stamp
 from vfo_avoid_ros.evaluation.seeds import runs_over_seeds, with_noise_options
 from vfo_avoid_ros.plant.experiment import Experiment
 
 ROOT = Path(__file__).resolve().parents[1]
-CAMPAIGNS = ROOT / 'config' / 'campaigns'
 KEYS = ('u1_sign_changes_per_s', 'wheel_total_variation', 'final_error_m',
         'final_error_held_m', 'min_clearance_m', 'collisions', 'converged',
         'gamma_entries', 'time_in_gamma_s', 'rms_error_outside_m')
@@ -117,10 +116,7 @@ def goal_table(seeds: Sequence[int], jobs: int) -> Dict[str, Any]:
 
 
 def _run(name: str, scenes: int, args: argparse.Namespace) -> Dict[str, Any]:
-    """Run config/campaigns/NAME.yaml afresh; return its summary."""
-    result = run_file(CAMPAIGNS / f'{name}.yaml', args.campaign_dir / name, scenes,
-                      args.jobs, overwrite=True)
-    return result.summary
+    return run_campaign(name, scenes, args.campaign_dir, args.jobs)
 
 
 def sweep(scenes: int, args: argparse.Namespace) -> Dict[str, Any]:

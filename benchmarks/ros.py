@@ -131,6 +131,10 @@ PERIOD = 1.0 / RATE
 SEC = 1_000_000_000
 #: wall-clock seconds of poses discarded between "ready" and the measuring window
 WARM_UP = 1.0
+#: warm-up of the graph runs [s]: discovery between their six processes goes on after the
+#: controller answers, and a reader matched late stalls its writer (the recorder matching
+#: the emulator's topics 2-3 s after start held the pose stream for 0.27 s)
+GRAPH_WARM_UP = 6.0
 #: how long a node process may take to answer (start-up, 10,000 obstacles prepared) [s]
 READY_TIMEOUT = 120.0
 #: experiment 1's recorded topics, each at the 45 Hz vision rate (recorder part)
@@ -591,9 +595,9 @@ def probe_run(target: str, count: int, period: float, poses: int,
 
     The probe publishes a latched Path and, unless ``republish_hz``, the obstacle table
     latched; with ``republish_hz`` load_node republishes it and listens to the markers.
-    Once the target answers (and the controller has the table in force), 1 s of warm-up
-    poses, then ``poses`` poses every ``period`` s: the latency of each and the stream of
-    commands during them.
+    Once the target answers (and the controller has the table in force), a warm-up of
+    poses (1 s; GRAPH_WARM_UP with load_node, a third process to discover), then ``poses``
+    poses every ``period`` s: the latency of each and the stream of commands during them.
     """
     domain, namespace = next_domain_id(), next_namespace(target)
     table = obstacle_load(count)
@@ -646,8 +650,9 @@ def probe_run(target: str, count: int, period: float, poses: int,
             probe.stream(PERIOD, ready, check, READY_TIMEOUT, f'{target} answering with '
                          f'{len(table)} obstacles in force')
         setup = time.perf_counter() - t_start
-        warm_end = time.perf_counter() + WARM_UP
-        probe.stream(PERIOD, lambda: time.perf_counter() >= warm_end, check, 2 * WARM_UP + 5,
+        warm_up = GRAPH_WARM_UP if republish_hz else WARM_UP
+        warm_end = time.perf_counter() + warm_up
+        probe.stream(PERIOD, lambda: time.perf_counter() >= warm_end, check, 2 * warm_up + 5,
                      'the warm-up')
         first = len(probe.sent)
         cpu0, wall0 = children[0].cpu(), time.perf_counter()
@@ -723,8 +728,8 @@ def graph_run(count: int, seconds: float, trigger: str = 'timer',
     """Scenario, controller, emulator (system clock) and recorder as processes.
 
     With ``republish_hz``, load_node republishes ``count`` obstacles and listens to the
-    markers. Once the controller sends fresh commands with the table in force: 1 s of
-    warm-up, then ``seconds`` of commands and of each process's CPU time.
+    markers. Once the controller sends fresh commands with the table in force:
+    GRAPH_WARM_UP s of warm-up, then ``seconds`` of commands and of each process's CPU time.
     """
     domain, namespace = next_domain_id(), next_namespace('graph')
     table = obstacle_load(count)
@@ -783,8 +788,9 @@ def graph_run(count: int, seconds: float, trigger: str = 'timer',
             _spin_until(executor, ready, READY_TIMEOUT,
                         f'fresh commands with {len(table)} obstacles in force', check)
         setup = time.perf_counter() - t_start
-        warm_end = time.perf_counter() + WARM_UP
-        _spin_until(executor, lambda: time.perf_counter() >= warm_end, WARM_UP + 5, 'warm-up')
+        warm_end = time.perf_counter() + GRAPH_WARM_UP
+        _spin_until(executor, lambda: time.perf_counter() >= warm_end, GRAPH_WARM_UP + 5,
+                    'warm-up')
         cpu0 = {name: child.cpu() for name, child in children.items()}
         t0 = time.perf_counter()
         end = t0 + seconds
