@@ -737,8 +737,12 @@ def graph_run(count: int, seconds: float, trigger: str = 'timer',
     with tempfile.TemporaryDirectory() as tmp, contextlib.ExitStack() as stack:
         work = Path(tmp)
         bag = work / 'bag'
+        # one Path for the whole run: the deadlock-free freezing moves the schedule ahead
+        # of the clock in the dense field (24 s in 66 s), and a rolling window renewed on
+        # the clock would end under the robot (then at rest at its final point)
+        horizon = 2.0 * (GRAPH_WARM_UP + seconds) + 30.0
         params = namespaced_params(work / 'params.yaml', namespace, {
-            'scenario': {'use_sim_time': False},
+            'scenario': {'use_sim_time': False, 'path_horizon': horizon},
             'vfo_controller': {'use_sim_time': False, 'trigger': trigger},
             'mtv3_emulator': {'use_sim_time': False, 'clock_mode': 'system',
                               'publish_clock': False},
