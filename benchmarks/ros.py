@@ -25,10 +25,11 @@ load      the measured problem: the controller (each trigger), poses at 45 Hz fo
           ``--republish-hz`` (10) by benchmarks/load_node.py (another process), which also
           listens to obstacle_markers: rate of fresh commands, largest gap, jitter p99
           (|inter-arrival - 1/45|), fraction of non-zero commands, latency.
-jitter    ``--jitter-seconds`` (60) of the scenario, controller (trigger 'timer'), drive
-          emulator (system clock) and recorder processes, plus load_node (the obstacles at
-          10 Hz, a markers listener): control period jitter p99 (|period - 1/45|) at the
-          controller (source timestamps of its fresh commands) and at a listener, and the
+jitter    three times ``--jitter-seconds`` (60) of the scenario, controller (trigger
+          'timer'), drive emulator (system clock) and recorder processes, plus load_node
+          (the obstacles at 10 Hz, a markers listener): control period jitter p99
+          (|period - 1/45|) at the controller (source timestamps of its fresh commands,
+          pooled over the three runs; each run's own too) and at a listener, and the
           CPU share of every process (with its live descendants: the controller's input
           process is counted as the controller's).
 cpu       the same graph at experiment 1's rates (45 Hz control and vision, 512 Hz drive
@@ -154,6 +155,11 @@ RATE_TOLERANCE_HZ = 0.5         # issue 12: 45 +- 0.5 Hz of commands from fresh 
 LATENCY_ROUNDS = 16
 #: the key under which probe_run hands its raw latencies to latency_part
 RAW_LATENCIES = '_latencies_s'
+#: the jitter's graph run is repeated and its periods pooled: one 60 s run's p99 moves by
+#: several tenths of a millisecond between runs
+JITTER_ROUNDS = 3
+#: the key under which graph_run hands the fresh commands' source times to jitter_part
+RAW_SOURCES = '_sources_s'
 #: which controller runs: 'package' (python -m vfo_avoid_ros.nodes.controller) or
 #: 'tuned' (benchmarks/tuned_controller.py: the package's node, GC frozen, 0.5 ms switch)
 CONTROLLER = {'variant': 'package'}
@@ -432,8 +438,13 @@ def fresh(command: Command) -> bool:
     return command.row is None or command.row[STOPPED] == 0.0
 
 
+def deviations(times_s: np.ndarray, period: float) -> np.ndarray:
+    """|interval - period| between consecutive times [s]."""
+    return np.abs(np.diff(times_s) - period)
+
+
 def _jitter(times_s: np.ndarray, period: float, prefix: str) -> Dict[str, Optional[float]]:
-    dev = np.abs(np.diff(times_s) - period)
+    dev = deviations(times_s, period)
     if not dev.size:
         return {f'{prefix}_p99_ms': None, f'{prefix}_max_ms': None}
     return {f'{prefix}_p99_ms': _r(np.percentile(dev, 99) * 1e3),
@@ -724,8 +735,11 @@ def load_part(seconds: float, big: int, republish_hz: float) -> Dict[str, Any]:
 
 # -- (b) the whole graph as processes: jitter and CPU -------------------------------------
 def graph_run(count: int, seconds: float, trigger: str = 'timer',
-              republish_hz: float = 0.0) -> Dict[str, Any]:
+              republish_hz: float = 0.0, keep_sources: bool = False) -> Dict[str, Any]:
     """Scenario, controller, emulator (system clock) and recorder as processes.
+
+    ``keep_sources``: also return the DDS source times of the fresh commands in the window
+    (under RAW_SOURCES, for jitter_part to pool).
 
     With ``republish_hz``, load_node republishes ``count`` obstacles and listens to the
     markers. Once the controller sends fresh commands with the table in force:
@@ -810,6 +824,9 @@ def graph_run(count: int, seconds: float, trigger: str = 'timer',
                                'republish_hz': republish_hz, 'setup_s': _r(setup, 2)}
         out['stream'] = stream_stats(commands, t0, t1)
         out['stream'].update(unpaired)
+        if keep_sources:
+            out[RAW_SOURCES] = [c.source_ns * 1e-9 for c in commands
+                                if t0 <= c.arrival <= t1 and fresh(c)]
         out['cpu_share'] = {name: (_r((cpu1[name] - cpu0[name]) / (t1 - t0), 4)
                                    if cpu0[name] is not None and cpu1[name] is not None
                                    else None) for name in children}
@@ -821,9 +838,22 @@ def graph_run(count: int, seconds: float, trigger: str = 'timer',
         return out
 
 
-def jitter_part(seconds: float, big: int, republish_hz: float) -> Dict[str, Any]:
-    """Control period jitter with the whole graph and the obstacles republished."""
-    return {f'timer_{big}_obstacles': graph_run(big, seconds, 'timer', republish_hz)}
+def jitter_part(seconds: float, big: int, republish_hz: float,
+                rounds: int = JITTER_ROUNDS) -> Dict[str, Any]:
+    """Control period jitter with the whole graph and the obstacles republished.
+
+    The graph runs ``rounds`` times; the p99 is taken over the periods of all of them
+    (``round_p99_ms``: each run's own). The other fields are the last run's.
+    """
+    runs = [graph_run(big, seconds, 'timer', republish_hz, keep_sources=True)
+            for _ in range(rounds)]
+    pooled = np.concatenate([deviations(np.array(r.pop(RAW_SOURCES)), PERIOD) for r in runs])
+    out = dict(runs[-1])
+    out.update({'rounds': rounds,
+                'round_p99_ms': [r['stream']['jitter_at_controller_p99_ms'] for r in runs],
+                'pooled_jitter_at_controller_p99_ms': _r(np.percentile(pooled, 99) * 1e3),
+                'pooled_periods': int(pooled.size)})
+    return {f'timer_{big}_obstacles': out}
 
 
 def cpu_part(seconds: float) -> Dict[str, Any]:
@@ -963,12 +993,15 @@ def goals_of(results: Mapping[str, Any], big: int) -> List[Dict[str, Any]]:
                 LATENCY_P99_GOAL_MS, ' ms', f'pose-to-command p99 [ms], controller (trigger '
                 f'pose), {count:,} obstacle(s)'))
     for key, run in results.get('jitter', {}).items():
+        rounds = run.get('rounds', 1)
         out.append(goal(
-            f'jitter_p99_{key}', run['stream']['jitter_at_controller_p99_ms'], '<=',
+            f'jitter_p99_{key}', run.get('pooled_jitter_at_controller_p99_ms',
+                                         run['stream']['jitter_at_controller_p99_ms']), '<=',
             JITTER_P99_GOAL_MS, ' ms', f'control period jitter p99, abs(period - 1/{RATE:g} s), '
-            f'[ms] at the controller (trigger {run["trigger"]}), {run["stream"]["window_s"]:g} '
-            f's with emulator, scenario, recorder, {run["obstacles"]:,} obstacles republished '
-            f'at {run["republish_hz"]:g} Hz and a markers listener'))
+            f'[ms] at the controller (trigger {run["trigger"]}), '
+            f'{rounds} x {run["stream"]["window_s"]:g} s with emulator, scenario, recorder, '
+            f'{run["obstacles"]:,} obstacles republished at {run["republish_hz"]:g} Hz and a '
+            'markers listener'))
     for key, run in results.get('cpu', {}).items():
         out.append(goal(
             f'cpu_controller_{key}', run['cpu_share'].get('controller'), '<', CPU_GOAL,
