@@ -14,9 +14,13 @@ them side by side with the node as it is:
   0.5 ms instead of 5 ms, so the control thread waits less at each hand-over while the
   worker prepares an input in Python.
 
-Environment (for A/B runs): VFO_TUNED_FREEZE=0 skips the freeze, VFO_TUNED_SWITCH=<s>
-sets another switch interval (0.005 is Python's default), VFO_TUNED_GC_REPORT=<file>
-writes the collector's pauses (count, total, p99 and max per generation) there at exit.
+Both were measured better and adopted by the package since (nodes.runtime.run_node
+freezes the heap once a node is built; the controller's main sets the switch interval),
+so the node run here is the package's one. What this script still adds, for experiments:
+VFO_TUNED_SWITCH=<s> sets another switch interval (0.005 is Python's default), and
+VFO_TUNED_GC_REPORT=<file> writes the collector's pauses (count, total, p99 and max per
+generation, wall and CPU) there at exit. VFO_TUNED_FREEZE=0 only skips this script's own
+freeze: run_node's stays.
 
 Run: python benchmarks/tuned_controller.py --ros-args [--params-file F] [-p ...]
 """
