@@ -98,9 +98,14 @@ def _pose_problem(px: float, py: float, pz: float, x: float, y: float, z: float,
     return None
 
 
-def check_pose(msg: PoseStamped) -> Optional[str]:
-    """Why a PoseStamped cannot be used, or None."""
-    return _pose_problem(*_pose_values(msg.pose))
+def _planar(pose: Any) -> Tuple[float, float, float]:
+    """(x, y, yaw) of a geometry_msgs/Pose, checked; InvalidMessageError if unusable."""
+    values = _pose_values(pose)
+    reason = _pose_problem(*values)
+    if reason:
+        raise InvalidMessageError(reason)
+    x, y, _z, qx, qy, qz, qw = values
+    return float(x), float(y), angles.yaw_from_quaternion(qw, qx, qy, qz)
 
 
 def pose_from_msg(msg: PoseStamped) -> Tuple[float, float, float, float]:
@@ -150,12 +155,11 @@ def path_from_msg(msg: Path) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.nda
     stamps = np.empty(n, dtype=np.int64)
     table = np.empty((n, 3))
     for k, ps in enumerate(msg.poses):
-        reason = check_pose(ps)
-        if reason:
-            raise InvalidMessageError(f'path pose {k}: {reason}')
-        p = ps.pose.position
+        try:
+            table[k] = _planar(ps.pose)
+        except InvalidMessageError as err:
+            raise InvalidMessageError(f'path pose {k}: {err}') from None
         stamps[k] = stamp_ns(ps.header.stamp)
-        table[k] = (p.x, p.y, yaw_from_quaternion(ps.pose.orientation))
     steps = np.diff(stamps)
     if np.any(steps <= 0):
         k = int(np.argmax(steps <= 0)) + 1
@@ -347,13 +351,7 @@ def odometry_msg(ns: int, x: float, y: float, theta: float, v: float, w: float,
 
 def _planar_pose(pose: Any, stamp: Time) -> Tuple[float, float, float, float]:
     """(stamp [s], x, y, yaw) of a geometry_msgs/Pose, checked."""
-    values = _pose_values(pose)
-    reason = _pose_problem(*values)
-    if reason:
-        raise InvalidMessageError(reason)
-    x, y, _z, qx, qy, qz, qw = values
-    return (stamp_seconds(stamp), float(x), float(y),
-            angles.yaw_from_quaternion(qw, qx, qy, qz))
+    return (stamp_seconds(stamp), *_planar(pose))
 
 
 def pose_from_odometry(msg: Odometry) -> Tuple[float, float, float, float]:

@@ -141,8 +141,9 @@ class ControllerNode(Node):
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._clock_now = self.get_clock().handle.get_now   # the node clock, read at once
         self._pose_timeout = effective_pose_timeout(self.params.value)
-        # one message per output, refilled at each step (rclpy serializes at publish)
-        self._wheels_out = wheels_msg(0.0, 0.0)
+        # one message per output, built at the first step and refilled at each next one
+        # (rclpy serializes a message as it publishes it)
+        self._wheels_out: Optional[Float64MultiArray] = None
         self._state_out: Optional[Float64MultiArray] = None
         out = self.node_params.value.command_output
         self._on_each_pose = self.trigger == 'pose'   # read-only
@@ -188,7 +189,7 @@ class ControllerNode(Node):
             f'trigger {self.trigger}, pose from {topic} ({self.node_params.value.pose_source}),'
             f' commands on {out}, control_rate {p.control_rate:g} Hz, k1 {p.k1:g}, '
             f'kp {p.kp:g}, omega_wheel_max {p.omega_wheel_max:g} rad/s, pose timeout '
-            f'{effective_pose_timeout(p):.3f} s')
+            f'{self._pose_timeout:.3f} s')
 
     # -- properties ---------------------------------------------------------------------
     @property
@@ -435,7 +436,8 @@ class ControllerNode(Node):
                 f'{p.omega_wheel_max:g}: sent ({omega_r:g}, {omega_l:g})',
                 throttle_duration_sec=THROTTLE)
         if self._wheels_pub is not None:
-            self._wheels_pub.publish(wheels_msg(omega_r, omega_l, self._wheels_out))
+            self._wheels_out = wheels_msg(omega_r, omega_l, self._wheels_out)
+            self._wheels_pub.publish(self._wheels_out)
         if self._twist_pub is not None:
             w, v = wheels_to_unicycle(omega_r, omega_l, p.wheel_radius, p.wheel_base)
             self._twist_pub.publish(twist_msg(self._clock_now().nanoseconds, v, w,
