@@ -158,6 +158,9 @@ RAW_LATENCIES = '_latencies_s'
 #: the jitter's graph run is repeated and its periods pooled: one 60 s run's p99 moves by
 #: several tenths of a millisecond between runs
 JITTER_ROUNDS = 3
+#: realtime_priority of the jitter's second configuration (ros2_control's default
+#: thread_priority): the control steps' thread under SCHED_FIFO
+REALTIME_PRIORITY = 50
 #: the key under which graph_run hands the fresh commands' source times to jitter_part
 RAW_SOURCES = '_sources_s'
 #: which controller runs: 'package' (python -m vfo_avoid_ros.nodes.controller) or
@@ -735,8 +738,11 @@ def load_part(seconds: float, big: int, republish_hz: float) -> Dict[str, Any]:
 
 # -- (b) the whole graph as processes: jitter and CPU -------------------------------------
 def graph_run(count: int, seconds: float, trigger: str = 'timer',
-              republish_hz: float = 0.0, keep_sources: bool = False) -> Dict[str, Any]:
+              republish_hz: float = 0.0, keep_sources: bool = False,
+              realtime_priority: int = 0) -> Dict[str, Any]:
     """Scenario, controller, emulator (system clock) and recorder as processes.
+
+    ``realtime_priority``: the controller's parameter of that name (0: normal scheduling).
 
     ``keep_sources``: also return the DDS source times of the fresh commands in the window
     (under RAW_SOURCES, for jitter_part to pool).
@@ -772,7 +778,8 @@ def graph_run(count: int, seconds: float, trigger: str = 'timer',
 
         start('scenario', node_argv('scenario', params, namespace))
         start('controller', node_argv('controller', params, namespace, '-p',
-                                      f'trigger:={trigger}'))
+                                      f'trigger:={trigger}', '-p',
+                                      f'realtime_priority:={realtime_priority}'))
         start('emulator', node_argv('drive_emulator', params, namespace))
         start('recorder', node_argv('recorder', params, namespace))
         load_out = work / 'load.json'
@@ -821,7 +828,11 @@ def graph_run(count: int, seconds: float, trigger: str = 'timer',
         stack.close()
         commands, unpaired = listen.commands()
         out: Dict[str, Any] = {'obstacles': len(table), 'trigger': trigger,
+                               'realtime_priority': realtime_priority,
                                'republish_hz': republish_hz, 'setup_s': _r(setup, 2)}
+        if realtime_priority:   # what the controller said it got
+            out['realtime_granted'] = 'under SCHED_FIFO' in children['controller'].log_tail(
+                10_000)
         out['stream'] = stream_stats(commands, t0, t1)
         out['stream'].update(unpaired)
         if keep_sources:
@@ -842,18 +853,28 @@ def jitter_part(seconds: float, big: int, republish_hz: float,
                 rounds: int = JITTER_ROUNDS) -> Dict[str, Any]:
     """Control period jitter with the whole graph and the obstacles republished.
 
-    The graph runs ``rounds`` times; the p99 is taken over the periods of all of them
+    Under normal scheduling and with realtime_priority REALTIME_PRIORITY, taking turns;
+    each graph runs ``rounds`` times and its p99 is taken over the periods of all of them
     (``round_p99_ms``: each run's own). The other fields are the last run's.
     """
-    runs = [graph_run(big, seconds, 'timer', republish_hz, keep_sources=True)
-            for _ in range(rounds)]
-    pooled = np.concatenate([deviations(np.array(r.pop(RAW_SOURCES)), PERIOD) for r in runs])
-    out = dict(runs[-1])
-    out.update({'rounds': rounds,
-                'round_p99_ms': [r['stream']['jitter_at_controller_p99_ms'] for r in runs],
-                'pooled_jitter_at_controller_p99_ms': _r(np.percentile(pooled, 99) * 1e3),
-                'pooled_periods': int(pooled.size)})
-    return {f'timer_{big}_obstacles': out}
+    runs: Dict[int, List[Dict[str, Any]]] = {0: [], REALTIME_PRIORITY: []}
+    for _ in range(rounds):
+        for priority, done in runs.items():
+            done.append(graph_run(big, seconds, 'timer', republish_hz, keep_sources=True,
+                                  realtime_priority=priority))
+    out: Dict[str, Any] = {}
+    for priority, done in runs.items():
+        pooled = np.concatenate([deviations(np.array(r.pop(RAW_SOURCES)), PERIOD)
+                                 for r in done])
+        run = dict(done[-1])
+        run.update({'rounds': rounds,
+                    'round_p99_ms': [r['stream']['jitter_at_controller_p99_ms'] for r in done],
+                    'pooled_jitter_at_controller_p99_ms': _r(np.percentile(pooled, 99) * 1e3),
+                    'pooled_periods': int(pooled.size)})
+        if priority:
+            run['realtime_granted'] = all(r['realtime_granted'] for r in done)
+        out[f'timer_{big}_obstacles' + (f'_realtime_{priority}' if priority else '')] = run
+    return out
 
 
 def cpu_part(seconds: float) -> Dict[str, Any]:
@@ -994,11 +1015,14 @@ def goals_of(results: Mapping[str, Any], big: int) -> List[Dict[str, Any]]:
                 f'pose), {count:,} obstacle(s)'))
     for key, run in results.get('jitter', {}).items():
         rounds = run.get('rounds', 1)
+        priority = run.get('realtime_priority', 0)
+        scheduling = (f'realtime_priority {priority}' if priority and run['realtime_granted']
+                      else 'realtime_priority refused' if priority else 'normal scheduling')
         out.append(goal(
             f'jitter_p99_{key}', run.get('pooled_jitter_at_controller_p99_ms',
                                          run['stream']['jitter_at_controller_p99_ms']), '<=',
             JITTER_P99_GOAL_MS, ' ms', f'control period jitter p99, abs(period - 1/{RATE:g} s), '
-            f'[ms] at the controller (trigger {run["trigger"]}), '
+            f'[ms] at the controller (trigger {run["trigger"]}, {scheduling}), '
             f'{rounds} x {run["stream"]["window_s"]:g} s with emulator, scenario, recorder, '
             f'{run["obstacles"]:,} obstacles republished at {run["republish_hz"]:g} Hz and a '
             'markers listener'))

@@ -6,7 +6,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
 import pytest
-from vfo_avoid_ros.control.apf import apf_terms, barrier, Obstacles, potential_derivatives
+from vfo_avoid_ros.control.apf import (
+    apf_terms,
+    barrier,
+    Obstacles,
+    potential_derivatives,
+    TREE_MIN,
+)
+from vfo_avoid_ros.control.zones import in_d
 
 
 def one(x=0.0, y=0.0, r=0.1, R=0.3):
@@ -118,21 +125,28 @@ def brute_force_near(obs, x, y):
 
 
 @settings(max_examples=60, deadline=None)
-@given(st.integers(0, 2**32 - 1), st.integers(1, 400),
+@given(st.integers(0, 2**32 - 1), st.one_of(st.integers(1, 40), st.integers(250, 700)),
        st.lists(st.tuples(st.floats(-1.0, 1.0), st.floats(-1.0, 1.0),
                           st.sampled_from([1e-4, 0.01, 0.05, 0.3, 3.0])),
                 min_size=1, max_size=60))
 def test_screening_short_list_finds_what_testing_every_obstacle_finds(seed, m, moves):
-    """Obstacles.near along a walk (steps inside and beyond the short list's reach)."""
+    """Obstacles.near along a walk (steps inside and beyond the short list's reach).
+
+    Lists of more than TREE_MIN obstacles make their short lists from the k-d tree's
+    ball; between the steps the list is refreshed now and then, as between two steps.
+    """
     rng = np.random.default_rng(seed)
     r = rng.uniform(0.01, 0.3, m)
     table = np.column_stack([rng.uniform(-2, 2, m), rng.uniform(-2, 2, m), r,
                              r + rng.uniform(1e-3, 0.5, m)])
     obs = Obstacles.from_array(table)
+    assert (obs.R_ball is not None) == (m >= TREE_MIN)
     x, y = rng.uniform(-2, 2, 2)
     for ux, uy, size in moves:
         x, y = x + ux * size, y + uy * size
         assert [c.index for c in obs.near(x, y)] == brute_force_near(obs, x, y)
+        if rng.random() < 0.5:
+            obs.refresh(x, y)
         # and on the rim of D of one obstacle, where rounding decides
         i, angle = int(rng.integers(m)), rng.uniform(0, 2 * math.pi)
         rim = math.nextafter(obs.R[i], 0.0)
@@ -146,3 +160,35 @@ def test_screening_answers_stay_exact_for_huge_and_non_finite_values():
     assert [c.index for c in obs.near(5.1, 5.0)] == [0, 1]
     assert obs.near(float('nan'), 0.0) == () and obs.near(float('inf'), 0.0) == ()
     assert [c.index for c in obs.near(5.1, 5.0)] == [0, 1]
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(TREE_MIN, 3 * TREE_MIN),
+       st.sampled_from([0.0, 0.05, 0.5]))
+def test_in_any_d_answers_as_testing_every_obstacle(seed, m, margin):
+    """The k-d tree's ball never leaves out an obstacle: points near and on the rims."""
+    rng = np.random.default_rng(seed)
+    r = rng.uniform(0.005, 0.05, m)
+    R = r + rng.uniform(1e-3, 0.05, m)
+    R[: m // 20] += rng.uniform(0.2, 1.0, m // 20)      # a few wide zones among small ones
+    table = np.column_stack([rng.uniform(-1, 1, m), rng.uniform(-1, 1, m), r, R])
+    obs = Obstacles.from_array(table)
+    points = list(rng.uniform(-1.5, 1.5, (30, 2)))
+    for i in rng.integers(m, size=30):                 # just inside and on the rims
+        angle, rim = rng.uniform(0, 2 * math.pi), obs.R[i] + margin
+        for d in (math.nextafter(rim, 0.0), rim, math.nextafter(rim, math.inf)):
+            points.append((obs.x[i] + d * math.cos(angle), obs.y[i] + d * math.sin(angle)))
+    for x, y in points:
+        every = bool(in_d(np.hypot(x - obs.x, y - obs.y), obs.R, margin).any())
+        assert obs.in_any_d(x, y, margin) == every
+
+
+def test_in_any_d_tests_every_obstacle_beyond_the_tree_range():
+    small = np.column_stack([np.linspace(0, 1, TREE_MIN), np.zeros(TREE_MIN),
+                             np.full(TREE_MIN, 0.01), np.full(TREE_MIN, 0.02)])
+    obs = Obstacles.from_array(small)
+    assert obs.around(0.5, 0.0, 0.0) is not None
+    assert obs.around(float('nan'), 0.0, 0.0) is None and not obs.in_any_d(math.nan, 0.0)
+    assert obs.around(1e7, 0.0, 0.0) is None and not obs.in_any_d(1e7, 0.0)
+    huge = Obstacles.from_array(np.vstack([small, [[0.0, 0.0, 1.0, 1e200]]]))
+    assert huge.R_ball is None and huge.in_any_d(1e150, 0.0)

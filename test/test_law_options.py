@@ -144,11 +144,14 @@ def test_advance_moves_a_held_point_to_the_first_one_outside_d_with_margin():
 
 
 def _brute_first_outside(piece: AdvanceOutOfD, reference, tau: float) -> float:
+    """Search one point at a time, each tested against every obstacle."""
     end = min(reference.duration, tau + piece.search_horizon)
+    obs = piece.obstacles
     k = 1
     while tau + k * piece.search_step <= end:
         candidate = tau + k * piece.search_step
-        if not piece.inside_d(reference.sample(candidate)):
+        p = reference.sample(candidate)
+        if not np.any(np.hypot(p.x - obs.x, p.y - obs.y) < obs.R + piece.margin):
             return candidate
         k += 1
     return tau

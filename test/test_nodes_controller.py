@@ -345,6 +345,30 @@ def test_k1_set_through_the_parameter_service(h):
     assert base.step(*pose_from_msg(msg)).row[FIELD_INDEX['u1']] != row[FIELD_INDEX['u1']]
 
 
+def test_realtime_priority_is_a_read_only_integer_in_0_to_99(h):
+    d = Rig(h).node.describe_parameter('realtime_priority')
+    assert d.type == ParameterType.PARAMETER_INTEGER and d.read_only
+    assert (d.integer_range[0].from_value, d.integer_range[0].to_value) == (0, 99)
+
+
+def test_a_refused_realtime_priority_is_reported_and_changes_nothing(h, monkeypatch):
+    from vfo_avoid_ros.nodes import runtime
+
+    calls = []
+
+    def refuse(*args):
+        calls.append(args)
+        raise PermissionError(1, 'Operation not permitted')
+
+    monkeypatch.setattr(runtime.os, 'sched_setscheduler', refuse)
+    assert runtime.realtime_priority(0) is None and not calls   # 0: not even asked
+    assert 'not permitted' in runtime.realtime_priority(50)
+    assert calls[0][:2] == (0, os.SCHED_FIFO) and calls[0][2].sched_priority == 50
+    node = Rig(h, realtime_priority=50).node
+    assert node.take_realtime_priority() is False
+    assert Rig(h).node.take_realtime_priority() is False and len(calls) == 2
+
+
 @pytest.mark.parametrize('name, value', [('k1', -2), ('k1', -2.0), ('k1', 'fast'),
                                          ('trigger', 'sometimes'), ('pose_timeout', -1.0)])
 def test_invalid_start_up_parameters_raise(ros_context, name, value):
@@ -442,8 +466,19 @@ def test_volatile_publishers_are_accepted(h):
 
 
 # -- shutdown -------------------------------------------------------------------------------
-@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
-def test_signal_publishes_a_last_zero_command(h, sig):
+def _scheduling_policies(pid: int) -> dict:
+    """Return {thread id: SCHED_* policy} of a process (proc(5): stat field 41)."""
+    out = {}
+    for task in os.listdir(f'/proc/{pid}/task'):
+        with open(f'/proc/{pid}/task/{task}/stat') as f:
+            out[int(task)] = int(f.read().rsplit(')', 1)[1].split()[38])
+    return out
+
+
+@pytest.mark.parametrize('sig, priority', [(signal.SIGINT, 0), (signal.SIGTERM, 1)],
+                         ids=['SIGINT', 'SIGTERM, realtime_priority 1'])
+def test_signal_publishes_a_last_zero_command(h, sig, priority):
+    """Also: realtime_priority puts the spinning thread (only it) under SCHED_FIFO."""
     ref_pub = h.publisher(Path, 'reference', qos.LATCHED)
     obs_pub = h.publisher(Float64MultiArray, 'obstacles', qos.LATCHED)
     pose_pub = h.publisher(PoseStamped, 'pose')
@@ -454,14 +489,18 @@ def test_signal_publishes_a_last_zero_command(h, sig):
     env = dict(os.environ, ROS_DOMAIN_ID=str(h.context.get_domain_id()))
     proc = subprocess.Popen(
         [sys.executable, '-m', 'vfo_avoid_ros.nodes.controller', '--ros-args', '-r',
-         f'__ns:={h.namespace}', '-p', 'control_rate:=100.0'],
+         f'__ns:={h.namespace}', '-p', 'control_rate:=100.0', '-p',
+         f'realtime_priority:={priority}'],
         env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    policies = {}
     try:
         def moving() -> bool:
             pose_pub.publish(pose_msg(now().nanoseconds, 0.0, 0.1, 0.0, 'map'))
             return bool(wheels) and tuple(wheels[-1].data) != (0.0, 0.0)
 
         h.spin_until(moving, timeout=2 * HANG, what='non-zero commands from the process')
+        if sys.platform.startswith('linux'):
+            policies = _scheduling_policies(proc.pid)
         proc.send_signal(sig)
 
         def exited() -> bool:
@@ -478,6 +517,13 @@ def test_signal_publishes_a_last_zero_command(h, sig):
         stderr = proc.communicate(timeout=5)[1].decode()
     assert proc.returncode == 0, stderr
     assert tuple(wheels[-1].data) == (0.0, 0.0)
+    if priority == 0:
+        assert 'SCHED_FIFO' not in stderr and set(policies.values()) <= {0}
+    elif 'control steps under SCHED_FIFO, priority 1' in stderr:
+        fifo = [tid for tid, policy in policies.items() if policy == os.SCHED_FIFO]
+        assert fifo == [proc.pid] if policies else True, policies   # the input thread: not
+    else:   # no CAP_SYS_NICE here: refused with a warning, and the node runs on
+        assert 'realtime_priority 1 refused' in stderr, stderr
 
 
 def test_scene_log_reports_errors_and_warnings_from_one_node(h):

@@ -43,8 +43,8 @@ class AdvanceOutOfD:
         w -> 0 at R.
         """
         obs = self.obstacles
-        return obs is not None and len(obs) > 0 and bool(
-            in_d(obs.distances(sample.x, sample.y), obs.R, self.margin).any())
+        return obs is not None and len(obs) > 0 and obs.in_any_d(sample.x, sample.y,
+                                                                 self.margin)
 
     def first_outside(self, reference: Reference, tau: float) -> float:
         """Return the first reference time >= tau whose point lies outside every D_i.

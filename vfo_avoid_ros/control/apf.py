@@ -25,6 +25,20 @@ from vfo_avoid_ros.control.zones import in_d, in_delta
 #: l_i < R_i + SCREEN_SKIN at the point where it ran, and while p stays within half the
 #: skin of that point the others cannot hold p in their D
 SCREEN_SKIN = 0.2
+#: ``refresh`` remakes the short list once p has moved this share of its reach (squared:
+#: half the reach)
+REFRESH_SHARE = 0.25
+#: lists up to this long are searched by one vectorised pass over every obstacle; longer
+#: ones ask the k-d tree of the centres which obstacles are near first
+TREE_MIN = 256
+#: coordinates and radii [m] up to which the k-d tree is asked (beyond, the full pass)
+TREE_RANGE = 1e6
+#: widening of a k-d tree ball [m]: the tree's rounding never leaves out an obstacle
+#: that the exact test keeps (its error is ~1e-16 of the distance, under TREE_RANGE)
+BALL_SLACK = 1e-6
+#: the obstacles whose R_i is above this quantile are tested apart from the tree's ball,
+#: so that one large zone among thousands of small ones does not widen every ball
+WIDE_QUANTILE = 0.9
 
 
 class Candidate(NamedTuple):
@@ -56,6 +70,10 @@ class Obstacles:
     r: np.ndarray
     R: np.ndarray
     R2: np.ndarray = field(init=False, repr=False)  # R_i^2, for the screening pass
+    #: the k-d tree's ball: radius R_ball (the 90th percentile of R_i) and the obstacles
+    #: with R_i > R_ball, always tested; R_ball None: the tree is not asked (``around``)
+    R_ball: Optional[float] = field(default=None, init=False, repr=False, compare=False)
+    _wide: np.ndarray = field(default=None, init=False, repr=False, compare=False)
     #: k-d tree of the centres, built on first use (pickled with the obstacles)
     _tree: Optional[cKDTree] = field(default=None, init=False, repr=False, compare=False)
     #: the screening's short list, remade when p leaves its reach
@@ -64,6 +82,12 @@ class Obstacles:
     def __post_init__(self) -> None:
         with np.errstate(over='ignore'):  # an absurd R squares to inf: still correct
             object.__setattr__(self, 'R2', self.R * self.R)
+        if len(self) >= TREE_MIN and max(float(np.max(np.abs(self.x))),
+                                         float(np.max(np.abs(self.y))),
+                                         float(np.max(self.R))) < TREE_RANGE:
+            R_ball = float(np.quantile(self.R, WIDE_QUANTILE))
+            object.__setattr__(self, 'R_ball', R_ball)
+            object.__setattr__(self, '_wide', np.flatnonzero(self.R > R_ball))
 
     @classmethod
     def from_array(cls, rows: np.ndarray) -> 'Obstacles':
@@ -94,6 +118,22 @@ class Obstacles:
             object.__setattr__(self, '_tree', cKDTree(np.column_stack([self.x, self.y])))
         return self._tree
 
+    def around(self, x: float, y: float, extra: float) -> Optional[np.ndarray]:
+        """Return the indices (ascending) of every obstacle that may have l_i < R_i + extra.
+
+        A superset: the centres within R_ball + extra (the k-d tree), and the few wide
+        obstacles (R_i > R_ball);
+        None when every obstacle must be tested: a short list, or values beyond
+        TREE_RANGE (huge or not finite), where the tree's rounding is not bounded.
+        Whatever the answer, the caller's exact test on it decides, so the result is
+        the one of a test of every obstacle.
+        """
+        inside_range = abs(x) < TREE_RANGE and abs(y) < TREE_RANGE and 0.0 <= extra < TREE_RANGE
+        if self.R_ball is None or not inside_range:
+            return None
+        found = self.centre_tree().query_ball_point((x, y), self.R_ball + extra + BALL_SLACK)
+        return np.union1d(np.asarray(found, dtype=np.intp), self._wide)
+
     def near(self, x: float, y: float) -> Tuple[Candidate, ...]:
         """Return the obstacles whose D holds p = (x, y) (l_i^2 < R_i^2), ascending index.
 
@@ -115,11 +155,29 @@ class Obstacles:
                 out.append(c)
         return tuple(out)
 
+    def refresh(self, x: float, y: float) -> None:
+        """Remake the short list at p once p has moved half its reach from where it was made.
+
+        Called between two steps (after a command is out): the next steps then find
+        their list valid, and the vectorised pass stays off the control path. The
+        answers of ``near`` do not depend on where its list was made.
+        """
+        screen = self._screen
+        if screen is None or not ((x - screen.x0) * (x - screen.x0)
+                                  + (y - screen.y0) * (y - screen.y0)
+                                  < REFRESH_SHARE * screen.reach2):
+            self._rescreen(x, y)
+
     def _rescreen(self, x: float, y: float) -> _Screen:
-        dx, dy = x - self.x, y - self.y
+        index = self.around(x, y, SCREEN_SKIN)
+        cx, cy, R = (self.x, self.y, self.R) if index is None else \
+            (self.x[index], self.y[index], self.R[index])
+        dx, dy = x - cx, y - cy
         with np.errstate(over='ignore', invalid='ignore'):
-            reach = self.R + SCREEN_SKIN
+            reach = R + SCREEN_SKIN
             keep = np.flatnonzero(dx * dx + dy * dy < reach * reach)
+        if index is not None:
+            keep = index[keep]
         columns = (a[keep].tolist() for a in (self.x, self.y, self.r, self.R, self.R2))
         screen = _Screen(float(x), float(y), (0.5 * SCREEN_SKIN) ** 2,
                          tuple(map(Candidate, keep.tolist(), *columns)))
@@ -129,6 +187,18 @@ class Obstacles:
     def distances(self, x: float, y: float) -> np.ndarray:
         """l_i = ||p - p_oi|| for every obstacle."""
         return np.hypot(x - self.x, y - self.y)
+
+    def in_any_d(self, x: float, y: float, margin: float = 0.0) -> bool:
+        """Tell whether some l_i < R_i + margin: p inside some D_i widened by ``margin``.
+
+        The answer of testing every obstacle (``in_d`` of l_i), asking only those the
+        k-d tree finds near p when the list is long.
+        """
+        index = self.around(x, y, margin)
+        if index is None:
+            return bool(in_d(self.distances(x, y), self.R, margin).any())
+        return bool(in_d(np.hypot(x - self.x[index], y - self.y[index]), self.R[index],
+                         margin).any())
 
 
 def barrier(dist: np.ndarray, r: np.ndarray, R: np.ndarray) -> np.ndarray:

@@ -90,6 +90,7 @@ class VfoController:
         self._theta_a: Optional[float] = None
         self._theta: Optional[float] = None
         self._at_goal = False
+        self._screened_at: Optional[Tuple[float, float]] = None   # p of the last screening
         self.set_params(params)
 
     # -- configuration -------------------------------------------------------------------
@@ -169,6 +170,16 @@ class VfoController:
         self.delay.record(now, out.omega_R, out.omega_L)
         return out
 
+    def between_steps(self) -> None:
+        """Prepare the next step; call it once a step's command is out.
+
+        Remakes the APF screening's short list round the last screened point when p has
+        moved far enough (Obstacles.refresh): the pass over every obstacle then runs here,
+        not inside a step. No command changes.
+        """
+        if self._screened_at is not None:
+            self.obstacles.refresh(*self._screened_at)
+
     def _step(self, t: float, x: float, y: float, theta: float, now: float) -> ControlOutput:
         """Run one step.
 
@@ -184,6 +195,7 @@ class VfoController:
             return self.zero(t, pose, 'no reference')
         p = self.params
         apf = apf_terms(estimate[0], estimate[1], self.obstacles)             # eq. (10)
+        self._screened_at = (estimate[0], estimate[1])
         if apf.in_delta:
             return self.zero(t, pose, 'robot inside an obstacle collision area Delta',
                              in_delta=True)

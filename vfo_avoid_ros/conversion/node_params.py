@@ -60,6 +60,11 @@ class ControllerNodeParams:
     diagnostics_period: float = param(
         1.0, 'period of the DiagnosticArray on /diagnostics [s]', 0.05, 60.0,
         read_only=True)
+    realtime_priority: int = param(
+        0, 'SCHED_FIFO priority (1-99) of the thread that runs the control steps in the '
+        '`controller` executable; 0: normal scheduling. Needs CAP_SYS_NICE or an rtprio '
+        'limit (limits.conf); refused with a warning otherwise. The input thread and '
+        'process keep normal scheduling', 0, 99, read_only=True)
 
 
 @dataclass(frozen=True)

@@ -77,7 +77,7 @@ from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.input_prep import InForce, PreparerProcess, Situation
 from vfo_avoid_ros.nodes.input_worker import InputWorker
 from vfo_avoid_ros.nodes.params import ParameterSet
-from vfo_avoid_ros.nodes.runtime import run_node, SceneLog
+from vfo_avoid_ros.nodes.runtime import realtime_priority, run_node, SceneLog
 from visualization_msgs.msg import MarkerArray
 
 NODE_NAME = CONTROLLER_NODE
@@ -412,6 +412,7 @@ class ControllerNode(Node):
         else:
             out = self._step(t, x, y, theta, now)
             self._publish(out)
+            self.controller.between_steps()
             if out.reason is None or out.reason.startswith('reference finished'):
                 self._fresh_steps.append(time.monotonic())
                 self._mission_running = True
@@ -544,6 +545,24 @@ class ControllerNode(Node):
         self._diagnostics_pub.publish(diagnostic_array(self.get_clock().now().nanoseconds,
                                                        [control, pose, loop, inputs]))
 
+    # -- scheduling ---------------------------------------------------------------------
+    def take_realtime_priority(self) -> bool:
+        """Run the calling thread (the one that spins this node) at realtime_priority.
+
+        Called by main() once the input thread and process run (they keep normal
+        scheduling). Return whether the thread now runs under SCHED_FIFO.
+        """
+        priority = self.node_params.value.realtime_priority
+        if priority == 0:
+            return False
+        refused = realtime_priority(priority)
+        if refused:
+            self.get_logger().warning(f'realtime_priority {priority} refused ({refused}): '
+                                      'normal scheduling')
+            return False
+        self.get_logger().info(f'control steps under SCHED_FIFO, priority {priority}')
+        return True
+
     # -- shutdown -----------------------------------------------------------------------
     def stop(self) -> None:
         """Publish an exact zero command and wait (briefly) until it is acknowledged."""
@@ -577,7 +596,7 @@ SWITCH_INTERVAL = 5e-4
 def main(args: Optional[List[str]] = None) -> int:
     """Entry point of the ``controller`` executable."""
     sys.setswitchinterval(SWITCH_INTERVAL)
-    return run_node(ControllerNode, args)
+    return run_node(ControllerNode, args, before_spin=ControllerNode.take_realtime_priority)
 
 
 if __name__ == '__main__':

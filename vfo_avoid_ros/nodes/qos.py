@@ -15,8 +15,9 @@ QoS, incompatible type), and its executor waits on and polls each of them at eve
 On the control path (the pose subscription, the command and state publishers) that
 is most of the executor's work between a pose and its command, so those endpoints are
 created with ``no_events()``: a QoS or type mismatch is still reported, by the other side's
-default handler. The latched inputs keep one incompatible-QoS handler each (a best-effort
-obstacle publisher would otherwise deliver nothing without a word).
+default handler. The latched inputs keep one incompatible-QoS handler each, on their
+VOLATILE subscription (a best-effort obstacle publisher would otherwise deliver nothing
+without a word); the TRANSIENT_LOCAL one has none.
 """
 
 from __future__ import annotations
@@ -81,10 +82,9 @@ class LatchedSubscription:
         """``raw``: the callback gets the serialized message (bytes), as rclpy's ``raw``."""
         self._callback = callback
         self._last_stamp = -1
-        quiet = SubscriptionEventCallbacks(
-            incompatible_qos=lambda _event: node.get_logger().debug(
-                f'{topic}: a volatile publisher; served by the volatile subscription'),
-            use_default_callbacks=False)
+        # a volatile publisher is incompatible with the latched subscription, and served
+        # by the volatile one: no handler there (a waitable is executor work at each wake)
+        quiet = SubscriptionEventCallbacks(use_default_callbacks=False)
         warn = SubscriptionEventCallbacks(
             incompatible_qos=lambda event: node.get_logger().warning(
                 f'{topic}: a publisher with incompatible QoS ({event.last_policy_kind}) '

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import gc
+import os
 import signal
 import sys
 from typing import Any, Callable, Iterable, List, Optional, Set
@@ -31,11 +32,28 @@ class _StopRequest:
         self.signal = signum
 
 
-def run_node(factory: Callable[[], Node], args: Optional[List[str]] = None) -> int:
+def realtime_priority(priority: int) -> Optional[str]:
+    """Put the calling thread under SCHED_FIFO at ``priority`` (0: leave it as it is).
+
+    Threads and processes started before keep their scheduling. Return why it was
+    refused (no CAP_SYS_NICE, no rtprio limit, not Linux), or None.
+    """
+    if priority <= 0:
+        return None
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+    except (AttributeError, OSError) as err:   # AttributeError: no sched_* on this OS
+        return str(err)
+    return None
+
+
+def run_node(factory: Callable[[], Node], args: Optional[List[str]] = None,
+             before_spin: Optional[Callable[[Node], None]] = None) -> int:
     """init, spin until SIGINT/SIGTERM, then the node's ``on_exit``, destroy, shutdown.
 
     rclpy's own signal handlers are disabled so that the context is still valid when
     ``on_exit`` runs (a controller publishes its last zero command there).
+    ``before_spin`` is called with the node on the thread that will spin it.
     """
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     stop = _StopRequest()
@@ -49,6 +67,8 @@ def run_node(factory: Callable[[], Node], args: Optional[List[str]] = None) -> i
         # would hold the GIL for tens of milliseconds in the middle of a control step
         gc.collect()
         gc.freeze()
+        if before_spin is not None:
+            before_spin(node)
         executor = SingleThreadedExecutor()
         executor.add_node(node)
         while rclpy.ok() and stop.signal is None:

@@ -132,6 +132,7 @@ def simulate(experiment: Experiment, duration: Optional[float] = None, ideal: bo
     rows: List[tuple] = []
     truth: List[tuple] = []
     step = controller.step
+    between_steps = getattr(controller, 'between_steps', lambda: None)  # baselines: none
     next_report = 1.0
     while True:
         t = vision.next_event_time()
@@ -142,6 +143,7 @@ def simulate(experiment: Experiment, duration: Optional[float] = None, ideal: bo
         for m in vision.poll(t, true):
             out = step(m.stamp, m.x, m.y, m.theta, t)
             drive.send_command(t, out.omega_R, out.omega_L)
+            between_steps()
             rows.append(out.row)
             truth.append((m.stamp,) + m.true)
         if progress is not None and t >= next_report:
