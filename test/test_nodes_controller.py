@@ -363,7 +363,8 @@ def test_a_refused_realtime_priority_is_reported_and_changes_nothing(h, monkeypa
     monkeypatch.setattr(runtime.os, 'sched_setscheduler', refuse)
     assert runtime.realtime_priority(0) is None and not calls   # 0: not even asked
     assert 'not permitted' in runtime.realtime_priority(50)
-    assert calls[0][:2] == (0, os.SCHED_FIFO) and calls[0][2].sched_priority == 50
+    assert calls[0][0] == 0 and calls[0][1] & os.SCHED_FIFO == os.SCHED_FIFO
+    assert calls[0][1] & os.SCHED_RESET_ON_FORK and calls[0][2].sched_priority == 50
     node = Rig(h, realtime_priority=50).node
     assert node.take_realtime_priority() is False
     assert Rig(h).node.take_realtime_priority() is False and len(calls) == 2

@@ -73,7 +73,8 @@ class Obstacles:
     #: the k-d tree's ball: radius R_ball (the 90th percentile of R_i) and the obstacles
     #: with R_i > R_ball, always tested; R_ball None: the tree is not asked (``around``)
     R_ball: Optional[float] = field(default=None, init=False, repr=False, compare=False)
-    _wide: np.ndarray = field(default=None, init=False, repr=False, compare=False)
+    _wide: Optional[np.ndarray] = field(default=None, init=False, repr=False,
+                                        compare=False)
     #: k-d tree of the centres, built on first use (pickled with the obstacles)
     _tree: Optional[cKDTree] = field(default=None, init=False, repr=False, compare=False)
     #: the screening's short list, remade when p leaves its reach
@@ -121,12 +122,11 @@ class Obstacles:
     def around(self, x: float, y: float, extra: float) -> Optional[np.ndarray]:
         """Return the indices (ascending) of every obstacle that may have l_i < R_i + extra.
 
-        A superset: the centres within R_ball + extra (the k-d tree), and the few wide
-        obstacles (R_i > R_ball);
-        None when every obstacle must be tested: a short list, or values beyond
-        TREE_RANGE (huge or not finite), where the tree's rounding is not bounded.
-        Whatever the answer, the caller's exact test on it decides, so the result is
-        the one of a test of every obstacle.
+        A superset: the centres within R_ball + extra (the k-d tree) and the few wide
+        obstacles (R_i > R_ball). None when every obstacle must be tested: a short list,
+        or values beyond TREE_RANGE (huge or not finite), where the tree's rounding is
+        not bounded. The caller's exact test on the answer decides, so its result is the
+        one of a test of every obstacle.
         """
         inside_range = abs(x) < TREE_RANGE and abs(y) < TREE_RANGE and 0.0 <= extra < TREE_RANGE
         if self.R_ball is None or not inside_range:

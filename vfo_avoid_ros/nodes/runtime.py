@@ -35,13 +35,15 @@ class _StopRequest:
 def realtime_priority(priority: int) -> Optional[str]:
     """Put the calling thread under SCHED_FIFO at ``priority`` (0: leave it as it is).
 
-    Threads and processes started before keep their scheduling. Return why it was
-    refused (no CAP_SYS_NICE, no rtprio limit, not Linux), or None.
+    Threads and processes started before keep their scheduling, and so do processes
+    forked from the thread later (SCHED_RESET_ON_FORK). Return why it was refused (no
+    CAP_SYS_NICE, no rtprio limit, not Linux), or None.
     """
     if priority <= 0:
         return None
     try:
-        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+        policy = os.SCHED_FIFO | getattr(os, 'SCHED_RESET_ON_FORK', 0)
+        os.sched_setscheduler(0, policy, os.sched_param(priority))
     except (AttributeError, OSError) as err:   # AttributeError: no sched_* on this OS
         return str(err)
     return None
