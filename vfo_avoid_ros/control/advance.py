@@ -10,7 +10,7 @@ reference keeps ``margin`` outside every D, which A1 asks for.
 
 from __future__ import annotations
 
-from typing import Optional
+from typing import Optional, Tuple
 
 import numpy as np
 from vfo_avoid_ros.control.apf import Obstacles
@@ -19,10 +19,11 @@ from vfo_avoid_ros.control.zones import in_d
 
 #: reference points in the first batch of a search (each next batch is twice as long)
 SEARCH_BATCH = 64
-#: nearest obstacle centres looked at per point by the batch pre-test
-NEIGHBOURS = 8
 #: slack of the pre-test [m]: a point is skipped only when it is this far inside a D
 FILTER_SLACK = 1e-6
+#: widening of a batch's obstacle search [m]: a point from ``Reference.sample`` may lie an
+#: ulp off the vectorised position it had in the batch
+BATCH_SLACK = 1e-6
 
 
 class AdvanceOutOfD:
@@ -50,37 +51,50 @@ class AdvanceOutOfD:
         """Return the first reference time >= tau whose point lies outside every D_i.
 
         ``tau`` itself when there is none within the search horizon. The candidates
-        tau + k search_step are pre-tested in growing batches (vectorised positions, the
-        nearest obstacle centres from a k-d tree): a point found well inside some D is
-        skipped, every other one is tested exactly as ``inside_d`` tests it, in order. So
-        the answer is the one-by-one search's, at a fraction of its cost along thousands
-        of zones.
+        tau + k search_step go in growing batches. Per batch, the obstacles that can hold
+        one of its points are found once (``Obstacles.around`` the batch's centre, widened
+        by its radius); the points found well inside some D on them (vectorised
+        positions) are skipped, and every other one is tested, in order, exactly as
+        ``inside_d`` tests it, on those obstacles. So the answer is the one-by-one
+        search's, at a fraction of its cost along thousands of zones.
         """
+        obs = self.obstacles
         end = min(reference.duration, tau + self.search_horizon)
         step = self.search_step
         k, size = 1, SEARCH_BATCH
         while tau + k * step <= end:
             ks = np.arange(k, k + size)
             ks = ks[tau + ks * step <= end]
-            for kk in ks[~self._surely_inside(reference.positions(tau + ks * step))]:
+            points = reference.positions(tau + ks * step)
+            x, y, R = self._local(points)
+            surely = np.any(in_d(np.hypot(points[:, :1] - x, points[:, 1:] - y), R,
+                                 self.margin - FILTER_SLACK), axis=1)
+            for kk in ks[~surely]:
                 candidate = tau + int(kk) * step
-                if not self.inside_d(reference.sample(candidate)):
+                p = reference.sample(candidate)
+                if obs is None or not in_d(np.hypot(p.x - x, p.y - y), R, self.margin).any():
                     return candidate
             k, size = k + size, 2 * size
         return tau
 
-    def _surely_inside(self, points: np.ndarray) -> np.ndarray:
-        """Tell, per point, whether it lies more than FILTER_SLACK inside some widened D."""
+    def _local(self, points: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Return x, y, R of the obstacles whose widened D may hold one of ``points``.
+
+        Rows (1, M): every obstacle whose l_i < R_i + margin at some point lies within
+        the batch's radius of its centre, hence in ``around`` that centre with the radius
+        added (BATCH_SLACK covers the sampled points' rounding).
+        """
         obs = self.obstacles
         if obs is None or len(obs) == 0:
-            return np.zeros(len(points), dtype=bool)
-        k = min(NEIGHBOURS, len(obs))
-        reach = float(obs.R.max()) + self.margin
-        dist, index = obs.centre_tree().query(points, k=k, distance_upper_bound=reach)
-        dist, index = dist.reshape(len(points), k), index.reshape(len(points), k)
-        found = index < len(obs)
-        radius = np.where(found, obs.R[np.minimum(index, len(obs) - 1)], -np.inf)
-        return np.any(found & in_d(dist, radius, self.margin - FILTER_SLACK), axis=1)
+            empty = np.zeros((1, 0))
+            return empty, empty, empty
+        centre = 0.5 * (points.min(axis=0) + points.max(axis=0))
+        radius = float(np.max(np.hypot(points[:, 0] - centre[0], points[:, 1] - centre[1])))
+        index = obs.around(float(centre[0]), float(centre[1]),
+                           self.margin + radius + BATCH_SLACK)
+        if index is None:
+            return obs.x[None, :], obs.y[None, :], obs.R[None, :]
+        return obs.x[None, index], obs.y[None, index], obs.R[None, index]
 
     def held_time(self, reference: Reference, tau: float) -> float:
         """Return the reference time to hold when freezing at tau (tau unless inside D)."""
