@@ -31,7 +31,10 @@ jitter    three times ``--jitter-seconds`` (60) of the scenario, controller (tri
           (|period - 1/45|) at the controller (source timestamps of its fresh commands,
           pooled over the three runs; each run's own too) and at a listener, and the
           CPU share of every process (with its live descendants: the controller's input
-          process is counted as the controller's).
+          process is counted as the controller's). Under normal scheduling and with
+          realtime_priority 50, taking turns; beside the controller
+          benchmarks/tick_floor.py, a bare loop sleeping to the same ticks with the same
+          scheduling: the floor that the machine alone leaves.
 cpu       the same graph at experiment 1's rates (45 Hz control and vision, 512 Hz drive
           loops, recorder) with its 1 obstacle for ``--seconds``: CPU share of each process
           (/proc/<pid>/stat utime + stime over the window / wall time; 1.0 = one core).
@@ -163,6 +166,8 @@ JITTER_ROUNDS = 3
 REALTIME_PRIORITY = 50
 #: the key under which graph_run hands the fresh commands' source times to jitter_part
 RAW_SOURCES = '_sources_s'
+#: the same for the ticks of benchmarks/tick_floor.py beside the controller
+RAW_FLOOR = '_floor_s'
 #: which controller runs: 'package' (python -m vfo_avoid_ros.nodes.controller) or
 #: 'tuned' (benchmarks/tuned_controller.py: the package's node, GC frozen, 0.5 ms switch)
 CONTROLLER = {'variant': 'package'}
@@ -745,7 +750,8 @@ def graph_run(count: int, seconds: float, trigger: str = 'timer',
     ``realtime_priority``: the controller's parameter of that name (0: normal scheduling).
 
     ``keep_sources``: also return the DDS source times of the fresh commands in the window
-    (under RAW_SOURCES, for jitter_part to pool).
+    (under RAW_SOURCES, for jitter_part to pool), and run benchmarks/tick_floor.py beside
+    the controller (its ticks in the window under RAW_FLOOR: the floor of the jitter).
 
     With ``republish_hz``, load_node republishes ``count`` obstacles and listens to the
     markers. Once the controller sends fresh commands with the table in force:
@@ -789,6 +795,10 @@ def graph_run(count: int, seconds: float, trigger: str = 'timer',
                            str(work / 'obstacles.npy'), '--rate', str(republish_hz), '--out',
                            str(load_out), *LOAD_ARGS, '--ros-args', '-r',
                            f'__ns:={namespace}'])
+        floor_out = work / 'floor.json'
+        if keep_sources:
+            start('floor', [sys.executable, str(BENCH / 'tick_floor.py'), '--rate', str(RATE),
+                            '--priority', str(realtime_priority), '--out', str(floor_out)])
         context = Context()
         rclpy.init(context=context, domain_id=domain)
         stack.callback(rclpy.try_shutdown, context=context)
@@ -838,6 +848,9 @@ def graph_run(count: int, seconds: float, trigger: str = 'timer',
         if keep_sources:
             out[RAW_SOURCES] = [c.source_ns * 1e-9 for c in commands
                                 if t0 <= c.arrival <= t1 and fresh(c)]
+            floor = json.loads(floor_out.read_text()) if floor_out.exists() else {}
+            out[RAW_FLOOR] = [t for t in floor.get('ticks', []) if t0 <= t <= t1]
+            out['floor_granted'] = floor.get('granted')
         out['cpu_share'] = {name: (_r((cpu1[name] - cpu0[name]) / (t1 - t0), 4)
                                    if cpu0[name] is not None and cpu1[name] is not None
                                    else None) for name in children}
@@ -866,11 +879,18 @@ def jitter_part(seconds: float, big: int, republish_hz: float,
     for priority, done in runs.items():
         pooled = np.concatenate([deviations(np.array(r.pop(RAW_SOURCES)), PERIOD)
                                  for r in done])
+        floors = [deviations(np.array(r.pop(RAW_FLOOR)), PERIOD) for r in done]
+        floor = np.concatenate(floors)
         run = dict(done[-1])
         run.update({'rounds': rounds,
                     'round_p99_ms': [r['stream']['jitter_at_controller_p99_ms'] for r in done],
                     'pooled_jitter_at_controller_p99_ms': _r(np.percentile(pooled, 99) * 1e3),
-                    'pooled_periods': int(pooled.size)})
+                    'pooled_periods': int(pooled.size),
+                    'floor_round_p99_ms': [_r(np.percentile(f, 99) * 1e3) if f.size else None
+                                           for f in floors],
+                    'floor_pooled_jitter_p99_ms': (_r(np.percentile(floor, 99) * 1e3)
+                                                   if floor.size else None),
+                    'floor_periods': int(floor.size)})
         if priority:
             run['realtime_granted'] = all(r['realtime_granted'] for r in done)
         out[f'timer_{big}_obstacles' + (f'_realtime_{priority}' if priority else '')] = run
@@ -1025,7 +1045,8 @@ def goals_of(results: Mapping[str, Any], big: int) -> List[Dict[str, Any]]:
             f'[ms] at the controller (trigger {run["trigger"]}, {scheduling}), '
             f'{rounds} x {run["stream"]["window_s"]:g} s with emulator, scenario, recorder, '
             f'{run["obstacles"]:,} obstacles republished at {run["republish_hz"]:g} Hz and a '
-            'markers listener'))
+            'markers listener; the floor, a bare Python loop sleeping to the same ticks '
+            f'beside it: {run.get("floor_pooled_jitter_p99_ms")} ms'))
     for key, run in results.get('cpu', {}).items():
         out.append(goal(
             f'cpu_controller_{key}', run['cpu_share'].get('controller'), '<', CPU_GOAL,

@@ -1,0 +1,63 @@
+"""The floor of the control period jitter for benchmarks/ros.py: a bare loop of ticks.
+
+A Python process that sleeps to each tick of a fixed rate (absolute times on
+CLOCK_MONOTONIC, as an rcl timer keeps them) and does nothing else: no ROS, no step, no
+message. Run beside the controller in the jitter's graph, its period jitter is what the
+machine alone costs any loop at that rate (the scheduler's wake-up latency, the virtual
+machine's timers); with ``--priority`` it runs under SCHED_FIFO, as the controller does
+with realtime_priority. On SIGINT or SIGTERM it writes the time.perf_counter() times
+(CLOCK_MONOTONIC, comparable across processes) of its ticks to ``--out`` (JSON).
+
+Run: python benchmarks/tick_floor.py --out FILE.json [--rate 45] [--priority 50]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+from pathlib import Path
+import signal
+import sys
+import time
+from typing import Any, List, Optional
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    """Tick until SIGINT or SIGTERM, then write the tick times."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--rate', type=float, default=45.0, help='ticks per second')
+    parser.add_argument('--priority', type=int, default=0,
+                        help='SCHED_FIFO priority (0: normal scheduling)')
+    parser.add_argument('--out', type=Path, required=True)
+    args = parser.parse_args(sys.argv[1:] if argv is None else argv)
+    granted = False
+    if args.priority:
+        try:
+            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(args.priority))
+            granted = True
+        except OSError as err:
+            print(f'priority {args.priority} refused: {err}', file=sys.stderr)
+    stop: List[int] = []
+
+    def on_signal(signum: int, _frame: Any) -> None:
+        stop.append(signum)
+
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, on_signal)
+    period = 1.0 / args.rate
+    ticks: List[float] = []
+    due = time.perf_counter() + period
+    while not stop:
+        wait = due - time.perf_counter()
+        if wait > 0.0:
+            time.sleep(wait)    # a signal wakes it: the loop ends at the next test
+        ticks.append(time.perf_counter())
+        due += period
+    args.out.write_text(json.dumps({'rate_hz': args.rate, 'priority': args.priority,
+                                    'granted': granted, 'ticks': ticks}) + '\n')
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
