@@ -112,18 +112,23 @@ def test_saddle_state_follows_its_obstacle_not_its_index(h):
 def test_a_rolling_window_survives_a_pause_longer_than_itself(h):
     """Resume mode: the robot waits in Gamma 1.5 s, longer than the 1 s window it got."""
     rig = Rig(h, freeze_mode='resume')
+    rig.obs_pub.publish(obstacles_msg(np.array([OBSTACLE])))
+    h.spin_until(lambda: rig.node.obstacles_received, what='the obstacles')
     line = Line((0.0, 0.5), 0.0, 0.05)
     t0 = rig.now()
     rig.ref_pub.publish(reference_path_msg(line, t0, 1.0, 0.02, 'map'))
-    rig.obs_pub.publish(obstacles_msg(np.array([OBSTACLE])))
     h.spin_until(lambda: rig.node.ready, what='ready')
     rig.answer((0.0, 0.5, 0.0))                            # outside Gamma: the clock runs
-    while rig.now() < t0 + int(1.6 * SEC):                 # then 1.5 s held in Gamma
+    rig.answer()                                           # in Gamma: held from here on
+    schedule = rig.node.controller.schedule
+    entered, tau_in = rig.now(), schedule.reference_time(rig.now() * 1e-9)
+    while rig.now() < entered + int(1.5 * SEC):            # 1.5 s held in Gamma
         rig.answer()
         h.spin_for(0.02)
-    schedule = rig.node.controller.schedule
     tau = schedule.reference_time(rig.now() * 1e-9)
-    assert tau < 0.6                                       # the reference clock paused
+    # the reference clock paused (on a loaded machine an answer may come late, and the
+    # clock runs from the last step to now: a fraction of the 1.5 s)
+    assert tau - tau_in < 0.5
     # the source rolls its window on: 1 s of trajectory from 0.8 s on (a continuation)
     later = Line((0.04, 0.5), 0.0, 0.05)
     rig.ref_pub.publish(reference_path_msg(later, t0 + int(0.8 * SEC), 1.0, 0.02, 'map'))
