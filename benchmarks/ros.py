@@ -36,7 +36,8 @@ jitter    three times ``--jitter-seconds`` (60) of the scenario, controller (tri
           benchmarks/tick_floor.py, a bare loop sleeping to the same ticks with the same
           scheduling: the floor that the machine alone leaves.
 cpu       the same graph at experiment 1's rates (45 Hz control and vision, 512 Hz drive
-          loops, recorder) with its 1 obstacle for ``--seconds``: CPU share of each process
+          loops, recorder) with its 1 obstacle for ``--seconds``, trigger 'pose' (the
+          default, which experiment 1 runs) and 'timer': CPU share of each process
           (/proc/<pid>/stat utime + stime over the window / wall time; 1.0 = one core).
 recorder  a recorder process at 5x experiment 1's message rate (1125 msg/s) for 10 s,
           then SIGINT: messages sent minus messages in the bag.
@@ -898,8 +899,12 @@ def jitter_part(seconds: float, big: int, republish_hz: float,
 
 
 def cpu_part(seconds: float) -> Dict[str, Any]:
-    """CPU share of each node at experiment 1's rates, with its 1 obstacle."""
-    return {'timer_1_obstacles': graph_run(1, seconds, 'timer')}
+    """CPU share of each node at experiment 1's rates, with its 1 obstacle, per trigger.
+
+    'pose' first: experiment 1 runs the controller's default trigger.
+    """
+    return {f'{trigger}_1_obstacles': graph_run(1, seconds, trigger)
+            for trigger in ('pose', 'timer')}
 
 
 # -- (c) the recorder at 5x the experiment's message rate ------------------------------------
