@@ -4,8 +4,9 @@ A Python process that sleeps to each tick of a fixed rate (absolute times on
 CLOCK_MONOTONIC, as an rcl timer keeps them) and does nothing else: no ROS, no step, no
 message. Run beside the controller in the jitter's graph, its period jitter is what the
 machine alone costs any loop at that rate (the scheduler's wake-up latency, the virtual
-machine's timers); with ``--priority`` it runs under SCHED_FIFO, as the controller does
-with realtime_priority. On SIGINT or SIGTERM it writes the time.perf_counter() times
+machine's timers); with ``--priority`` it runs under SCHED_FIFO, set by the call the
+controller's realtime_priority makes (nodes.runtime.realtime_priority; importing it loads
+rclpy, which the loop never uses). On SIGINT or SIGTERM it writes the time.perf_counter() times
 (CLOCK_MONOTONIC, comparable across processes) of its ticks to ``--out`` (JSON).
 
 Run: python benchmarks/tick_floor.py --out FILE.json [--rate 45] [--priority 50]
@@ -15,12 +16,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 from pathlib import Path
 import signal
 import sys
 import time
 from typing import Any, List, Optional
+
+from vfo_avoid_ros.nodes.runtime import realtime_priority
 
 
 def main(argv: Optional[List[str]] = None) -> int:
@@ -31,13 +33,10 @@ def main(argv: Optional[List[str]] = None) -> int:
                         help='SCHED_FIFO priority (0: normal scheduling)')
     parser.add_argument('--out', type=Path, required=True)
     args = parser.parse_args(sys.argv[1:] if argv is None else argv)
-    granted = False
-    if args.priority:
-        try:
-            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(args.priority))
-            granted = True
-        except OSError as err:
-            print(f'priority {args.priority} refused: {err}', file=sys.stderr)
+    refused = realtime_priority(args.priority)   # the controller's own call
+    if refused:
+        print(f'priority {args.priority} refused: {refused}', file=sys.stderr)
+    granted = bool(args.priority) and refused is None
     stop: List[int] = []
 
     def on_signal(signum: int, _frame: Any) -> None:

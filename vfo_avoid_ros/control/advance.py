@@ -58,7 +58,6 @@ class AdvanceOutOfD:
         ``inside_d`` tests it, on those obstacles. So the answer is the one-by-one
         search's, at a fraction of its cost along thousands of zones.
         """
-        obs = self.obstacles
         end = min(reference.duration, tau + self.search_horizon)
         step = self.search_step
         k, size = 1, SEARCH_BATCH
@@ -72,7 +71,7 @@ class AdvanceOutOfD:
             for kk in ks[~surely]:
                 candidate = tau + int(kk) * step
                 p = reference.sample(candidate)
-                if obs is None or not in_d(np.hypot(p.x - x, p.y - y), R, self.margin).any():
+                if not in_d(np.hypot(p.x - x, p.y - y), R, self.margin).any():
                     return candidate
             k, size = k + size, 2 * size
         return tau
@@ -90,11 +89,9 @@ class AdvanceOutOfD:
             return empty, empty, empty
         centre = 0.5 * (points.min(axis=0) + points.max(axis=0))
         radius = float(np.max(np.hypot(points[:, 0] - centre[0], points[:, 1] - centre[1])))
-        index = obs.around(float(centre[0]), float(centre[1]),
-                           self.margin + radius + BATCH_SLACK)
-        if index is None:
-            return obs.x[None, :], obs.y[None, :], obs.R[None, :]
-        return obs.x[None, index], obs.y[None, index], obs.R[None, index]
+        x, y, R = obs.columns(obs.around(float(centre[0]), float(centre[1]),
+                                         self.margin + radius + BATCH_SLACK))
+        return x[None, :], y[None, :], R[None, :]
 
     def held_time(self, reference: Reference, tau: float) -> float:
         """Return the reference time to hold when freezing at tau (tau unless inside D)."""

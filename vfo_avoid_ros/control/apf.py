@@ -60,6 +60,11 @@ class _Screen(NamedTuple):
     reach2: float
     candidates: Tuple[Candidate, ...]
 
+    def holds(self, x: float, y: float, share: float = 1.0) -> bool:
+        """Tell whether p lies within ``share`` of the squared reach of where it was made."""
+        dx, dy = x - self.x0, y - self.y0
+        return dx * dx + dy * dy < share * self.reach2
+
 
 @dataclass(frozen=True)
 class Obstacles:
@@ -145,8 +150,7 @@ class Obstacles:
         obstacle: the same answer. The short list is replaced as a whole, never edited.
         """
         screen = self._screen
-        if screen is None or not ((x - screen.x0) * (x - screen.x0)
-                                  + (y - screen.y0) * (y - screen.y0) < screen.reach2):
+        if screen is None or not screen.holds(x, y):
             screen = self._rescreen(x, y)
         out = []
         for c in screen.candidates:
@@ -163,15 +167,12 @@ class Obstacles:
         answers of ``near`` do not depend on where its list was made.
         """
         screen = self._screen
-        if screen is None or not ((x - screen.x0) * (x - screen.x0)
-                                  + (y - screen.y0) * (y - screen.y0)
-                                  < REFRESH_SHARE * screen.reach2):
+        if screen is None or not screen.holds(x, y, REFRESH_SHARE):
             self._rescreen(x, y)
 
     def _rescreen(self, x: float, y: float) -> _Screen:
         index = self.around(x, y, SCREEN_SKIN)
-        cx, cy, R = (self.x, self.y, self.R) if index is None else \
-            (self.x[index], self.y[index], self.R[index])
+        cx, cy, R = self.columns(index)
         dx, dy = x - cx, y - cy
         with np.errstate(over='ignore', invalid='ignore'):
             reach = R + SCREEN_SKIN
@@ -194,11 +195,15 @@ class Obstacles:
         The answer of testing every obstacle (``in_d`` of l_i), asking only those the
         k-d tree finds near p when the list is long.
         """
-        index = self.around(x, y, margin)
+        cx, cy, R = self.columns(self.around(x, y, margin))
+        return bool(in_d(np.hypot(x - cx, y - cy), R, margin).any())
+
+    def columns(self, index: Optional[np.ndarray]) -> Tuple[np.ndarray, np.ndarray,
+                                                            np.ndarray]:
+        """Return x, y, R of the obstacles at ``index`` (an ``around`` answer; None: all)."""
         if index is None:
-            return bool(in_d(self.distances(x, y), self.R, margin).any())
-        return bool(in_d(np.hypot(x - self.x[index], y - self.y[index]), self.R[index],
-                         margin).any())
+            return self.x, self.y, self.R
+        return self.x[index], self.y[index], self.R[index]
 
 
 def barrier(dist: np.ndarray, r: np.ndarray, R: np.ndarray) -> np.ndarray:
