@@ -5,28 +5,40 @@ is answered at once by a std_msgs/Float64MultiArray [x, y] on ``wheel_velocities
 that the probe can tell which pose an answer belongs to. It subscribes and publishes with
 the controller's own QoS profiles (nodes.qos.SENSOR and RELIABLE, imported so that the
 two cannot drift apart), spins as the package's nodes do (one SingleThreadedExecutor,
-spin_once with a 0.1 s timeout) and stops on SIGINT or SIGTERM. Nothing else of the
-package is used: the path from pose to answer is rclpy alone.
+spin_once with a 0.1 s timeout) and stops on SIGINT or SIGTERM. With ``--priority`` the
+spinning thread runs under SCHED_FIFO, set by the controller's own call
+(nodes.runtime.realtime_priority), so that the floor is measured with the controller's
+scheduling. Nothing else of the package is used: the path from pose to answer is rclpy
+alone.
 
-Run: python benchmarks/echo_node.py [--ros-args -r __ns:=/ns]
+Run: python benchmarks/echo_node.py [--priority 50] [--ros-args -r __ns:=/ns]
 """
 
 from __future__ import annotations
 
+import argparse
 import signal
+import sys
 from typing import Any, List, Optional
 
 from geometry_msgs.msg import PoseStamped
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
+from rclpy.utilities import remove_ros_args
 from std_msgs.msg import Float64MultiArray
 from vfo_avoid_ros.nodes.qos import RELIABLE, SENSOR
+from vfo_avoid_ros.nodes.runtime import realtime_priority
 
 
 def main(args: Optional[List[str]] = None) -> int:
     """Echo poses until SIGINT or SIGTERM."""
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    argv = sys.argv if args is None else args
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--priority', type=int, default=0,
+                        help='SCHED_FIFO priority of the spinning thread (0: normal scheduling)')
+    priority = parser.parse_args(remove_ros_args(argv)[1:]).priority
+    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
     stop: List[int] = []
 
     def on_signal(signum: int, _frame: Any) -> None:
@@ -45,6 +57,9 @@ def main(args: Optional[List[str]] = None) -> int:
     node.create_subscription(PoseStamped, 'pose', on_pose, SENSOR)
     executor = SingleThreadedExecutor()
     executor.add_node(node)
+    refused = realtime_priority(priority)
+    if refused:
+        print(f'priority {priority} refused: {refused}', file=sys.stderr)
     try:
         while rclpy.ok() and not stop:
             executor.spin_once(timeout_sec=0.1)

@@ -14,8 +14,9 @@ Parts (``--parts``, all by default):
 
 latency   pose-to-command latency, ``--samples`` poses (800) after 1 s of warm-up, for
           benchmarks/echo_node.py (a bare rclpy node: pose in, Float64MultiArray out:
-          the floor) and the controller with trigger 'pose' (the two take turns, 16
-          rounds of a sixteenth of the poses each, pooled) and trigger 'timer', each
+          the floor; with the controller's default realtime_priority) and the controller
+          with trigger 'pose' (the two take turns, 16 rounds of a sixteenth of the poses
+          each, pooled) and trigger 'timer', each
           with 1 and ``--obstacles`` (10,000: plant.random_scenes.obstacle_field, a dense
           A1/A3 field round the path) obstacles, latched. The poses are sent every
           (1 + 1/samples)/45 s, so that their phase against a 45 Hz timer sweeps one
@@ -31,8 +32,9 @@ jitter    three times ``--jitter-seconds`` (60) of the scenario, controller (tri
           (|period - 1/45|) at the controller (source timestamps of its fresh commands,
           pooled over the three runs; each run's own too) and at a listener, and the
           CPU share of every process (with its live descendants: the controller's input
-          process is counted as the controller's). Under normal scheduling and with
-          realtime_priority 50, taking turns; beside the controller
+          process is counted as the controller's). With the controller's default
+          realtime_priority (50: SCHED_FIFO) and under normal scheduling
+          (realtime_priority 0), taking turns; beside the controller
           benchmarks/tick_floor.py, a bare loop sleeping to the same ticks with the same
           scheduling: the floor that the machine alone leaves.
 cpu       the same graph at experiment 1's rates (45 Hz control and vision, 512 Hz drive
@@ -116,6 +118,7 @@ from vfo_avoid_ros.conversion.messages import (
     time_msg,
     wheels_msg,
 )
+from vfo_avoid_ros.conversion.node_params import REALTIME_PRIORITY
 from vfo_avoid_ros.conversion.params_file import load_experiment, section
 from vfo_avoid_ros.conversion.topics import PACKAGE_TOPICS
 from vfo_avoid_ros.evaluation.provenance import stamp
@@ -162,9 +165,10 @@ RAW_LATENCIES = '_latencies_s'
 #: the jitter's graph run is repeated and its periods pooled: one 60 s run's p99 moves by
 #: several tenths of a millisecond between runs
 JITTER_ROUNDS = 3
-#: realtime_priority of the jitter's second configuration (ros2_control's default
-#: thread_priority): the control steps' thread under SCHED_FIFO
-REALTIME_PRIORITY = 50
+#: the jitter's second configuration besides the controller's default realtime_priority
+NORMAL_SCHEDULING = 0
+#: the key suffix of that configuration's jitter run
+NORMAL_SUFFIX = '_normal_scheduling'
 #: the key under which graph_run hands the fresh commands' source times to jitter_part
 RAW_SOURCES = '_sources_s'
 #: the same for the ticks of benchmarks/tick_floor.py beside the controller
@@ -329,6 +333,23 @@ class Child:
                 self.proc.wait()
         self.exit_code = self.proc.returncode
         return self.exit_code
+
+
+def scheduling(priority: int, granted: bool) -> str:
+    """Say how a process was scheduled: 'realtime_priority 50', '... refused', 'normal'."""
+    if not priority:
+        return 'normal scheduling'
+    return f'realtime_priority {priority}' + ('' if granted else ' refused')
+
+
+def granted_fifo(child: 'Child') -> bool:
+    """Return whether a controller or echo node said it runs under SCHED_FIFO.
+
+    The controller logs 'control steps under SCHED_FIFO' or '... refused'; the echo node
+    says only 'priority N refused'.
+    """
+    log = child.log_tail(10_000)
+    return 'refused' not in log if child.name == 'echo' else 'under SCHED_FIFO' in log
 
 
 @contextlib.contextmanager
@@ -631,9 +652,9 @@ def probe_run(target: str, count: int, period: float, poses: int,
             children.append(Child(name, argv, env, work))
             stack.callback(children[-1].stop)
 
-        if echo:
-            start('echo', [sys.executable, str(BENCH / 'echo_node.py'), '--ros-args', '-r',
-                           f'__ns:={namespace}'])
+        if echo:   # with the scheduling the controller asks for by default
+            start('echo', [sys.executable, str(BENCH / 'echo_node.py'), '--priority',
+                           str(REALTIME_PRIORITY), '--ros-args', '-r', f'__ns:={namespace}'])
         else:
             params = namespaced_params(work / 'params.yaml', namespace)
             start('controller', node_argv('controller', params, namespace, '-p',
@@ -682,13 +703,17 @@ def probe_run(target: str, count: int, period: float, poses: int,
         t0 = probe.sent[first][1]
         t1 = t0 + poses * period
         probe.spin_for(0.5)
+        # the controller runs its default realtime_priority, the echo node takes the same
+        priority, granted = REALTIME_PRIORITY, granted_fifo(children[0])
         stack.close()   # stops the processes: load_node writes its report
         codes = {c.name: c.exit_code for c in children}
         commands, unpaired = listen.commands(echo)
         window = [(t, x, y) for _k, t, x, y in probe.sent[first:]]
         out: Dict[str, Any] = {'target': 'echo node' if echo else f'controller, trigger '
                                f'{target}', 'obstacles': len(table), 'setup_s': _r(setup, 2),
-                               'pose_period_ms': _r(period * 1e3, 4)}
+                               'pose_period_ms': _r(period * 1e3, 4),
+                               'realtime_priority': priority, 'realtime_granted': granted,
+                               'scheduling': scheduling(priority, granted)}
         out.update(latency_stats(window, commands))
         if cpu0 is not None and cpu1 is not None:   # the target's CPU work, load or not
             out['target_cpu_share'] = _r((cpu1 - cpu0) / (wall1 - wall0), 4)
@@ -745,10 +770,11 @@ def load_part(seconds: float, big: int, republish_hz: float) -> Dict[str, Any]:
 # -- (b) the whole graph as processes: jitter and CPU -------------------------------------
 def graph_run(count: int, seconds: float, trigger: str = 'timer',
               republish_hz: float = 0.0, keep_sources: bool = False,
-              realtime_priority: int = 0) -> Dict[str, Any]:
+              realtime_priority: int = REALTIME_PRIORITY) -> Dict[str, Any]:
     """Scenario, controller, emulator (system clock) and recorder as processes.
 
-    ``realtime_priority``: the controller's parameter of that name (0: normal scheduling).
+    ``realtime_priority``: the controller's parameter of that name (0: normal scheduling;
+    given on the command line only when it is not the default).
 
     ``keep_sources``: also return the DDS source times of the fresh commands in the window
     (under RAW_SOURCES, for jitter_part to pool), and run benchmarks/tick_floor.py beside
@@ -784,9 +810,10 @@ def graph_run(count: int, seconds: float, trigger: str = 'timer',
             stack.callback(children[name].stop)
 
         start('scenario', node_argv('scenario', params, namespace))
+        priority_args = ([] if realtime_priority == REALTIME_PRIORITY
+                         else ['-p', f'realtime_priority:={realtime_priority}'])
         start('controller', node_argv('controller', params, namespace, '-p',
-                                      f'trigger:={trigger}', '-p',
-                                      f'realtime_priority:={realtime_priority}'))
+                                      f'trigger:={trigger}', *priority_args))
         start('emulator', node_argv('drive_emulator', params, namespace))
         start('recorder', node_argv('recorder', params, namespace))
         load_out = work / 'load.json'
@@ -836,14 +863,14 @@ def graph_run(count: int, seconds: float, trigger: str = 'timer',
         t1 = time.perf_counter()
         cpu1 = {name: child.cpu() for name, child in children.items()}
         executor.spin_once(timeout_sec=0.2)
+        granted = bool(realtime_priority) and granted_fifo(children['controller'])
         stack.close()
         commands, unpaired = listen.commands()
         out: Dict[str, Any] = {'obstacles': len(table), 'trigger': trigger,
                                'realtime_priority': realtime_priority,
+                               'realtime_granted': granted,
+                               'scheduling': scheduling(realtime_priority, granted),
                                'republish_hz': republish_hz, 'setup_s': _r(setup, 2)}
-        if realtime_priority:   # what the controller said it got
-            out['realtime_granted'] = 'under SCHED_FIFO' in children['controller'].log_tail(
-                10_000)
         out['stream'] = stream_stats(commands, t0, t1)
         out['stream'].update(unpaired)
         if keep_sources:
@@ -867,11 +894,12 @@ def jitter_part(seconds: float, big: int, republish_hz: float,
                 rounds: int = JITTER_ROUNDS) -> Dict[str, Any]:
     """Control period jitter with the whole graph and the obstacles republished.
 
-    Under normal scheduling and with realtime_priority REALTIME_PRIORITY, taking turns;
-    each graph runs ``rounds`` times and its p99 is taken over the periods of all of them
+    With the controller's default realtime_priority and under normal scheduling
+    (NORMAL_SCHEDULING, key suffix NORMAL_SUFFIX), taking turns; each graph runs
+    ``rounds`` times and its p99 is taken over the periods of all of them
     (``round_p99_ms``: each run's own). The other fields are the last run's.
     """
-    runs: Dict[int, List[Dict[str, Any]]] = {0: [], REALTIME_PRIORITY: []}
+    runs: Dict[int, List[Dict[str, Any]]] = {REALTIME_PRIORITY: [], NORMAL_SCHEDULING: []}
     for _ in range(rounds):
         for priority, done in runs.items():
             done.append(graph_run(big, seconds, 'timer', republish_hz, keep_sources=True,
@@ -892,9 +920,10 @@ def jitter_part(seconds: float, big: int, republish_hz: float,
                     'floor_pooled_jitter_p99_ms': (_r(np.percentile(floor, 99) * 1e3)
                                                    if floor.size else None),
                     'floor_periods': int(floor.size)})
-        if priority:
-            run['realtime_granted'] = all(r['realtime_granted'] for r in done)
-        out[f'timer_{big}_obstacles' + (f'_realtime_{priority}' if priority else '')] = run
+        run['realtime_granted'] = all(r['realtime_granted'] for r in done)
+        run['scheduling'] = scheduling(priority, run['realtime_granted'])
+        out[f'timer_{big}_obstacles'
+            + (NORMAL_SUFFIX if priority == NORMAL_SCHEDULING else '')] = run
     return out
 
 
@@ -1030,24 +1059,25 @@ def goals_of(results: Mapping[str, Any], big: int) -> List[Dict[str, Any]]:
         if echo and pose:
             e50, p50 = echo['latency_p50_ms'], pose['latency_p50_ms']
             ratio = _r(p50 / e50) if e50 and p50 is not None else None
+            both = (pose.get('scheduling') if pose.get('scheduling') == echo.get('scheduling')
+                    else f'{pose.get("scheduling")} / {echo.get("scheduling")}')
             out.append(goal(
                 f'latency_pose_p50_vs_echo_{count}_obstacles', ratio, '<=',
                 LATENCY_RATIO_GOAL, 'x', f'pose-to-command p50, controller (trigger pose) / '
-                f'echo node: {p50} / {e50} ms, {count:,} obstacle(s)'))
+                f'echo node: {p50} / {e50} ms, {count:,} obstacle(s), both {both}'))
             out.append(goal(
                 f'latency_pose_p99_{count}_obstacles', pose['latency_p99_ms'], '<=',
                 LATENCY_P99_GOAL_MS, ' ms', f'pose-to-command p99 [ms], controller (trigger '
                 f'pose), {count:,} obstacle(s)'))
     for key, run in results.get('jitter', {}).items():
+        if key.endswith(NORMAL_SUFFIX):   # not the default: the README's scheduling table
+            continue
         rounds = run.get('rounds', 1)
-        priority = run.get('realtime_priority', 0)
-        scheduling = (f'realtime_priority {priority}' if priority and run['realtime_granted']
-                      else 'realtime_priority refused' if priority else 'normal scheduling')
         out.append(goal(
             f'jitter_p99_{key}', run.get('pooled_jitter_at_controller_p99_ms',
                                          run['stream']['jitter_at_controller_p99_ms']), '<=',
             JITTER_P99_GOAL_MS, ' ms', f'control period jitter p99, abs(period - 1/{RATE:g} s), '
-            f'[ms] at the controller (trigger {run["trigger"]}, {scheduling}), '
+            f'[ms] at the controller (trigger {run["trigger"]}, {run["scheduling"]}), '
             f'{rounds} x {run["stream"]["window_s"]:g} s with emulator, scenario, recorder, '
             f'{run["obstacles"]:,} obstacles republished at {run["republish_hz"]:g} Hz and a '
             'markers listener; the floor, a bare Python loop sleeping to the same ticks '

@@ -182,6 +182,21 @@ def ros_latency() -> str:
     return table(['measure', 'measured', 'goal', ''], rows) + '\n\n' + source('ros')
 
 
+def ros_scheduling() -> str:
+    """Return the jitter part's runs side by side: each scheduling and its floor."""
+    data = load('ros')
+    if data is None:
+        return missing('ros', 'python benchmarks/ros.py')
+    rows = [[run.get('scheduling', key), run.get('pooled_jitter_at_controller_p99_ms'),
+             ' / '.join(fmt(v) for v in run.get('round_p99_ms', [])),
+             run.get('floor_pooled_jitter_p99_ms'),
+             ' / '.join(fmt(v) for v in run.get('floor_round_p99_ms', []))]
+            for key, run in data.get('jitter', {}).items()]
+    header = ['controller and floor scheduling', 'controller jitter p99, pooled [ms]',
+              'each round [ms]', 'floor jitter p99, pooled [ms]', 'each round [ms]']
+    return table(header, rows) + '\n\n' + source('ros')
+
+
 def before_after_ros() -> str:
     """Return the ROS goals as measured before (benchmarks/before/ros.json) and now."""
     old, new = load('before/ros'), load('ros')
@@ -360,6 +375,7 @@ TABLES: Dict[str, Callable[[], str]] = {
     'robustness': robustness,
     'ros_latency': ros_latency,
     'before_after_ros': before_after_ros,
+    'ros_scheduling': ros_scheduling,
     'experiments_ros': lambda: experiments('ros'),
     'experiments_offline': lambda: experiments('offline'),
     'before_after_experiments': before_after,

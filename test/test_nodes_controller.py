@@ -7,6 +7,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path
@@ -35,6 +36,7 @@ from vfo_avoid_ros.conversion.messages import (
     state_labels,
     time_msg,
 )
+from vfo_avoid_ros.conversion.node_params import REALTIME_PRIORITY
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.controller import ControllerNode, limit_command
 from visualization_msgs.msg import Marker, MarkerArray
@@ -365,9 +367,9 @@ def test_a_refused_realtime_priority_is_reported_and_changes_nothing(h, monkeypa
     assert 'not permitted' in runtime.realtime_priority(50)
     assert calls[0][0] == 0 and calls[0][1] & os.SCHED_FIFO == os.SCHED_FIFO
     assert calls[0][1] & os.SCHED_RESET_ON_FORK and calls[0][2].sched_priority == 50
-    node = Rig(h, realtime_priority=50).node
-    assert node.take_realtime_priority() is False
-    assert Rig(h).node.take_realtime_priority() is False and len(calls) == 2
+    assert Rig(h).node.take_realtime_priority() is False   # the default asks: refused
+    assert Rig(h, realtime_priority=0).node.take_realtime_priority() is False
+    assert len(calls) == 2
 
 
 @pytest.mark.parametrize('name, value', [('k1', -2), ('k1', -2.0), ('k1', 'fast'),
@@ -455,6 +457,49 @@ def test_markers_wait_for_a_listener_then_reach_it(h):
     assert [m.ns for m in markers[-1].markers] == ['', 'obstacle_r', 'obstacle_R']
 
 
+def test_markers_go_out_at_the_end_of_a_control_step_while_steps_run(h):
+    """Markers are published by the executor's thread right after a command.
+
+    rclpy holds the interpreter lock while DDS writes a large message, so not by the input
+    thread at any moment. With no step running they go out at once (the tests above).
+    """
+    rig = Rig(h, control_rate=1.0)   # steps count as running for 1.5 s after the last
+    markers = h.collect(MarkerArray, 'obstacle_markers', qos.LATCHED)
+    rig.setup(rig.now_ns())
+    h.spin_until(lambda: markers, what='the first markers')
+    log = []
+    for name in ('_wheels_pub', '_markers_pub'):
+        publisher = getattr(rig.node, name)
+
+        def publish(msg, real=publisher.publish, name=name):
+            log.append((name, threading.get_ident(), _inside('_control')))
+            real(msg)
+        publisher.publish = publish
+    rig.step(rig.now_ns(), 0.0, 0.2, 0.0)
+    rig.obs_pub.publish(obstacles_msg(np.array([OBSTACLE, [5.0, 5.0, 0.05, 0.3]])))
+    n = len(markers)
+    for _ in range(2000):
+        if len(markers) > n:
+            break
+        rig.step(rig.now_ns(), 0.0, 0.2, 0.0)
+    assert len(markers) > n
+    assert sum(len(m.points) for m in markers[-1].markers if m.ns == 'obstacle_r') == 2
+    out = [k for k, (name, _, _) in enumerate(log) if name == '_markers_pub']
+    # each in the callback of a step, after its command
+    assert out and all(log[k][2] and log[k - 1][0] == '_wheels_pub' for k in out), log
+    assert {thread for _, thread, _ in log} == {threading.get_ident()}   # the executor's
+
+
+def _inside(function: str) -> bool:
+    """Tell whether a call of ``function`` is on the calling thread's stack."""
+    frame = sys._getframe(1)
+    while frame is not None:
+        if frame.f_code.co_name == function:
+            return True
+        frame = frame.f_back
+    return False
+
+
 def test_volatile_publishers_are_accepted(h):
     node = h.add(ControllerNode, trigger='pose')
     ref_pub = h.publisher(Path, 'reference')
@@ -476,10 +521,15 @@ def _scheduling_policies(pid: int) -> dict:
     return out
 
 
-@pytest.mark.parametrize('sig, priority', [(signal.SIGINT, 0), (signal.SIGTERM, 1)],
-                         ids=['SIGINT', 'SIGTERM, realtime_priority 1'])
+@pytest.mark.parametrize('sig, priority', [(signal.SIGINT, 0), (signal.SIGTERM, 1),
+                                           (signal.SIGINT, None)],
+                         ids=['SIGINT, realtime_priority 0', 'SIGTERM, realtime_priority 1',
+                              'SIGINT, realtime_priority default'])
 def test_signal_publishes_a_last_zero_command(h, sig, priority):
-    """Also: realtime_priority puts the spinning thread (only it) under SCHED_FIFO."""
+    """Also: realtime_priority puts the spinning thread (only it) under SCHED_FIFO.
+
+    None: the parameter is not given, the executable asks for its default.
+    """
     ref_pub = h.publisher(Path, 'reference', qos.LATCHED)
     obs_pub = h.publisher(Float64MultiArray, 'obstacles', qos.LATCHED)
     pose_pub = h.publisher(PoseStamped, 'pose')
@@ -490,8 +540,8 @@ def test_signal_publishes_a_last_zero_command(h, sig, priority):
     env = dict(os.environ, ROS_DOMAIN_ID=str(h.context.get_domain_id()))
     proc = subprocess.Popen(
         [sys.executable, '-m', 'vfo_avoid_ros.nodes.controller', '--ros-args', '-r',
-         f'__ns:={h.namespace}', '-p', 'control_rate:=100.0', '-p',
-         f'realtime_priority:={priority}'],
+         f'__ns:={h.namespace}', '-p', 'control_rate:=100.0',
+         *([] if priority is None else ['-p', f'realtime_priority:={priority}'])],
         env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     policies = {}
     try:
@@ -520,11 +570,13 @@ def test_signal_publishes_a_last_zero_command(h, sig, priority):
     assert tuple(wheels[-1].data) == (0.0, 0.0)
     if priority == 0:
         assert 'SCHED_FIFO' not in stderr and set(policies.values()) <= {0}
-    elif 'control steps under SCHED_FIFO, priority 1' in stderr:
+        return
+    asked = REALTIME_PRIORITY if priority is None else priority
+    if f'control steps under SCHED_FIFO, priority {asked}' in stderr:
         fifo = [tid for tid, policy in policies.items() if policy == os.SCHED_FIFO]
         assert fifo == [proc.pid] if policies else True, policies   # the input thread: not
     else:   # no CAP_SYS_NICE here: refused with a warning, and the node runs on
-        assert 'realtime_priority 1 refused' in stderr, stderr
+        assert f'realtime_priority {asked} refused' in stderr, stderr
 
 
 def test_scene_log_reports_errors_and_warnings_from_one_node(h):

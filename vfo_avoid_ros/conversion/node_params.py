@@ -27,6 +27,10 @@ POSE_SOURCES = ('pose', 'odometry', 'pose_with_covariance')
 COMMAND_OUTPUTS = ('wheels', 'twist', 'both')
 CLOCK_MODES = ('system', 'paced', 'lockstep')
 COMPRESSIONS = ('none', 'zstd')
+#: realtime_priority's default: SCHED_FIFO at ros2_control_node's thread_priority. With the
+#: robot's other processes keeping the cores busy, the 45 Hz period's jitter p99 is above
+#: 1 ms under normal scheduling and below it under SCHED_FIFO (benchmarks/ros.json, jitter)
+REALTIME_PRIORITY = 50
 #: parameters rclpy declares on every node itself
 ROS_BUILTIN_PARAMETERS = frozenset({'use_sim_time', 'qos_overrides',
                                     'start_type_description_service'})
@@ -61,10 +65,11 @@ class ControllerNodeParams:
         1.0, 'period of the DiagnosticArray on /diagnostics [s]', 0.05, 60.0,
         read_only=True)
     realtime_priority: int = param(
-        0, 'SCHED_FIFO priority (1-99) of the thread that runs the control steps in the '
-        '`controller` executable; 0: normal scheduling. Needs CAP_SYS_NICE or an rtprio '
-        'limit (limits.conf); refused with a warning otherwise. The input thread and '
-        'process keep normal scheduling', 0, 99, read_only=True)
+        REALTIME_PRIORITY, 'SCHED_FIFO priority (1-99) of the thread that runs the control '
+        'steps in the `controller` executable (50: as thread_priority of ros2_control_node); '
+        '0: normal scheduling. Needs CAP_SYS_NICE or an rtprio limit (limits.conf); '
+        'refused with one warning otherwise, and the node runs on under normal scheduling. '
+        'The input thread and process keep normal scheduling', 0, 99, read_only=True)
 
 
 @dataclass(frozen=True)

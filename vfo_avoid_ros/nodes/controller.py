@@ -26,7 +26,10 @@ Nothing slow runs on the control path: obstacle lists and Paths are taken serial
 then parsed, checked (A1, A3, margins) and turned into markers in a child process
 (nodes.input_prep), fed by one input thread (nodes.input_worker: latest wins), and swapped
 in between two control steps; until then the controller keeps running with the previous
-ones, and a refused input changes nothing.
+ones, and a refused input changes nothing. The markers, serialized in the child, are
+published right after a control step: rclpy holds the interpreter lock while DDS writes a
+large message (milliseconds for 10,000 obstacles), so publishing them from the input
+thread would delay a step waiting for that lock.
 
 Safety: no pose yet, a pose older than the pose timeout (``pose_timeout``, or 3 periods
 of ``pose_rate``; also a stamp that far ahead of the node clock), a pose in the wrong
@@ -87,6 +90,9 @@ NAN = float('nan')
 IN_DELTA = FIELD_INDEX['in_delta']
 #: how often the controller looks for a first listener of obstacle_markers [s]
 MARKER_CHECK_PERIOD = 0.5
+#: markers wait for the end of the next control step unless none has run for this many
+#: control periods (no pose yet, poses stopped): then they go out at once
+MARKER_STEP_WAIT = 1.5
 #: the pose topic and message type of each pose_source
 POSE_TOPICS = {'pose': ('pose', PoseStamped, pose_from_msg),
                'odometry': ('odom', Odometry, pose_from_odometry),
@@ -166,6 +172,8 @@ class ControllerNode(Node):
                                                       qos.RELIABLE,
                                                       event_callbacks=qos.no_events())
         self._markers_due = False
+        self._markers_ready: Optional[bytes] = None   # serialized, waiting for a step's end
+        self._last_control: Optional[float] = None    # steady time of the last _control
         self._inputs = PreparerProcess(f'{self.get_name()}-inputs', self._in_force)
         self._worker = InputWorker(self, self._prepare, self._apply, self._refuse_input,
                                    interrupt=self._inputs.stop)
@@ -276,11 +284,7 @@ class ControllerNode(Node):
         Return (the serialized message, the prepared result).
         """
         data = item[0]
-        result = self._inputs.call(kind, *item)
-        if kind == 'markers':
-            self._markers_pub.publish(result)   # serialized already
-            result = None
-        return data, result
+        return data, self._inputs.call(kind, *item)
 
     def _refuse_input(self, kind: str, err: BaseException) -> None:
         self.refused[kind] += 1
@@ -320,6 +324,10 @@ class ControllerNode(Node):
             self._report_scene(result.issues)
         elif kind == 'check':
             self._report_scene(result)
+        elif kind == 'markers':
+            self._markers_ready = result   # a newer one replaces one not yet out
+            if self._steps_stopped():
+                self._publish_markers()   # no step to wait for
 
     def _report_scene(self, issues: List[SceneIssue]) -> None:
         self._scene_issues = list(issues)
@@ -334,6 +342,20 @@ class ControllerNode(Node):
     def _markers_if_due(self) -> None:
         if self._markers_due:
             self._request_markers()
+        if self._steps_stopped():
+            self._publish_markers()   # steps stopped after they were prepared
+
+    def _steps_stopped(self) -> bool:
+        """Tell whether no control step ran for MARKER_STEP_WAIT control periods."""
+        last = self._last_control
+        return last is None or (time.monotonic() - last
+                                > MARKER_STEP_WAIT / self.params.value.control_rate)
+
+    def _publish_markers(self) -> None:
+        """Publish the markers prepared last, if not yet out (on the executor's thread)."""
+        ready, self._markers_ready = self._markers_ready, None
+        if ready is not None:
+            self._markers_pub.publish(ready)   # serialized already
 
     # -- the pose -----------------------------------------------------------------------
     def _on_pose(self, msg: Any) -> None:
@@ -390,7 +412,13 @@ class ControllerNode(Node):
             self._control()
 
     def _control(self) -> None:
-        """Run one control step with the latest pose (or send a zero command saying why)."""
+        """Run one control step, then what waits for a step's end (the markers)."""
+        self._command()
+        self._publish_markers()   # the command is out; the next step is a period away
+        self._last_control = time.monotonic()
+
+    def _command(self) -> None:
+        """Send the command of the latest pose (or a zero command saying why)."""
         now = self._now()
         timeout = self._pose_timeout
         if self._pose is None:
@@ -557,8 +585,9 @@ class ControllerNode(Node):
             return False
         refused = realtime_priority(priority)
         if refused:
-            self.get_logger().warning(f'realtime_priority {priority} refused ({refused}): '
-                                      'normal scheduling')
+            self.get_logger().warning(
+                f'realtime_priority {priority} refused ({refused}): normal scheduling. Grant '
+                'CAP_SYS_NICE or an rtprio limit (limits.conf), or set realtime_priority 0')
             return False
         self.get_logger().info(f'control steps under SCHED_FIFO, priority {priority}')
         return True
