@@ -46,10 +46,15 @@ recorder  a recorder process at 5x experiment 1's message rate (1125 msg/s) for 
 lockstep  30 s of experiment 1 / wall time of nodes.graph.run_lockstep (no recorder).
 fuzz      test/fuzz_engine.py run as a script (``--fuzz-inputs``, 10,000).
 
-Experiments, off by default: ``--vary-obstacles`` (load_node shifts the table by 0.1 mm
-more at each republication, so that caching unchanged lists cannot skip the work) and
-``--tuned-controller`` (benchmarks/tuned_controller.py: the package's node with the GC
-frozen after start-up and a 0.5 ms GIL switch interval, the change proposed for it).
+The obstacles are republished two ways (load and jitter): the same list each time, which
+the controller drops after a compare, and, key suffix ``_varied``, a new list each time
+(load_node ``--vary``: the table shifted by a different 0.1 mm step, as a perception
+node's output changes from frame to frame), which it parses, checks and draws every time
+(latest wins).
+
+Experiment, off by default: ``--tuned-controller`` (benchmarks/tuned_controller.py: the
+package's node with the GC frozen after start-up and a 0.5 ms GIL switch interval, the
+change proposed for it).
 
 benchmarks/ros.json (``--out``): ``latency``, ``load``, ``jitter``, ``cpu`` (one entry per
 run, keyed <target>_<obstacles>_obstacles; each with its ``stream`` of commands and, for
@@ -62,7 +67,7 @@ of "never late", not an issue's number)), ``controller_variant``,
 
 Run: python benchmarks/ros.py [--parts latency,load,...] [--seconds 10]
      [--jitter-seconds 60] [--samples 800] [--obstacles 10000] [--republish-hz 10]
-     [--fuzz-inputs 10000] [--vary-obstacles] [--tuned-controller]
+     [--fuzz-inputs 10000] [--tuned-controller]
      [--out benchmarks/ros.json]; benchmarks/run.py runs it with the other benchmarks.
 """
 
@@ -176,8 +181,9 @@ RAW_FLOOR = '_floor_s'
 #: which controller runs: 'package' (python -m vfo_avoid_ros.nodes.controller) or
 #: 'tuned' (benchmarks/tuned_controller.py: the package's node, GC frozen, 0.5 ms switch)
 CONTROLLER = {'variant': 'package'}
-#: load_node arguments besides the table, rate and report (--vary-obstacles: ['--vary'])
-LOAD_ARGS: List[str] = []
+#: the key suffix of the load and jitter runs whose obstacle lists change at every
+#: republication (load_node --vary)
+VARIED_SUFFIX = '_varied'
 _DOMAINS = 0
 _NAMESPACES = 0
 
@@ -631,11 +637,12 @@ class Probe:
 
 
 def probe_run(target: str, count: int, period: float, poses: int,
-              republish_hz: float = 0.0) -> Dict[str, Any]:
+              republish_hz: float = 0.0, vary: bool = False) -> Dict[str, Any]:
     """Run ``target`` ('echo', or a controller trigger) against the probe.
 
     The probe publishes a latched Path and, unless ``republish_hz``, the obstacle table
-    latched; with ``republish_hz`` load_node republishes it and listens to the markers.
+    latched; with ``republish_hz`` load_node republishes it (``vary``: a new list each
+    time) and listens to the markers.
     Once the target answers (and the controller has the table in force), a warm-up of
     poses (1 s; GRAPH_WARM_UP with load_node, a third process to discover), then ``poses``
     poses every ``period`` s: the latency of each and the stream of commands during them.
@@ -664,7 +671,7 @@ def probe_run(target: str, count: int, period: float, poses: int,
             np.save(work / 'obstacles.npy', table)
             start('load', [sys.executable, str(BENCH / 'load_node.py'), '--obstacles',
                            str(work / 'obstacles.npy'), '--rate', str(republish_hz), '--out',
-                           str(load_out), *LOAD_ARGS, '--ros-args', '-r',
+                           str(load_out), *(['--vary'] if vary else []), '--ros-args', '-r',
                            f'__ns:={namespace}'])
         probe = Probe(domain, namespace)
         stack.callback(probe.close)
@@ -723,6 +730,7 @@ def probe_run(target: str, count: int, period: float, poses: int,
         out['stream'].update(unpaired)
         if republish_hz:
             out['load'] = _load_report(load_out, t0, t1)
+            out['lists'] = lists(vary)
         out['exit_codes'] = codes
         return out
 
@@ -759,18 +767,25 @@ def load_part(seconds: float, big: int, republish_hz: float) -> Dict[str, Any]:
     """Run the measured problem per trigger: 45 Hz poses, obstacles at 10 Hz, markers."""
     out: Dict[str, Any] = {}
     for target in ('pose', 'timer'):
-        print(f'... load: trigger {target}', file=sys.stderr, flush=True)
-        run = probe_run(target, big, PERIOD, int(round(seconds * RATE)),
-                        republish_hz=republish_hz)
-        run.pop(RAW_LATENCIES)
-        out[f'{target}_{big}_obstacles'] = run
+        for vary in (False, True):
+            print(f'... load: trigger {target}, {lists(vary)}', file=sys.stderr, flush=True)
+            run = probe_run(target, big, PERIOD, int(round(seconds * RATE)),
+                            republish_hz=republish_hz, vary=vary)
+            run.pop(RAW_LATENCIES)
+            out[f'{target}_{big}_obstacles' + (VARIED_SUFFIX if vary else '')] = run
     return out
+
+
+def lists(vary: bool) -> str:
+    """Say what the republished obstacle lists were."""
+    return 'a new list each time' if vary else 'the same list each time'
 
 
 # -- (b) the whole graph as processes: jitter and CPU -------------------------------------
 def graph_run(count: int, seconds: float, trigger: str = 'timer',
               republish_hz: float = 0.0, keep_sources: bool = False,
-              realtime_priority: int = REALTIME_PRIORITY) -> Dict[str, Any]:
+              realtime_priority: int = REALTIME_PRIORITY,
+              vary: bool = False) -> Dict[str, Any]:
     """Scenario, controller, emulator (system clock) and recorder as processes.
 
     ``realtime_priority``: the controller's parameter of that name (0: normal scheduling;
@@ -780,9 +795,10 @@ def graph_run(count: int, seconds: float, trigger: str = 'timer',
     (under RAW_SOURCES, for jitter_part to pool), and run benchmarks/tick_floor.py beside
     the controller (its ticks in the window under RAW_FLOOR: the floor of the jitter).
 
-    With ``republish_hz``, load_node republishes ``count`` obstacles and listens to the
-    markers. Once the controller sends fresh commands with the table in force:
-    GRAPH_WARM_UP s of warm-up, then ``seconds`` of commands and of each process's CPU time.
+    With ``republish_hz``, load_node republishes ``count`` obstacles (``vary``: a new list
+    each time) and listens to the markers. Once the controller sends fresh commands with
+    the table in force: GRAPH_WARM_UP s of warm-up, then ``seconds`` of commands and of
+    each process's CPU time.
     """
     domain, namespace = next_domain_id(), next_namespace('graph')
     table = obstacle_load(count)
@@ -821,7 +837,7 @@ def graph_run(count: int, seconds: float, trigger: str = 'timer',
             np.save(work / 'obstacles.npy', table)
             start('load', [sys.executable, str(BENCH / 'load_node.py'), '--obstacles',
                            str(work / 'obstacles.npy'), '--rate', str(republish_hz), '--out',
-                           str(load_out), *LOAD_ARGS, '--ros-args', '-r',
+                           str(load_out), *(['--vary'] if vary else []), '--ros-args', '-r',
                            f'__ns:={namespace}'])
         floor_out = work / 'floor.json'
         if keep_sources:
@@ -887,6 +903,7 @@ def graph_run(count: int, seconds: float, trigger: str = 'timer',
                            1) if bag.exists() else None
         if republish_hz:
             out['load'] = _load_report(load_out, t0, t1)
+            out['lists'] = lists(vary)
         return out
 
 
@@ -894,18 +911,25 @@ def jitter_part(seconds: float, big: int, republish_hz: float,
                 rounds: int = JITTER_ROUNDS) -> Dict[str, Any]:
     """Control period jitter with the whole graph and the obstacles republished.
 
-    With the controller's default realtime_priority and under normal scheduling
-    (NORMAL_SCHEDULING, key suffix NORMAL_SUFFIX), taking turns; each graph runs
-    ``rounds`` times and its p99 is taken over the periods of all of them
+    Three configurations, taking turns: the controller's default realtime_priority with
+    the same list republished, the same under normal scheduling (NORMAL_SCHEDULING, key
+    suffix NORMAL_SUFFIX) and the default with a new list each time (VARIED_SUFFIX). Each
+    runs ``rounds`` times and its p99 is taken over the periods of all of them
     (``round_p99_ms``: each run's own). The other fields are the last run's.
     """
-    runs: Dict[int, List[Dict[str, Any]]] = {REALTIME_PRIORITY: [], NORMAL_SCHEDULING: []}
-    for _ in range(rounds):
-        for priority, done in runs.items():
-            done.append(graph_run(big, seconds, 'timer', republish_hz, keep_sources=True,
-                                  realtime_priority=priority))
+    configs = {'': (REALTIME_PRIORITY, False), NORMAL_SUFFIX: (NORMAL_SCHEDULING, False),
+               VARIED_SUFFIX: (REALTIME_PRIORITY, True)}
+    runs: Dict[str, List[Dict[str, Any]]] = {suffix: [] for suffix in configs}
+    for k in range(rounds):
+        for suffix, (priority, vary) in configs.items():
+            print(f'... jitter: {scheduling(priority, True)}, {lists(vary)}, round '
+                  f'{k + 1}/{rounds}', file=sys.stderr, flush=True)
+            runs[suffix].append(graph_run(big, seconds, 'timer', republish_hz,
+                                          keep_sources=True, realtime_priority=priority,
+                                          vary=vary))
     out: Dict[str, Any] = {}
-    for priority, done in runs.items():
+    for suffix, done in runs.items():
+        priority = configs[suffix][0]
         pooled = np.concatenate([deviations(np.array(r.pop(RAW_SOURCES)), PERIOD)
                                  for r in done])
         floors = [deviations(np.array(r.pop(RAW_FLOOR)), PERIOD) for r in done]
@@ -922,8 +946,7 @@ def jitter_part(seconds: float, big: int, republish_hz: float,
                     'floor_periods': int(floor.size)})
         run['realtime_granted'] = all(r['realtime_granted'] for r in done)
         run['scheduling'] = scheduling(priority, run['realtime_granted'])
-        out[f'timer_{big}_obstacles'
-            + (NORMAL_SUFFIX if priority == NORMAL_SCHEDULING else '')] = run
+        out[f'timer_{big}_obstacles{suffix}'] = run
     return out
 
 
@@ -1079,9 +1102,10 @@ def goals_of(results: Mapping[str, Any], big: int) -> List[Dict[str, Any]]:
             JITTER_P99_GOAL_MS, ' ms', f'control period jitter p99, abs(period - 1/{RATE:g} s), '
             f'[ms] at the controller (trigger {run["trigger"]}, {run["scheduling"]}), '
             f'{rounds} x {run["stream"]["window_s"]:g} s with emulator, scenario, recorder, '
-            f'{run["obstacles"]:,} obstacles republished at {run["republish_hz"]:g} Hz and a '
-            'markers listener; the floor, a bare Python loop sleeping to the same ticks '
-            f'beside it: {run.get("floor_pooled_jitter_p99_ms")} ms'))
+            f'{run["obstacles"]:,} obstacles republished at {run["republish_hz"]:g} Hz '
+            f'({run["lists"]}) and a markers listener; the floor, a bare '
+            'Python loop sleeping to the same ticks beside it: '
+            f'{run.get("floor_pooled_jitter_p99_ms")} ms'))
     for key, run in results.get('cpu', {}).items():
         out.append(goal(
             f'cpu_controller_{key}', run['cpu_share'].get('controller'), '<', CPU_GOAL,
@@ -1093,7 +1117,8 @@ def goals_of(results: Mapping[str, Any], big: int) -> List[Dict[str, Any]]:
         out.append(goal(
             f'load_rate_{key}', s['fresh_rate_hz'], '>=', RATE - RATE_TOLERANCE_HZ,
             ' Hz', f'fresh commands per second [Hz], {run["target"]}, {RATE:g} Hz poses, '
-            f'{run["obstacles"]:,} obstacles republished at {hz:g} Hz, markers listener'))
+            f'{run["obstacles"]:,} obstacles republished at {hz:g} Hz '
+            f'({run["lists"]}), markers listener'))
         out.append(goal(
             f'load_largest_gap_{key}', s['largest_gap_ms'], '<=', round(2e3 * PERIOD, 1),
             ' ms', f'largest gap between fresh commands [ms], {run["target"]}, same load: '
@@ -1153,16 +1178,12 @@ def main(argv: Optional[List[str]] = None) -> None:
                         help='the large obstacle count')
     parser.add_argument('--republish-hz', type=float, default=10.0,
                         help='obstacle republication rate of the load and jitter parts')
-    parser.add_argument('--vary-obstacles', action='store_true',
-                        help='load_node shifts the table by 0.1 mm more at each '
-                        'republication (defeats content caching)')
     parser.add_argument('--tuned-controller', action='store_true',
                         help='run benchmarks/tuned_controller.py (an experiment: GC frozen, '
                         '0.5 ms switch interval) instead of the package controller')
     parser.add_argument('--out', type=Path, default=BENCH / 'ros.json')
     args = parser.parse_args(argv)
     CONTROLLER['variant'] = 'tuned' if args.tuned_controller else 'package'
-    LOAD_ARGS[:] = ['--vary'] if args.vary_obstacles else []
     parts = [p for p in args.parts.split(',') if p]
     unknown = sorted(set(parts) - set(PARTS))
     if unknown:

@@ -183,16 +183,18 @@ def ros_latency() -> str:
 
 
 def ros_scheduling() -> str:
-    """Return the jitter part's runs side by side: each scheduling and its floor."""
+    """Return the jitter part's runs side by side: each configuration and its floor."""
     data = load('ros')
     if data is None:
         return missing('ros', 'python benchmarks/ros.py')
-    rows = [[run.get('scheduling', key), run.get('pooled_jitter_at_controller_p99_ms'),
+    rows = [[f'{run.get("scheduling", key)}, {run.get("lists", "-")}',
+             run.get('pooled_jitter_at_controller_p99_ms'),
              ' / '.join(fmt(v) for v in run.get('round_p99_ms', [])),
              run.get('floor_pooled_jitter_p99_ms'),
              ' / '.join(fmt(v) for v in run.get('floor_round_p99_ms', []))]
             for key, run in data.get('jitter', {}).items()]
-    header = ['controller and floor scheduling', 'controller jitter p99, pooled [ms]',
+    header = ['scheduling (controller and floor), obstacles republished',
+              'controller jitter p99, pooled [ms]',
               'each round [ms]', 'floor jitter p99, pooled [ms]', 'each round [ms]']
     return table(header, rows) + '\n\n' + source('ros')
 
