@@ -457,24 +457,30 @@ def test_markers_wait_for_a_listener_then_reach_it(h):
     assert [m.ns for m in markers[-1].markers] == ['', 'obstacle_r', 'obstacle_R']
 
 
-def test_markers_go_out_at_the_end_of_a_control_step_while_steps_run(h):
-    """Markers are published by the executor's thread right after a command.
+def test_inputs_and_markers_go_in_at_the_end_of_a_control_step_while_steps_run(h):
+    """A prepared obstacle list is put in force, and its markers published, by the
+    executor's thread right after a command.
 
-    rclpy holds the interpreter lock while DDS writes a large message, so not by the input
-    thread at any moment. With no step running they go out at once (the tests above).
+    Not at any moment between steps (the swap rebuilds the screening's short list, and
+    rclpy holds the interpreter lock while DDS writes a large message), and not by the
+    input thread. With no step running they go at once (the tests above).
     """
     rig = Rig(h, control_rate=1.0)   # steps count as running for 1.5 s after the last
     markers = h.collect(MarkerArray, 'obstacle_markers', qos.LATCHED)
     rig.setup(rig.now_ns())
     h.spin_until(lambda: markers, what='the first markers')
     log = []
+
+    def logged(name, real):
+        def call(*args):
+            log.append((name, threading.get_ident(), _inside('_control')))
+            return real(*args)
+        return call
     for name in ('_wheels_pub', '_markers_pub'):
         publisher = getattr(rig.node, name)
-
-        def publish(msg, real=publisher.publish, name=name):
-            log.append((name, threading.get_ident(), _inside('_control')))
-            real(msg)
-        publisher.publish = publish
+        publisher.publish = logged(name, publisher.publish)
+    controller = rig.node.controller
+    controller.set_obstacles = logged('set_obstacles', controller.set_obstacles)
     rig.step(rig.now_ns(), 0.0, 0.2, 0.0)
     rig.obs_pub.publish(obstacles_msg(np.array([OBSTACLE, [5.0, 5.0, 0.05, 0.3]])))
     n = len(markers)
@@ -482,11 +488,12 @@ def test_markers_go_out_at_the_end_of_a_control_step_while_steps_run(h):
         if len(markers) > n:
             break
         rig.step(rig.now_ns(), 0.0, 0.2, 0.0)
-    assert len(markers) > n
+    assert len(markers) > n and len(controller.obstacles) == 2
     assert sum(len(m.points) for m in markers[-1].markers if m.ns == 'obstacle_r') == 2
-    out = [k for k, (name, _, _) in enumerate(log) if name == '_markers_pub']
+    late = [k for k, (name, _, _) in enumerate(log) if name != '_wheels_pub']
     # each in the callback of a step, after its command
-    assert out and all(log[k][2] and log[k - 1][0] == '_wheels_pub' for k in out), log
+    assert len(late) >= 2 and all(log[k][2] for k in late), log
+    assert all(log[k - 1][0] in ('_wheels_pub', 'set_obstacles') for k in late), log
     assert {thread for _, thread, _ in log} == {threading.get_ident()}   # the executor's
 
 

@@ -149,6 +149,7 @@ class VfoController:
                           else Obstacles.from_array(obstacles))
         self.saddle.keep_only(self.obstacles.x, self.obstacles.y)
         self._configure_schedule()
+        self.between_steps()   # the new list's short list: made now, not in the next step
 
     # -- the step ------------------------------------------------------------------------
     def zero(self, t: float, pose: Tuple[float, float, float], reason: str,

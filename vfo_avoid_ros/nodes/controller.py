@@ -25,11 +25,12 @@ stale; 'timer' runs one step per 1/control_rate with the latest pose.
 Nothing slow runs on the control path: obstacle lists and Paths are taken serialized,
 then parsed, checked (A1, A3, margins) and turned into markers in a child process
 (nodes.input_prep), fed by one input thread (nodes.input_worker: latest wins), and swapped
-in between two control steps; until then the controller keeps running with the previous
-ones, and a refused input changes nothing. The markers, serialized in the child, are
-published right after a control step: rclpy holds the interpreter lock while DDS writes a
-large message (milliseconds for 10,000 obstacles), so publishing them from the input
-thread would delay a step waiting for that lock.
+in right after a control step, with the markers (serialized in the child): the swap, the
+rebuild of the screening's short list and the publication of a large message then use
+the slack after a command, not the moments before a tick (rclpy holds the interpreter
+lock while DDS writes a message: from the input thread that would delay a step). While no
+step runs they are applied at once. Until then the controller keeps running with the
+previous inputs, and a refused input changes nothing.
 
 Safety: no pose yet, a pose older than the pose timeout (``pose_timeout``, or 3 periods
 of ``pose_rate``; also a stamp that far ahead of the node clock), a pose in the wrong
@@ -90,9 +91,9 @@ NAN = float('nan')
 IN_DELTA = FIELD_INDEX['in_delta']
 #: how often the controller looks for a first listener of obstacle_markers [s]
 MARKER_CHECK_PERIOD = 0.5
-#: markers wait for the end of the next control step unless none has run for this many
-#: control periods (no pose yet, poses stopped): then they go out at once
-MARKER_STEP_WAIT = 1.5
+#: prepared inputs and markers wait for the end of the next control step unless none has
+#: run for this many control periods (no pose yet, poses stopped): then they go at once
+STEP_WAIT = 1.5
 #: the pose topic and message type of each pose_source
 POSE_TOPICS = {'pose': ('pose', PoseStamped, pose_from_msg),
                'odometry': ('odom', Odometry, pose_from_odometry),
@@ -172,8 +173,12 @@ class ControllerNode(Node):
                                                       qos.RELIABLE,
                                                       event_callbacks=qos.no_events())
         self._markers_due = False
-        self._markers_ready: Optional[bytes] = None   # serialized, waiting for a step's end
+        #: prepared inputs (kind, (message, result)) waiting for the end of a step, in order
+        self._after_step: List[Tuple[str, Tuple[Any, Any]]] = []
         self._last_control: Optional[float] = None    # steady time of the last _control
+        # fires once, STEP_WAIT periods after an input was prepared while steps ran
+        self._overdue_timer = self.create_timer(1.0, self._end_of_step_overdue,
+                                                clock=self._steady, autostart=False)
         self._inputs = PreparerProcess(f'{self.get_name()}-inputs', self._in_force)
         self._worker = InputWorker(self, self._prepare, self._apply, self._refuse_input,
                                    interrupt=self._inputs.stop)
@@ -213,7 +218,7 @@ class ControllerNode(Node):
     @property
     def inputs_idle(self) -> bool:
         """Tell whether every received reference and obstacle list has been handled."""
-        return self._worker.idle
+        return self._worker.idle and not self._after_step
 
     # -- parameters ---------------------------------------------------------------------
     def _on_params(self, old: ControllerParams, new: ControllerParams) -> None:
@@ -295,7 +300,33 @@ class ControllerNode(Node):
         self.get_logger().warning(f'{kind} refused: {err}', throttle_duration_sec=THROTTLE)
 
     def _apply(self, kind: str, prepared: Tuple[Any, Any]) -> None:
-        """Put a prepared input in force (on the executor's thread, between two steps)."""
+        """Take a prepared input (executor's thread): in force at the end of the next step."""
+        self._after_step.append((kind, prepared))
+        if self._steps_stopped():
+            self._end_of_step()   # no step to wait for
+            return
+        period = STEP_WAIT / self.params.value.control_rate   # should no step come
+        self._overdue_timer.timer_period_ns = max(1, int(round(period * 1e9)))
+        self._overdue_timer.reset()
+
+    def _end_of_step_overdue(self) -> None:
+        self._overdue_timer.cancel()
+        if self._after_step:   # no step came since
+            self._end_of_step()
+
+    def _end_of_step(self) -> None:
+        """Put the prepared inputs in force, in order; publish the markers prepared."""
+        waiting, self._after_step = self._after_step, []
+        for kind, prepared in waiting:
+            self._put_in_force(kind, prepared)
+
+    def _steps_stopped(self) -> bool:
+        """Tell whether no control step ran for STEP_WAIT control periods."""
+        last = self._last_control
+        return last is None or (time.monotonic() - last
+                                > STEP_WAIT / self.params.value.control_rate)
+
+    def _put_in_force(self, kind: str, prepared: Tuple[Any, Any]) -> None:
         data, result = prepared
         if kind in ('obstacles', 'reference'):
             self._in_force_bytes[kind] = data
@@ -325,9 +356,7 @@ class ControllerNode(Node):
         elif kind == 'check':
             self._report_scene(result)
         elif kind == 'markers':
-            self._markers_ready = result   # a newer one replaces one not yet out
-            if self._steps_stopped():
-                self._publish_markers()   # no step to wait for
+            self._markers_pub.publish(result)   # serialized already
 
     def _report_scene(self, issues: List[SceneIssue]) -> None:
         self._scene_issues = list(issues)
@@ -342,20 +371,6 @@ class ControllerNode(Node):
     def _markers_if_due(self) -> None:
         if self._markers_due:
             self._request_markers()
-        if self._steps_stopped():
-            self._publish_markers()   # steps stopped after they were prepared
-
-    def _steps_stopped(self) -> bool:
-        """Tell whether no control step ran for MARKER_STEP_WAIT control periods."""
-        last = self._last_control
-        return last is None or (time.monotonic() - last
-                                > MARKER_STEP_WAIT / self.params.value.control_rate)
-
-    def _publish_markers(self) -> None:
-        """Publish the markers prepared last, if not yet out (on the executor's thread)."""
-        ready, self._markers_ready = self._markers_ready, None
-        if ready is not None:
-            self._markers_pub.publish(ready)   # serialized already
 
     # -- the pose -----------------------------------------------------------------------
     def _on_pose(self, msg: Any) -> None:
@@ -412,9 +427,9 @@ class ControllerNode(Node):
             self._control()
 
     def _control(self) -> None:
-        """Run one control step, then what waits for a step's end (the markers)."""
+        """Run one control step, then what waits for a step's end (prepared inputs)."""
         self._command()
-        self._publish_markers()   # the command is out; the next step is a period away
+        self._end_of_step()   # the command is out; the next step is a period away
         self._last_control = time.monotonic()
 
     def _command(self) -> None:
