@@ -458,12 +458,12 @@ def test_markers_wait_for_a_listener_then_reach_it(h):
 
 
 def test_inputs_and_markers_go_in_at_the_end_of_a_control_step_while_steps_run(h):
-    """A prepared obstacle list is put in force, and its markers published, by the
-    executor's thread right after a command.
+    """A prepared obstacle list and its markers go in right after a command.
 
-    Not at any moment between steps (the swap rebuilds the screening's short list, and
-    rclpy holds the interpreter lock while DDS writes a large message), and not by the
-    input thread. With no step running they go at once (the tests above).
+    By the executor's thread, in the callback of the step; not at any moment between
+    steps (the swap rebuilds the screening's short list, and rclpy holds the interpreter
+    lock while DDS writes a large message), and not by the input thread. With no step
+    running they go at once (the tests above).
     """
     rig = Rig(h, control_rate=1.0)   # steps count as running for 1.5 s after the last
     markers = h.collect(MarkerArray, 'obstacle_markers', qos.LATCHED)
