@@ -215,6 +215,31 @@ def test_timer_mode_publishes_zeros_without_pose_then_tracks(h):
                  and stopped(state_from_msg(rig.states[-1])), what='stale stop')
 
 
+def test_timer_commands_pass_their_phase_on_the_system_clock_only(h):
+    """Each 'timer' command goes through command_phase; under use_sim_time none is held.
+
+    nodes.command_phase holds it to its tick's phase or, computed later, sends it at once.
+    """
+    rig = Rig(h, trigger='timer', control_rate=100.0, command_phase=0.004)
+    h.spin_until(lambda: len(rig.wheels) >= 5, what='timer commands')
+    phase = rig.node._command_phase
+    assert phase.phase == 0.004 and phase.held + phase.overran >= 5
+    assert phase.held + phase.overran <= rig.node.steps <= phase.held + phase.overran + 1
+    rig.node.set_parameters([Parameter('command_phase', value=0.0)])
+    before = phase.held + phase.overran
+    h.spin_until(lambda: len(rig.wheels) >= 10, what='more timer commands')
+    assert phase.held + phase.overran == before
+    sim = Rig(h, trigger='timer', control_rate=100.0, use_sim_time=True)
+    clock = h.publisher(Clock, '/clock')
+    for k in range(1, 400):
+        clock.publish(Clock(clock=time_msg(100 * SEC + k * SEC // 100)))
+        h.spin_for(0.01)
+        if sim.node.steps >= 5:
+            break
+    assert sim.node.steps >= 5
+    assert sim.node._command_phase.held + sim.node._command_phase.overran == 0
+
+
 def test_pose_watchdog_waits_one_pose_timeout_then_sends_zeros_at_control_rate(h):
     """'pose' trigger: no watchdog wake while poses come; zeros once one pose timeout passed."""
     rig = Rig(h, pose_timeout=0.3)
@@ -451,10 +476,27 @@ def test_markers_wait_for_a_listener_then_reach_it(h):
     rig = Rig(h)
     rig.setup(rig.now_ns())
     h.spin_for(0.3)
-    assert rig.node._markers_due                       # nobody listened yet
+    assert rig.node._markers_wanted                    # nobody listened yet
     markers = h.collect(MarkerArray, 'obstacle_markers', qos.LATCHED)
     h.spin_until(lambda: markers, what='markers for the late listener')
     assert [m.ns for m in markers[-1].markers] == ['', 'obstacle_r', 'obstacle_R']
+
+
+def test_markers_rate_holds_markers_back_then_draws_the_newest_list(h):
+    """At most markers_rate markers a second; held back ones are the newest list's."""
+    rig = Rig(h, markers_rate=0.01)   # one per 100 s
+    markers = h.collect(MarkerArray, 'obstacle_markers', qos.LATCHED)
+    rig.setup(rig.now_ns())
+    h.spin_until(lambda: markers, what='the first markers (none before them: at once)')
+    for k, x in enumerate((5.0, 6.0)):
+        rig.obs_pub.publish(obstacles_msg(np.array([OBSTACLE, [x, 5.0, 0.05, 0.3]])))
+        h.spin_until(lambda k=k: rig.node.applied['obstacles'] == 2 + k, what='a new list')
+    h.spin_for(0.3)
+    assert len(markers) == 1   # held back
+    rig.node.set_parameters([Parameter('markers_rate', value=100.0)])
+    h.spin_until(lambda: len(markers) == 2, what='the held back markers')
+    points = [p.x for m in markers[-1].markers if m.ns == 'obstacle_r' for p in m.points]
+    assert sorted(points) == [OBSTACLE[0], 6.0]
 
 
 def test_inputs_and_markers_go_in_at_the_end_of_a_control_step_while_steps_run(h):

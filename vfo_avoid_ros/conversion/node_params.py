@@ -31,6 +31,9 @@ COMPRESSIONS = ('none', 'zstd')
 #: robot's other processes keeping the cores busy, the 45 Hz period's jitter p99 is above
 #: 1 ms under normal scheduling and below it under SCHED_FIFO (benchmarks/ros.json, jitter)
 REALTIME_PRIORITY = 50
+#: command_phase's default [s]: above the 99.9th percentile of tick lateness plus step
+#: (2.3 ms at most) measured in the jitter's graph with 10,000 obstacles under SCHED_FIFO
+COMMAND_PHASE = 0.0025
 #: parameters rclpy declares on every node itself
 ROS_BUILTIN_PARAMETERS = frozenset({'use_sim_time', 'qos_overrides',
                                     'start_type_description_service'})
@@ -61,6 +64,17 @@ class ControllerNodeParams:
         "v = u2 and w = u1 after the scaling of eq. (38-39); 'both'",
         choices=COMMAND_OUTPUTS, read_only=True)
     cmd_vel_frame_id: str = param('base_link', 'header frame of the cmd_vel TwistStamped')
+    command_phase: float = param(
+        COMMAND_PHASE, "'timer' trigger: each command is sent this long after its tick was "
+        'due, not as soon as it is computed, so that the period between two commands does '
+        "not vary with the executor's dispatch and the step's time (both vary by a "
+        'millisecond); costs that much latency; at most half a period; not kept under '
+        'use_sim_time; 0: at once [s]', 0.0, 0.1)
+    markers_rate: float = param(
+        2.0, 'most obstacle_markers per second [Hz]: markers of a list that comes sooner go '
+        'out when the period is over, those of the newest list (as the publish_frequency of '
+        "Nav2's costmaps: drawing 10,000 obstacles costs the input process 0.1 s of CPU)",
+        0.01, 100.0)
     diagnostics_period: float = param(
         1.0, 'period of the DiagnosticArray on /diagnostics [s]', 0.05, 60.0,
         read_only=True)

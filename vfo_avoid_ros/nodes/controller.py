@@ -20,7 +20,8 @@ Outputs (``command_output``, read-only): ``wheel_velocities`` Float64MultiArray
 
 Triggers (``trigger``, read-only): 'pose' (default) runs one step per received pose, the
 lowest latency, with a watchdog at control_rate that sends exact zeros while the pose is
-stale; 'timer' runs one step per 1/control_rate with the latest pose.
+stale; 'timer' runs one step per 1/control_rate with the latest pose, and sends each
+command ``command_phase`` after its tick was due (nodes.command_phase).
 
 Nothing slow runs on the control path: obstacle lists and Paths are taken serialized,
 then parsed, checked (A1, A3, margins) and turned into markers in a child process
@@ -78,6 +79,7 @@ from vfo_avoid_ros.conversion.messages import (
 )
 from vfo_avoid_ros.conversion.node_params import CONTROLLER_NODE, ControllerNodeParams
 from vfo_avoid_ros.nodes import qos
+from vfo_avoid_ros.nodes.command_phase import CommandPhase
 from vfo_avoid_ros.nodes.input_prep import InForce, PreparerProcess, Situation
 from vfo_avoid_ros.nodes.input_worker import InputWorker
 from vfo_avoid_ros.nodes.params import ParameterSet
@@ -172,7 +174,8 @@ class ControllerNode(Node):
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics',
                                                       qos.RELIABLE,
                                                       event_callbacks=qos.no_events())
-        self._markers_due = False
+        self._markers_wanted = False   # the list in force has no markers out yet
+        self._markers_asked = -math.inf   # steady time markers were last asked for
         #: prepared inputs (kind, (message, result)) waiting for the end of a step, in order
         self._after_step: List[Tuple[str, Tuple[Any, Any]]] = []
         self._last_control: Optional[float] = None    # steady time of the last _control
@@ -183,6 +186,9 @@ class ControllerNode(Node):
         self._worker = InputWorker(self, self._prepare, self._apply, self._refuse_input,
                                    interrupt=self._inputs.stop)
         self.create_timer(MARKER_CHECK_PERIOD, self._markers_if_due, clock=self._steady)
+        # fires once, when markers_rate allows the markers of a list that came too soon
+        self._markers_timer = self.create_timer(1.0, self._markers_if_due, clock=self._steady,
+                                                autostart=False)
         topic, msg_type, self._parse_pose = POSE_TOPICS[self.node_params.value.pose_source]
         self.pose_topic = topic
         self.create_subscription(msg_type, topic, self._on_pose, qos.SENSOR,
@@ -194,6 +200,7 @@ class ControllerNode(Node):
             self, Float64MultiArray, 'obstacles', lambda data: self._submit('obstacles', data),
             raw=True)
         self._timer = None
+        self._command_phase: Optional[CommandPhase] = None   # the timer trigger's
         self._start_timer()
         self.create_timer(self.node_params.value.diagnostics_period, self._publish_diagnostics,
                           clock=self._steady)
@@ -232,7 +239,9 @@ class ControllerNode(Node):
             self._start_timer()
         self._submit('check', None)   # the scene checks depend on the parameters
 
-    def _on_node_params(self, _old: ControllerNodeParams, _new: ControllerNodeParams) -> None:
+    def _on_node_params(self, _old: ControllerNodeParams, new: ControllerNodeParams) -> None:
+        if self._command_phase is not None:
+            self._command_phase.phase = new.command_phase
         if self.obstacles_received:
             self._request_markers()
 
@@ -241,6 +250,9 @@ class ControllerNode(Node):
         period = 1.0 / self.params.value.control_rate
         if self.trigger == 'timer':
             self._timer = self.create_timer(period, self._control)
+            self._command_phase = CommandPhase(
+                self._timer, lambda: self._clock_now().nanoseconds,
+                self.node_params.value.command_phase)
         else:
             self._timer = self.create_timer(period, self._watchdog, clock=self._steady)
         self._timer_period_ns = self._timer.timer_period_ns
@@ -364,13 +376,22 @@ class ControllerNode(Node):
 
     # -- markers: built off the control path, once someone listens ---------------------
     def _request_markers(self) -> None:
-        self._markers_due = self._markers_pub.get_subscription_count() == 0
-        if not self._markers_due:
-            self._submit('markers', self.node_params.value.frame_id)
+        """Ask for the markers of the list in force (once someone listens, at markers_rate)."""
+        self._markers_wanted = True
+        self._markers_if_due()
 
     def _markers_if_due(self) -> None:
-        if self._markers_due:
-            self._request_markers()
+        self._markers_timer.cancel()
+        if not self._markers_wanted or self._markers_pub.get_subscription_count() == 0:
+            return   # nothing new, or nobody listens: the periodic check looks again
+        now = time.monotonic()
+        wait = self._markers_asked + 1.0 / self.node_params.value.markers_rate - now
+        if wait > 0.0:
+            self._markers_timer.timer_period_ns = max(1, int(round(wait * 1e9)))
+            self._markers_timer.reset()
+            return
+        self._markers_wanted, self._markers_asked = False, now
+        self._submit('markers', self.node_params.value.frame_id)
 
     # -- the pose -----------------------------------------------------------------------
     def _on_pose(self, msg: Any) -> None:
@@ -408,6 +429,9 @@ class ControllerNode(Node):
     def _now(self) -> float:
         return self._clock_now().nanoseconds * 1e-9
 
+    def _simulated_time(self) -> bool:
+        return self.get_clock().ros_time_is_active
+
     def _watchdog(self) -> None:
         """Send zeros at control_rate while the pose is stale ('pose' trigger; steady clock).
 
@@ -428,6 +452,8 @@ class ControllerNode(Node):
 
     def _control(self) -> None:
         """Run one control step, then what waits for a step's end (prepared inputs)."""
+        if self._command_phase is not None and not self._simulated_time():
+            self._command_phase.tick()
         self._command()
         self._end_of_step()   # the command is out; the next step is a period away
         self._last_control = time.monotonic()
@@ -479,6 +505,8 @@ class ControllerNode(Node):
                 f'command ({out.omega_R!r}, {out.omega_L!r}) rad/s outside the limit '
                 f'{p.omega_wheel_max:g}: sent ({omega_r:g}, {omega_l:g})',
                 throttle_duration_sec=THROTTLE)
+        if self._command_phase is not None:
+            self._command_phase.wait()   # the tick's phase (nothing noted: at once)
         if self._wheels_pub is not None:
             self._wheels_out = wheels_msg(omega_r, omega_l, self._wheels_out)
             self._wheels_pub.publish(self._wheels_out)
