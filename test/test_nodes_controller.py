@@ -638,3 +638,6 @@ def test_scene_log_reports_errors_and_warnings_from_one_node(h):
               SceneIssue('warning', 'c', 'three')]
     assert log.report(issues) == issues
     assert log.report(issues) == []
+    many = [SceneIssue('warning', 'd', f'new wording {k}') for k in range(2 * log.SEEN_LIMIT)]
+    assert log.report(many) == many and len(log._seen) == log.SEEN_LIMIT   # bounded
+    assert log.report(many[-1:]) == []

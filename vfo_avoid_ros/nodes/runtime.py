@@ -6,7 +6,7 @@ import gc
 import os
 import signal
 import sys
-from typing import Any, Callable, Iterable, List, Optional, Set
+from typing import Any, Callable, Dict, Iterable, List, Optional
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
@@ -91,11 +91,17 @@ def run_node(factory: Callable[[], Node], args: Optional[List[str]] = None,
 
 
 class SceneLog:
-    """Log each scene issue of control.scene once: errors as errors, the rest as warnings."""
+    """Log each scene issue of control.scene once: errors as errors, the rest as warnings.
+
+    It remembers the SEEN_LIMIT issues logged last: a perception node's lists may word
+    new issues for hours.
+    """
+
+    SEEN_LIMIT = 1000
 
     def __init__(self, node: Node) -> None:
         self._logger = node.get_logger()
-        self._seen: Set[str] = set()
+        self._seen: Dict[str, None] = {}   # insertion-ordered: the oldest go first
 
     def report(self, issues: Iterable[SceneIssue]) -> List[SceneIssue]:
         """Log the issues not logged before; return them."""
@@ -104,7 +110,9 @@ class SceneLog:
             key = str(issue)
             if key in self._seen:
                 continue
-            self._seen.add(key)
+            self._seen[key] = None
+            if len(self._seen) > self.SEEN_LIMIT:
+                del self._seen[next(iter(self._seen))]
             new.append(issue)
             # one call site per severity: rclpy refuses a call site whose severity changes
             text = f'scene check {issue.code}: {issue.message}'
