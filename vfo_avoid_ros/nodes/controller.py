@@ -58,6 +58,7 @@ import numpy as np
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
 from rclpy.node import Node
+from rclpy.timer import Timer
 from std_msgs.msg import Float64MultiArray
 from vfo_avoid_ros.control.controller import ControlOutput, VfoController
 from vfo_avoid_ros.control.params import ControllerParams, effective_pose_timeout
@@ -103,6 +104,17 @@ POSE_TOPICS = {'pose': ('pose', PoseStamped, pose_from_msg),
                                         pose_from_covariance_msg)}
 #: steps kept for the rate and gap statistics of the diagnostics
 STATS_WINDOW = 512
+
+
+def period_ns(seconds: float) -> int:
+    """Return a timer period of ``seconds`` in ns (at least 1)."""
+    return max(1, int(round(seconds * 1e9)))
+
+
+def arm_once(timer: Timer, seconds: float) -> None:
+    """Make a one-shot timer (its callback cancels it) fire ``seconds`` from now."""
+    timer.timer_period_ns = period_ns(seconds)
+    timer.reset()
 
 
 def limit_command(omega_r: float, omega_l: float, limit: float) -> Tuple[float, float]:
@@ -258,10 +270,10 @@ class ControllerNode(Node):
         self._timer_period_ns = self._timer.timer_period_ns
 
     def _set_timer_period(self, seconds: float) -> None:
-        period_ns = max(1, int(round(seconds * 1e9)))
-        if period_ns != self._timer_period_ns:
-            self._timer.timer_period_ns = period_ns
-            self._timer_period_ns = period_ns
+        period = period_ns(seconds)
+        if period != self._timer_period_ns:
+            self._timer.timer_period_ns = period
+            self._timer_period_ns = period
 
     def _arm_watchdog(self) -> None:
         """Make the watchdog fire one pose timeout after this pose ('pose' trigger).
@@ -317,9 +329,7 @@ class ControllerNode(Node):
         if self._steps_stopped():
             self._end_of_step()   # no step to wait for
             return
-        period = STEP_WAIT / self.params.value.control_rate   # should no step come
-        self._overdue_timer.timer_period_ns = max(1, int(round(period * 1e9)))
-        self._overdue_timer.reset()
+        arm_once(self._overdue_timer, self._step_wait())   # should no step come
 
     def _end_of_step_overdue(self) -> None:
         self._overdue_timer.cancel()
@@ -332,11 +342,14 @@ class ControllerNode(Node):
         for kind, prepared in waiting:
             self._put_in_force(kind, prepared)
 
+    def _step_wait(self) -> float:
+        """Return STEP_WAIT control periods [s]."""
+        return STEP_WAIT / self.params.value.control_rate
+
     def _steps_stopped(self) -> bool:
         """Tell whether no control step ran for STEP_WAIT control periods."""
         last = self._last_control
-        return last is None or (time.monotonic() - last
-                                > STEP_WAIT / self.params.value.control_rate)
+        return last is None or time.monotonic() - last > self._step_wait()
 
     def _put_in_force(self, kind: str, prepared: Tuple[Any, Any]) -> None:
         data, result = prepared
@@ -387,8 +400,7 @@ class ControllerNode(Node):
         now = time.monotonic()
         wait = self._markers_asked + 1.0 / self.node_params.value.markers_rate - now
         if wait > 0.0:
-            self._markers_timer.timer_period_ns = max(1, int(round(wait * 1e9)))
-            self._markers_timer.reset()
+            arm_once(self._markers_timer, wait)
             return
         self._markers_wanted, self._markers_asked = False, now
         self._submit('markers', self.node_params.value.frame_id)
