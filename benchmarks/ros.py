@@ -706,6 +706,10 @@ def probe_run(target: str, count: int, period: float, poses: int,
         cpu0, wall0 = children[0].cpu(), time.perf_counter()
         probe.stream(period, lambda: len(probe.sent) >= first + poses, check,
                      2 * poses * period + 10, f'{poses} poses')
+        # the last pose's answer comes while the probe spins, as every other one's: reading
+        # the CPU times walks /proc for milliseconds, and an answer that arrived meanwhile
+        # would be stamped late (it was the slowest answer of every round)
+        probe.spin_for(period)
         cpu1, wall1 = children[0].cpu(), time.perf_counter()
         t0 = probe.sent[first][1]
         t1 = t0 + poses * period
