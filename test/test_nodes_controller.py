@@ -8,6 +8,7 @@ import signal
 import subprocess
 import sys
 import threading
+import time
 
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path
@@ -213,6 +214,23 @@ def test_timer_mode_publishes_zeros_without_pose_then_tracks(h):
     # no more poses: after pose_timeout the commands are zeros again
     h.spin_until(lambda: tuple(rig.wheels[-1].data) == (0.0, 0.0)
                  and stopped(state_from_msg(rig.states[-1])), what='stale stop')
+
+
+def test_timer_trigger_takes_poses_at_its_tick_aged_from_their_reception(h):
+    """'timer': a pose does not wake the executor (nodes.polled); the next tick takes it."""
+    rig = Rig(h, trigger='timer', control_rate=100.0)
+    rig.setup(rig.now_ns())
+    rig.node._timer.cancel()
+    seen = h.collect(PoseStamped, 'pose')
+    h.spin_until(lambda: rig.pose_pub.get_subscription_count() >= 2, what='a second listener')
+    rig.pose_pub.publish(pose_msg(rig.now_ns(), 0.0, 0.1, 0.0, 'map'))
+    h.spin_until(lambda: bool(seen), what='the pose at the second listener')
+    h.spin_for(0.2)
+    assert rig.node._pose is None   # no callback took it
+    resumed = time.monotonic()
+    rig.node._timer.reset()
+    h.spin_until(lambda: rig.node._pose is not None, what='the tick taking the pose')
+    assert rig.node._pose_wall < resumed   # its age counts from when it came
 
 
 def test_timer_commands_pass_their_phase_on_the_system_clock_only(h):

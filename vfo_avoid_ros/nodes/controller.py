@@ -20,8 +20,9 @@ Outputs (``command_output``, read-only): ``wheel_velocities`` Float64MultiArray
 
 Triggers (``trigger``, read-only): 'pose' (default) runs one step per received pose, the
 lowest latency, with a watchdog at control_rate that sends exact zeros while the pose is
-stale; 'timer' runs one step per 1/control_rate with the latest pose, and sends each
-command ``command_phase`` after its tick was due (nodes.command_phase).
+stale; 'timer' runs one step per 1/control_rate with the latest pose, taken at the tick
+(nodes.polled: poses do not wake the executor), and sends each command ``command_phase``
+after its tick was due (nodes.command_phase).
 
 Nothing slow runs on the control path: obstacle lists and Paths are taken serialized,
 then parsed, checked (A1, A3, margins) and turned into markers in a child process
@@ -84,6 +85,7 @@ from vfo_avoid_ros.nodes.command_phase import CommandPhase
 from vfo_avoid_ros.nodes.input_prep import InForce, PreparerProcess, Situation
 from vfo_avoid_ros.nodes.input_worker import InputWorker
 from vfo_avoid_ros.nodes.params import ParameterSet
+from vfo_avoid_ros.nodes.polled import monotonic_of, PolledGroup, take_all
 from vfo_avoid_ros.nodes.runtime import realtime_priority, run_node, SceneLog
 from visualization_msgs.msg import MarkerArray
 
@@ -203,9 +205,12 @@ class ControllerNode(Node):
                                                 autostart=False)
         topic, msg_type, self._parse_pose = POSE_TOPICS[self.node_params.value.pose_source]
         self.pose_topic = topic
-        self.create_subscription(msg_type, topic, self._on_pose, qos.SENSOR,
-                                 qos_overriding_options=qos.overridable(),
-                                 event_callbacks=qos.no_events(subscription=True))
+        # 'timer': the tick takes the poses (no executor wake per pose, nodes.polled)
+        self._pose_sub = self.create_subscription(
+            msg_type, topic, self._on_pose, qos.SENSOR,
+            callback_group=None if self._on_each_pose else PolledGroup(),
+            qos_overriding_options=qos.overridable(),
+            event_callbacks=qos.no_events(subscription=True))
         self._reference_sub = qos.LatchedSubscription(
             self, Path, 'reference', lambda data: self._submit('reference', data), raw=True)
         self._obstacles_sub = qos.LatchedSubscription(
@@ -407,7 +412,15 @@ class ControllerNode(Node):
 
     # -- the pose -----------------------------------------------------------------------
     def _on_pose(self, msg: Any) -> None:
-        arrived = time.monotonic()
+        self._take_pose(msg, time.monotonic())
+
+    def _take_polled_poses(self) -> None:
+        """'timer' trigger: take the poses that came since the last tick (the newest counts)."""
+        for msg, received_ns in take_all(self._pose_sub):
+            self._take_pose(msg, monotonic_of(received_ns))
+
+    def _take_pose(self, msg: Any, arrived: float) -> None:
+        """Check a pose that arrived at steady time ``arrived``; on 'pose', step on it."""
         try:
             pose = self._parse_pose(msg)
             reason = self._frame_problem(msg.header.frame_id)
@@ -466,6 +479,8 @@ class ControllerNode(Node):
         """Run one control step, then what waits for a step's end (prepared inputs)."""
         if self._command_phase is not None and not self._simulated_time():
             self._command_phase.tick()
+        if not self._on_each_pose:
+            self._take_polled_poses()
         self._command()
         self._end_of_step()   # the command is out; the next step is a period away
         self._last_control = time.monotonic()
