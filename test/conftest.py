@@ -33,3 +33,13 @@ def ros_context() -> Iterator[object]:
         yield ctx
     finally:
         rclpy.try_shutdown(context=ctx)
+
+
+@pytest.fixture
+def h(ros_context):
+    """Yield a nodes_harness.Harness (helper node, executor) on the test's own Context."""
+    from nodes_harness import Harness
+
+    harness = Harness(ros_context)
+    yield harness
+    harness.close()

@@ -6,7 +6,6 @@ import os
 import signal
 import threading
 
-from nodes_harness import Harness
 import numpy as np
 import pytest
 from std_msgs.msg import Float64MultiArray
@@ -20,13 +19,6 @@ from vfo_avoid_ros.nodes.controller import ControllerNode
 SEC = 10**9
 IN_GAMMA_FIELD = FIELD_INDEX['in_gamma']
 IN_GAMMA = (0.48 + 0.15, -0.3, np.pi)     # 0.15 m from obstacle 1: r < l < R
-
-
-@pytest.fixture
-def h(ros_context):
-    harness = Harness(ros_context)
-    yield harness
-    harness.close()
 
 
 class Rig(NodeRig):

@@ -46,13 +46,6 @@ SEC = 1_000_000_000
 OBSTACLE = [0.48, -0.3, 0.1, 0.3]
 
 
-@pytest.fixture
-def h(ros_context):
-    harness = Harness(ros_context)
-    yield harness
-    harness.close()
-
-
 class Rig:
     """A controller under test with the harness's publishers and collectors."""
 

@@ -22,13 +22,6 @@ from vfo_avoid_ros.plant.vision import VisionSensor
 DRIVE = {'frame_loss': 0.2, 'seed': 3, 'initial_pose': [0.1, -0.2, 0.5], 'pose_latency': 0.01}
 
 
-@pytest.fixture
-def h(ros_context):
-    harness = Harness(ros_context)
-    yield harness
-    harness.close()
-
-
 def command(k: int) -> tuple:
     """Return a varied command sequence for pose k [rad/s]."""
     return 6.0 * math.sin(0.11 * k), 5.0 * math.cos(0.07 * k) - 1.0

@@ -5,7 +5,6 @@ from __future__ import annotations
 import math
 
 from nav_msgs.msg import Path
-from nodes_harness import Harness
 import numpy as np
 import pytest
 from rclpy.parameter import Parameter
@@ -18,13 +17,6 @@ from vfo_avoid_ros.nodes.scenario import ScenarioNode
 
 SEC = 1_000_000_000
 OBSTACLES = [0.48, -0.3, 0.1, 0.3, -0.5, 0.5, 0.05, 0.2]
-
-
-@pytest.fixture
-def h(ros_context):
-    harness = Harness(ros_context)
-    yield harness
-    harness.close()
 
 
 def test_late_subscribers_get_the_latched_reference_and_obstacles(h):

@@ -4,17 +4,9 @@ from __future__ import annotations
 
 import time
 
-from nodes_harness import EVERY_MESSAGE, Harness
-import pytest
+from nodes_harness import EVERY_MESSAGE
 from std_msgs.msg import Float64MultiArray
 from vfo_avoid_ros.nodes.polled import monotonic_of, PolledGroup, take_all
-
-
-@pytest.fixture
-def h(ros_context):
-    harness = Harness(ros_context)
-    yield harness
-    harness.close()
 
 
 def test_polled_messages_are_never_dispatched_and_are_taken_oldest_first(h):

@@ -42,13 +42,6 @@ EXPERIMENT = load_experiment(CONFIG)
 POSE = (0.68, -0.55, 2.2)
 
 
-@pytest.fixture
-def h(ros_context):
-    harness = Harness(ros_context)
-    yield harness
-    harness.close()
-
-
 def _controller(h: Harness, **params) -> ControllerNode:
     params.setdefault('pose_timeout', 0.5)
     node = h.add(ControllerNode, **params)
