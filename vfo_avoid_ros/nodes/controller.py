@@ -69,7 +69,6 @@ from vfo_avoid_ros.control.state_row import FIELD_INDEX
 from vfo_avoid_ros.control.wheels import scale_wheels, wheels_to_unicycle
 from vfo_avoid_ros.conversion.messages import (
     diagnostic_array,
-    diagnostic_status,
     InvalidMessageError,
     pose_from_covariance_msg,
     pose_from_msg,
@@ -82,6 +81,7 @@ from vfo_avoid_ros.conversion.messages import (
 from vfo_avoid_ros.conversion.node_params import CONTROLLER_NODE, ControllerNodeParams
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.command_phase import CommandPhase
+from vfo_avoid_ros.nodes.controller_status import controller_statuses, state_name
 from vfo_avoid_ros.nodes.input_prep import InForce, PreparerProcess, Situation
 from vfo_avoid_ros.nodes.input_worker import InputWorker
 from vfo_avoid_ros.nodes.params import ParameterSet
@@ -578,7 +578,7 @@ class ControllerNode(Node):
             return row is not None and row[FIELD_INDEX[name]] == 1.0
 
         return {
-            'state': self._state_name(),
+            'state': state_name(self._last_out),
             'stop_reason': '' if self._last_out is None else (self._last_out.reason or ''),
             'in_gamma': flag('in_gamma'), 'frozen': flag('frozen'),
             'saddle_escape': flag('saddle'),
@@ -593,55 +593,11 @@ class ControllerNode(Node):
             'scene_issues': len(self._scene_issues),
         }
 
-    def _state_name(self) -> str:
-        out = self._last_out
-        if out is None:
-            return 'waiting'
-        if out.reason is not None:
-            return 'stopped'
-        row = out.row
-        if row[FIELD_INDEX['saddle']] == 1.0:
-            return 'saddle escape'
-        if row[FIELD_INDEX['frozen']] == 1.0:
-            return 'frozen'
-        if row[FIELD_INDEX['in_gamma']] == 1.0:
-            return 'in Gamma'
-        return 'tracking'
-
     def _publish_diagnostics(self) -> None:
-        s = self.status()
-        name = self.get_fully_qualified_name()
-        state = s['state']
-        if state == 'stopped' and ('Delta' in s['stop_reason'] or 'failed' in s['stop_reason']
-                                   or 'non-finite' in s['stop_reason']):
-            level = 'error'
-        elif state in ('stopped', 'waiting') or s['guard_interventions']:
-            level = 'warn'
-        else:
-            level = 'ok'
-        message = state + (f': {s["stop_reason"]}' if s['stop_reason'] else '')
-        control = diagnostic_status(
-            f'{name}: control', name, level, message,
-            {k: s[k] for k in ('state', 'stop_reason', 'in_gamma', 'frozen', 'saddle_escape',
-                               'guard_interventions')})
-        fresh_pose = not math.isnan(s['pose_age_s']) and s['pose_age_s'] <= s['pose_timeout_s']
-        pose = diagnostic_status(
-            f'{name}: pose', name, 'ok' if fresh_pose else 'warn',
-            f'{self.pose_topic}: {s["pose_rate_hz"]:.1f} Hz, age {s["pose_age_s"]:.3f} s',
-            {k: s[k] for k in ('pose_age_s', 'pose_rate_hz', 'pose_timeout_s')})
-        loop = diagnostic_status(
-            f'{name}: loop', name, 'ok',
-            f'{s["control_rate_hz"]:.1f} Hz of commands from fresh poses',
-            {k: s[k] for k in ('control_rate_hz', 'largest_gap_s')})
-        inputs = diagnostic_status(
-            f'{name}: inputs', name, 'warn' if s['scene_issues'] else 'ok',
-            f'{s["obstacles"]} obstacles, reference {s["reference_s"]:.1f} s, '
-            f'{s["scene_issues"]} scene issue(s)',
-            {'obstacles': s['obstacles'], 'reference_s': s['reference_s'],
-             'scene_issues': '; '.join(str(i) for i in self._scene_issues) or 'none',
-             **{f'refused_{k}': v for k, v in s['refused'].items()}})
+        statuses = controller_statuses(self.get_fully_qualified_name(), self.status(),
+                                       self.pose_topic, self._scene_issues)
         self._diagnostics_pub.publish(diagnostic_array(self.get_clock().now().nanoseconds,
-                                                       [control, pose, loop, inputs]))
+                                                       statuses))
 
     # -- scheduling ---------------------------------------------------------------------
     def take_realtime_priority(self) -> bool:

@@ -1,0 +1,84 @@
+"""What the controller node reports on /diagnostics: its state and four statuses.
+
+The node gathers its values (``ControllerNode.status``); this module names the state of
+the last step and turns the values into diagnostic_msgs/DiagnosticStatus entries, one per
+concern, each with its level:
+
+``<node>: control``  the state (waiting, stopped, tracking, in Gamma, frozen, saddle
+                     escape); error when stopped inside Delta or by a failed or non-finite
+                     step, warn when stopped or waiting or when the last guard ever had to
+                     change a command
+``<node>: pose``     rate and age of the pose; warn once it is older than the pose timeout
+``<node>: loop``     rate of commands from fresh poses and the largest gap between two
+``<node>: inputs``   obstacles and reference in force, the scene checks' findings and the
+                     refused messages per topic; warn while a scene issue stands
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, List, Mapping, Optional, Sequence
+
+from diagnostic_msgs.msg import DiagnosticStatus
+from vfo_avoid_ros.control.controller import ControlOutput
+from vfo_avoid_ros.control.scene import SceneIssue
+from vfo_avoid_ros.control.state_row import FIELD_INDEX
+from vfo_avoid_ros.conversion.messages import diagnostic_status
+
+#: stop reasons (substrings) that make the control status an error
+ERROR_STOPS = ('Delta', 'failed', 'non-finite')
+
+
+def state_name(out: Optional[ControlOutput]) -> str:
+    """Name the state the last step left the robot in (None: no step yet)."""
+    if out is None:
+        return 'waiting'
+    if out.reason is not None:
+        return 'stopped'
+    row = out.row
+    for field, name in (('saddle', 'saddle escape'), ('frozen', 'frozen'),
+                        ('in_gamma', 'in Gamma')):
+        if row[FIELD_INDEX[field]] == 1.0:
+            return name
+    return 'tracking'
+
+
+def control_level(state: str, stop_reason: str, guard_interventions: int) -> str:
+    """Return the level of the control status: 'ok', 'warn' or 'error'."""
+    if state == 'stopped' and any(word in stop_reason for word in ERROR_STOPS):
+        return 'error'
+    if state in ('stopped', 'waiting') or guard_interventions:
+        return 'warn'
+    return 'ok'
+
+
+def controller_statuses(name: str, status: Mapping[str, Any], pose_topic: str,
+                        scene_issues: Sequence[SceneIssue]) -> List[DiagnosticStatus]:
+    """Return the control, pose, loop and inputs statuses of the node ``name``.
+
+    ``status``: the values of ``ControllerNode.status``.
+    """
+    s = status
+    state, reason = s['state'], s['stop_reason']
+    control = diagnostic_status(
+        f'{name}: control', name, control_level(state, reason, s['guard_interventions']),
+        state + (f': {reason}' if reason else ''),
+        {k: s[k] for k in ('state', 'stop_reason', 'in_gamma', 'frozen', 'saddle_escape',
+                           'guard_interventions')})
+    age = s['pose_age_s']
+    fresh_pose = not math.isnan(age) and age <= s['pose_timeout_s']
+    pose = diagnostic_status(
+        f'{name}: pose', name, 'ok' if fresh_pose else 'warn',
+        f'{pose_topic}: {s["pose_rate_hz"]:.1f} Hz, age {age:.3f} s',
+        {k: s[k] for k in ('pose_age_s', 'pose_rate_hz', 'pose_timeout_s')})
+    loop = diagnostic_status(
+        f'{name}: loop', name, 'ok', f'{s["control_rate_hz"]:.1f} Hz of commands from fresh '
+        'poses', {k: s[k] for k in ('control_rate_hz', 'largest_gap_s')})
+    inputs = diagnostic_status(
+        f'{name}: inputs', name, 'warn' if scene_issues else 'ok',
+        f'{s["obstacles"]} obstacles, reference {s["reference_s"]:.1f} s, '
+        f'{len(scene_issues)} scene issue(s)',
+        {'obstacles': s['obstacles'], 'reference_s': s['reference_s'],
+         'scene_issues': '; '.join(str(i) for i in scene_issues) or 'none',
+         **{f'refused_{k}': v for k, v in s['refused'].items()}})
+    return [control, pose, loop, inputs]
