@@ -13,6 +13,7 @@
 import ast
 import importlib.util
 import json
+import math
 import os
 import re
 import shutil
@@ -36,6 +37,7 @@ import rclpy
 from rclpy.context import Context
 from std_msgs.msg import Float64MultiArray
 from test_nodes_controller import lissajous_path, OBSTACLE
+from vfo_avoid_ros.bag.recover import recover_bag
 from vfo_avoid_ros.control.state_row import STATE_FIELDS
 from vfo_avoid_ros.conversion.messages import obstacles_msg, odometry_msg
 from vfo_avoid_ros.conversion.node_params import (
@@ -65,6 +67,8 @@ EXPERIMENT_NODES = {'scenario': SCENARIO_NODE, 'drive_emulator': EMULATOR_NODE,
 DEADLINE = 60.0
 #: waiting fails after DEADLINE without a new line of launch output, or after this [s]
 PATIENCE = 5 * DEADLINE
+#: how often a test looks into a bag being written [s]
+PEEK_PERIOD = 0.5
 
 
 def _missing(*modules):
@@ -498,6 +502,24 @@ def _spin_while_launched(h, launched, done, what, step=None):
         h.executor.spin_once(timeout_sec=0.05)
 
 
+def _recorded(bag, scratch):
+    """Return a function: the topics (message counts) of the bag being written, so far.
+
+    It copies the bag's complete chunks (bag.recover.recover_bag into ``scratch``) at most
+    every PEEK_PERIOD s, and in between gives the last answer.
+    """
+    last = {'at': -math.inf, 'topics': {}, 'peeks': 0}
+
+    def topics():
+        if time.monotonic() - last['at'] >= PEEK_PERIOD and bag.exists():
+            last['peeks'] += 1
+            last['topics'] = recover_bag(bag, scratch / f'peek{last["peeks"]}').topics
+            last['at'] = time.monotonic()
+        return last['topics']
+
+    return topics
+
+
 def _stopped_cleanly(launched, executables):
     code = launched.interrupt()
     out = launched.output
@@ -521,10 +543,15 @@ def test_ros2_launch_experiment_drives_the_wheels_and_records(install, harness_o
             h, launched, lambda: any(np.any(np.asarray(m.data) != 0.0) for m in wheels)
             and f'to {bag}' in launched.output,    # and the recorder is past its start-up
             'non-zero wheel_velocities and a recording recorder')
-        # let the recorder's subscriptions match and take 2 s of commands before stopping
+        # let the recorder's subscriptions match and take 2 s of commands before stopping,
+        # and the latched reference reach the bag (a large Path: on a busy machine a lost
+        # fragment waits for the writer's next heartbeat)
         started = len(wheels)
-        _spin_while_launched(h, launched, lambda: len(wheels) >= started + 90,
-                             '2 s of wheel_velocities after the recorder started')
+        recorded = _recorded(bag, tmp_path)
+        _spin_while_launched(h, launched, lambda: len(wheels) >= started + 90
+                             and '/reference' in recorded(),
+                             '2 s of wheel_velocities after the recorder started, and the '
+                             'reference in the bag')
         assert all(len(m.data) == 2 and np.all(np.isfinite(m.data)) for m in wheels)
         code = _stopped_cleanly(launched, ('scenario', 'drive_emulator', 'controller',
                                            'recorder'))
