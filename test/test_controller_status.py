@@ -12,6 +12,7 @@ from vfo_avoid_ros.control.state_row import FIELD_INDEX, STATE_FIELDS
 from vfo_avoid_ros.nodes.controller_status import (
     control_level,
     controller_statuses,
+    flags,
     state_name,
 )
 
@@ -53,6 +54,12 @@ def values(s: DiagnosticStatus) -> dict:
 ])
 def test_state_names_the_last_step(out, name):
     assert state_name(out) == name
+
+
+def test_flags_read_the_rows_flags_by_their_diagnostics_keys():
+    assert flags(None) == {'in_gamma': False, 'frozen': False, 'saddle_escape': False}
+    assert flags(running(saddle=1.0, in_gamma=1.0)) == {
+        'in_gamma': True, 'frozen': False, 'saddle_escape': True}
 
 
 @pytest.mark.parametrize('state, reason, guard, level', [

@@ -81,7 +81,7 @@ from vfo_avoid_ros.conversion.messages import (
 from vfo_avoid_ros.conversion.node_params import CONTROLLER_NODE, ControllerNodeParams
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.command_phase import CommandPhase
-from vfo_avoid_ros.nodes.controller_status import controller_statuses, state_name
+from vfo_avoid_ros.nodes.controller_status import controller_statuses, flags, state_name
 from vfo_avoid_ros.nodes.input_prep import InForce, PreparerProcess, Situation
 from vfo_avoid_ros.nodes.input_worker import InputWorker
 from vfo_avoid_ros.nodes.params import ParameterSet
@@ -572,16 +572,10 @@ class ControllerNode(Node):
         poses = [t for t in self._pose_arrivals if t > now_wall - period]
         steps = list(self._fresh_steps)
         gaps = np.diff(steps) if len(steps) > 1 else []   # the deque keeps STATS_WINDOW
-        row = None if self._last_out is None else self._last_out.row
-
-        def flag(name: str) -> bool:
-            return row is not None and row[FIELD_INDEX[name]] == 1.0
-
         return {
             'state': state_name(self._last_out),
             'stop_reason': '' if self._last_out is None else (self._last_out.reason or ''),
-            'in_gamma': flag('in_gamma'), 'frozen': flag('frozen'),
-            'saddle_escape': flag('saddle'),
+            **flags(self._last_out),
             'pose_age_s': (math.nan if self._pose is None else self._now() - self._pose[0]),
             'pose_rate_hz': len(poses) / period,
             'control_rate_hz': len(fresh) / period,

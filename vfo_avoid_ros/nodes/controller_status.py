@@ -17,7 +17,7 @@ concern, each with its level:
 from __future__ import annotations
 
 import math
-from typing import Any, List, Mapping, Optional, Sequence
+from typing import Any, Dict, List, Mapping, Optional, Sequence
 
 from diagnostic_msgs.msg import DiagnosticStatus
 from vfo_avoid_ros.control.controller import ControlOutput
@@ -29,18 +29,28 @@ from vfo_avoid_ros.conversion.messages import diagnostic_status
 ERROR_STOPS = ('Delta', 'failed', 'non-finite')
 
 
+#: the state row's flags the control status reports: key there -> state_row field
+FLAGS = {'in_gamma': 'in_gamma', 'frozen': 'frozen', 'saddle_escape': 'saddle'}
+#: the state each flag names, the most specific first
+FLAG_STATES = (('saddle_escape', 'saddle escape'), ('frozen', 'frozen'),
+               ('in_gamma', 'in Gamma'))
+
+
+def flags(out: Optional[ControlOutput]) -> Dict[str, bool]:
+    """Return the FLAGS of the last step's row (all False: no step yet)."""
+    row = None if out is None else out.row
+    return {key: row is not None and row[FIELD_INDEX[field]] == 1.0
+            for key, field in FLAGS.items()}
+
+
 def state_name(out: Optional[ControlOutput]) -> str:
     """Name the state the last step left the robot in (None: no step yet)."""
     if out is None:
         return 'waiting'
     if out.reason is not None:
         return 'stopped'
-    row = out.row
-    for field, name in (('saddle', 'saddle escape'), ('frozen', 'frozen'),
-                        ('in_gamma', 'in Gamma')):
-        if row[FIELD_INDEX[field]] == 1.0:
-            return name
-    return 'tracking'
+    raised = flags(out)
+    return next((name for key, name in FLAG_STATES if raised[key]), 'tracking')
 
 
 def control_level(state: str, stop_reason: str, guard_interventions: int) -> str:
