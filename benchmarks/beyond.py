@@ -15,7 +15,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from vfo_avoid_ros.conversion.params_file import load_experiment
+from vfo_avoid_ros.config.params_file import load_experiment
 from vfo_avoid_ros.evaluation.provenance import stamp
 from vfo_avoid_ros.evaluation.seeds import mean_over_seeds, OPTION_KEYS, with_delay_options
 

@@ -16,11 +16,11 @@ import statistics
 import time
 
 import numpy as np
+from vfo_avoid_ros.config.experiment import Experiment, obstacle_table
+from vfo_avoid_ros.config.params_file import load_experiment
 from vfo_avoid_ros.control.references import make_reference
-from vfo_avoid_ros.conversion.params_file import load_experiment
 from vfo_avoid_ros.evaluation.provenance import stamp
-from vfo_avoid_ros.plant.experiment import Experiment, obstacle_table
-from vfo_avoid_ros.plant.random_scenes import obstacle_field
+from vfo_avoid_ros.evaluation.random_scenes import obstacle_field
 from vfo_avoid_ros.plant.simulator import build_controller, simulate
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -36,10 +36,10 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 from montecarlo import run_campaign  # a sibling script: benchmarks/ is on sys.path
 import numpy as np
-from vfo_avoid_ros.conversion.params_file import load_experiment
+from vfo_avoid_ros.config.experiment import Experiment
+from vfo_avoid_ros.config.params_file import load_experiment
 from vfo_avoid_ros.evaluation.provenance import stamp
 from vfo_avoid_ros.evaluation.seeds import runs_over_seeds, with_noise_options
-from vfo_avoid_ros.plant.experiment import Experiment
 
 ROOT = Path(__file__).resolve().parents[1]
 KEYS = ('u1_sign_changes_per_s', 'wheel_total_variation', 'final_error_m',

@@ -17,7 +17,7 @@ latency   pose-to-command latency, ``--samples`` poses (800) after 1 s of warm-u
           the floor; with the controller's default realtime_priority) and the controller
           with trigger 'pose' (the two take turns, 16 rounds of a sixteenth of the poses
           each, pooled) and trigger 'timer', each
-          with 1 and ``--obstacles`` (10,000: plant.random_scenes.obstacle_field, a dense
+          with 1 and ``--obstacles`` (10,000: evaluation.random_scenes.obstacle_field, a dense
           A1/A3 field round the path) obstacles, latched. The poses are sent every
           (1 + 1/samples)/45 s, so that their phase against a 45 Hz timer sweeps one
           whole period: the 'timer' latency includes the wait for the next tick.
@@ -110,6 +110,10 @@ from scipy.spatial import cKDTree
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from vfo_avoid_ros.bag.reader import read_messages
+from vfo_avoid_ros.config.experiment import obstacle_table
+from vfo_avoid_ros.config.nodes import REALTIME_PRIORITY
+from vfo_avoid_ros.config.params_file import load_experiment, section
+from vfo_avoid_ros.config.topics import PACKAGE_TOPICS
 from vfo_avoid_ros.control.apf import Obstacles
 from vfo_avoid_ros.control.references import make_reference
 from vfo_avoid_ros.control.scene import check_reference, overlapping_pairs
@@ -123,15 +127,11 @@ from vfo_avoid_ros.conversion.messages import (
     time_msg,
     wheels_msg,
 )
-from vfo_avoid_ros.conversion.node_params import REALTIME_PRIORITY
-from vfo_avoid_ros.conversion.params_file import load_experiment, section
-from vfo_avoid_ros.conversion.topics import PACKAGE_TOPICS
 from vfo_avoid_ros.evaluation.provenance import stamp
+from vfo_avoid_ros.evaluation.random_scenes import obstacle_field
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.drive_emulator import JOINT_NAMES
 from vfo_avoid_ros.nodes.graph import run_lockstep
-from vfo_avoid_ros.plant.experiment import obstacle_table
-from vfo_avoid_ros.plant.random_scenes import obstacle_field
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -218,7 +218,7 @@ def field_summary(count: int) -> Dict[str, Any]:
     centres = table[1:, :2]
     spacing = float(np.min(cKDTree(centres).query(centres, k=2)[0][:, 1])) if count > 2 \
         else None
-    return {'obstacles': count, 'made_by': 'plant.random_scenes.obstacle_field: experiment '
+    return {'obstacles': count, 'made_by': 'evaluation.random_scenes.obstacle_field: experiment '
             "1's obstacle, then a square grid of small zones packed round the reference "
             'path, the cells nearest the path first',
             'small_r_m': _r(table[1:, 2].min()) if count > 1 else None,

@@ -13,7 +13,7 @@ Launch arguments (``name:=value``):
     sections name the nodes: ``scenario``, ``mtv3_emulator``, ``vfo_controller`` and
     ``recorder``; the ``experiment`` and ``law`` sections are read by the ``vfo_avoid``
     tools only. The file is checked before any node starts
-    (``conversion.params_file.load_experiment``): an unknown key or a bad value stops the
+    (``config.params_file.load_experiment``): an unknown key or a bad value stops the
     launch with the reason.
 ``record``
     ``true`` also starts the recorder (an MCAP rosbag2 bag of every package topic).
@@ -44,14 +44,14 @@ from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
 from launch_ros.substitutions import FindPackageShare
 from launch_ros.utilities import make_namespace_absolute, prefix_namespace
-from vfo_avoid_ros.conversion.node_params import (
+from vfo_avoid_ros.config.nodes import (
     CLOCK_MODES,
     CONTROLLER_NODE,
     EMULATOR_NODE,
     RECORDER_NODE,
     SCENARIO_NODE,
 )
-from vfo_avoid_ros.conversion.params_file import load_experiment, namespaced_params_file
+from vfo_avoid_ros.config.params_file import load_experiment, namespaced_params_file
 
 PACKAGE = 'vfo_avoid_ros'
 #: launch argument -> (default, description)

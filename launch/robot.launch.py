@@ -47,8 +47,8 @@ from launch.substitutions import LaunchConfiguration, PathJoinSubstitution
 from launch_ros.actions import Node
 from launch_ros.substitutions import FindPackageShare
 from launch_ros.utilities import make_namespace_absolute, prefix_namespace
-from vfo_avoid_ros.conversion.node_params import CONTROLLER_NODE
-from vfo_avoid_ros.conversion.params_file import namespaced_params_file, node_values
+from vfo_avoid_ros.config.nodes import CONTROLLER_NODE
+from vfo_avoid_ros.config.params_file import namespaced_params_file, node_values
 import yaml
 
 PACKAGE = 'vfo_avoid_ros'

@@ -34,12 +34,12 @@ from rclpy.logging import LoggingSeverity
 from rclpy.parameter import Parameter
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 from test_nodes_controller import lissajous_path, OBSTACLE
-from vfo_avoid_ros.control.params import ControllerParams, effective_pose_timeout, ScenarioParams
+from vfo_avoid_ros.config.params import ControllerParams, effective_pose_timeout, ScenarioParams
 from vfo_avoid_ros.control.references import make_reference
 from vfo_avoid_ros.conversion.messages import obstacles_msg, pose_msg
+from vfo_avoid_ros.evaluation.random_scenes import obstacle_field
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.controller import ControllerNode
-from vfo_avoid_ros.plant.random_scenes import obstacle_field
 
 SEC = 1_000_000_000
 #: builtin_interfaces/Time: int32 seconds, uint32 nanoseconds

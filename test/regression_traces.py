@@ -24,7 +24,7 @@ LOCKSTEP = ('experiment1',)
 
 def offline_trace(name: str) -> Dict[str, np.ndarray]:
     """Return the simulator's trace of config/<name>.yaml, plus the true pose as 'true_pose'."""
-    from vfo_avoid_ros.conversion.params_file import load_experiment
+    from vfo_avoid_ros.config.params_file import load_experiment
     from vfo_avoid_ros.plant.simulator import simulate
 
     result = simulate(load_experiment(ROOT / 'config' / f'{name}.yaml'))

@@ -6,13 +6,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from vfo_avoid_ros.config.params_file import load_experiment
 from vfo_avoid_ros.control.apf import apf_terms, Obstacles
 from vfo_avoid_ros.control.kinematics import integrate_unicycle
 from vfo_avoid_ros.control.predictor import DelayPredictor
 from vfo_avoid_ros.control.sampled import sampled_gain_factor
 from vfo_avoid_ros.control.scene import check_scene
 from vfo_avoid_ros.control.wheels import wheels_to_unicycle
-from vfo_avoid_ros.conversion.params_file import load_experiment
 from vfo_avoid_ros.evaluation.seeds import mean_over_seeds, OPTION_KEYS, with_delay_options
 from vfo_avoid_ros.plant.simulator import build_controller, simulate
 
@@ -113,8 +113,8 @@ def test_compensation_at_60ms_beats_the_paper_at_22ms_on_clearance_w_and_error()
 
 
 def _step_with(option: bool, theta: float, x: float = 0.325, y: float = -0.105):
+    from vfo_avoid_ros.config.params import ControllerParams
     from vfo_avoid_ros.control.controller import VfoController
-    from vfo_avoid_ros.control.params import ControllerParams
     from vfo_avoid_ros.control.references import Lissajous
 
     c = VfoController(ControllerParams(sampled_theta_a_rate=option))

@@ -8,21 +8,19 @@ import numpy as np
 import pytest
 from vfo_avoid_ros.app.campaign_run import load, run_file
 from vfo_avoid_ros.app.cli import main
-from vfo_avoid_ros.control.apf import Obstacles
-from vfo_avoid_ros.control.baselines import (
-    KanayamaController,
-    LawParams,
-    stop_at_obstacle,
-)
-from vfo_avoid_ros.control.params import ControllerParams, ScenarioParams
-from vfo_avoid_ros.control.references import make_reference
-from vfo_avoid_ros.control.state_row import STATE_FIELDS
-from vfo_avoid_ros.conversion.node_params import CONTROLLER_NODE, EMULATOR_NODE, SCENARIO_NODE
-from vfo_avoid_ros.conversion.params_file import (
+from vfo_avoid_ros.config.drive import DriveParams
+from vfo_avoid_ros.config.experiment import Experiment
+from vfo_avoid_ros.config.nodes import CONTROLLER_NODE, EMULATOR_NODE, SCENARIO_NODE
+from vfo_avoid_ros.config.params import ControllerParams, LawParams, ScenarioParams
+from vfo_avoid_ros.config.params_file import (
     LAW_SECTION,
     load_experiment,
     write_experiment,
 )
+from vfo_avoid_ros.control.apf import Obstacles
+from vfo_avoid_ros.control.baselines import KanayamaController, stop_at_obstacle
+from vfo_avoid_ros.control.references import make_reference
+from vfo_avoid_ros.control.state_row import STATE_FIELDS
 from vfo_avoid_ros.evaluation.campaign import (
     CampaignError,
     parse_campaign,
@@ -32,8 +30,6 @@ from vfo_avoid_ros.evaluation.campaign import (
 )
 from vfo_avoid_ros.evaluation.campaign_report import read_folder
 from vfo_avoid_ros.evaluation.montecarlo import FAULT_LEVELS, scene_experiment
-from vfo_avoid_ros.plant.experiment import Experiment
-from vfo_avoid_ros.plant.params import DriveParams
 from vfo_avoid_ros.plant.simulator import simulate
 import yaml
 

@@ -7,9 +7,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
 import pytest
+from vfo_avoid_ros.config.drive import DriveParams
+from vfo_avoid_ros.config.schema import replace
 from vfo_avoid_ros.control.angles import wrap as wrap_angle
 from vfo_avoid_ros.control.kinematics import integrate_unicycle
-from vfo_avoid_ros.control.schema import replace
 from vfo_avoid_ros.control.wheels import wheels_to_unicycle
 from vfo_avoid_ros.plant.drive import (
     CommandLink,
@@ -18,7 +19,6 @@ from vfo_avoid_ros.plant.drive import (
     Mtv3Drive,
     random_stream,
 )
-from vfo_avoid_ros.plant.params import DriveParams
 from vfo_avoid_ros.plant.vision import VisionSensor
 
 P = DriveParams()

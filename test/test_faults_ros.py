@@ -28,14 +28,14 @@ from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray
-from vfo_avoid_ros.control.params import effective_pose_timeout
+from vfo_avoid_ros.config.experiment import obstacle_table
+from vfo_avoid_ros.config.params import effective_pose_timeout
+from vfo_avoid_ros.config.params_file import load_experiment
 from vfo_avoid_ros.control.state_row import FIELD_INDEX
 from vfo_avoid_ros.conversion.messages import stamp_ns
-from vfo_avoid_ros.conversion.params_file import load_experiment
 from vfo_avoid_ros.evaluation.metrics import delta_mask
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.graph import GraphResult, run_lockstep
-from vfo_avoid_ros.plant.experiment import obstacle_table
 
 CONFIG = Path(__file__).resolve().parents[1] / 'config' / 'experiment1.yaml'
 EXPERIMENT = load_experiment(CONFIG)

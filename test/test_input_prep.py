@@ -9,8 +9,8 @@ import time
 import numpy as np
 import pytest
 from rclpy.serialization import serialize_message
+from vfo_avoid_ros.config.params import ControllerParams
 from vfo_avoid_ros.control.apf import Obstacles
-from vfo_avoid_ros.control.params import ControllerParams
 from vfo_avoid_ros.control.references import Line
 from vfo_avoid_ros.conversion.messages import (
     InvalidMessageError,

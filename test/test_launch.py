@@ -38,16 +38,16 @@ from rclpy.context import Context
 from std_msgs.msg import Float64MultiArray
 from test_nodes_controller import lissajous_path, OBSTACLE
 from vfo_avoid_ros.bag.recover import recover_bag
-from vfo_avoid_ros.control.state_row import STATE_FIELDS
-from vfo_avoid_ros.conversion.messages import obstacles_msg, odometry_msg
-from vfo_avoid_ros.conversion.node_params import (
+from vfo_avoid_ros.config.nodes import (
     CONTROLLER_NODE,
     EMULATOR_NODE,
     RECORDER_NODE,
     SCENARIO_NODE,
 )
-from vfo_avoid_ros.conversion.params_file import node_values, section
-from vfo_avoid_ros.conversion.topics import LATCHED_TOPICS, PACKAGE_TOPICS
+from vfo_avoid_ros.config.params_file import node_values, section
+from vfo_avoid_ros.config.topics import LATCHED_TOPICS, PACKAGE_TOPICS
+from vfo_avoid_ros.control.state_row import STATE_FIELDS
+from vfo_avoid_ros.conversion.messages import obstacles_msg, odometry_msg
 from vfo_avoid_ros.nodes import qos
 import yaml
 

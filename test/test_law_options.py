@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from vfo_avoid_ros.config.params import ControllerParams
 from vfo_avoid_ros.control.advance import AdvanceOutOfD
 from vfo_avoid_ros.control.apf import apf_terms, Obstacles
-from vfo_avoid_ros.control.params import ControllerParams
 from vfo_avoid_ros.control.predictor import DelayCompensation
 from vfo_avoid_ros.control.reference_types import ReferenceSample
 from vfo_avoid_ros.control.references import Line

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from vfo_avoid_ros.config.params import ControllerParams
 from vfo_avoid_ros.control.controller import VfoController
 from vfo_avoid_ros.control.missions import continues, merge_windows
-from vfo_avoid_ros.control.params import ControllerParams
 from vfo_avoid_ros.control.references import Line, SampledReference
 
 SEC = 10**9

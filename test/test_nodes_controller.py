@@ -21,10 +21,11 @@ from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+from vfo_avoid_ros.config.nodes import REALTIME_PRIORITY
+from vfo_avoid_ros.config.params import ControllerParams, ScenarioParams
+from vfo_avoid_ros.config.schema import replace
 from vfo_avoid_ros.control.controller import VfoController
-from vfo_avoid_ros.control.params import ControllerParams, ScenarioParams
 from vfo_avoid_ros.control.references import make_reference
-from vfo_avoid_ros.control.schema import replace
 from vfo_avoid_ros.control.state_row import FIELD_INDEX, STATE_FIELDS
 from vfo_avoid_ros.conversion.messages import (
     obstacles_msg,
@@ -37,7 +38,6 @@ from vfo_avoid_ros.conversion.messages import (
     state_labels,
     time_msg,
 )
-from vfo_avoid_ros.conversion.node_params import REALTIME_PRIORITY
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.controller import ControllerNode, limit_command
 from visualization_msgs.msg import Marker, MarkerArray

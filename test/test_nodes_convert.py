@@ -8,7 +8,8 @@ import math
 import numpy as np
 import pytest
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
-from vfo_avoid_ros.control.params import ControllerParams, ScenarioParams
+from vfo_avoid_ros.config.drive import DriveParams
+from vfo_avoid_ros.config.params import ControllerParams, ScenarioParams
 from vfo_avoid_ros.control.state_row import STATE_FIELDS
 from vfo_avoid_ros.conversion.messages import (
     InvalidMessageError,
@@ -25,7 +26,6 @@ from vfo_avoid_ros.conversion.messages import (
     wheels_msg,
 )
 from vfo_avoid_ros.nodes.params import descriptor, flatten_parameters, from_ros_value
-from vfo_avoid_ros.plant.params import DriveParams
 
 SEC = 1_000_000_000
 

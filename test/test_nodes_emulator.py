@@ -12,11 +12,11 @@ from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
+from vfo_avoid_ros.config.drive import DriveParams
 from vfo_avoid_ros.conversion.messages import pose_from_msg, stamp_ns, wheels_msg
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.drive_emulator import EmulatorNode, JOINT_NAMES
 from vfo_avoid_ros.plant.drive import Mtv3Drive
-from vfo_avoid_ros.plant.params import DriveParams
 from vfo_avoid_ros.plant.vision import VisionSensor
 
 DRIVE = {'frame_loss': 0.2, 'seed': 3, 'initial_pose': [0.1, -0.2, 0.5], 'pose_latency': 0.01}

@@ -11,8 +11,9 @@ import pytest
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray
+from vfo_avoid_ros.config.experiment import obstacle_table
+from vfo_avoid_ros.config.params_file import load_experiment, section
 from vfo_avoid_ros.control.state_row import FIELD_INDEX, trace_to_table
-from vfo_avoid_ros.conversion.params_file import load_experiment, section
 from vfo_avoid_ros.evaluation.metrics import compute_metrics
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.controller import ControllerNode
@@ -20,7 +21,6 @@ from vfo_avoid_ros.nodes.drive_emulator import EmulatorNode
 from vfo_avoid_ros.nodes.graph import run_lockstep
 from vfo_avoid_ros.nodes.params import parameter_overrides
 from vfo_avoid_ros.nodes.scenario import ScenarioNode
-from vfo_avoid_ros.plant.experiment import obstacle_table
 from vfo_avoid_ros.plant.simulator import simulate
 import yaml
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from rclpy.parameter import Parameter
 from std_msgs.msg import Float64MultiArray
-from vfo_avoid_ros.control.params import ScenarioParams
+from vfo_avoid_ros.config.params import ScenarioParams
 from vfo_avoid_ros.control.references import make_reference, path_samples
 from vfo_avoid_ros.conversion.messages import obstacles_from_msg, path_from_msg
 from vfo_avoid_ros.nodes import qos

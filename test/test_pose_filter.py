@@ -14,13 +14,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from vfo_avoid_ros.config.params import ControllerParams
+from vfo_avoid_ros.config.params_file import load_experiment
 from vfo_avoid_ros.control.controller import VfoController
-from vfo_avoid_ros.control.params import ControllerParams
 from vfo_avoid_ros.control.pose_filter import MAX_REJECTED, PoseFilter
 from vfo_avoid_ros.control.predictor import DelayPredictor
 from vfo_avoid_ros.control.references import Lissajous
 from vfo_avoid_ros.control.zones import GammaLatch, in_gamma, in_gamma_hysteresis
-from vfo_avoid_ros.conversion.params_file import load_experiment
 from vfo_avoid_ros.evaluation.seeds import runs_over_seeds, with_noise_options
 from vfo_avoid_ros.plant.simulator import build_controller, simulate
 

@@ -9,7 +9,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 import numpy as np
 import pytest
-from vfo_avoid_ros.control.params import ScenarioParams
+from vfo_avoid_ros.config.params import ScenarioParams
 from vfo_avoid_ros.control.references import (
     check_speed,
     Circle,

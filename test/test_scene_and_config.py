@@ -7,13 +7,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 from vfo_avoid_ros.app.cli import main
+from vfo_avoid_ros.config.experiment import obstacle_table
+from vfo_avoid_ros.config.params import ScenarioParams
+from vfo_avoid_ros.config.params_file import load_experiment, parse_experiment
 from vfo_avoid_ros.control.apf import Obstacles
-from vfo_avoid_ros.control.params import ScenarioParams
 from vfo_avoid_ros.control.references import make_reference
 from vfo_avoid_ros.control.scene import check_scene
-from vfo_avoid_ros.conversion.params_file import load_experiment, parse_experiment
 from vfo_avoid_ros.evaluation.metrics import SUMMARY_KEYS
-from vfo_avoid_ros.plant.experiment import obstacle_table
 from vfo_avoid_ros.plant.simulator import build_controller, scene_issues, simulate
 import yaml
 

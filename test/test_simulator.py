@@ -6,15 +6,15 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from vfo_avoid_ros.config.drive import DriveParams
+from vfo_avoid_ros.config.experiment import Experiment
+from vfo_avoid_ros.config.params import ControllerParams, ScenarioParams
+from vfo_avoid_ros.config.params_file import load_experiment
 from vfo_avoid_ros.control.apf import Obstacles
-from vfo_avoid_ros.control.params import ControllerParams, ScenarioParams
 from vfo_avoid_ros.control.references import make_reference
 from vfo_avoid_ros.control.scene import check_scene
-from vfo_avoid_ros.conversion.params_file import load_experiment
 from vfo_avoid_ros.evaluation.metrics import compute_metrics
-from vfo_avoid_ros.plant.experiment import Experiment
-from vfo_avoid_ros.plant.params import DriveParams
-from vfo_avoid_ros.plant.random_scenes import random_experiment
+from vfo_avoid_ros.evaluation.random_scenes import random_experiment
 from vfo_avoid_ros.plant.simulator import simulate
 
 CONFIG = Path(__file__).resolve().parents[1] / 'config'

@@ -21,6 +21,8 @@ import pytest
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from test_nodes_controller import lissajous_path, OBSTACLE
+from vfo_avoid_ros.config.experiment import obstacle_table
+from vfo_avoid_ros.config.params_file import load_experiment
 from vfo_avoid_ros.control.wheels import wheels_to_unicycle
 from vfo_avoid_ros.conversion.messages import (
     obstacles_msg,
@@ -29,13 +31,11 @@ from vfo_avoid_ros.conversion.messages import (
     state_from_msg,
     twist_msg,
 )
-from vfo_avoid_ros.conversion.params_file import load_experiment
 from vfo_avoid_ros.evaluation.metrics import compute_metrics
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.controller import ControllerNode
 from vfo_avoid_ros.nodes.drive_emulator import EmulatorNode
 from vfo_avoid_ros.nodes.graph import run_lockstep
-from vfo_avoid_ros.plant.experiment import obstacle_table
 
 CONFIG = Path(__file__).resolve().parents[1] / 'config' / 'experiment1.yaml'
 EXPERIMENT = load_experiment(CONFIG)

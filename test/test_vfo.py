@@ -6,11 +6,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
 import pytest
+from vfo_avoid_ros.config.params import ControllerParams
 from vfo_avoid_ros.control.angles import atan2c, wrap
 from vfo_avoid_ros.control.apf import ZERO_TERMS
 from vfo_avoid_ros.control.controller import VfoController
 from vfo_avoid_ros.control.freeze import ReferenceSchedule
-from vfo_avoid_ros.control.params import ControllerParams
 from vfo_avoid_ros.control.reference_types import ReferenceSample
 from vfo_avoid_ros.control.state_row import FIELD_INDEX
 from vfo_avoid_ros.control.vfo import vfo_law

@@ -2,7 +2,7 @@
 
 The glue between the rooms: the campaign engine (``evaluation.campaign``) runs the
 simulations, and this module hands it the experiment-file reader and writer of
-``conversion.params_file``: the campaign's ``base`` and the seed file of each failure.
+``config.params_file``: the campaign's ``base`` and the seed file of each failure.
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ import sys
 import time
 from typing import Any, Optional
 
-from vfo_avoid_ros.conversion.params_file import load_experiment, write_experiment
+from vfo_avoid_ros.config.params_file import load_experiment, write_experiment
 from vfo_avoid_ros.evaluation.campaign import (
     Campaign,
     CampaignResult,

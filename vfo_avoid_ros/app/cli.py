@@ -29,7 +29,7 @@ def _progress_bar(total: float, label: str):
 
 def cmd_simulate(args: argparse.Namespace) -> int:
     """Offline closed loop on a parameter file: summary.json and figures."""
-    from vfo_avoid_ros.conversion.params_file import load_experiment
+    from vfo_avoid_ros.config.params_file import load_experiment
     from vfo_avoid_ros.evaluation.report import print_table, write_run
     from vfo_avoid_ros.plant.simulator import simulate
 
@@ -152,7 +152,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
     """Publish a bag with its timing, or re-run a fresh controller on it."""
     bag = Path(args.bag)
     if args.rerun_controller:
-        from vfo_avoid_ros.conversion.params_file import section
+        from vfo_avoid_ros.config.params_file import section
         from vfo_avoid_ros.nodes.replay import rerun_controller
         import yaml
 

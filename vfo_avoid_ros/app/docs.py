@@ -9,9 +9,9 @@ from __future__ import annotations
 import dataclasses
 from typing import Iterable, List, Tuple, Type
 
-from vfo_avoid_ros.control.baselines import LawParams
-from vfo_avoid_ros.control.schema import field_default
-from vfo_avoid_ros.conversion.node_params import NODE_PARAMETERS
+from vfo_avoid_ros.config.nodes import NODE_PARAMETERS
+from vfo_avoid_ros.config.params import LawParams
+from vfo_avoid_ros.config.schema import field_default
 
 
 def node_parameter_sets() -> List[Tuple[str, Iterable[Type]]]:

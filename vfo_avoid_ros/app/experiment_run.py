@@ -18,7 +18,7 @@ from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 from tqdm import tqdm
 from vfo_avoid_ros.bag.analysis import load_run
-from vfo_avoid_ros.conversion.params_file import load_experiment
+from vfo_avoid_ros.config.params_file import load_experiment
 from vfo_avoid_ros.evaluation.report import print_table, write_run
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.graph import run_lockstep

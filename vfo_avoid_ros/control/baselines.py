@@ -29,50 +29,21 @@ NaN, w is zero, and the reference is never frozen.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 import math
 from typing import Optional, Tuple
 
 import numpy as np
+from vfo_avoid_ros.config.params import ControllerParams, CONTROLLERS, LawParams
 from vfo_avoid_ros.control.angles import wrap
 from vfo_avoid_ros.control.apf import Obstacles
 from vfo_avoid_ros.control.controller import ControlOutput, VfoController, zero_output
 from vfo_avoid_ros.control.freeze import ReferenceSchedule
-from vfo_avoid_ros.control.params import ControllerParams
 from vfo_avoid_ros.control.reference_types import Reference
-from vfo_avoid_ros.control.schema import param
 from vfo_avoid_ros.control.state_row import FIELD_INDEX, STATE_FIELDS
 from vfo_avoid_ros.control.wheels import scale_wheels, unicycle_to_wheels
 from vfo_avoid_ros.control.zones import in_delta, in_gamma
 
-#: the laws the offline simulator can run: the paper's, then the baselines
-CONTROLLERS = ('vfo', 'vfo_stop', 'kanayama')
-
 NAN = float('nan')
-
-
-@dataclass(frozen=True)
-class LawParams:
-    """Which law the offline simulator runs, and the baselines' parameters.
-
-    The ``law`` section of an experiment file. Only the ``vfo_avoid`` tools read it; the
-    ROS controller node always runs the VFO law.
-    """
-
-    controller: str = param(
-        'vfo', "the law: 'vfo' the paper's VFO + APF (vfo_controller's parameters); "
-        "'vfo_stop' the VFO law without the APF, with the stop-at-obstacle rule; "
-        "'kanayama' Kanayama et al. (1990) tracking with the same rule", choices=CONTROLLERS)
-    kx: float = param(1.0, 'Kanayama gain K_x on the longitudinal error [1/s]; [chosen] '
-                      '= kp', 0.0, 1e3)
-    ky: float = param(25.0, 'Kanayama gain K_y on the lateral error [1/m^2]; [chosen]',
-                      0.0, 1e5)
-    ktheta: float = param(10.0, 'Kanayama gain K_theta on the orientation error [1/m]; '
-                          '[chosen] 2 sqrt(K_y): critically damped lateral error', 0.0, 1e4)
-    stop_clearance: float = param(
-        0.03, 'stop-at-obstacle rule: below this clearance l - r the robot may turn but '
-        'not move toward the obstacle [m]; [chosen] 2.5 times the 1.2 cm covered at the '
-        'wheel limit in one control period plus the 22 ms delay', 0.0, 10.0)
 
 
 def stop_at_obstacle(x: float, y: float, theta: float, u2: float, obstacles: Obstacles,

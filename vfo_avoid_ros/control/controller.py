@@ -28,10 +28,10 @@ import math
 from typing import Callable, Optional, Tuple, Union
 
 import numpy as np
+from vfo_avoid_ros.config.params import ControllerParams, effective_pose_timeout
 from vfo_avoid_ros.control.angles import unwrap_towards
 from vfo_avoid_ros.control.apf import apf_terms, ApfTerms, Obstacles
 from vfo_avoid_ros.control.freeze import ReferenceSchedule, ScheduledSample
-from vfo_avoid_ros.control.params import ControllerParams, effective_pose_timeout
 from vfo_avoid_ros.control.pose_filter import PoseFilter
 from vfo_avoid_ros.control.predictor import DelayCompensation
 from vfo_avoid_ros.control.reference_types import Reference, ReferenceSample

@@ -14,8 +14,8 @@ from __future__ import annotations
 
 from typing import NamedTuple, Optional
 
+from vfo_avoid_ros.config.params import FREEZE_MODES
 from vfo_avoid_ros.control.advance import AdvanceOutOfD
-from vfo_avoid_ros.control.params import FREEZE_MODES
 from vfo_avoid_ros.control.reference_types import Reference, ReferenceSample
 
 

@@ -23,7 +23,7 @@ from typing import Callable, Iterator, List, NamedTuple, Optional, Sequence, Tup
 
 import numpy as np
 from scipy.interpolate import CubicSpline
-from vfo_avoid_ros.control.params import ScenarioParams
+from vfo_avoid_ros.config.params import ScenarioParams
 from vfo_avoid_ros.control.reference_types import Reference, ReferenceSample
 from vfo_avoid_ros.control.scene import SceneIssue
 

@@ -19,9 +19,9 @@ from __future__ import annotations
 import math
 from typing import Callable
 
+from vfo_avoid_ros.config.params import ControllerParams
 from vfo_avoid_ros.control.apf import apf_terms, ApfTerms, Obstacles
 from vfo_avoid_ros.control.kinematics import integrate_unicycle
-from vfo_avoid_ros.control.params import ControllerParams
 from vfo_avoid_ros.control.reference_types import ReferenceSample
 from vfo_avoid_ros.control.vfo import vfo_law, VfoOutput
 from vfo_avoid_ros.control.wheels import scale_wheels, unicycle_to_wheels, wheels_to_unicycle

@@ -8,6 +8,7 @@ nanoseconds where precision matters (wall-clock stamps are ~1.7e9 s).
 
 from __future__ import annotations
 
+import importlib
 import math
 from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
 
@@ -452,3 +453,9 @@ def obstacle_markers(table: np.ndarray, frame_id: str) -> MarkerArray:
             markers.append(_disks(ns, i, rows[radii == key, :2], key * MARKER_RADIUS_STEP,
                                   color, height, frame_id))
     return MarkerArray(markers=markers)
+
+
+def message_class(msgtype: str) -> type:
+    """Import the Python class of ``pkg/msg/Name``."""
+    package, kind, name = msgtype.split('/')
+    return getattr(importlib.import_module(f'{package}.{kind}'), name)

@@ -36,7 +36,7 @@ parameter is a list (a choice) or one of ``{uniform: [lo, hi]}``,
 Runs are (scene, point, variant). A run's experiment is the generator's scene k with the
 ``set`` values, then the point's and the variant's, applied over it. The scenes are drawn
 from the base alone, so every point and every variant runs on the same scenes. Each
-value is checked as the experiment files are (``control.schema``) when the file is read,
+value is checked as the experiment files are (``config.schema``) when the file is read,
 and an unknown name, a bad value or a conflict (the same parameter in ``set`` and
 ``sweep``, or in a variant and the sweep) is a CampaignError that names the file and the
 key.
@@ -73,16 +73,16 @@ import time
 from typing import Any, Callable, Dict, Iterator, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
-from vfo_avoid_ros.control.params import ControllerParams, ScenarioParams
-from vfo_avoid_ros.control.schema import coerce, validate
+from vfo_avoid_ros.config.drive import DriveParams
+from vfo_avoid_ros.config.experiment import Experiment
+from vfo_avoid_ros.config.params import ControllerParams, ScenarioParams
+from vfo_avoid_ros.config.schema import coerce, validate
 from vfo_avoid_ros.evaluation.metrics import compute_metrics, METRIC_KEYS
 from vfo_avoid_ros.evaluation.montecarlo import (
     crossing_experiment,
     scene_experiment,
     window_flags,
 )
-from vfo_avoid_ros.plant.experiment import Experiment
-from vfo_avoid_ros.plant.params import DriveParams
 from vfo_avoid_ros.plant.simulator import simulate
 import yaml
 
@@ -471,7 +471,7 @@ def load_campaign(path: Path,
     """Read and validate a campaign file; ``scenes`` overrides its scene count.
 
     ``load_experiment`` reads the experiment file its ``base`` names
-    (``conversion.params_file.load_experiment``; this room cannot import it).
+    (``config.params_file.load_experiment``; this room cannot import it).
     """
     path = Path(path)
     try:
@@ -750,7 +750,7 @@ def run_campaign(campaign: Campaign, out: Path, workers: Optional[int] = None,
     """Run the campaign's runs not yet in ``out``/results.csv, appending each row.
 
     ``write_seed(path, experiment, description, comment)`` writes the experiment file of
-    each failure (``conversion.params_file.write_experiment``) to
+    each failure (``config.params_file.write_experiment``) to
     ``out``/seeds/RUN.yaml, which ``vfo_avoid simulate`` replays with the same metrics.
     ``progress(done, total)`` follows the runs (first called with the runs already
     there). ``batch`` rows are written at a time (1: each as it arrives). A

@@ -11,12 +11,12 @@ from dataclasses import dataclass, field
 from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Tuple
 
 import numpy as np
-from vfo_avoid_ros.control.params import FREEZE_MODES
+from vfo_avoid_ros.config.experiment import Experiment
+from vfo_avoid_ros.config.params import FREEZE_MODES
 from vfo_avoid_ros.control.references import make_reference
 from vfo_avoid_ros.control.zones import gamma_mask
 from vfo_avoid_ros.evaluation.metrics import compute_metrics
-from vfo_avoid_ros.plant.experiment import Experiment
-from vfo_avoid_ros.plant.random_scenes import random_experiment
+from vfo_avoid_ros.evaluation.random_scenes import random_experiment
 from vfo_avoid_ros.plant.simulator import SimResult, simulate
 
 #: ||e|| below this within ``CONVERGE_WINDOW`` s of the last exit from Gamma = converged.

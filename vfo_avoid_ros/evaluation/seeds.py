@@ -11,8 +11,8 @@ import dataclasses
 from typing import Any, Dict, Iterable, List, Sequence
 
 import numpy as np
+from vfo_avoid_ros.config.experiment import Experiment
 from vfo_avoid_ros.evaluation.metrics import compute_metrics
-from vfo_avoid_ros.plant.experiment import Experiment
 from vfo_avoid_ros.plant.simulator import simulate
 
 #: the measures compared across controller options

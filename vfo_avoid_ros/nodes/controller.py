@@ -61,8 +61,9 @@ from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.timer import Timer
 from std_msgs.msg import Float64MultiArray
+from vfo_avoid_ros.config.nodes import CONTROLLER_NODE, ControllerNodeParams
+from vfo_avoid_ros.config.params import ControllerParams, effective_pose_timeout
 from vfo_avoid_ros.control.controller import ControlOutput, VfoController
-from vfo_avoid_ros.control.params import ControllerParams, effective_pose_timeout
 from vfo_avoid_ros.control.references import SampledReference
 from vfo_avoid_ros.control.scene import SceneIssue
 from vfo_avoid_ros.control.state_row import FIELD_INDEX
@@ -78,7 +79,6 @@ from vfo_avoid_ros.conversion.messages import (
     twist_msg,
     wheels_msg,
 )
-from vfo_avoid_ros.conversion.node_params import CONTROLLER_NODE, ControllerNodeParams
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.command_phase import CommandPhase
 from vfo_avoid_ros.nodes.controller_status import controller_statuses, flags, state_name

@@ -53,6 +53,8 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
+from vfo_avoid_ros.config.drive import DriveParams
+from vfo_avoid_ros.config.nodes import EMULATOR_NODE, EmulatorNodeParams
 from vfo_avoid_ros.control.wheels import unicycle_to_wheels, wheels_to_unicycle
 from vfo_avoid_ros.conversion.messages import (
     InvalidMessageError,
@@ -67,13 +69,11 @@ from vfo_avoid_ros.conversion.messages import (
     wheels_from_msg,
     yaw_from_quaternion,
 )
-from vfo_avoid_ros.conversion.node_params import EMULATOR_NODE, EmulatorNodeParams
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.params import ParameterSet
 from vfo_avoid_ros.nodes.runtime import run_node
 from vfo_avoid_ros.plant.drive import Mtv3Drive
 from vfo_avoid_ros.plant.ground_truth import ClearanceMonitor
-from vfo_avoid_ros.plant.params import DriveParams
 from vfo_avoid_ros.plant.vision import VisionSensor
 
 NODE_NAME = EMULATOR_NODE

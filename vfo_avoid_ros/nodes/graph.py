@@ -24,9 +24,9 @@ from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
+from vfo_avoid_ros.config.params_file import load_experiment, section
 from vfo_avoid_ros.control.state_row import rows_to_trace, STATE_FIELDS
 from vfo_avoid_ros.conversion.messages import state_from_msg
-from vfo_avoid_ros.conversion.params_file import load_experiment, section
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.controller import ControllerNode
 from vfo_avoid_ros.nodes.drive_emulator import EmulatorNode

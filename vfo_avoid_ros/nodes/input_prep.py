@@ -33,9 +33,9 @@ from typing import Any, Callable, List, Optional, Tuple
 from nav_msgs.msg import Path
 from rclpy.serialization import deserialize_message, serialize_message
 from std_msgs.msg import Float64MultiArray
+from vfo_avoid_ros.config.params import ControllerParams, effective_pose_timeout
 from vfo_avoid_ros.control.apf import Obstacles
 from vfo_avoid_ros.control.missions import continues, merge_windows
-from vfo_avoid_ros.control.params import ControllerParams, effective_pose_timeout
 from vfo_avoid_ros.control.references import SampledReference
 from vfo_avoid_ros.control.scene import check_scene, SceneIssue
 from vfo_avoid_ros.conversion.messages import (

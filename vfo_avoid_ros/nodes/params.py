@@ -1,7 +1,7 @@
 """Core parameter dataclasses as declared ROS parameters, validated on every change.
 
 ``ParameterSet(node, ControllerParams)`` declares one ROS parameter per dataclass field,
-with a ``ParameterDescriptor`` built from the field metadata of ``control.schema.param``
+with a ``ParameterDescriptor`` built from the field metadata of ``config.schema.param``
 (description with units, FloatingPointRange / IntegerRange, choices, read-only), reads
 the declared values back into a validated instance, refuses invalid changes in an
 on-set callback (``SetParametersResult(successful=False, reason=...)``, nothing changes)
@@ -37,7 +37,7 @@ from rcl_interfaces.msg import (
 from rclpy.exceptions import ParameterException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from vfo_avoid_ros.control.schema import array_items, check_value, field_default, replace
+from vfo_avoid_ros.config.schema import array_items, check_value, field_default, replace
 
 T = TypeVar('T')
 
@@ -147,7 +147,7 @@ class ParameterSet(Generic[T]):
     node
         The node that declares the parameters.
     cls
-        A frozen dataclass whose fields were made with ``control.schema.param``.
+        A frozen dataclass whose fields were made with ``config.schema.param``.
     read_only
         Field names that cannot change after start-up (on top of the metadata's).
     check

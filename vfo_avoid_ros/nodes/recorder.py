@@ -41,13 +41,9 @@ from rosbags.interfaces import (
     QosTime,
 )
 from vfo_avoid_ros.bag.writer import BagWriter
-from vfo_avoid_ros.conversion.node_params import RECORDER_NODE, RecorderParams
-from vfo_avoid_ros.conversion.topics import (
-    BEST_EFFORT_TOPICS,
-    LATCHED_TOPICS,
-    message_class,
-    PACKAGE_TOPICS,
-)
+from vfo_avoid_ros.config.nodes import RECORDER_NODE, RecorderParams
+from vfo_avoid_ros.config.topics import BEST_EFFORT_TOPICS, LATCHED_TOPICS, PACKAGE_TOPICS
+from vfo_avoid_ros.conversion.messages import message_class
 from vfo_avoid_ros.nodes.params import ParameterSet
 
 DEPTH = 100

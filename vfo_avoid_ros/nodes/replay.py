@@ -35,7 +35,8 @@ from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray
 from vfo_avoid_ros.bag.reader import leaf_name, mcap_files
-from vfo_avoid_ros.conversion.topics import LATCHED_TOPICS, message_class
+from vfo_avoid_ros.config.topics import LATCHED_TOPICS
+from vfo_avoid_ros.conversion.messages import message_class
 from vfo_avoid_ros.nodes import qos
 
 #: messages per replayed topic the player keeps for a subscriber that has not yet

@@ -22,16 +22,16 @@ from typing import Any, List, Optional
 from nav_msgs.msg import Path
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
+from vfo_avoid_ros.config.experiment import obstacle_table
+from vfo_avoid_ros.config.nodes import SCENARIO_NODE, ScenarioNodeParams
+from vfo_avoid_ros.config.params import ScenarioParams
 from vfo_avoid_ros.control.apf import Obstacles
-from vfo_avoid_ros.control.params import ScenarioParams
 from vfo_avoid_ros.control.references import check_speed, make_reference, path_samples
 from vfo_avoid_ros.control.scene import check_scene, SceneIssue
 from vfo_avoid_ros.conversion.messages import obstacles_msg, path_msg, seconds_to_ns
-from vfo_avoid_ros.conversion.node_params import SCENARIO_NODE, ScenarioNodeParams
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.params import ParameterSet
 from vfo_avoid_ros.nodes.runtime import run_node, SceneLog
-from vfo_avoid_ros.plant.experiment import obstacle_table
 
 NODE_NAME = SCENARIO_NODE
 #: a Path longer than this is refused (path_horizon / path_resolution too large)

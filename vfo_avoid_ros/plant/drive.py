@@ -16,10 +16,10 @@ import math
 from typing import Deque, List, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
+from vfo_avoid_ros.config.drive import DriveParams
 from vfo_avoid_ros.control.angles import wrap as wrap_angle
 from vfo_avoid_ros.control.kinematics import arc_step
 from vfo_avoid_ros.plant.ground_truth import ClearanceMonitor
-from vfo_avoid_ros.plant.params import DriveParams
 
 LINK_STREAM = 0
 VISION_STREAM = 1

@@ -13,19 +13,19 @@ from dataclasses import dataclass, field
 from typing import Any, Callable, Dict, List, Optional, Tuple
 
 import numpy as np
+from vfo_avoid_ros.config.drive import DriveParams
+from vfo_avoid_ros.config.experiment import Experiment, obstacle_table
+from vfo_avoid_ros.config.params import effective_pose_timeout
 from vfo_avoid_ros.control.baselines import make_baseline
 from vfo_avoid_ros.control.controller import VfoController
 from vfo_avoid_ros.control.kinematics import integrate_unicycle
-from vfo_avoid_ros.control.params import effective_pose_timeout
 from vfo_avoid_ros.control.references import check_speed, make_reference
 from vfo_avoid_ros.control.saddle import SaddleEvent
 from vfo_avoid_ros.control.scene import check_scene, SceneIssue
 from vfo_avoid_ros.control.state_row import rows_to_trace
 from vfo_avoid_ros.control.wheels import wheels_to_unicycle
 from vfo_avoid_ros.plant.drive import Mtv3Drive
-from vfo_avoid_ros.plant.experiment import Experiment, obstacle_table
 from vfo_avoid_ros.plant.ground_truth import ClearanceMonitor, TruthSummary
-from vfo_avoid_ros.plant.params import DriveParams
 from vfo_avoid_ros.plant.vision import VisionSensor
 
 

@@ -13,9 +13,9 @@ import math
 from typing import Deque, List, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
+from vfo_avoid_ros.config.drive import DriveParams
 from vfo_avoid_ros.control.angles import wrap as wrap_angle
 from vfo_avoid_ros.plant.drive import random_stream, TIME_EPS, VISION_STREAM
-from vfo_avoid_ros.plant.params import DriveParams
 
 
 class PoseMeasurement(NamedTuple):

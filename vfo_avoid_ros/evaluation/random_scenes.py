@@ -12,11 +12,11 @@ from typing import Optional, Sequence
 
 import numpy as np
 from scipy.spatial import cKDTree
-from vfo_avoid_ros.control.params import ControllerParams, ScenarioParams
+from vfo_avoid_ros.config.drive import DriveParams
+from vfo_avoid_ros.config.experiment import Experiment
+from vfo_avoid_ros.config.params import ControllerParams, ScenarioParams
 from vfo_avoid_ros.control.reference_types import Reference
 from vfo_avoid_ros.control.references import make_reference
-from vfo_avoid_ros.plant.experiment import Experiment
-from vfo_avoid_ros.plant.params import DriveParams
 
 #: (frequency ratio, phase of y) of the reference families drawn from.
 FAMILIES = (((1.0, 2.0), 0.0), ((2.0, 1.0), 0.0), ((1.0, 1.0), np.pi / 2))

@@ -1,9 +1,9 @@
 """The parameters of each node that belong neither to the law nor to the plant.
 
-With ``control.params.ControllerParams``, ``plant.params.DriveParams`` and
-``control.params.ScenarioParams`` these dataclasses are the one list of every node's
+With ``config.params.ControllerParams``, ``config.drive.DriveParams`` and
+``config.params.ScenarioParams`` these dataclasses are the one list of every node's
 parameters: the nodes declare them (``nodes.params.ParameterSet``), the parameter-file
-reader accepts exactly them (``conversion.params_file``) and the README's tables are
+reader accepts exactly them (``config.params_file``) and the README's tables are
 generated from them (``app.docs``).
 """
 
@@ -12,10 +12,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Dict, Tuple, Type
 
-from vfo_avoid_ros.control.params import ControllerParams, ScenarioParams
-from vfo_avoid_ros.control.schema import param
-from vfo_avoid_ros.conversion.topics import PACKAGE_TOPICS
-from vfo_avoid_ros.plant.params import DriveParams
+from vfo_avoid_ros.config.drive import DriveParams
+from vfo_avoid_ros.config.params import ControllerParams, ScenarioParams
+from vfo_avoid_ros.config.schema import param
+from vfo_avoid_ros.config.topics import PACKAGE_TOPICS
 
 CONTROLLER_NODE = 'vfo_controller'
 EMULATOR_NODE = 'mtv3_emulator'

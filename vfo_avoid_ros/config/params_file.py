@@ -5,7 +5,7 @@ The files in config/ are ordinary ``--params-file`` YAML with one section per no
 ``experiment`` section read only by the ``vfo_avoid`` tools (its duration), and an optional
 ``law`` section, also read only by them, that selects the law of the offline simulator
 (``control.baselines.LawParams``; default the paper's). Every key of a node section must
-be a parameter of that node (``conversion.node_params.NODE_PARAMETERS``, or one rclpy
+be a parameter of that node (``config.nodes.NODE_PARAMETERS``, or one rclpy
 declares itself) with a valid value, and every key of ``law`` a LawParams field;
 anything else is an error, so a typo never passes silently.
 
@@ -21,16 +21,16 @@ from pathlib import Path
 import tempfile
 from typing import Any, Dict, Mapping, Optional, Sequence, Union
 
-from vfo_avoid_ros.control.baselines import LawParams
-from vfo_avoid_ros.control.schema import field_default, from_mapping
-from vfo_avoid_ros.conversion.node_params import (
+from vfo_avoid_ros.config.experiment import Experiment
+from vfo_avoid_ros.config.nodes import (
     CONTROLLER_NODE,
     EMULATOR_NODE,
     NODE_PARAMETERS,
     ROS_BUILTIN_PARAMETERS,
     SCENARIO_NODE,
 )
-from vfo_avoid_ros.plant.experiment import Experiment
+from vfo_avoid_ros.config.params import LawParams
+from vfo_avoid_ros.config.schema import field_default, from_mapping
 import yaml
 
 #: the section of the law choice (read by the vfo_avoid tools only, like ``experiment``)

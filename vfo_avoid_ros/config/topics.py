@@ -1,12 +1,12 @@
 """The package's topics: relative names, message types, and which are latched.
 
 One table for the nodes that publish them, the recorder that records them by default and
-the replay that publishes them again (``nodes.qos`` turns the flags into QoS profiles).
+the replay that publishes them again (``nodes.qos`` turns the flags into QoS profiles;
+``conversion.messages.message_class`` imports a type's class).
 """
 
 from __future__ import annotations
 
-import importlib
 from typing import Dict
 
 #: relative topic name -> message type (``pkg/msg/Name``)
@@ -30,8 +30,3 @@ LATCHED_TOPICS = frozenset({'reference', 'obstacles', 'obstacle_markers'})
 #: published best effort
 BEST_EFFORT_TOPICS = frozenset({'/clock'})
 
-
-def message_class(msgtype: str) -> type:
-    """Import the Python class of ``pkg/msg/Name``."""
-    package, kind, name = msgtype.split('/')
-    return getattr(importlib.import_module(f'{package}.{kind}'), name)

@@ -5,9 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from vfo_avoid_ros.control.baselines import LawParams
-from vfo_avoid_ros.control.params import ControllerParams, ScenarioParams
-from vfo_avoid_ros.plant.params import DriveParams
+from vfo_avoid_ros.config.drive import DriveParams
+from vfo_avoid_ros.config.params import ControllerParams, LawParams, ScenarioParams
 
 
 @dataclass(frozen=True)

@@ -1,6 +1,6 @@
-"""Parameters of the controller and of the reference it is given (trajectory, obstacles).
+"""Parameters of the law: the controller, the reference it is given, the law choice.
 
-Fields are declared with ``control.schema.param``: every field carries its unit in the
+Fields are declared with ``config.schema.param``: every field carries its unit in the
 description. Values the paper does not give are marked ``[chosen]`` with the reason.
 """
 
@@ -9,10 +9,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Tuple
 
-from vfo_avoid_ros.control.schema import INF, param
+from vfo_avoid_ros.config.schema import INF, param
 
 FREEZE_MODES = ('none', 'jump', 'resume')
 TRAJECTORY_TYPES = ('lissajous', 'circle', 'figure_eight', 'line')
+#: the laws the offline simulator can run: the paper's, then the baselines
+CONTROLLERS = ('vfo', 'vfo_stop', 'kanayama')
 
 
 @dataclass(frozen=True)
@@ -145,6 +147,30 @@ class ScenarioParams:
             raise ValueError('obstacles needs 4 values per obstacle [x, y, r, R]')
         if self.direction == 0:
             raise ValueError('direction must be +1 or -1')
+
+
+@dataclass(frozen=True)
+class LawParams:
+    """Which law the offline simulator runs, and the baselines' parameters.
+
+    The ``law`` section of an experiment file. Only the ``vfo_avoid`` tools read it; the
+    ROS controller node always runs the VFO law.
+    """
+
+    controller: str = param(
+        'vfo', "the law: 'vfo' the paper's VFO + APF (vfo_controller's parameters); "
+        "'vfo_stop' the VFO law without the APF, with the stop-at-obstacle rule; "
+        "'kanayama' Kanayama et al. (1990) tracking with the same rule", choices=CONTROLLERS)
+    kx: float = param(1.0, 'Kanayama gain K_x on the longitudinal error [1/s]; [chosen] '
+                      '= kp', 0.0, 1e3)
+    ky: float = param(25.0, 'Kanayama gain K_y on the lateral error [1/m^2]; [chosen]',
+                      0.0, 1e5)
+    ktheta: float = param(10.0, 'Kanayama gain K_theta on the orientation error [1/m]; '
+                          '[chosen] 2 sqrt(K_y): critically damped lateral error', 0.0, 1e4)
+    stop_clearance: float = param(
+        0.03, 'stop-at-obstacle rule: below this clearance l - r the robot may turn but '
+        'not move toward the obstacle [m]; [chosen] 2.5 times the 1.2 cm covered at the '
+        'wheel limit in one control period plus the 22 ms delay', 0.0, 10.0)
 
 
 #: poses missed in a row before the robot is stopped (pose_timeout 0: automatic)

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Tuple
 
-from vfo_avoid_ros.control.schema import param
+from vfo_avoid_ros.config.schema import param
 
 
 @dataclass(frozen=True)
