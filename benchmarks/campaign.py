@@ -24,8 +24,7 @@ import time
 from typing import Any, Dict
 
 from distributed import LocalCluster
-from vfo_avoid_ros.app.campaign_run import load
-from vfo_avoid_ros.evaluation.campaign import ROW_METRICS, run_campaign
+from vfo_avoid_ros.evaluation.campaign import load_campaign, ROW_METRICS, run_campaign
 from vfo_avoid_ros.evaluation.provenance import stamp
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -47,7 +46,7 @@ def main() -> None:
     parser.add_argument('--repeat', type=int, default=3, help='rounds; the best counts')
     parser.add_argument('--out', type=Path, default=ROOT / 'benchmarks' / 'campaign.json')
     args = parser.parse_args()
-    campaign = load(CAMPAIGN, args.scenes)
+    campaign = load_campaign(CAMPAIGN, args.scenes)
     ways: Dict[str, Dict[str, Any]] = {}
     load_before = os.getloadavg()
 

@@ -18,7 +18,7 @@ import json
 from pathlib import Path
 from typing import Any, Dict, Optional
 
-from vfo_avoid_ros.app.campaign_run import run_file
+from vfo_avoid_ros.evaluation.campaign import run_file
 
 ROOT = Path(__file__).resolve().parents[1]
 CAMPAIGN = ROOT / 'config' / 'campaigns' / 'controllers.yaml'

@@ -25,22 +25,17 @@ import json
 from pathlib import Path
 from typing import Any, Dict, Optional
 
-from vfo_avoid_ros.app.campaign_run import run_file
+from vfo_avoid_ros.evaluation.campaign import run_file
 from vfo_avoid_ros.evaluation.provenance import stamp
 
 ROOT = Path(__file__).resolve().parents[1]
 CAMPAIGNS = ROOT / 'config' / 'campaigns'
 
 
-def run_campaign(name: str, scenes: int, campaign_dir: Path, workers: int) -> Dict[str, Any]:
-    """Run config/campaigns/NAME.yaml afresh into campaign_dir/NAME; return its summary."""
-    result = run_file(CAMPAIGNS / f'{name}.yaml', campaign_dir / name, scenes, workers,
-                      overwrite=True)
-    return result.summary
-
-
 def _run(name: str, scenes: int, args: argparse.Namespace) -> Dict[str, Any]:
-    return run_campaign(name, scenes, args.campaign_dir, args.workers)
+    """Run config/campaigns/NAME.yaml afresh into campaign_dir/NAME; return its summary."""
+    return run_file(CAMPAIGNS / f'{name}.yaml', args.campaign_dir / name, scenes,
+                    args.workers, overwrite=True).summary
 
 
 def campaign(scenes: int, args: argparse.Namespace) -> Dict[str, Any]:

@@ -34,10 +34,10 @@ import json
 from pathlib import Path
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
-from montecarlo import run_campaign  # a sibling script: benchmarks/ is on sys.path
 import numpy as np
 from vfo_avoid_ros.config.experiment import Experiment
 from vfo_avoid_ros.config.params_file import load_experiment
+from vfo_avoid_ros.evaluation.campaign import run_file
 from vfo_avoid_ros.evaluation.provenance import stamp
 from vfo_avoid_ros.evaluation.seeds import runs_over_seeds, with_noise_options
 
@@ -116,7 +116,8 @@ def goal_table(seeds: Sequence[int], jobs: int) -> Dict[str, Any]:
 
 
 def _run(name: str, scenes: int, args: argparse.Namespace) -> Dict[str, Any]:
-    return run_campaign(name, scenes, args.campaign_dir, args.jobs)
+    return run_file(ROOT / 'config' / 'campaigns' / f'{name}.yaml', args.campaign_dir / name,
+                    scenes, args.jobs, overwrite=True).summary
 
 
 def sweep(scenes: int, args: argparse.Namespace) -> Dict[str, Any]:

@@ -1,12 +1,12 @@
 """Campaigns: spec checks, runs on one machine and on a Dask cluster, resume, seed files."""
 
 import csv
+import dataclasses
 import json
 from pathlib import Path
 
 import numpy as np
 import pytest
-from vfo_avoid_ros.app.campaign_run import load, run_file
 from vfo_avoid_ros.app.cli import main
 from vfo_avoid_ros.config.drive import DriveParams
 from vfo_avoid_ros.config.experiment import Experiment
@@ -23,13 +23,16 @@ from vfo_avoid_ros.control.references import make_reference
 from vfo_avoid_ros.control.state_row import STATE_FIELDS
 from vfo_avoid_ros.evaluation.campaign import (
     CampaignError,
+    failures,
+    load_campaign,
     parse_campaign,
     ROW_METRICS,
     run_campaign,
+    run_file,
     SECTIONS,
 )
-from vfo_avoid_ros.evaluation.campaign_report import read_folder
-from vfo_avoid_ros.evaluation.montecarlo import FAULT_LEVELS, scene_experiment
+from vfo_avoid_ros.evaluation.campaign.report import read_folder
+from vfo_avoid_ros.evaluation.random_scenes import scene_experiment
 from vfo_avoid_ros.plant.simulator import simulate
 import yaml
 
@@ -134,15 +137,20 @@ def test_the_repository_campaign_files_are_valid():
     names = {p.stem for p in CAMPAIGNS.glob('*.yaml')}
     assert {'montecarlo', 'fault_sweep', 'deadlocks', 'controllers'} <= names
     for path in CAMPAIGNS.glob('*.yaml'):
-        campaign = load(path)
+        campaign = load_campaign(path)
         assert campaign.runs()
-    sweep = load(CAMPAIGNS / 'fault_sweep.yaml')
+    sweep = load_campaign(CAMPAIGNS / 'fault_sweep.yaml')
     levels = {}
     for point in sweep.points:
         (name, value), = point.items()
         levels.setdefault(name.split('.')[1], []).append(value)
-    assert levels == {k: list(v) for k, v in FAULT_LEVELS.items()}
-    controllers = load(CAMPAIGNS / 'controllers.yaml')
+    assert levels == {'transport_delay': [0.0, 0.022, 0.05, 0.075, 0.1],
+                      'frame_loss': [0.0, 0.01, 0.05, 0.1, 0.2],
+                      'pose_noise_xy': [0.0, 0.002, 0.005, 0.01, 0.02],
+                      'pose_noise_theta': [0.0, 0.005, 0.01, 0.02, 0.05],
+                      'pose_latency': [0.0, 0.02, 0.05, 0.1],
+                      'pose_drop': [0.0, 0.05, 0.1, 0.2, 0.4]}
+    controllers = load_campaign(CAMPAIGNS / 'controllers.yaml')
     laws = {controllers.experiment(r).law.controller for r in controllers.runs()[:20]}
     assert laws == {'vfo', 'vfo_stop', 'kanayama'}
 
@@ -152,7 +160,7 @@ def test_campaign_writes_results_summary_figures(tmp_path):
     spec = write_spec(tmp_path / 'sweep.yaml', sweep={'parameters': {
         'mtv3_emulator.transport_delay': [0.0, 0.05]}})
     out = tmp_path / 'out'
-    result = run_file(spec, out, workers=1, progress=False)
+    result = run_file(spec, out, workers=1)
     assert result.complete and len(result.rows) == 4
     with open(out / 'results.csv', newline='') as f:
         lines = list(csv.DictReader(f))
@@ -172,12 +180,11 @@ def test_campaign_writes_results_summary_figures(tmp_path):
 def test_local_processes_and_a_dask_cluster_give_the_same_rows(tmp_path):
     distributed = pytest.importorskip('distributed')
     spec = write_spec(tmp_path / 'c.yaml', scenes=3)
-    serial = run_file(spec, tmp_path / 'one', workers=1, progress=False)
-    pool = run_file(spec, tmp_path / 'two', workers=2, progress=False)
+    serial = run_file(spec, tmp_path / 'one', workers=1)
+    pool = run_file(spec, tmp_path / 'two', workers=2)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
                                   dashboard_address=None) as cluster:
-        dask = run_file(spec, tmp_path / 'dask', scheduler=cluster.scheduler_address,
-                        progress=False)
+        dask = run_file(spec, tmp_path / 'dask', scheduler=cluster.scheduler_address)
     assert dask.summary['scheduler'] and pool.summary['workers'] == 2
     for other in (pool, dask):
         assert other.complete
@@ -187,22 +194,22 @@ def test_local_processes_and_a_dask_cluster_give_the_same_rows(tmp_path):
 def test_rerun_resumes_after_a_partial_results_file(tmp_path):
     spec = write_spec(tmp_path / 'c.yaml', scenes=3)
     out = tmp_path / 'out'
-    full = run_file(spec, out, workers=1, progress=False)
+    full = run_file(spec, out, workers=1)
     results = out / 'results.csv'
     lines = results.read_text().splitlines(keepends=True)
     # a kill mid-write: two whole rows and half of the third
     results.write_text(''.join(lines[:3]) + lines[3][:len(lines[3]) // 2])
-    again = run_file(spec, out, workers=1, progress=False)
+    again = run_file(spec, out, workers=1)
     assert again.resumed == 2 and again.complete and len(again.rows) == 3
     assert [metrics_of(r) for r in again.rows] == [metrics_of(r) for r in full.rows]
     assert len(results.read_text().splitlines()) == 4      # header + 3 rows, no debris
     # --scenes is not part of the identity: more scenes resume the first ones
-    more = run_file(spec, out, scenes=4, workers=1, progress=False)
+    more = run_file(spec, out, scenes=4, workers=1)
     assert more.resumed == 3 and len(more.rows) == 4
 
 
 def test_an_interrupt_keeps_what_finished(tmp_path):
-    campaign = load(write_spec(tmp_path / 'c.yaml', scenes=4))
+    campaign = load_campaign(write_spec(tmp_path / 'c.yaml', scenes=4))
 
     def stop_after_two(done, total):
         if done == 2:
@@ -257,7 +264,7 @@ def test_controllers_compared_on_the_same_scenes(tmp_path, capsys):
                 'kanayama': {'law.controller': 'kanayama'}}
     spec = write_spec(tmp_path / 'cmp.yaml', variants=variants)
     out = tmp_path / 'out'
-    result = run_file(spec, out, workers=1, progress=False)
+    result = run_file(spec, out, workers=1)
     groups = result.summary['groups']
     assert list(groups) == list(variants)
     for agg in groups.values():
@@ -329,3 +336,41 @@ def test_experiment_files_round_trip_with_the_law_section(tmp_path):
     bad.write_text('law:\n  ros__parameters:\n    controler: kanayama\n')
     with pytest.raises(ValueError, match='controler'):
         load_experiment(bad)
+
+
+# -- the failure rule and the engine's outcomes ---------------------------------------------
+def test_the_failure_rule_names_each_reason_the_campaign_asks_for():
+    bad = {'error': '', 'collisions': 2, 'converged_in_window': False, 'deadlocked': True}
+    every = ('collision', 'not_converged', 'deadlock')
+    assert [f.value for f in failures(every, bad)] == list(every)
+    assert [f.text for f in failures(every, bad)] == ['collisions', 'not converged', 'deadlocked']
+    assert [f.value for f in failures(('deadlock',), bad)] == ['deadlock']
+    assert failures((), bad) == ()
+    good = {'collisions': 0, 'converged_in_window': True, 'deadlocked': False}
+    assert failures(every, good) == ()
+    assert [f.value for f in failures((), {**good, 'error': 'ValueError: x'})] == ['error']
+
+
+def test_small_random_campaign_has_no_collision_and_converges(tmp_path):
+    """12 random scenes (A1, A3 hold), the paper's delay and frame loss: no failure."""
+    campaign = parse_campaign({'scenes': 12, 'seed': 3, 'scene': {'duration': 40.0}}, 'small')
+    result = run_campaign(campaign, tmp_path / 'out', workers=1)
+    assert result.complete and len(result.rows) == 12
+    assert sum(r['collisions'] for r in result.rows) == 0
+    assert all(r['converged_in_window'] for r in result.rows)
+    assert not any(r['failed'] for r in result.rows)
+    assert not (tmp_path / 'out' / 'seeds').exists()
+
+
+def test_a_failure_row_names_its_scene_and_replays_from_it(tmp_path):
+    """Every frame lost fails; scene_experiment(seed, scene) rebuilds the run's experiment."""
+    campaign = parse_campaign({'scenes': 2, 'seed': 4, 'scene': {'duration': 30.0},
+                               'set': {'mtv3_emulator.frame_loss': 1.0}}, 'dead')
+    result = run_campaign(campaign, tmp_path / 'out', workers=1, seeds=False)
+    assert all(r['failed'] and not r['converged_in_window'] for r in result.rows)
+    assert not any(r.get('seed_file') for r in result.rows)
+    row = result.rows[1]
+    rebuilt = scene_experiment(row['campaign_seed'], row['scene'], duration=30.0)
+    assert rebuilt.drive.seed == row['drive_seed']
+    assert campaign.experiment(campaign.runs()[1]) == dataclasses.replace(
+        rebuilt, drive=dataclasses.replace(rebuilt.drive, frame_loss=1.0))

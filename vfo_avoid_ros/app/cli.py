@@ -87,7 +87,7 @@ def cmd_analyse(args: argparse.Namespace) -> int:
 def cmd_compare(args: argparse.Namespace) -> int:
     """Several bags overlaid, with a metrics table; campaign folders as a table of groups."""
     from vfo_avoid_ros.bag.analysis import load_run
-    from vfo_avoid_ros.evaluation.campaign_report import is_campaign_folder
+    from vfo_avoid_ros.evaluation.campaign.report import is_campaign_folder
     from vfo_avoid_ros.evaluation.figures import compare_figures
     from vfo_avoid_ros.evaluation.metrics import compute_metrics, format_table
 
@@ -118,7 +118,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
 
 def _compare_campaigns(folders: List[str], out: Optional[str]) -> None:
     """Print the groups of campaign folders side by side; figures into ``out``."""
-    from vfo_avoid_ros.evaluation.campaign_report import (
+    from vfo_avoid_ros.evaluation.campaign.report import (
         compare_folders,
         COMPARE_KEYS,
         write_figures,
@@ -134,12 +134,12 @@ def _compare_campaigns(folders: List[str], out: Optional[str]) -> None:
 
 def cmd_campaign(args: argparse.Namespace) -> int:
     """Run a campaign file (Monte-Carlo, sweeps, comparisons) into a folder; resumable."""
-    from vfo_avoid_ros.app.campaign_run import run_file, summary_line
-    from vfo_avoid_ros.evaluation.campaign_report import COMPARE_KEYS
+    from vfo_avoid_ros.app.progress import run_with_progress, summary_line
+    from vfo_avoid_ros.evaluation.campaign.report import COMPARE_KEYS
     from vfo_avoid_ros.evaluation.metrics import format_table
 
-    result = run_file(Path(args.file), Path(args.out), args.scenes, args.workers,
-                      args.scheduler, args.overwrite)
+    result = run_with_progress(Path(args.file), Path(args.out), args.scenes, args.workers,
+                               args.scheduler, args.overwrite)
     print(format_table(result.summary['groups'], COMPARE_KEYS))
     print(summary_line(result))
     out = Path(args.out)

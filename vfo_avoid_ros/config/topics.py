@@ -29,4 +29,3 @@ PACKAGE_TOPICS: Dict[str, str] = {
 LATCHED_TOPICS = frozenset({'reference', 'obstacles', 'obstacle_markers'})
 #: published best effort
 BEST_EFFORT_TOPICS = frozenset({'/clock'})
-

@@ -3,6 +3,10 @@
 A scene is a Lissajous-type reference (figure eights and ellipses, top speed below the
 wheel limit), 1 to N circular obstacles placed so that the reference stays outside every
 D_i (A1) and the D_i are pairwise disjoint (A3), and a start pose outside Delta.
+
+Scene k of a campaign with seed S is drawn from ``numpy.random.default_rng([S, k])``
+(``scene_experiment``), so any failure is reproduced by its seed and index alone;
+``crossing_experiment`` puts an obstacle on the reference (A1 violated).
 """
 
 from __future__ import annotations
@@ -14,7 +18,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 from vfo_avoid_ros.config.drive import DriveParams
 from vfo_avoid_ros.config.experiment import Experiment
-from vfo_avoid_ros.config.params import ControllerParams, ScenarioParams
+from vfo_avoid_ros.config.params import ControllerParams, FREEZE_MODES, ScenarioParams
 from vfo_avoid_ros.control.reference_types import Reference
 from vfo_avoid_ros.control.references import make_reference
 
@@ -137,3 +141,32 @@ def obstacle_field(reference: Reference, count: int, horizon: float,
     chosen = cells[order[:count]]
     field = np.column_stack([chosen, np.full(count, r), np.full(count, R)])
     return np.vstack([kept, field])
+
+
+def scene_experiment(seed: int, index: int, base: Optional[Experiment] = None,
+                     max_obstacles: int = 10, duration: float = 60.0,
+                     start_outside_d: bool = False) -> Experiment:
+    """Scene ``index`` of campaign ``seed``; freeze modes cycle none, jump, resume."""
+    rng = np.random.default_rng([seed, index])
+    mode = FREEZE_MODES[index % len(FREEZE_MODES)]
+    return random_experiment(rng, base, max_obstacles, duration, mode, start_outside_d)
+
+
+def crossing_experiment(seed: int, index: int, base: Optional[Experiment] = None,
+                        max_obstacles: int = 3, duration: float = 40.0) -> Experiment:
+    """Scene ``index`` of campaign ``seed`` with an obstacle on the reference (A1 violated).
+
+    A random scene whose reference passes through one obstacle's zone D (placed on
+    p_d(t) for a t drawn in 5-15 s); freeze modes alternate jump, resume.
+    """
+    exp = scene_experiment(seed, index, base, max_obstacles, duration)
+    rng = np.random.default_rng([seed, index, 7])
+    ref = make_reference(exp.scenario)
+    p = ref.sample(float(rng.uniform(5.0, 15.0)))
+    rows = np.asarray(exp.scenario.obstacles).reshape(-1, 4)
+    keep = [row for row in rows if np.hypot(row[0] - p.x, row[1] - p.y) > row[3] + 0.35]
+    obstacles = np.vstack([[p.x, p.y, 0.1, 0.3]] + keep)
+    scenario = dataclasses.replace(exp.scenario, obstacles=tuple(obstacles.ravel().tolist()))
+    mode = ('jump', 'resume')[index % 2]
+    return dataclasses.replace(exp, scenario=scenario, controller=dataclasses.replace(
+        exp.controller, freeze_mode=mode))

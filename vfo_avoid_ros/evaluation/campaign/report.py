@@ -20,13 +20,10 @@ from pathlib import Path
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
-from vfo_avoid_ros.evaluation.campaign import (
-    BASE_VARIANT,
-    Campaign,
-    CampaignError,
-    CampaignResult,
-    ResultsFile,
-)
+from vfo_avoid_ros.evaluation.campaign.engine import CampaignResult
+from vfo_avoid_ros.evaluation.campaign.results import ResultsFile
+from vfo_avoid_ros.evaluation.campaign.spec import BASE_VARIANT, Campaign
+from vfo_avoid_ros.evaluation.campaign.values import CampaignError
 from vfo_avoid_ros.evaluation.provenance import stamp
 
 #: the measures of a group of runs, in table order

@@ -1,8 +1,7 @@
-"""``vfo_avoid campaign``: a campaign file run into a folder, with a progress bar.
+"""What ``vfo_avoid campaign`` shows while and after it runs: a progress bar, a summary line.
 
-The glue between the rooms: the campaign engine (``evaluation.campaign``) runs the
-simulations, and this module hands it the experiment-file reader and writer of
-``config.params_file``: the campaign's ``base`` and the seed file of each failure.
+``run_with_progress`` runs a campaign file (``evaluation.campaign.run_file``) with
+``Progress.update`` as its ``progress`` callback.
 """
 
 from __future__ import annotations
@@ -12,40 +11,19 @@ import sys
 import time
 from typing import Any, Optional
 
-from vfo_avoid_ros.config.params_file import load_experiment, write_experiment
-from vfo_avoid_ros.evaluation.campaign import (
-    Campaign,
-    CampaignResult,
-    load_campaign,
-    run_campaign,
-)
-from vfo_avoid_ros.evaluation.campaign_report import write_report
+from vfo_avoid_ros.evaluation.campaign import CampaignResult, run_file
 
 
-def load(path: Path, scenes: Optional[int] = None) -> Campaign:
-    """Read and validate a campaign file (its ``base`` through load_experiment)."""
-    return load_campaign(Path(path), load_experiment, scenes)
-
-
-def run_file(path: Path, out: Path, scenes: Optional[int] = None,
-             workers: Optional[int] = None, scheduler: Any = None, overwrite: bool = False,
-             progress: bool = True, figures: bool = True) -> CampaignResult:
-    """Run a campaign file into ``out``: results.csv, summary.json, table.md, figures, seeds.
-
-    Resumes a run of the same file there; refuses another campaign without ``overwrite``.
-    """
-    path = Path(path)
-    campaign = load(path, scenes)
-    bar = Progress(campaign.name) if progress else None
+def run_with_progress(path: Path, out: Path, scenes: Optional[int] = None,
+                      workers: Optional[int] = None, scheduler: Any = None,
+                      overwrite: bool = False) -> CampaignResult:
+    """Run a campaign file into ``out`` (``run_file``) with a progress bar on stderr."""
+    bar = Progress(Path(path).stem)
     try:
-        result = run_campaign(campaign, Path(out), workers, scheduler, overwrite,
-                              write_experiment, path.read_text(encoding='utf-8'),
-                              None if bar is None else bar.update)
+        return run_file(Path(path), Path(out), scenes, workers, scheduler, overwrite,
+                        bar.update)
     finally:
-        if bar is not None:
-            bar.close()
-    result.summary = write_report(result, figures)
-    return result
+        bar.close()
 
 
 class Progress:

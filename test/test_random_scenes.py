@@ -1,0 +1,37 @@
+"""Random scenes of campaigns: reproducible from (seed, index), and they satisfy A1 and A3."""
+
+import numpy as np
+from vfo_avoid_ros.control.apf import Obstacles
+from vfo_avoid_ros.control.references import make_reference
+from vfo_avoid_ros.control.scene import check_scene
+from vfo_avoid_ros.control.zones import in_d
+from vfo_avoid_ros.evaluation.random_scenes import crossing_experiment, scene_experiment
+
+
+def test_scenes_are_reproducible_and_satisfy_a1_a3():
+    for k in range(30):
+        a, b = scene_experiment(5, k), scene_experiment(5, k)
+        assert a == b
+        obstacles = Obstacles.from_array(np.asarray(a.scenario.obstacles).reshape(-1, 4))
+        assert 1 <= len(obstacles) <= 10
+        issues = check_scene(obstacles, make_reference(a.scenario), a.drive.initial_pose,
+                             horizon=a.duration)
+        assert not [i for i in issues if i.code in ('A1', 'A3') or i.level == 'error']
+    assert scene_experiment(5, 0) != scene_experiment(5, 1)
+    assert scene_experiment(5, 0) != scene_experiment(6, 0)
+    assert {scene_experiment(5, k).controller.freeze_mode for k in range(3)} == \
+        {'none', 'jump', 'resume'}
+
+
+def test_a_crossing_scene_puts_an_obstacle_on_the_reference():
+    for k in range(6):
+        exp = crossing_experiment(2, k)
+        assert exp == crossing_experiment(2, k)
+        rows = np.asarray(exp.scenario.obstacles).reshape(-1, 4)
+        ref = make_reference(exp.scenario)
+        x, y, r, R = rows[0]
+        t = np.linspace(0.0, 20.0, 2001)
+        samples = [ref.sample(float(s)) for s in t]
+        dist = np.array([np.hypot(p.x - x, p.y - y) for p in samples])
+        assert in_d(dist, r, R).any()   # A1 violated by the first obstacle
+        assert exp.controller.freeze_mode == ('jump', 'resume')[k % 2]
