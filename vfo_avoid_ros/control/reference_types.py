@@ -62,3 +62,19 @@ class Reference(Protocol):
     def positions(self, t: np.ndarray) -> np.ndarray:
         """p_d at many times, shape (N, 2) (for A1 checks, Paths and figures)."""
         ...
+
+
+class VelocityReference(Reference, Protocol):
+    """A Reference that gives its velocity in bulk, for the excitation scan.
+
+    ``control.excitation.check_speed`` reads it; every curve of ``control.references``
+    is one, and ``excitation.SampledVelocities`` makes one of any Reference.
+    """
+
+    def velocities(self, t: np.ndarray) -> np.ndarray:
+        """p_d' of the moving reference at times t, shape (N, 2) (no rest at the ends)."""
+        ...
+
+    def speed_step(self) -> float:
+        """Return the step [s] to sample its speed at (math.inf: constant speed)."""
+        ...

@@ -26,7 +26,8 @@ from vfo_avoid_ros.config.experiment import obstacle_table
 from vfo_avoid_ros.config.nodes import SCENARIO_NODE, ScenarioNodeParams
 from vfo_avoid_ros.config.params import ScenarioParams
 from vfo_avoid_ros.control.apf import Obstacles
-from vfo_avoid_ros.control.references import check_speed, make_reference, path_samples
+from vfo_avoid_ros.control.excitation import check_speed
+from vfo_avoid_ros.control.references import make_reference, path_samples
 from vfo_avoid_ros.control.scene import check_scene, SceneIssue
 from vfo_avoid_ros.conversion.messages import obstacles_msg, path_msg, seconds_to_ns
 from vfo_avoid_ros.nodes import qos

@@ -18,8 +18,9 @@ from vfo_avoid_ros.config.experiment import Experiment, obstacle_table
 from vfo_avoid_ros.config.params import effective_pose_timeout
 from vfo_avoid_ros.control.baselines import make_baseline
 from vfo_avoid_ros.control.controller import VfoController
+from vfo_avoid_ros.control.excitation import check_speed
 from vfo_avoid_ros.control.kinematics import integrate_unicycle
-from vfo_avoid_ros.control.references import check_speed, make_reference
+from vfo_avoid_ros.control.references import make_reference
 from vfo_avoid_ros.control.saddle import SaddleEvent
 from vfo_avoid_ros.control.scene import check_scene, SceneIssue
 from vfo_avoid_ros.control.state_row import rows_to_trace
@@ -81,7 +82,7 @@ def build_controller(experiment: Experiment, horizon: Optional[float] = None) ->
     """Build a controller configured with the experiment's gains, reference and obstacles.
 
     ``horizon`` (default: the experiment's duration) is the span over which a reference
-    without a common period must keep moving (control.references.check_speed).
+    without a common period must keep moving (control.excitation.check_speed).
 
     The VfoController, or the baseline of ``control.baselines`` that the experiment's
     ``law.controller`` names.
