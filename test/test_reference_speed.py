@@ -10,7 +10,13 @@ from hypothesis import strategies as st
 import numpy as np
 import pytest
 from vfo_avoid_ros.config.params import ScenarioParams
-from vfo_avoid_ros.control.excitation import check_speed, LOW_SPEED_FRACTION, SampledVelocities
+from vfo_avoid_ros.control.excitation import (
+    as_velocity_reference,
+    check_speed,
+    LOW_SPEED_FRACTION,
+    SampledVelocities,
+)
+from vfo_avoid_ros.control.reference_types import VelocityReference
 from vfo_avoid_ros.control.references import (
     Circle,
     Line,
@@ -171,14 +177,17 @@ def test_sampled_and_foreign_references() -> None:
     assert check_speed(path, 60.0) == []
 
     ref = Lissajous(frequency=ISSUE, phase=stopping_phases(ISSUE, 3.21), duration=2.0)
-    assert check_speed(SampledVelocities(Foreign(ref)), 2.0, resolution=0.05) == []
+    assert check_speed(Foreign(ref), 2.0, resolution=0.05) == []
+    assert not isinstance(Foreign(ref), VelocityReference)
+    assert isinstance(as_velocity_reference(Foreign(ref)), SampledVelocities)
+    assert as_velocity_reference(ref) is ref
     assert SampledVelocities(Foreign(ref)).speed_step() == 0.01
     np.testing.assert_allclose(SampledVelocities(Foreign(ref)).velocities(np.array([0.5])),
                                ref.velocities(np.array([0.5])), rtol=0, atol=1e-12)
     longer = Foreign(Lissajous(frequency=ISSUE, phase=stopping_phases(ISSUE, 3.21),
                                horizon=2.0))
     with pytest.raises(ValueError, match=r'at t = 3\.210 s'):
-        check_speed(SampledVelocities(longer), 5.0, resolution=0.05)
+        check_speed(longer, 5.0, resolution=0.05)
 
 
 def test_commensurate_references_are_checked_as_before() -> None:

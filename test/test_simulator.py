@@ -11,11 +11,13 @@ from vfo_avoid_ros.config.experiment import Experiment
 from vfo_avoid_ros.config.params import ControllerParams, ScenarioParams
 from vfo_avoid_ros.config.params_file import load_experiment
 from vfo_avoid_ros.control.apf import Obstacles
+from vfo_avoid_ros.control.controller import VfoController
+from vfo_avoid_ros.control.controller_types import Controller
 from vfo_avoid_ros.control.references import make_reference
 from vfo_avoid_ros.control.scene import check_scene
 from vfo_avoid_ros.evaluation.metrics import compute_metrics
 from vfo_avoid_ros.evaluation.random_scenes import random_experiment
-from vfo_avoid_ros.plant.simulator import simulate
+from vfo_avoid_ros.plant.simulator import build_controller, simulate
 
 CONFIG = Path(__file__).resolve().parents[1] / 'config'
 REFERENCES = [('lissajous', (0.3, 0.8), (0.4, 0.2)), ('circle', (0.5, 0.0), (0.3, 0.0)),
@@ -100,3 +102,23 @@ def test_simulation_is_deterministic():
     a, b = simulate(exp, 5.0), simulate(exp, 5.0)
     assert np.array_equal(a.trace['omega_R_cmd'], b.trace['omega_R_cmd'])
     assert math.isclose(a.trace['x'][-1], b.trace['x'][-1])
+
+
+@pytest.mark.parametrize('law', ['vfo', 'vfo_stop', 'kanayama'])
+def test_every_law_is_a_controller_the_simulator_drives(law):
+    exp = load_experiment(CONFIG / 'experiment3.yaml')
+    exp = dataclasses.replace(exp, law=dataclasses.replace(exp.law, controller=law))
+    controller = build_controller(exp, 5.0)
+    assert isinstance(controller, Controller)
+    assert len(controller.obstacles) == 2 and controller.schedule is not None
+    result = simulate(exp, duration=5.0, controller=controller)
+    assert len(result.trace['t']) == len(result.true_pose) > 200
+    assert result.saddle_events == list(controller.saddle_events)
+    if law != 'vfo':   # no APF: never a saddle escape
+        assert controller.saddle_events == ()
+
+
+def test_a_controller_without_a_reference_is_refused():
+    exp = load_experiment(CONFIG / 'experiment1.yaml')
+    with pytest.raises(ValueError, match='no reference'):
+        simulate(exp, duration=1.0, controller=VfoController(exp.controller))

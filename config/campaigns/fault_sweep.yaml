@@ -1,7 +1,7 @@
 # The README's fault sweep: one fault varied at a time from the paper's conditions, on the
 # same 60 random scenes for every level, starts outside every D (so the closest approach
-# is the controller's doing). The levels are evaluation.montecarlo.FAULT_LEVELS (a test
-# keeps the two equal).
+# is the controller's doing). test_campaign pins the levels (the README's fault-sweep
+# table names them).
 #   vfo_avoid campaign config/campaigns/fault_sweep.yaml --out runs/fault_sweep
 description: One fault at a time, 60 random scenes per level, starts outside every D
 seed: 2

@@ -6,5 +6,7 @@ escape (Remark 4.1), the zone tests (Delta, Gamma, D), the scene checks (A1, A3,
 the references the law tracks and ``controller.VfoController``, which composes them into
 one control step. The options beyond the paper (delay compensation, the sampled-data
 pieces, deadlock-free freezing) are small modules the controller calls through named hooks.
-Nothing here imports from the other rooms of the package.
+The persistent-excitation scan is ``excitation``; ``controller_types.Controller`` is the
+protocol the law and the baselines share. Its parameters are declared in ``config`` (the
+one room below this one); nothing here imports from the other rooms of the package.
 """

@@ -30,7 +30,7 @@ NaN, w is zero, and the reference is never frozen.
 from __future__ import annotations
 
 import math
-from typing import Optional, Tuple
+from typing import Optional, Sequence, Tuple
 
 import numpy as np
 from vfo_avoid_ros.config.params import ControllerParams, CONTROLLERS, LawParams
@@ -39,6 +39,7 @@ from vfo_avoid_ros.control.apf import Obstacles
 from vfo_avoid_ros.control.controller import ControlOutput, VfoController, zero_output
 from vfo_avoid_ros.control.freeze import ReferenceSchedule
 from vfo_avoid_ros.control.reference_types import Reference
+from vfo_avoid_ros.control.saddle import SaddleEvent
 from vfo_avoid_ros.control.state_row import FIELD_INDEX, STATE_FIELDS
 from vfo_avoid_ros.control.wheels import scale_wheels, unicycle_to_wheels
 from vfo_avoid_ros.control.zones import in_delta, in_gamma
@@ -89,6 +90,14 @@ class _Baseline:
              in_delta: bool = False) -> ControlOutput:
         """Return an exact zero command with a state row that says why."""
         return zero_output(t, pose, reason, in_delta)
+
+    def between_steps(self) -> None:
+        """Prepare the next step: nothing to do (no APF screening)."""
+
+    @property
+    def saddle_events(self) -> Sequence[SaddleEvent]:
+        """Return the saddle-point stays: none (no APF, no saddle escape)."""
+        return ()
 
     def _guarded(self, t: float, pose: Tuple[float, float, float]) -> Optional[ControlOutput]:
         """Return the zero command the pose calls for (no pose, no reference, Delta)."""

@@ -25,7 +25,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
-from typing import Callable, Optional, Tuple, Union
+from typing import Callable, Optional, Sequence, Tuple, Union
 
 import numpy as np
 from vfo_avoid_ros.config.params import ControllerParams, effective_pose_timeout
@@ -35,7 +35,7 @@ from vfo_avoid_ros.control.freeze import ReferenceSchedule, ScheduledSample
 from vfo_avoid_ros.control.pose_filter import PoseFilter
 from vfo_avoid_ros.control.predictor import DelayCompensation
 from vfo_avoid_ros.control.reference_types import Reference, ReferenceSample
-from vfo_avoid_ros.control.saddle import SaddleEscape
+from vfo_avoid_ros.control.saddle import SaddleEscape, SaddleEvent
 from vfo_avoid_ros.control.sampled import SampledApfLimit, SampledThetaARate
 from vfo_avoid_ros.control.state_row import STATE_FIELDS
 from vfo_avoid_ros.control.vfo import vfo_law, VfoOutput
@@ -180,6 +180,11 @@ class VfoController:
         """
         if self._screened_at is not None:
             self.obstacles.refresh(*self._screened_at)
+
+    @property
+    def saddle_events(self) -> Sequence[SaddleEvent]:
+        """Return the stays at the saddle point detected so far (Remark 4.1)."""
+        return self.saddle.events
 
     def _step(self, t: float, x: float, y: float, theta: float, now: float) -> ControlOutput:
         """Run one step.

@@ -178,16 +178,23 @@ def _listed_times(times: np.ndarray, limit: int = 5) -> str:
     return items + (f', ... ({len(times)} in all)' if len(times) > limit else '')
 
 
-def check_speed(reference: VelocityReference, horizon: float, start: float = 0.0,
+def as_velocity_reference(reference: Reference) -> VelocityReference:
+    """Return ``reference`` if it gives bulk velocities, else it in ``SampledVelocities``."""
+    if isinstance(reference, VelocityReference):
+        return reference
+    return SampledVelocities(reference)
+
+
+def check_speed(reference: Reference, horizon: float, start: float = 0.0,
                 resolution: Optional[float] = None) -> List[SceneIssue]:
     """Check persistent excitation (u_2d != 0, Definition 1) over [start, start + horizon].
 
     Only the moving part counts: before t = 0 and from ``duration`` on a reference rests
     by design. |p_d'| is sampled every ``resolution`` seconds at most (default: the
     reference's ``speed_step``: 1 / SAMPLES_PER_PERIOD of the period of the faster axis
-    of a Lissajous, a quarter of the shortest piece of a SampledReference; wrap any other
-    Reference in ``SampledVelocities``) and every low sampled dip is refined to its true
-    minimum, so a zero between samples is found.
+    of a Lissajous, a quarter of the shortest piece of a SampledReference; 0.01 s for a
+    Reference that is no VelocityReference, read through ``SampledVelocities``) and every
+    low sampled dip is refined to its true minimum, so a zero between samples is found.
 
     Raise ValueError naming the time and the speed where the speed falls below
     TINY_SPEED or the velocity reverses (a cusp): such a reference cannot be tracked.
@@ -205,9 +212,10 @@ def check_speed(reference: VelocityReference, horizon: float, start: float = 0.0
         raise ValueError('check_speed needs a finite horizon for an endless reference')
     if not hi > lo:
         return []
+    moving = as_velocity_reference(reference)
     if resolution is None:
-        resolution = reference.speed_step()
-    scan = scan_speed(reference.velocities, lo, hi, resolution)
+        resolution = moving.speed_step()
+    scan = scan_speed(moving.velocities, lo, hi, resolution)
     low = scan.dip_speeds < LOW_SPEED_FRACTION * scan.peak
     if not np.any(low):
         return []

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from typing import NamedTuple, Protocol
+from typing import NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -64,6 +64,7 @@ class Reference(Protocol):
         ...
 
 
+@runtime_checkable
 class VelocityReference(Reference, Protocol):
     """A Reference that gives its velocity in bulk, for the excitation scan.
 

@@ -3,6 +3,6 @@
 The 512 Hz PI wheel loops on a DC-motor model behind a radio link with delay and frame
 loss, exact arc integration of the kinematics, the 45 Hz vision pose with noise, latency
 and drops, the offline multi-rate simulator that closes the loop around
-``control.controller.VfoController``, and the generator of random scenes. Imports only
-``control``.
+a ``control.controller_types.Controller`` (the VFO law or a baseline). Imports only
+``control`` and ``config``.
 """

@@ -10,7 +10,7 @@ later, unless the frame is lost. The same controller object runs in the ROS node
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Callable, Dict, List, Optional, Tuple
+from typing import Callable, Dict, List, Optional, Tuple
 
 import numpy as np
 from vfo_avoid_ros.config.drive import DriveParams
@@ -18,6 +18,7 @@ from vfo_avoid_ros.config.experiment import Experiment, obstacle_table
 from vfo_avoid_ros.config.params import effective_pose_timeout
 from vfo_avoid_ros.control.baselines import make_baseline
 from vfo_avoid_ros.control.controller import VfoController
+from vfo_avoid_ros.control.controller_types import Controller
 from vfo_avoid_ros.control.excitation import check_speed
 from vfo_avoid_ros.control.kinematics import integrate_unicycle
 from vfo_avoid_ros.control.references import make_reference
@@ -78,7 +79,7 @@ class SimResult:
     frames_lost: int = 0
 
 
-def build_controller(experiment: Experiment, horizon: Optional[float] = None) -> Any:
+def build_controller(experiment: Experiment, horizon: Optional[float] = None) -> Controller:
     """Build a controller configured with the experiment's gains, reference and obstacles.
 
     ``horizon`` (default: the experiment's duration) is the span over which a reference
@@ -87,6 +88,7 @@ def build_controller(experiment: Experiment, horizon: Optional[float] = None) ->
     The VfoController, or the baseline of ``control.baselines`` that the experiment's
     ``law.controller`` names.
     """
+    controller: Controller
     if experiment.law.controller == 'vfo':
         controller = VfoController(experiment.controller)
     else:
@@ -98,10 +100,12 @@ def build_controller(experiment: Experiment, horizon: Optional[float] = None) ->
     return controller
 
 
-def scene_issues(experiment: Experiment, controller: Any,
+def scene_issues(experiment: Experiment, controller: Controller,
                  duration: float) -> List[SceneIssue]:
     """Run the scene checks of control.scene for an experiment and its configured controller."""
     c, d = experiment.controller, experiment.drive
+    if controller.schedule is None:
+        raise ValueError('the controller has no reference: give it one (set_reference)')
     reference = controller.schedule.reference
     issues = check_scene(controller.obstacles, reference, d.initial_pose,
                          c.omega_wheel_max, c.wheel_radius, d.vision_rate, d.transport_delay,
@@ -114,14 +118,14 @@ def scene_issues(experiment: Experiment, controller: Any,
 
 def simulate(experiment: Experiment, duration: Optional[float] = None, ideal: bool = False,
              progress: Optional[Callable[[float], None]] = None,
-             controller: Any = None) -> SimResult:
+             controller: Optional[Controller] = None) -> SimResult:
     """Run the closed loop for ``duration`` seconds (default: the experiment's).
 
     ``ideal`` replaces the MTV3 drive by :class:`IdealDrive` (the paper's theory: no
     delay, no motor dynamics). ``progress`` is called with the simulated time now and
     then (for a progress bar). ``controller`` replaces the one ``build_controller``
-    makes: any object with the VfoController's ``step``, ``obstacles`` and ``schedule``,
-    configured with the experiment's reference and obstacles.
+    makes: a ``control.controller_types.Controller``, configured with the experiment's
+    reference and obstacles.
     """
     T = experiment.duration if duration is None else float(duration)
     controller = build_controller(experiment, T) if controller is None else controller
@@ -133,7 +137,7 @@ def simulate(experiment: Experiment, duration: Optional[float] = None, ideal: bo
     rows: List[tuple] = []
     truth: List[tuple] = []
     step = controller.step
-    between_steps = getattr(controller, 'between_steps', lambda: None)  # baselines: none
+    between_steps = controller.between_steps
     next_report = 1.0
     while True:
         t = vision.next_event_time()
@@ -151,9 +155,8 @@ def simulate(experiment: Experiment, duration: Optional[float] = None, ideal: bo
             progress(t)
             next_report += 1.0
     link = getattr(drive, 'link', None)
-    saddle = getattr(controller, 'saddle', None)   # the baselines have no saddle escape
     return SimResult(
         trace=rows_to_trace(rows), true_pose=np.asarray(truth, dtype=float).reshape(-1, 4),
         obstacles=obstacle_table(experiment.scenario), truth=monitor.summary(), issues=issues,
-        saddle_events=[] if saddle is None else list(saddle.events),
+        saddle_events=list(controller.saddle_events),
         frames_sent=getattr(link, 'sent', len(rows)), frames_lost=getattr(link, 'lost', 0))
