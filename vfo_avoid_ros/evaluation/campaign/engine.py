@@ -92,9 +92,7 @@ def run_campaign(campaign: Campaign, out: Path, workers: Optional[int] = None,
     finally:
         if pending:
             results.append(pending)
-        close = getattr(stream, 'close', None)
-        if close is not None:
-            close()
+        stream.close()
     order = {run.key: i for i, run in enumerate(runs)}
     return CampaignResult(campaign, out, sorted(rows.values(), key=lambda r: order[r['run']]),
                           len(runs), len(done), complete and len(rows) == len(runs),

@@ -12,11 +12,14 @@ import multiprocessing
 import os
 import signal
 import threading
-from typing import Any, Dict, Iterator, Optional, Sequence
+from typing import Any, Dict, Generator, Optional, Sequence
 
 from vfo_avoid_ros.evaluation.campaign.run import run_one
 from vfo_avoid_ros.evaluation.campaign.spec import Campaign, Run
 from vfo_avoid_ros.evaluation.campaign.values import CampaignError
+
+#: the rows of finished runs, as they finish (close() stops the runs not yet done)
+Rows = Generator[Dict[str, Any], None, None]
 
 
 def _ignore_sigint() -> None:
@@ -24,7 +27,7 @@ def _ignore_sigint() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-def _local(campaign: Campaign, runs: Sequence[Run], workers: int) -> Iterator[Dict[str, Any]]:
+def _local(campaign: Campaign, runs: Sequence[Run], workers: int) -> Rows:
     context = multiprocessing.get_context('spawn')
     pool = ProcessPoolExecutor(workers, mp_context=context, initializer=_ignore_sigint)
     finished = False
@@ -47,7 +50,7 @@ def _local(campaign: Campaign, runs: Sequence[Run], workers: int) -> Iterator[Di
         pool.shutdown(wait=True, cancel_futures=not finished)
 
 
-def _dask(campaign: Campaign, runs: Sequence[Run], scheduler: Any) -> Iterator[Dict[str, Any]]:
+def _dask(campaign: Campaign, runs: Sequence[Run], scheduler: Any) -> Rows:
     from distributed import as_completed as completed
     from distributed import Client
 
@@ -70,14 +73,14 @@ def _dask(campaign: Campaign, runs: Sequence[Run], scheduler: Any) -> Iterator[D
 
 
 def execute(campaign: Campaign, runs: Sequence[Run], workers: Optional[int] = None,
-            scheduler: Any = None) -> Iterator[Dict[str, Any]]:
+            scheduler: Any = None) -> Rows:
     """Yield the row of every run as it finishes (in any order).
 
     ``scheduler``: a Dask scheduler address or ``distributed.Client``; otherwise
     ``workers`` local processes (default: every core; 1 runs in this process).
     """
     if not runs:
-        return iter(())
+        return (row for row in ())
     if scheduler is not None:
         return _dask(campaign, runs, scheduler)
     workers = (os.cpu_count() or 1) if workers is None else int(workers)
