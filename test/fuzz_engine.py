@@ -22,6 +22,7 @@ from typing import Any, Callable, List, Optional, Sequence, Tuple, Union
 
 from builtin_interfaces.msg import Time
 from conftest import next_domain_id
+from controller_rig import lissajous_path, OBSTACLE
 from geometry_msgs.msg import PoseStamped
 from hypothesis import given, HealthCheck, Phase, seed, settings
 from hypothesis import strategies as st
@@ -33,7 +34,6 @@ from rclpy.context import Context
 from rclpy.logging import LoggingSeverity
 from rclpy.parameter import Parameter
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
-from test_nodes_controller import lissajous_path, OBSTACLE
 from vfo_avoid_ros.control.params import ControllerParams, effective_pose_timeout, ScenarioParams
 from vfo_avoid_ros.control.references import make_reference
 from vfo_avoid_ros.conversion.messages import obstacles_msg, pose_msg

@@ -17,6 +17,7 @@ from vfo_avoid_ros.control.baselines import (
 from vfo_avoid_ros.control.params import ControllerParams, ScenarioParams
 from vfo_avoid_ros.control.references import make_reference
 from vfo_avoid_ros.control.state_row import STATE_FIELDS
+from vfo_avoid_ros.control.stop_reason import StopReason
 from vfo_avoid_ros.conversion.node_params import CONTROLLER_NODE, EMULATOR_NODE, SCENARIO_NODE
 from vfo_avoid_ros.conversion.params_file import (
     LAW_SECTION,
@@ -315,7 +316,7 @@ def test_kanayama_stops_inside_delta_with_a_reason():
     controller.set_obstacles(np.array([[0.0, 0.0, 0.1, 0.3]]))
     controller.set_reference(make_reference(ScenarioParams()))
     out = controller.step(0.0, 0.05, 0.0, 0.0)
-    assert (out.omega_R, out.omega_L) == (0.0, 0.0) and 'Delta' in out.reason
+    assert (out.omega_R, out.omega_L) == (0.0, 0.0) and out.reason is StopReason.IN_DELTA
 
 
 def test_experiment_files_round_trip_with_the_law_section(tmp_path):

@@ -6,11 +6,11 @@ import os
 import signal
 import threading
 
+from controller_rig import OBSTACLE
+from controller_rig import Rig as NodeRig
 import numpy as np
 import pytest
 from std_msgs.msg import Float64MultiArray
-from test_nodes_controller import OBSTACLE
-from test_nodes_controller import Rig as NodeRig
 from vfo_avoid_ros.control.references import Line
 from vfo_avoid_ros.control.state_row import FIELD_INDEX
 from vfo_avoid_ros.conversion.messages import obstacles_msg, pose_msg, reference_path_msg
@@ -22,7 +22,7 @@ IN_GAMMA = (0.48 + 0.15, -0.3, np.pi)     # 0.15 m from obstacle 1: r < l < R
 
 
 class Rig(NodeRig):
-    """The controller rig of test_nodes_controller, answering poses in Gamma by default."""
+    """The controller rig of controller_rig, answering poses in Gamma by default."""
 
     def now(self) -> int:
         return self.now_ns()
@@ -32,20 +32,20 @@ class Rig(NodeRig):
         n = self.node.steps
         self.pose_pub.publish(pose_msg(self.now(), *pose, 'map'))
         self.h.spin_until(lambda: self.node.steps > n, what='the answer to a pose')
-        return tuple(self.node._last_out.row)
+        return tuple(self.node.outputs.last.row)
 
 
 def _hold(node: ControllerNode, kind: str) -> threading.Event:
-    """Make the node's worker wait on the returned event before preparing ``kind``."""
+    """Make the node's input thread wait on the returned event before preparing ``kind``."""
     release = threading.Event()
-    prepare = node._worker._prepare
+    prepare = node.inputs.prepare
 
-    def held(k, msg):
+    def held(k, item):
         if k == kind:
             assert release.wait(30.0)
-        return prepare(k, msg)
+        return prepare(k, item)
 
-    node._worker._prepare = held
+    node.inputs.prepare = held
     return release
 
 
@@ -72,14 +72,15 @@ def test_latest_obstacle_list_wins_and_a_refused_one_changes_nothing(h):
     release = _hold(rig.node, 'obstacles')
     first = np.array([[1.0, 1.0, 0.1, 0.3]])
     rig.obs_pub.publish(obstacles_msg(first))             # being prepared, held
-    h.spin_until(lambda: not rig.node._worker._inbox, what='the worker to take it')
+    worker = rig.node.inputs.worker
+    h.spin_until(lambda: not worker.waiting, what='the worker to take it')
     for k in range(3):                                     # these queue: the last one wins
         rig.obs_pub.publish(obstacles_msg(np.array([[2.0 + k, 2.0, 0.1, 0.3]])))
         h.spin_for(0.05)
     release.set()
-    h.spin_until(lambda: rig.node._worker.idle, what='the worker to finish')
+    h.spin_until(lambda: worker.idle, what='the worker to finish')
     assert rig.node.controller.obstacles.x.tolist() == [4.0]
-    assert rig.node._worker.superseded >= 1
+    assert worker.superseded >= 1
     bad = Float64MultiArray(data=[1.0, 1.0, 0.3, 0.1])    # R < r: refused
     rig.obs_pub.publish(bad)
     h.spin_until(lambda: rig.node.refused['obstacles'] == 1, what='the refusal')
@@ -91,21 +92,21 @@ def test_saddle_state_follows_its_obstacle_not_its_index(h):
     rig.setup(rig.now())
     saddle = rig.node.controller.saddle
     rig.answer()
-    assert saddle._centre == (OBSTACLE[0], OBSTACLE[1])
+    assert saddle.centre == (OBSTACLE[0], OBSTACLE[1])
     kept = np.array([[3.0, 3.0, 0.1, 0.3], OBSTACLE])      # the obstacle moves to index 1
     rig.obs_pub.publish(obstacles_msg(kept))
     h.spin_until(lambda: len(rig.node.controller.obstacles) == 2, what='the swap')
-    assert saddle._centre == (OBSTACLE[0], OBSTACLE[1])
+    assert saddle.centre == (OBSTACLE[0], OBSTACLE[1])
     rig.obs_pub.publish(obstacles_msg(np.array([[3.0, 3.0, 0.1, 0.3]])))   # it is gone
     h.spin_until(lambda: len(rig.node.controller.obstacles) == 1, what='the swap')
-    assert saddle._centre is None and not saddle.active
+    assert saddle.centre is None and not saddle.active
 
 
 def test_a_rolling_window_survives_a_pause_longer_than_itself(h):
     """Resume mode: the robot waits in Gamma 1.5 s, longer than the 1 s window it got."""
     rig = Rig(h, freeze_mode='resume')
     rig.obs_pub.publish(obstacles_msg(np.array([OBSTACLE])))
-    h.spin_until(lambda: rig.node.obstacles_received, what='the obstacles')
+    h.spin_until(lambda: rig.node.inputs.obstacles_received, what='the obstacles')
     line = Line((0.0, 0.5), 0.0, 0.05)
     t0 = rig.now()
     rig.ref_pub.publish(reference_path_msg(line, t0, 1.0, 0.02, 'map'))
@@ -125,7 +126,7 @@ def test_a_rolling_window_survives_a_pause_longer_than_itself(h):
     later = Line((0.04, 0.5), 0.0, 0.05)
     rig.ref_pub.publish(reference_path_msg(later, t0 + int(0.8 * SEC), 1.0, 0.02, 'map'))
     h.spin_until(lambda: rig.node.applied['reference'] == 2, what='the second window')
-    assert rig.node.new_missions == 1                      # the first one only
+    assert rig.node.inputs.new_missions == 1                      # the first one only
     sample = schedule.reference.sample(schedule.reference_time(rig.now() * 1e-9))
     assert sample.x == pytest.approx(0.05 * tau, abs=0.01)  # where it paused, not 0.04
     assert sample.dx == pytest.approx(0.05, rel=0.01)       # and moving on
@@ -145,7 +146,7 @@ def test_a_different_trajectory_starts_a_new_schedule(h):
         (rig.now() - t0) * 1e-9 - 0.1)                     # paused
     rig.ref_pub.publish(reference_path_msg(Line((1.0, -1.0), 1.0, 0.05), t0, 5.0, 0.02,
                                            'map'))
-    h.spin_until(lambda: rig.node.new_missions == 2, what='the new mission')
+    h.spin_until(lambda: rig.node.inputs.new_missions == 2, what='the new mission')
     now = rig.now()
     tau = rig.node.controller.schedule.reference_time(now * 1e-9)
     assert tau == pytest.approx((now - t0) * 1e-9, abs=1e-6)   # no pause carried
@@ -154,12 +155,12 @@ def test_a_different_trajectory_starts_a_new_schedule(h):
 def test_the_inputs_are_prepared_in_a_child_process_that_is_replaced_if_it_dies(h):
     rig = Rig(h)
     rig.setup(rig.now())
-    first = rig.node._inputs.pid
+    first = rig.node.inputs.process_pid
     assert first not in (None, os.getpid())
     os.kill(first, signal.SIGKILL)
     assert rig.answer()[IN_GAMMA_FIELD] == 1.0          # still controlling, obstacle 1 in force
     moved = np.array([OBSTACLE, [5.0, 5.0, 0.1, 0.3]])
     rig.obs_pub.publish(obstacles_msg(moved))           # the next list: a new child
     h.spin_until(lambda: len(rig.node.controller.obstacles) == 2, what='the new list applied')
-    assert rig.node._inputs.pid != first and rig.node.refused['obstacles'] == 0
+    assert rig.node.inputs.process_pid != first and rig.node.refused['obstacles'] == 0
     assert rig.answer()[IN_GAMMA_FIELD] == 1.0

@@ -9,10 +9,12 @@ import pytest
 from vfo_avoid_ros.control.controller import ControlOutput, zero_output
 from vfo_avoid_ros.control.scene import SceneIssue
 from vfo_avoid_ros.control.state_row import FIELD_INDEX, STATE_FIELDS
+from vfo_avoid_ros.control.stop_reason import Severity, StopReason
 from vfo_avoid_ros.nodes.controller_status import (
     control_level,
     controller_statuses,
     flags,
+    severity_of,
     state_name,
 )
 
@@ -27,8 +29,9 @@ def running(**flags: float) -> ControlOutput:
 
 
 def status(**changes) -> dict:
-    values = {'state': 'tracking', 'stop_reason': '', 'in_gamma': False, 'frozen': False,
-              'saddle_escape': False, 'pose_age_s': 0.01, 'pose_rate_hz': 45.0,
+    values = {'state': 'tracking', 'stop_reason': '', 'severity': Severity.OK,
+              'in_gamma': False, 'frozen': False, 'saddle_escape': False,
+              'pose_age_s': 0.01, 'pose_rate_hz': 45.0,
               'control_rate_hz': 45.0, 'largest_gap_s': 0.023, 'pose_timeout_s': 0.067,
               'obstacles': 3, 'reference_s': 20.0, 'refused': {}, 'guard_interventions': 0,
               'scene_issues': 0}
@@ -46,7 +49,8 @@ def values(s: DiagnosticStatus) -> dict:
 
 @pytest.mark.parametrize('out, name', [
     (None, 'waiting'),
-    (zero_output(0.0, (0.0, 0.0, 0.0), 'stale pose'), 'stopped'),
+    (zero_output(0.0, (0.0, 0.0, 0.0), StopReason.STALE_POSE), 'stopped'),
+    (zero_output(0.0, (0.0, 0.0, 0.0), StopReason.GOAL_REACHED), 'stopped'),
     (running(), 'tracking'),
     (running(in_gamma=1.0), 'in Gamma'),
     (running(in_gamma=1.0, frozen=1.0), 'frozen'),
@@ -62,18 +66,40 @@ def test_flags_read_the_rows_flags_by_their_diagnostics_keys():
         'in_gamma': True, 'frozen': False, 'saddle_escape': True}
 
 
-@pytest.mark.parametrize('state, reason, guard, level', [
-    ('tracking', '', 0, 'ok'),
-    ('frozen', '', 0, 'ok'),
-    ('tracking', '', 1, 'warn'),          # the last guard had to change a command
-    ('waiting', '', 0, 'warn'),
-    ('stopped', 'stale pose', 0, 'warn'),
-    ('stopped', 'inside Delta of obstacle 2', 0, 'error'),
-    ('stopped', 'control step failed: x', 0, 'error'),
-    ('stopped', 'non-finite command', 0, 'error'),
+def stop(reason: StopReason, detail: str = '') -> ControlOutput:
+    return zero_output(0.0, (0.0, 0.0, 0.0), reason, detail)
+
+
+@pytest.mark.parametrize('out, guard, level', [
+    (running(), 0, 'ok'),
+    (running(in_gamma=1.0, frozen=1.0), 0, 'ok'),
+    (running(), 1, 'warn'),          # the last guard had to change a command
+    (None, 0, 'warn'),               # waiting
+    (stop(StopReason.STALE_POSE), 0, 'warn'),
+    (stop(StopReason.NO_OBSTACLES), 0, 'warn'),
+    (stop(StopReason.GOAL_REACHED), 0, 'ok'),     # resting at the goal is no fault
+    (stop(StopReason.GOAL_REACHED), 2, 'warn'),
+    (stop(StopReason.IN_DELTA), 0, 'error'),
+    (stop(StopReason.STEP_FAILED, 'x'), 0, 'error'),
+    (stop(StopReason.NON_FINITE_CONTROL), 1, 'error'),
 ])
-def test_control_level(state, reason, guard, level):
-    assert control_level(state, reason, guard) == level
+def test_control_level_is_the_stops_severity_raised_by_waiting_or_the_guard(out, guard, level):
+    assert control_level(state_name(out), severity_of(out), guard) == level
+
+
+def test_every_stop_reason_has_a_text_and_a_severity():
+    texts = [reason.text for reason in StopReason]
+    assert len(set(texts)) == len(texts) and all(texts)
+    assert all(isinstance(reason.severity, Severity) for reason in StopReason)
+    assert {r for r in StopReason if r.severity is Severity.ERROR} == {
+        StopReason.IN_DELTA, StopReason.NON_FINITE_POSE, StopReason.NON_FINITE_CONTROL,
+        StopReason.STEP_FAILED}
+    failed = stop(StopReason.STEP_FAILED, 'division by zero')
+    assert failed.reason_text == 'control step failed: division by zero'
+    assert stop(StopReason.STALE_POSE).reason_text == 'stale pose'
+    assert running().reason_text == ''
+    assert stop(StopReason.IN_DELTA).row[FIELD_INDEX['in_delta']] == 1.0
+    assert stop(StopReason.STALE_POSE).row[FIELD_INDEX['in_delta']] == 0.0
 
 
 def test_four_statuses_with_their_values_and_levels():
@@ -104,6 +130,7 @@ def test_a_stale_or_missing_pose_warns(age):
 
 def test_a_stop_reason_is_part_of_the_control_message():
     control = by_concern(controller_statuses(
-        NAME, status(state='stopped', stop_reason='inside Delta'), 'pose', []))['control']
+        NAME, status(state='stopped', stop_reason=StopReason.IN_DELTA.text,
+                     severity=Severity.ERROR), 'pose', []))['control']
     assert control.level == DiagnosticStatus.ERROR
-    assert control.message == 'stopped: inside Delta'
+    assert control.message == f'stopped: {StopReason.IN_DELTA.text}'

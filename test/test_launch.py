@@ -28,6 +28,7 @@ import xml.etree.ElementTree as ET
 
 from colcon_ws import BIN, build, have_colcon, NO_COLCON, ROOT, sourced_env
 from conftest import next_domain_id
+from controller_rig import lissajous_path, OBSTACLE
 from geometry_msgs.msg import TwistStamped
 from nav_msgs.msg import Odometry
 from nodes_harness import Harness, unique_namespace
@@ -36,7 +37,6 @@ import pytest
 import rclpy
 from rclpy.context import Context
 from std_msgs.msg import Float64MultiArray
-from test_nodes_controller import lissajous_path, OBSTACLE
 from vfo_avoid_ros.bag.recover import recover_bag
 from vfo_avoid_ros.control.state_row import STATE_FIELDS
 from vfo_avoid_ros.conversion.messages import obstacles_msg, odometry_msg

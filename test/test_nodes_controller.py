@@ -10,20 +10,21 @@ import sys
 import threading
 import time
 
+from controller_rig import lissajous_path, OBSTACLE, Rig, SEC, stopped
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path
-from nodes_harness import HANG, Harness
+from nodes_harness import HANG
 import numpy as np
 import pytest
 from rcl_interfaces.msg import ParameterType
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
+from rclpy.qos import QoSPolicyKind
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 from vfo_avoid_ros.control.controller import VfoController
-from vfo_avoid_ros.control.params import ControllerParams, ScenarioParams
-from vfo_avoid_ros.control.references import make_reference
+from vfo_avoid_ros.control.params import ControllerParams
 from vfo_avoid_ros.control.schema import replace
 from vfo_avoid_ros.control.state_row import FIELD_INDEX, STATE_FIELDS
 from vfo_avoid_ros.conversion.messages import (
@@ -32,68 +33,15 @@ from vfo_avoid_ros.conversion.messages import (
     pose_from_msg,
     pose_msg,
     reference_from_msg,
-    reference_path_msg,
     state_from_msg,
     state_labels,
     time_msg,
 )
 from vfo_avoid_ros.conversion.node_params import REALTIME_PRIORITY
 from vfo_avoid_ros.nodes import qos
-from vfo_avoid_ros.nodes.controller import ControllerNode, limit_command
+from vfo_avoid_ros.nodes.command_outputs import limit_command
+from vfo_avoid_ros.nodes.controller import ControllerNode
 from visualization_msgs.msg import Marker, MarkerArray
-
-SEC = 1_000_000_000
-OBSTACLE = [0.48, -0.3, 0.1, 0.3]
-
-
-class Rig:
-    """A controller under test with the harness's publishers and collectors."""
-
-    def __init__(self, h: Harness, **params) -> None:
-        self.h = h
-        params.setdefault('trigger', 'pose')
-        # the poses of these tests are stamped when sent: a loaded machine may age them
-        params.setdefault('pose_timeout', 0.5)
-        self.node = h.add(ControllerNode, **params)
-        self.wheels = h.collect(Float64MultiArray, 'wheel_velocities')
-        self.states = h.collect(Float64MultiArray, 'controller_state')
-        self.pose_pub = h.publisher(PoseStamped, 'pose')
-        self.ref_pub = h.publisher(Path, 'reference', qos.LATCHED)
-        self.obs_pub = h.publisher(Float64MultiArray, 'obstacles', qos.LATCHED)
-        h.spin_until(lambda: h.matched(self.pose_pub), what='pose subscription')
-
-    def now_ns(self) -> int:
-        return self.node.get_clock().now().nanoseconds
-
-    def setup(self, start_ns: int, obstacles=OBSTACLE) -> Path:
-        """Publish a Lissajous reference starting at start_ns and the obstacles."""
-        path = lissajous_path(start_ns)
-        self.ref_pub.publish(path)
-        self.obs_pub.publish(obstacles_msg(np.array(obstacles, dtype=float).reshape(-1, 4)))
-        self.h.spin_until(lambda: self.node.ready, what='reference and obstacles')
-        return path
-
-    def step(self, ns: int, x: float, y: float, theta: float) -> tuple:
-        """Publish one pose; return (wheel command, state row) of the answer."""
-        return self.send(pose_msg(ns, x, y, theta, 'map'))
-
-    def send(self, msg: PoseStamped) -> tuple:
-        n = len(self.wheels)
-        self.pose_pub.publish(msg)
-        self.h.spin_until(lambda: len(self.wheels) > n and len(self.states) > n,
-                          what='the answer to a pose')
-        return tuple(self.wheels[-1].data), state_from_msg(self.states[-1])
-
-
-def lissajous_path(start_ns: int, horizon: float = 20.0) -> Path:
-    """Experiment 1's Lissajous as a Path whose time 0 is ``start_ns``."""
-    params = ScenarioParams(amplitude=(0.3, 0.8), frequency=(0.4, 0.2),
-                            phase=(0.0, math.pi / 8))
-    return reference_path_msg(make_reference(params), start_ns, horizon, 0.02, 'map')
-
-
-def stopped(row) -> bool:
-    return row[FIELD_INDEX['stopped']] == 1.0
 
 
 # -- the control law on topics ------------------------------------------------------------
@@ -109,11 +57,11 @@ def test_no_obstacle_list_gives_exact_zeros_until_one_arrives(h):
     rig = Rig(h)
     start = rig.now_ns()
     rig.ref_pub.publish(lissajous_path(start))
-    h.spin_until(lambda: rig.node.reference is not None, what='the reference')
+    h.spin_until(lambda: rig.node.inputs.reference is not None, what='the reference')
     cmd, row = rig.step(rig.now_ns(), 0.1, 0.2, 0.3)
     assert cmd == (0.0, 0.0) and stopped(row)
     rig.obs_pub.publish(obstacles_msg(np.zeros((0, 4))))
-    h.spin_until(lambda: rig.node.obstacles_received, what='the empty obstacle list')
+    h.spin_until(lambda: rig.node.inputs.obstacles_received, what='the empty obstacle list')
     cmd, row = rig.step(rig.now_ns(), 0.1, 0.2, 0.3)
     assert cmd != (0.0, 0.0) and not stopped(row)
 
@@ -158,12 +106,16 @@ def test_stale_pose_gives_zeros_then_control_resumes(h):
 @pytest.mark.parametrize('field, value', [('x', math.nan), ('y', math.inf),
                                           ('qz', math.nan), ('qw', 0.0)])
 def test_non_finite_or_invalid_pose_is_refused(h, field, value):
+    """Zeros answer a bad pose, and the law never sees it: its next step is unchanged."""
     rig = Rig(h)
-    start = rig.now_ns()
-    rig.setup(start)
-    good = rig.step(rig.now_ns(), 0.0, 0.1, 0.0)  # stamped when sent, as all here
-    assert good[0] != (0.0, 0.0)
-    theta_a = rig.node.controller._theta_a
+    path = rig.setup(rig.now_ns())
+    core = VfoController(ControllerParams())   # fed the good poses only
+    core.set_reference(*reference_from_msg(path))
+    core.set_obstacles(np.array([OBSTACLE]))
+    good = pose_msg(rig.now_ns(), 0.0, 0.1, 0.0, 'map')  # stamped when sent, as all here
+    cmd, row = rig.send(good)
+    np.testing.assert_array_equal(row, core.step(*pose_from_msg(good)).row)
+    assert cmd != (0.0, 0.0)
     msg = pose_msg(rig.now_ns(), 0.0, 0.1, 0.0, 'map')
     if field in ('x', 'y'):
         setattr(msg.pose.position, field, value)
@@ -172,7 +124,9 @@ def test_non_finite_or_invalid_pose_is_refused(h, field, value):
     cmd, row = rig.send(msg)
     assert cmd == (0.0, 0.0) and stopped(row)
     assert rig.node.refused['pose'] == 1
-    assert rig.node.controller._theta_a == theta_a  # the law never saw it
+    after = pose_msg(rig.now_ns(), 0.02, 0.1, 0.5, 'map')
+    _, row = rig.send(after)
+    np.testing.assert_array_equal(row, core.step(*pose_from_msg(after)).row)
 
 
 def test_inside_delta_gives_zeros_and_an_error(h, capfd):
@@ -213,17 +167,20 @@ def test_timer_trigger_takes_poses_at_its_tick_aged_from_their_reception(h):
     """'timer': a pose does not wake the executor (nodes.polled); the next tick takes it."""
     rig = Rig(h, trigger='timer', control_rate=100.0)
     rig.setup(rig.now_ns())
-    rig.node._timer.cancel()
+    timer = rig.node.control_timer.timer
+    timer.cancel()
     seen = h.collect(PoseStamped, 'pose')
     h.spin_until(lambda: rig.pose_pub.get_subscription_count() >= 2, what='a second listener')
     rig.pose_pub.publish(pose_msg(rig.now_ns(), 0.0, 0.1, 0.0, 'map'))
     h.spin_until(lambda: bool(seen), what='the pose at the second listener')
     h.spin_for(0.2)
-    assert rig.node._pose is None   # no callback took it
+    intake = rig.node.intake
+    assert intake.latest is None   # no callback took it
     resumed = time.monotonic()
-    rig.node._timer.reset()
-    h.spin_until(lambda: rig.node._pose is not None, what='the tick taking the pose')
-    assert rig.node._pose_wall < resumed   # its age counts from when it came
+    timer.reset()
+    h.spin_until(lambda: intake.latest is not None, what='the tick taking the pose')
+    assert intake.latest.arrived < resumed   # its age counts from when it came
+    assert (intake.latest.x, intake.latest.y) == (0.0, 0.1)
 
 
 def test_timer_commands_pass_their_phase_on_the_system_clock_only(h):
@@ -233,7 +190,7 @@ def test_timer_commands_pass_their_phase_on_the_system_clock_only(h):
     """
     rig = Rig(h, trigger='timer', control_rate=100.0, command_phase=0.004)
     h.spin_until(lambda: len(rig.wheels) >= 5, what='timer commands')
-    phase = rig.node._command_phase
+    phase = rig.node.control_timer.command_phase
     assert phase.phase == 0.004 and phase.held + phase.overran >= 5
     assert phase.held + phase.overran <= rig.node.steps <= phase.held + phase.overran + 1
     rig.node.set_parameters([Parameter('command_phase', value=0.0)])
@@ -248,7 +205,8 @@ def test_timer_commands_pass_their_phase_on_the_system_clock_only(h):
         if sim.node.steps >= 5:
             break
     assert sim.node.steps >= 5
-    assert sim.node._command_phase.held + sim.node._command_phase.overran == 0
+    sim_phase = sim.node.control_timer.command_phase
+    assert sim_phase.held + sim_phase.overran == 0
 
 
 def test_pose_watchdog_waits_one_pose_timeout_then_sends_zeros_at_control_rate(h):
@@ -257,19 +215,20 @@ def test_pose_watchdog_waits_one_pose_timeout_then_sends_zeros_at_control_rate(h
     rig.setup(rig.now_ns())
     control_ns = round(1e9 / rig.node.params.value.control_rate)
     cmd, _row = rig.step(rig.now_ns(), 0.0, 0.1, 0.0)
-    last_pose = rig.node._pose_wall
+    intake, timer = rig.node.intake, rig.node.control_timer
+    last_pose = intake.latest.arrived
     assert cmd != (0.0, 0.0)
     # armed at the pose timeout, not at one control period (which a late pose would hit)
-    assert rig.node._timer.timer_period_ns == round(0.3e9)
+    assert timer.period_ns == round(0.3e9)
     h.spin_until(lambda: rig.node.watchdog_steps >= 3, what='the stale-pose watchdog')
     assert tuple(rig.wheels[-1].data) == (0.0, 0.0)
     assert stopped(state_from_msg(rig.states[-1]))
-    assert rig.node._timer.timer_period_ns == control_ns      # zeros at control_rate
-    assert rig.node._stale_since is not None
-    assert rig.node._stale_since - last_pose >= 0.3            # never before the timeout
+    assert timer.period_ns == control_ns      # zeros at control_rate
+    assert intake.stale_since is not None
+    assert intake.stale_since - last_pose >= 0.3            # never before the timeout
     rig.pose_pub.publish(pose_msg(rig.now_ns(), 0.0, 0.1, 0.0, 'map'))  # a pose re-arms it
-    h.spin_until(lambda: rig.node._stale_since is None, what='the answer to a fresh pose')
-    assert rig.node._timer.timer_period_ns == round(0.3e9)
+    h.spin_until(lambda: intake.stale_since is None, what='the answer to a fresh pose')
+    assert timer.period_ns == round(0.3e9)
 
 
 # -- refused inputs -------------------------------------------------------------------------
@@ -317,10 +276,10 @@ def test_bad_paths_are_refused(h, make):
     rig = Rig(h)
     start = rig.now_ns()
     rig.setup(start)
-    reference = rig.node.reference
+    reference = rig.node.inputs.reference
     rig.ref_pub.publish(make(start))
     h.spin_until(lambda: rig.node.refused['reference'] == 1, what='refusal')
-    assert rig.node.reference is reference
+    assert rig.node.inputs.reference is reference
     assert rig.node.applied['reference'] == 1
 
 
@@ -333,7 +292,7 @@ def _nan_path(s: int) -> Path:
 # -- parameters -----------------------------------------------------------------------------
 def test_parameters_are_declared_from_the_dataclass(h):
     rig = Rig(h)
-    names = set(rig.node._parameters)
+    names = set(rig.node.list_parameters([], 0).names)
     assert set(ControllerParams.__dataclass_fields__) <= names
     assert {'frame_id', 'trigger'} <= names
     d = rig.node.describe_parameter('k1')
@@ -418,9 +377,9 @@ def test_invalid_start_up_parameters_raise(ros_context, name, value):
 
 def test_control_rate_change_retimes_the_loop(h):
     rig = Rig(h, trigger='timer')
-    assert rig.node._timer.timer_period_ns == round(1e9 / 45.0)
+    assert rig.node.control_timer.period_ns == round(1e9 / 45.0)
     assert rig.node.set_parameters([Parameter('control_rate', value=200.0)])[0].successful
-    assert rig.node._timer.timer_period_ns == 5_000_000
+    assert rig.node.control_timer.period_ns == 5_000_000
     assert rig.node.controller.params.control_rate == 200.0
 
 
@@ -441,11 +400,12 @@ def test_a_republished_unchanged_list_is_not_prepared_again(h):
     rig = Rig(h)
     table = np.array([OBSTACLE, [5.0, 5.0, 0.1, 0.3]])
     rig.setup(rig.now_ns(), obstacles=table)
-    prepared = rig.node._worker.prepared
+    worker = rig.node.inputs.worker
+    prepared = worker.prepared
     for k in range(3):
         rig.obs_pub.publish(obstacles_msg(table))
         h.spin_until(lambda n=k + 1: rig.node.unchanged['obstacles'] == n, what='the republished')
-    assert rig.node._worker.prepared == prepared and rig.node.applied['obstacles'] == 1
+    assert worker.prepared == prepared and rig.node.applied['obstacles'] == 1
     moved = table + [[0.0, 0.0, 0.0, 0.0], [0.1, 0.0, 0.0, 0.0]]
     rig.obs_pub.publish(obstacles_msg(moved))           # one row moved: prepared, applied
     h.spin_until(lambda: rig.node.applied['obstacles'] == 2, what='the moved list')
@@ -460,6 +420,8 @@ def test_transient_local_subscription_refuses_a_volatile_publisher(h):
         event_callbacks=SubscriptionEventCallbacks(incompatible_qos=events.append))
     h.publisher(Float64MultiArray, 'qos_probe', qos.RELIABLE)
     h.spin_until(lambda: events, what='the incompatible-QoS event')
+    assert events[-1].total_count >= 1
+    assert events[-1].last_policy_kind == QoSPolicyKind.DURABILITY
 
 
 def test_late_controller_gets_latched_inputs_once(h):
@@ -487,7 +449,7 @@ def test_markers_wait_for_a_listener_then_reach_it(h):
     rig = Rig(h)
     rig.setup(rig.now_ns())
     h.spin_for(0.3)
-    assert rig.node._markers_wanted                    # nobody listened yet
+    assert rig.node.inputs.markers.wanted                    # nobody listened yet
     markers = h.collect(MarkerArray, 'obstacle_markers', qos.LATCHED)
     h.spin_until(lambda: markers, what='markers for the late listener')
     assert [m.ns for m in markers[-1].markers] == ['', 'obstacle_r', 'obstacle_R']
@@ -529,8 +491,8 @@ def test_inputs_and_markers_go_in_at_the_end_of_a_control_step_while_steps_run(h
             log.append((name, threading.get_ident(), _inside('_control')))
             return real(*args)
         return call
-    for name in ('_wheels_pub', '_markers_pub'):
-        publisher = getattr(rig.node, name)
+    for name, publisher in (('wheels', rig.node.outputs.wheels_pub),
+                            ('markers', rig.node.inputs.markers.publisher)):
         publisher.publish = logged(name, publisher.publish)
     controller = rig.node.controller
     controller.set_obstacles = logged('set_obstacles', controller.set_obstacles)
@@ -543,10 +505,10 @@ def test_inputs_and_markers_go_in_at_the_end_of_a_control_step_while_steps_run(h
         rig.step(rig.now_ns(), 0.0, 0.2, 0.0)
     assert len(markers) > n and len(controller.obstacles) == 2
     assert sum(len(m.points) for m in markers[-1].markers if m.ns == 'obstacle_r') == 2
-    late = [k for k, (name, _, _) in enumerate(log) if name != '_wheels_pub']
+    late = [k for k, (name, _, _) in enumerate(log) if name != 'wheels']
     # each in the callback of a step, after its command
     assert len(late) >= 2 and all(log[k][2] for k in late), log
-    assert all(log[k - 1][0] in ('_wheels_pub', 'set_obstacles') for k in late), log
+    assert all(log[k - 1][0] in ('wheels', 'set_obstacles') for k in late), log
     assert {thread for _, thread, _ in log} == {threading.get_ident()}   # the executor's
 
 
@@ -650,5 +612,6 @@ def test_scene_log_reports_errors_and_warnings_from_one_node(h):
     assert log.report(issues) == issues
     assert log.report(issues) == []
     many = [SceneIssue('warning', 'd', f'new wording {k}') for k in range(2 * log.SEEN_LIMIT)]
-    assert log.report(many) == many and len(log._seen) == log.SEEN_LIMIT   # bounded
-    assert log.report(many[-1:]) == []
+    assert log.report(many) == many
+    assert log.report(many[-1:]) == []           # remembered
+    assert log.report(many[:1]) == many[:1]      # bounded: the oldest were forgotten

@@ -12,21 +12,23 @@ import math
 from pathlib import Path
 
 from conftest import next_domain_id
+from controller_rig import lissajous_path, OBSTACLE
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, TwistStamped
 from nav_msgs.msg import Odometry
 from nodes_harness import Harness
 import numpy as np
 import pytest
+from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
-from test_nodes_controller import lissajous_path, OBSTACLE
 from vfo_avoid_ros.control.wheels import wheels_to_unicycle
 from vfo_avoid_ros.conversion.messages import (
     obstacles_msg,
     odometry_msg,
     pose_msg,
     state_from_msg,
+    time_msg,
     twist_msg,
 )
 from vfo_avoid_ros.conversion.params_file import load_experiment
@@ -40,6 +42,7 @@ from vfo_avoid_ros.plant.experiment import obstacle_table
 CONFIG = Path(__file__).resolve().parents[1] / 'config' / 'experiment1.yaml'
 EXPERIMENT = load_experiment(CONFIG)
 POSE = (0.68, -0.55, 2.2)
+SEC = 10**9
 
 
 def _controller(h: Harness, **params) -> ControllerNode:
@@ -112,8 +115,23 @@ def test_twist_output_carries_the_scaled_unicycle_controls(h):
     assert twist.twist.linear.x == pytest.approx(v) and twist.twist.angular.z == pytest.approx(w)
     assert max(abs(omega_r), abs(omega_l)) <= p.omega_wheel_max
     assert twist.header.frame_id == 'base_link'
-    assert node.get_clock().now().nanoseconds - (twist.header.stamp.sec * 10**9
-                                                 + twist.header.stamp.nanosec) >= 0
+
+
+def test_twist_is_stamped_with_the_node_clock_when_sent(h):
+    """Under use_sim_time the clock stands still between /clock messages: the stamp is it."""
+    clock = h.publisher(Clock, '/clock')
+    node = h.add(ControllerNode, command_output='twist', use_sim_time=True, pose_timeout=0.5)
+    now_ns = 100 * SEC + 250_000_000
+    clock.publish(Clock(clock=time_msg(now_ns)))
+    h.spin_until(lambda: node.get_clock().now().nanoseconds == now_ns, what='sim time')
+    twists = h.collect(TwistStamped, 'cmd_vel')
+    pub = h.publisher(PoseStamped, 'pose')
+    h.spin_until(lambda: h.matched(pub), what='pose subscription')
+    pub.publish(pose_msg(now_ns, *POSE, 'map'))   # no inputs yet: zeros, stamped all the same
+    h.spin_until(lambda: twists, what='cmd_vel')
+    stamp = twists[-1].header.stamp
+    assert stamp.sec * SEC + stamp.nanosec == now_ns
+    assert (twists[-1].twist.linear.x, twists[-1].twist.angular.z) == (0.0, 0.0)
 
 
 def test_twist_only_publishes_no_wheel_velocities(h):

@@ -13,6 +13,7 @@ from vfo_avoid_ros.control.freeze import ReferenceSchedule
 from vfo_avoid_ros.control.params import ControllerParams
 from vfo_avoid_ros.control.reference_types import ReferenceSample
 from vfo_avoid_ros.control.state_row import FIELD_INDEX
+from vfo_avoid_ros.control.stop_reason import StopReason
 from vfo_avoid_ros.control.vfo import vfo_law
 from vfo_avoid_ros.control.wheels import scale_wheels, unicycle_to_wheels
 
@@ -148,15 +149,16 @@ def test_inside_delta_and_nan_pose_give_exact_zeros():
     c.set_reference(Ramp())
     c.set_obstacles(np.array([[0.0, 0.0, 0.1, 0.3]]))
     out = c.step(0.0, 0.05, 0.0, 0.0)
-    assert (out.omega_R, out.omega_L) == (0.0, 0.0) and 'Delta' in out.reason
+    assert (out.omega_R, out.omega_L) == (0.0, 0.0) and out.reason is StopReason.IN_DELTA
     assert out.row[FIELD_INDEX['in_delta']] == 1.0
     out = c.step(0.0, float('nan'), 0.0, 0.0)
     assert (out.omega_R, out.omega_L) == (0.0, 0.0) and out.stopped
+    assert out.reason is StopReason.NON_FINITE_POSE
 
 
 def test_no_reference_gives_zeros():
     out = VfoController(ControllerParams()).step(0.0, 0.0, 0.0, 0.0)
-    assert (out.omega_R, out.omega_L) == (0.0, 0.0) and out.reason == 'no reference'
+    assert (out.omega_R, out.omega_L) == (0.0, 0.0) and out.reason is StopReason.NO_REFERENCE
 
 
 def test_saddle_point_is_left():

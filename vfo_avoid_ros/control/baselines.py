@@ -42,6 +42,7 @@ from vfo_avoid_ros.control.params import ControllerParams
 from vfo_avoid_ros.control.reference_types import Reference
 from vfo_avoid_ros.control.schema import param
 from vfo_avoid_ros.control.state_row import FIELD_INDEX, STATE_FIELDS
+from vfo_avoid_ros.control.stop_reason import StopReason
 from vfo_avoid_ros.control.wheels import scale_wheels, unicycle_to_wheels
 from vfo_avoid_ros.control.zones import in_delta, in_gamma
 
@@ -114,22 +115,21 @@ class _Baseline:
         """Track a reference whose time 0 is clock time ``start_time`` (never frozen)."""
         self.schedule = ReferenceSchedule(reference, start_time, 'none')
 
-    def zero(self, t: float, pose: Tuple[float, float, float], reason: str,
-             in_delta: bool = False) -> ControlOutput:
+    def zero(self, t: float, pose: Tuple[float, float, float], reason: StopReason,
+             detail: str = '') -> ControlOutput:
         """Return an exact zero command with a state row that says why."""
-        return zero_output(t, pose, reason, in_delta)
+        return zero_output(t, pose, reason, detail)
 
     def _guarded(self, t: float, pose: Tuple[float, float, float]) -> Optional[ControlOutput]:
         """Return the zero command the pose calls for (no pose, no reference, Delta)."""
         x, y, theta = pose
         if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(theta)):
-            return self.zero(t, pose, 'non-finite pose')
+            return self.zero(t, pose, StopReason.NON_FINITE_POSE)
         if self.schedule is None:
-            return self.zero(t, pose, 'no reference')
+            return self.zero(t, pose, StopReason.NO_REFERENCE)
         if len(self.obstacles) and np.any(in_delta(self.obstacles.distances(x, y),
                                                    self.obstacles.r)):
-            return self.zero(t, pose, 'robot inside an obstacle collision area Delta',
-                             in_delta=True)
+            return self.zero(t, pose, StopReason.IN_DELTA)
         return None
 
     def _wheels(self, t: float, pose: Tuple[float, float, float], u1: float,

@@ -5,7 +5,8 @@ the controller's state (the previous theta_a, the unwrapped orientation, the ref
 schedule of A2, the saddle-point escape) and turns each pose into saturated wheel speeds
 [omega_R, omega_L] (eq. 37-39) plus the row of quantities in ``state_row.STATE_FIELDS``.
 Anything the law cannot handle (no reference, a non-finite pose, the robot inside Delta
-where the APF is undefined) yields exact zeros with ``stopped`` set and a reason.
+where the APF is undefined) yields exact zeros with ``stopped`` set and a reason
+(``stop_reason.StopReason``).
 
 The step is the paper's chain: APF terms (eq. 10), the reference as scheduled by the
 freezing (A2), the VFO law (eq. 8-12), the saddle escape (Remark 4.1), the wheel map and
@@ -38,6 +39,7 @@ from vfo_avoid_ros.control.reference_types import Reference, ReferenceSample
 from vfo_avoid_ros.control.saddle import SaddleEscape
 from vfo_avoid_ros.control.sampled import SampledApfLimit, SampledThetaARate
 from vfo_avoid_ros.control.state_row import STATE_FIELDS
+from vfo_avoid_ros.control.stop_reason import reason_text, StopReason
 from vfo_avoid_ros.control.vfo import vfo_law, VfoOutput
 from vfo_avoid_ros.control.wheels import scale_wheels, unicycle_to_wheels
 from vfo_avoid_ros.control.zones import GammaLatch
@@ -47,21 +49,34 @@ NAN = float('nan')
 
 @dataclass(frozen=True, slots=True)
 class ControlOutput:
-    """Wheel commands of one step, the state row and why the robot was stopped, if so."""
+    """Wheel commands of one step, the state row and why the robot was stopped, if so.
+
+    ``detail``: the value a reason carries (the error of a failed step), else ''.
+    """
 
     omega_R: float
     omega_L: float
     row: Tuple[float, ...]
-    reason: Optional[str] = None
+    reason: Optional[StopReason] = None
+    detail: str = ''
 
     @property
     def stopped(self) -> bool:
         return self.reason is not None
 
+    @property
+    def reason_text(self) -> str:
+        """Return the written form of the reason ('' while running)."""
+        return reason_text(self.reason, self.detail)
 
-def zero_output(t: float, pose: Tuple[float, float, float], reason: str,
-                in_delta: bool = False) -> ControlOutput:
-    """Return an exact zero command with a state row that says why (any controller)."""
+
+def zero_output(t: float, pose: Tuple[float, float, float], reason: StopReason,
+                detail: str = '') -> ControlOutput:
+    """Return an exact zero command with a state row that says why (any controller).
+
+    The row's in_delta flag is set when the reason is StopReason.IN_DELTA.
+    """
+    in_delta = reason is StopReason.IN_DELTA
     row = [NAN] * len(STATE_FIELDS)
     row[0] = t
     row[1:4] = pose
@@ -69,7 +84,7 @@ def zero_output(t: float, pose: Tuple[float, float, float], reason: str,
                         ('omega_R_cmd', 0.0), ('omega_L_cmd', 0.0), ('u1', 0.0),
                         ('u2', 0.0), ('in_delta', float(in_delta)), ('stopped', 1.0)):
         row[STATE_FIELDS.index(name)] = value
-    return ControlOutput(0.0, 0.0, tuple(row), reason)
+    return ControlOutput(0.0, 0.0, tuple(row), reason, detail)
 
 
 class VfoController:
@@ -152,10 +167,10 @@ class VfoController:
         self.between_steps()   # the new list's short list: made now, not in the next step
 
     # -- the step ------------------------------------------------------------------------
-    def zero(self, t: float, pose: Tuple[float, float, float], reason: str,
-             in_delta: bool = False) -> ControlOutput:
+    def zero(self, t: float, pose: Tuple[float, float, float], reason: StopReason,
+             detail: str = '') -> ControlOutput:
         """Return an exact zero command with a state row that says why."""
-        return zero_output(t, pose, reason, in_delta)
+        return zero_output(t, pose, reason, detail)
 
     def step(self, t: float, x: float, y: float, theta: float,
              now: Optional[float] = None) -> ControlOutput:
@@ -190,16 +205,15 @@ class VfoController:
         """
         pose = (x, y, theta)
         if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(theta)):
-            return self.zero(t, pose, 'non-finite pose')
+            return self.zero(t, pose, StopReason.NON_FINITE_POSE)
         t_est, estimate = self.pose_filter.estimate(t, pose)                  # hook
         if self.schedule is None:
-            return self.zero(t, pose, 'no reference')
+            return self.zero(t, pose, StopReason.NO_REFERENCE)
         p = self.params
         apf = apf_terms(estimate[0], estimate[1], self.obstacles)             # eq. (10)
         self._screened_at = (estimate[0], estimate[1])
         if apf.in_delta:
-            return self.zero(t, pose, 'robot inside an obstacle collision area Delta',
-                             in_delta=True)
+            return self.zero(t, pose, StopReason.IN_DELTA)
         t_law, (x, y, theta), apf = self.delay.law_inputs(t_est, now, estimate,  # hook
                                                           apf, self.obstacles)
         theta_c = unwrap_towards(theta, self._theta)
@@ -220,7 +234,7 @@ class VfoController:
         wR, wL = unicycle_to_wheels(u1, u2, p.wheel_radius, p.wheel_base)       # eq. (37)
         cR, cL, s = scale_wheels(wR, wL, p.omega_wheel_max)                     # eq. (38-39)
         if not (math.isfinite(cR) and math.isfinite(cL)):
-            return self.zero(t, pose, 'non-finite control')
+            return self.zero(t, pose, StopReason.NON_FINITE_CONTROL)
         self._theta = theta_c
         self._theta_a = law.theta_a
         w_norm = math.hypot(apf.wx, apf.wy)
@@ -258,7 +272,7 @@ class VfoController:
         return ahead
 
     def _goal_stop(self, law: VfoOutput,
-                   scheduled: ScheduledSample) -> Tuple[float, float, Optional[str]]:
+                   scheduled: ScheduledSample) -> Tuple[float, float, Optional[StopReason]]:
         """Return (u1, u2, reason).
 
         At the end of a finite reference, rest at its final point (hysteresis 2x on
@@ -269,5 +283,5 @@ class VfoController:
             limit = self.params.goal_tolerance * (2.0 if self._at_goal else 1.0)
             self._at_goal = e_norm < limit
             if self._at_goal:
-                return 0.0, 0.0, 'reference finished: at the final point'
+                return 0.0, 0.0, StopReason.GOAL_REACHED
         return law.u1, law.u2, None

@@ -61,6 +61,11 @@ class SaddleEscape:
     def active(self) -> bool:
         return self._shift is not None
 
+    @property
+    def centre(self) -> Optional[Tuple[float, float]]:
+        """Return the centre of the obstacle the state belongs to (None: no state)."""
+        return self._centre
+
     def update(self, t: float, x: float, y: float, in_gamma: bool, h_norm: float,
                obstacle: Optional[Tuple[int, float, float]], xd: float,
                yd: float) -> Tuple[float, float]:

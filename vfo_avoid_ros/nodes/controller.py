@@ -34,6 +34,16 @@ lock while DDS writes a message: from the input thread that would delay a step).
 step runs they are applied at once. Until then the controller keeps running with the
 previous inputs, and a refused input changes nothing.
 
+The node composes its collaborators and keeps the wiring, the parameters and the step; a
+pose travels as an argument from its message to the command:
+  nodes.pose_intake     the pose source, the frame check, the stale-pose rule
+  nodes.slow_inputs     references and obstacle lists prepared in a child and swapped in
+                        after a step (nodes.markers: the obstacle markers)
+  nodes.command_outputs the last guard and the command and state publishers
+  nodes.control_timer   the control tick ('timer') or the stale-pose watchdog ('pose')
+  nodes.loop_stats      counts, rates and gaps for the diagnostics (nodes.controller_status)
+  nodes.stop_log        one log line per stop episode (control.stop_reason)
+
 Safety: no pose yet, a pose older than the pose timeout (``pose_timeout``, or 3 periods
 of ``pose_rate``; also a stamp that far ahead of the node clock), a pose in the wrong
 frame, no reference, no obstacle list yet, the robot inside Delta: exact zeros, logged
@@ -46,203 +56,149 @@ SIGTERM a last zero command is published.
 
 from __future__ import annotations
 
-from collections import Counter, deque
+from collections import Counter
 import math
 import sys
 import time
-from typing import Any, Deque, Dict, List, Optional, Tuple
+from typing import Any, Dict, List, Optional
 
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, TwistStamped
-from nav_msgs.msg import Odometry, Path
-import numpy as np
+from nav_msgs.msg import Path
 from rclpy.clock import Clock, ClockType
-from rclpy.duration import Duration
 from rclpy.node import Node
-from rclpy.timer import Timer
 from std_msgs.msg import Float64MultiArray
 from vfo_avoid_ros.control.controller import ControlOutput, VfoController
 from vfo_avoid_ros.control.params import ControllerParams, effective_pose_timeout
-from vfo_avoid_ros.control.references import SampledReference
-from vfo_avoid_ros.control.scene import SceneIssue
-from vfo_avoid_ros.control.state_row import FIELD_INDEX
-from vfo_avoid_ros.control.wheels import scale_wheels, wheels_to_unicycle
+from vfo_avoid_ros.control.stop_reason import law_ran, StopReason
 from vfo_avoid_ros.conversion.messages import (
     diagnostic_array,
     InvalidMessageError,
-    pose_from_covariance_msg,
-    pose_from_msg,
-    pose_from_odometry,
     stamp_seconds,
-    state_msg,
-    twist_msg,
-    wheels_msg,
 )
 from vfo_avoid_ros.conversion.node_params import CONTROLLER_NODE, ControllerNodeParams
 from vfo_avoid_ros.nodes import qos
-from vfo_avoid_ros.nodes.command_phase import CommandPhase
-from vfo_avoid_ros.nodes.controller_status import controller_statuses, flags, state_name
-from vfo_avoid_ros.nodes.input_prep import InForce, PreparerProcess, Situation
-from vfo_avoid_ros.nodes.input_worker import InputWorker
+from vfo_avoid_ros.nodes.command_outputs import CommandOutputs, limit_command
+from vfo_avoid_ros.nodes.control_timer import ControlTimer
+from vfo_avoid_ros.nodes.controller_status import (
+    controller_statuses,
+    flags,
+    severity_of,
+    state_name,
+)
+from vfo_avoid_ros.nodes.loop_stats import LoopStatistics
 from vfo_avoid_ros.nodes.params import ParameterSet
 from vfo_avoid_ros.nodes.polled import monotonic_of, PolledGroup, take_all
-from vfo_avoid_ros.nodes.runtime import realtime_priority, run_node, SceneLog
-from visualization_msgs.msg import MarkerArray
+from vfo_avoid_ros.nodes.pose_intake import POSE_TOPICS, PoseIntake, ReceivedPose, stale
+from vfo_avoid_ros.nodes.runtime import realtime_priority, run_node
+from vfo_avoid_ros.nodes.slow_inputs import SlowInputs
+from vfo_avoid_ros.nodes.stop_log import StopLog
+
+__all__ = ['ControllerNode', 'limit_command', 'main']
 
 NODE_NAME = CONTROLLER_NODE
-#: throttle period of refused-input warnings [s]
+#: throttle period of refused-pose errors [s]
 THROTTLE = 1.0
 NAN = float('nan')
-IN_DELTA = FIELD_INDEX['in_delta']
-#: how often the controller looks for a first listener of obstacle_markers [s]
-MARKER_CHECK_PERIOD = 0.5
-#: prepared inputs and markers wait for the end of the next control step unless none has
-#: run for this many control periods (no pose yet, poses stopped): then they go at once
-STEP_WAIT = 1.5
-#: the pose topic and message type of each pose_source
-POSE_TOPICS = {'pose': ('pose', PoseStamped, pose_from_msg),
-               'odometry': ('odom', Odometry, pose_from_odometry),
-               'pose_with_covariance': ('pose', PoseWithCovarianceStamped,
-                                        pose_from_covariance_msg)}
-#: steps kept for the rate and gap statistics of the diagnostics
-STATS_WINDOW = 512
-
-
-def period_ns(seconds: float) -> int:
-    """Return a timer period of ``seconds`` in ns (at least 1)."""
-    return max(1, int(round(seconds * 1e9)))
-
-
-def arm_once(timer: Timer, seconds: float) -> None:
-    """Make a one-shot timer (its callback cancels it) fire ``seconds`` from now."""
-    timer.timer_period_ns = period_ns(seconds)
-    timer.reset()
-
-
-def limit_command(omega_r: float, omega_l: float, limit: float) -> Tuple[float, float]:
-    """Apply the last guard before publishing: zeros if not finite, else eq. (38-39) again."""
-    if not (math.isfinite(omega_r) and math.isfinite(omega_l)):
-        return 0.0, 0.0
-    omega_r, omega_l, _ = scale_wheels(omega_r, omega_l, limit)
-    return omega_r, omega_l
+NO_POSE = (NAN, NAN, NAN)
 
 
 class ControllerNode(Node):
-    """Runs control.controller.VfoController on the pose, reference and obstacle topics."""
+    """Runs control.controller.VfoController on the pose, reference and obstacle topics.
+
+    Collaborators (public): ``intake`` (PoseIntake), ``inputs`` (SlowInputs),
+    ``outputs`` (CommandOutputs), ``control_timer`` (ControlTimer), ``stats``
+    (LoopStatistics); the law is ``controller``.
+    """
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(NODE_NAME, **kwargs)
-        self._scene = SceneLog(self)
         self.params = ParameterSet(self, ControllerParams, on_change=self._on_params)
         self.node_params = ParameterSet(self, ControllerNodeParams,
                                         on_change=self._on_node_params)
         self.controller = VfoController(self.params.value)
-        self.reference: Optional[SampledReference] = None
-        self._reference_start = 0.0
-        self._reference_samples: Optional[Tuple[np.ndarray, ...]] = None
-        self.reference_frame = ''
-        self.obstacles_received = False
-        self.steps = 0
-        self.watchdog_steps = 0      # steps the stale-pose watchdog ran ('pose' trigger)
-        #: refused messages per input topic; applied references and obstacle lists;
-        #: commands the last guard had to change (never expected)
-        self.refused: Counter = Counter()
-        self.applied: Counter = Counter()
-        self.unchanged: Counter = Counter()   # inputs equal to the one in force: skipped
-        self._in_force_bytes: Dict[str, bytes] = {}
-        self.guard_interventions = 0
-        self.new_missions = 0
-        self._mission_running = False   # a fresh command sent since the mission began
-        self._pose: Optional[Tuple[float, float, float, float]] = None
-        self._pose_wall: Optional[float] = None     # steady time the pose arrived [s]
-        self._stale_since: Optional[float] = None   # steady time of the watchdog's 1st zero
-        self._pose_arrivals: Deque[float] = deque(maxlen=STATS_WINDOW)
-        self._fresh_steps: Deque[float] = deque(maxlen=STATS_WINDOW)   # steady times
-        self._last_out: Optional[ControlOutput] = None
-        self._stop_reason: Optional[str] = 'not started'  # logs the first running step
-        self._scene_issues: List[SceneIssue] = []
-        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._clock_now = self.get_clock().handle.get_now   # the node clock, read at once
         self._pose_timeout = effective_pose_timeout(self.params.value)
-        # one message per output, built at the first step and refilled at each next one
-        # (rclpy serializes a message as it publishes it)
-        self._wheels_out: Optional[Float64MultiArray] = None
-        self._state_out: Optional[Float64MultiArray] = None
-        out = self.node_params.value.command_output
-        self._on_each_pose = self.trigger == 'pose'   # read-only
-        self._wheels_pub = None
-        self._twist_pub = None
-        if out in ('wheels', 'both'):
-            self._wheels_pub = self.create_publisher(
-                Float64MultiArray, 'wheel_velocities', qos.RELIABLE,
-                qos_overriding_options=qos.overridable(), event_callbacks=qos.no_events())
-        if out in ('twist', 'both'):
-            self._twist_pub = self.create_publisher(
-                TwistStamped, 'cmd_vel', qos.RELIABLE, qos_overriding_options=qos.overridable(),
-                event_callbacks=qos.no_events())
-        self._state_pub = self.create_publisher(
-            Float64MultiArray, 'controller_state', qos.RELIABLE,
-            qos_overriding_options=qos.overridable(), event_callbacks=qos.no_events())
-        self._markers_pub = self.create_publisher(MarkerArray, 'obstacle_markers', qos.LATCHED,
-                                                  event_callbacks=qos.no_events())
+        n = self.node_params.value
+        self._on_each_pose = n.trigger == 'pose'   # read-only
+        self.stats = LoopStatistics()
+        self.outputs = CommandOutputs(self, n.command_output,
+                                      lambda: self._clock_now().nanoseconds)
+        self._stop_log = StopLog(self.get_logger())
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics',
                                                       qos.RELIABLE,
                                                       event_callbacks=qos.no_events())
-        self._markers_wanted = False   # the list in force has no markers out yet
-        self._markers_asked = -math.inf   # steady time markers were last asked for
-        #: prepared inputs (kind, (message, result)) waiting for the end of a step, in order
-        self._after_step: List[Tuple[str, Tuple[Any, Any]]] = []
-        self._last_control: Optional[float] = None    # steady time of the last _control
-        # fires once, STEP_WAIT periods after an input was prepared while steps ran
-        self._overdue_timer = self.create_timer(1.0, self._end_of_step_overdue,
-                                                clock=self._steady, autostart=False)
-        self._inputs = PreparerProcess(f'{self.get_name()}-inputs', self._in_force)
-        self._worker = InputWorker(self, self._prepare, self._apply, self._refuse_input,
-                                   interrupt=self._inputs.stop)
-        self.create_timer(MARKER_CHECK_PERIOD, self._markers_if_due, clock=self._steady)
-        # fires once, when markers_rate allows the markers of a list that came too soon
-        self._markers_timer = self.create_timer(1.0, self._markers_if_due, clock=self._steady,
-                                                autostart=False)
-        topic, msg_type, self._parse_pose = POSE_TOPICS[self.node_params.value.pose_source]
-        self.pose_topic = topic
+        self.intake = PoseIntake(POSE_TOPICS[n.pose_source][2])
+        self.inputs = SlowInputs(self, self.controller, steady, lambda: self.params.value,
+                                 lambda: self.node_params.value.markers_rate,
+                                 lambda: self.node_params.value.frame_id, self._position)
+        self.pose_topic, msg_type, _ = POSE_TOPICS[n.pose_source]
         # 'timer': the tick takes the poses (no executor wake per pose, nodes.polled)
         self._pose_sub = self.create_subscription(
-            msg_type, topic, self._on_pose, qos.SENSOR,
+            msg_type, self.pose_topic, self._on_pose, qos.SENSOR,
             callback_group=None if self._on_each_pose else PolledGroup(),
             qos_overriding_options=qos.overridable(),
             event_callbacks=qos.no_events(subscription=True))
-        self._reference_sub = qos.LatchedSubscription(
-            self, Path, 'reference', lambda data: self._submit('reference', data), raw=True)
-        self._obstacles_sub = qos.LatchedSubscription(
-            self, Float64MultiArray, 'obstacles', lambda data: self._submit('obstacles', data),
-            raw=True)
-        self._timer = None
-        self._command_phase: Optional[CommandPhase] = None   # the timer trigger's
-        self._start_timer()
-        self.create_timer(self.node_params.value.diagnostics_period, self._publish_diagnostics,
-                          clock=self._steady)
+        for kind, msg_type in (('reference', Path), ('obstacles', Float64MultiArray)):
+            qos.LatchedSubscription(self, msg_type, kind,
+                                    lambda data, kind=kind: self.inputs.submit(kind, data),
+                                    raw=True)
+        self.control_timer = ControlTimer(
+            self, self._on_each_pose, steady,
+            self._watchdog if self._on_each_pose else self._on_tick,
+            lambda: self._clock_now().nanoseconds)
+        self.control_timer.start(self.params.value.control_rate, n.command_phase)
+        self.create_timer(n.diagnostics_period, self._publish_diagnostics, clock=steady)
         p = self.params.value
         self.get_logger().info(
-            f'trigger {self.trigger}, pose from {topic} ({self.node_params.value.pose_source}),'
-            f' commands on {out}, control_rate {p.control_rate:g} Hz, k1 {p.k1:g}, '
-            f'kp {p.kp:g}, omega_wheel_max {p.omega_wheel_max:g} rad/s, pose timeout '
-            f'{self._pose_timeout:.3f} s')
+            f'trigger {self.trigger}, pose from {self.pose_topic} ({n.pose_source}),'
+            f' commands on {n.command_output}, control_rate {p.control_rate:g} Hz, k1 '
+            f'{p.k1:g}, kp {p.kp:g}, omega_wheel_max {p.omega_wheel_max:g} rad/s, pose '
+            f'timeout {self._pose_timeout:.3f} s')
 
     # -- properties ---------------------------------------------------------------------
     @property
     def trigger(self) -> str:
-        """Return the trigger: 'pose' or 'timer'."""
+        """Return the trigger: 'pose' or 'timer' (read-only)."""
         return self.node_params.value.trigger
 
     @property
     def ready(self) -> bool:
         """Tell whether a reference and an obstacle list are in force."""
-        return self.reference is not None and self.obstacles_received
+        return self.inputs.ready
 
     @property
-    def inputs_idle(self) -> bool:
-        """Tell whether every received reference and obstacle list has been handled."""
-        return self._worker.idle and not self._after_step
+    def steps(self) -> int:
+        """Return the number of commands sent."""
+        return self.stats.steps
+
+    @property
+    def refused(self) -> Counter:
+        """Return the refused messages per input topic ('pose', 'reference', 'obstacles')."""
+        refused = Counter(self.inputs.refused)
+        if self.intake.refused:
+            refused['pose'] = self.intake.refused
+        return refused
+
+    @property
+    def applied(self) -> Counter:
+        """Return the references and obstacle lists put in force."""
+        return self.inputs.applied
+
+    @property
+    def unchanged(self) -> Counter:
+        """Return the inputs skipped as byte for byte the one in force."""
+        return self.inputs.unchanged
+
+    @property
+    def guard_interventions(self) -> int:
+        """Return the commands the last guard had to change (never expected)."""
+        return self.outputs.guard_interventions
+
+    @property
+    def watchdog_steps(self) -> int:
+        """Return the steps the stale-pose watchdog ran ('pose' trigger)."""
+        return self.stats.watchdog_steps
 
     # -- parameters ---------------------------------------------------------------------
     def _on_params(self, old: ControllerParams, new: ControllerParams) -> None:
@@ -252,344 +208,141 @@ class ControllerNode(Node):
                    for k in vars(new) if getattr(old, k) != getattr(new, k)]
         self.get_logger().info('parameters changed: ' + ', '.join(changed))
         if new.control_rate != old.control_rate:
-            self.destroy_timer(self._timer)
-            self._start_timer()
-        self._submit('check', None)   # the scene checks depend on the parameters
+            self.control_timer.start(new.control_rate, self.node_params.value.command_phase)
+        self.inputs.submit('check', None)   # the scene checks depend on the parameters
 
     def _on_node_params(self, _old: ControllerNodeParams, new: ControllerNodeParams) -> None:
-        if self._command_phase is not None:
-            self._command_phase.phase = new.command_phase
-        if self.obstacles_received:
-            self._request_markers()
-
-    def _start_timer(self) -> None:
-        """Start the control timer ('timer') or the stale-pose watchdog ('pose')."""
-        period = 1.0 / self.params.value.control_rate
-        if self.trigger == 'timer':
-            self._timer = self.create_timer(period, self._control)
-            self._command_phase = CommandPhase(
-                self._timer, lambda: self._clock_now().nanoseconds,
-                self.node_params.value.command_phase)
-        else:
-            self._timer = self.create_timer(period, self._watchdog, clock=self._steady)
-        self._timer_period_ns = self._timer.timer_period_ns
-
-    def _set_timer_period(self, seconds: float) -> None:
-        period = period_ns(seconds)
-        if period != self._timer_period_ns:
-            self._timer.timer_period_ns = period
-            self._timer_period_ns = period
-
-    def _arm_watchdog(self) -> None:
-        """Make the watchdog fire one pose timeout after this pose ('pose' trigger).
-
-        Not one control period: poses from a 45 Hz camera come a little late about every
-        other period, and a watchdog woken just before each of them would delay it.
-        """
-        self._set_timer_period(self._pose_timeout)
-        self._timer.reset()
-
-    # -- slow inputs: prepared by the child process, applied between steps -------------
-    def _submit(self, kind: str, data: Any) -> None:
-        """Hand an input (serialized) to the input thread, with the situation it meets.
-
-        A message byte for byte the one in force (a perception node republishing an
-        unchanged list every frame) changes nothing and is not prepared again.
-        """
-        if data is not None and data == self._in_force_bytes.get(kind):
-            self.unchanged[kind] += 1
-            return
-        self._worker.submit(kind, (data, self._situation()))
-
-    def _situation(self) -> Situation:
-        schedule = self.controller.schedule
-        pose = self._pose
-        return Situation(self.params.value, None if pose is None else pose[1:3],
-                         self._mission_running,
-                         None if schedule is None else schedule.reached_time)
-
-    def _in_force(self) -> InForce:
-        return InForce(self.controller.obstacles, self.reference, self._reference_start,
-                       self._reference_samples)
-
-    def _prepare(self, kind: str, item: Tuple[Any, Situation]) -> Tuple[Any, Any]:
-        """Prepare one input in the child (on the input thread; raises to refuse it).
-
-        Return (the serialized message, the prepared result).
-        """
-        data = item[0]
-        return data, self._inputs.call(kind, *item)
-
-    def _refuse_input(self, kind: str, err: BaseException) -> None:
-        self.refused[kind] += 1
-        if not isinstance(err, InvalidMessageError):
-            self.get_logger().error(f'{kind} could not be prepared ({err!r}): ignored',
-                                    throttle_duration_sec=THROTTLE)
-            return
-        self.get_logger().warning(f'{kind} refused: {err}', throttle_duration_sec=THROTTLE)
-
-    def _apply(self, kind: str, prepared: Tuple[Any, Any]) -> None:
-        """Take a prepared input (executor's thread): in force at the end of the next step."""
-        self._after_step.append((kind, prepared))
-        if self._steps_stopped():
-            self._end_of_step()   # no step to wait for
-            return
-        arm_once(self._overdue_timer, self._step_wait())   # should no step come
-
-    def _end_of_step_overdue(self) -> None:
-        self._overdue_timer.cancel()
-        if self._after_step:   # no step came since
-            self._end_of_step()
-
-    def _end_of_step(self) -> None:
-        """Put the prepared inputs in force, in order; publish the markers prepared."""
-        waiting, self._after_step = self._after_step, []
-        for kind, prepared in waiting:
-            self._put_in_force(kind, prepared)
-
-    def _step_wait(self) -> float:
-        """Return STEP_WAIT control periods [s]."""
-        return STEP_WAIT / self.params.value.control_rate
-
-    def _steps_stopped(self) -> bool:
-        """Tell whether no control step ran for STEP_WAIT control periods."""
-        last = self._last_control
-        return last is None or time.monotonic() - last > self._step_wait()
-
-    def _put_in_force(self, kind: str, prepared: Tuple[Any, Any]) -> None:
-        data, result = prepared
-        if kind in ('obstacles', 'reference'):
-            self._in_force_bytes[kind] = data
-        if kind == 'obstacles':
-            changed = len(result.obstacles) != len(self.controller.obstacles)
-            self.controller.set_obstacles(result.obstacles)
-            self.applied['obstacles'] += 1
-            # a perception node republishes every frame: a line per change in the count
-            if changed or not self.obstacles_received:
-                self.get_logger().info(f'obstacles: {len(result.obstacles)}')
-            self.obstacles_received = True
-            self._request_markers()
-            self._report_scene(result.issues)
-        elif kind == 'reference':
-            reference = result.reference
-            self.controller.set_reference(reference, result.start, result.new_mission)
-            self.reference, self._reference_start = reference, result.start
-            self._reference_samples, self.reference_frame = result.samples, result.frame_id
-            self.applied['reference'] += 1
-            self.new_missions += int(result.new_mission)
-            self._mission_running &= not result.new_mission
-            self.get_logger().info(
-                f'reference ({"new mission" if result.new_mission else "continued"}): '
-                f'{result.poses} poses, {reference.duration:.2f} s from t = '
-                f'{result.start:.3f} s, frame {result.frame_id!r}')
-            self._report_scene(result.issues)
-        elif kind == 'check':
-            self._report_scene(result)
-        elif kind == 'markers':
-            self._markers_pub.publish(result)   # serialized already
-
-    def _report_scene(self, issues: List[SceneIssue]) -> None:
-        self._scene_issues = list(issues)
-        self._scene.report(issues)
-
-    # -- markers: built off the control path, once someone listens ---------------------
-    def _request_markers(self) -> None:
-        """Ask for the markers of the list in force (once someone listens, at markers_rate)."""
-        self._markers_wanted = True
-        self._markers_if_due()
-
-    def _markers_if_due(self) -> None:
-        self._markers_timer.cancel()
-        if not self._markers_wanted or self._markers_pub.get_subscription_count() == 0:
-            return   # nothing new, or nobody listens: the periodic check looks again
-        now = time.monotonic()
-        wait = self._markers_asked + 1.0 / self.node_params.value.markers_rate - now
-        if wait > 0.0:
-            arm_once(self._markers_timer, wait)
-            return
-        self._markers_wanted, self._markers_asked = False, now
-        self._submit('markers', self.node_params.value.frame_id)
+        if self.control_timer.command_phase is not None:
+            self.control_timer.command_phase.phase = new.command_phase
+        if self.inputs.obstacles_received:
+            self.inputs.markers.request()
 
     # -- the pose -----------------------------------------------------------------------
-    def _on_pose(self, msg: Any) -> None:
-        self._take_pose(msg, time.monotonic())
+    def _position(self) -> Optional[tuple]:
+        """Return the latest pose's (x, y) (None: no pose yet); what inputs are checked at."""
+        pose = self.intake.latest
+        return None if pose is None else (pose.x, pose.y)
 
-    def _take_polled_poses(self) -> None:
-        """'timer' trigger: take the poses that came since the last tick (the newest counts)."""
-        for msg, received_ns in take_all(self._pose_sub):
-            self._take_pose(msg, monotonic_of(received_ns))
-
-    def _take_pose(self, msg: Any, arrived: float) -> None:
-        """Check a pose that arrived at steady time ``arrived``; on 'pose', step on it."""
+    def _take(self, msg: Any, arrived: float) -> Optional[ReceivedPose]:
+        """Check a pose that arrived at steady time ``arrived`` (None: refused)."""
         try:
-            pose = self._parse_pose(msg)
-            reason = self._frame_problem(msg.header.frame_id)
-            if reason:
-                raise InvalidMessageError(reason)
+            pose = self.intake.take(msg, arrived, self.node_params.value.expected_frame,
+                                    self.inputs.reference_frame)
         except InvalidMessageError as err:
-            self.refused['pose'] += 1
-            self.get_logger().error(f'{self.pose_topic} refused: {err}',
-                                    throttle_duration_sec=THROTTLE)
-            if self._on_each_pose:  # still answer, with zeros
-                self._publish(self.controller.zero(stamp_seconds(msg.header.stamp),
-                                                   (NAN, NAN, NAN), 'pose refused'), str(err))
-            return
-        self._pose, self._pose_wall, self._stale_since = pose, arrived, None
-        if self._on_each_pose:
-            self._control()
-            self._arm_watchdog()   # after the command: nothing to wait for before it
-        self._pose_arrivals.append(arrived)
+            self._refused_pose(msg, err)
+            return None
+        self.stats.pose_arrived(arrived)
+        return pose
 
-    def _frame_problem(self, frame_id: str) -> Optional[str]:
-        """Say why a pose in ``frame_id`` cannot be used (None: it can)."""
-        configured = self.node_params.value.expected_frame
-        expected = configured or self.reference_frame
-        if expected and frame_id != expected:
-            source = 'expected_frame' if configured else 'the reference Path frame'
-            return (f'pose in frame {frame_id!r}, expected {expected!r} ({source}): no '
-                    'transform is applied')
-        return None
+    def _refused_pose(self, msg: Any, err: InvalidMessageError) -> None:
+        self.get_logger().error(f'{self.pose_topic} refused: {err}',
+                                throttle_duration_sec=THROTTLE)
+        if self._on_each_pose:  # still answer, with zeros
+            self._send(self.controller.zero(stamp_seconds(msg.header.stamp), NO_POSE,
+                                            StopReason.POSE_REFUSED), str(err))
+
+    def _on_pose(self, msg: Any) -> None:
+        """'pose' trigger: step on each pose that passes the intake."""
+        pose = self._take(msg, time.monotonic())
+        if pose is not None:
+            self._control(pose)
+            # after the command: nothing to wait for before it
+            self.control_timer.arm(self._pose_timeout)
+
+    def _on_tick(self) -> None:
+        """'timer' trigger: take the poses that came since the last tick; step on the newest."""
+        self.control_timer.tick(self.get_clock().ros_time_is_active)
+        n = self.node_params.value
+        self.intake.take_newest(((msg, monotonic_of(ns)) for msg, ns in take_all(self._pose_sub)),
+                                n.expected_frame, self.inputs.reference_frame,
+                                self._refused_pose)
+        self._control(self.intake.latest)
+
+    def _watchdog(self) -> None:
+        """Send zeros at control_rate while the pose is stale ('pose' trigger; steady clock)."""
+        self.control_timer.at_rate()
+        pose, now_wall = self.intake.latest, time.monotonic()
+        if stale(pose, self._now(), now_wall, self._pose_timeout):
+            self.intake.note_stale(now_wall)
+            self.stats.watchdog_step()
+            self._control(pose)
 
     # -- the control step ---------------------------------------------------------------
     def _now(self) -> float:
         return self._clock_now().nanoseconds * 1e-9
 
-    def _simulated_time(self) -> bool:
-        return self.get_clock().ros_time_is_active
+    def _control(self, pose: Optional[ReceivedPose]) -> None:
+        """Run one control step on ``pose``, then what waits for a step's end (inputs)."""
+        self._command(pose)
+        self.inputs.end_of_step()   # the command is out; the next step is a period away
 
-    def _watchdog(self) -> None:
-        """Send zeros at control_rate while the pose is stale ('pose' trigger; steady clock).
-
-        Stale means older than the pose timeout on the node clock and no pose received
-        for that long on the steady clock, so that a simulation slower or faster than
-        real time (or in lockstep) is judged by its own time only when poses really stop.
-        """
-        self._set_timer_period(1.0 / self.params.value.control_rate)
-        if self._pose is None or self._pose_wall is None:
-            return
-        timeout = self._pose_timeout
-        now_wall = time.monotonic()
-        if now_wall - self._pose_wall > timeout and self._now() - self._pose[0] > timeout:
-            if self._stale_since is None:
-                self._stale_since = now_wall
-            self.watchdog_steps += 1
-            self._control()
-
-    def _control(self) -> None:
-        """Run one control step, then what waits for a step's end (prepared inputs)."""
-        if self._command_phase is not None and not self._simulated_time():
-            self._command_phase.tick()
-        if not self._on_each_pose:
-            self._take_polled_poses()
-        self._command()
-        self._end_of_step()   # the command is out; the next step is a period away
-        self._last_control = time.monotonic()
-
-    def _command(self) -> None:
-        """Send the command of the latest pose (or a zero command saying why)."""
+    def _command(self, pose: Optional[ReceivedPose]) -> None:
+        """Send the command of ``pose`` (or a zero command saying why)."""
         now = self._now()
         timeout = self._pose_timeout
-        if self._pose is None:
-            self._publish(self.controller.zero(now, (NAN, NAN, NAN), 'no pose yet'))
+        if pose is None:
+            self._send(self.controller.zero(now, NO_POSE, StopReason.NO_POSE))
             return
-        if not self.obstacles_received:  # never drive blind: an empty list is a list
-            self._publish(self.controller.zero(now, self._pose[1:], 'no obstacle list yet'))
+        if not self.inputs.obstacles_received:  # never drive blind: an empty list is a list
+            self._send(self.controller.zero(now, pose.xytheta, StopReason.NO_OBSTACLES))
             return
-        t, x, y, theta = self._pose
-        age = now - t
+        age = pose.age(now)
         if age > timeout:
-            self._publish(self.controller.zero(now, (x, y, theta), 'stale pose'),
-                          f'the pose is {age:.3f} s old (pose timeout {timeout:g} s; check '
-                          'use_sim_time if this persists)')
+            self._send(self.controller.zero(now, pose.xytheta, StopReason.STALE_POSE),
+                       f'the pose is {age:.3f} s old (pose timeout {timeout:g} s; check '
+                       'use_sim_time if this persists)')
         elif age < -timeout:
-            self._publish(self.controller.zero(now, (x, y, theta), 'pose from the future'),
-                          f'the pose stamp is {-age:.3f} s ahead of the node clock (check '
-                          'use_sim_time)')
+            self._send(self.controller.zero(now, pose.xytheta, StopReason.FUTURE_POSE),
+                       f'the pose stamp is {-age:.3f} s ahead of the node clock (check '
+                       'use_sim_time)')
         else:
-            out = self._step(t, x, y, theta, now)
-            self._publish(out)
+            out = self._step(pose, now)
+            self._send(out)
             self.controller.between_steps()
-            if out.reason is None or out.reason.startswith('reference finished'):
-                self._fresh_steps.append(time.monotonic())
-                self._mission_running = True
+            if law_ran(out.reason):
+                self.stats.fresh_step(time.monotonic())
+                self.inputs.mission_running = True
 
-    def _step(self, t: float, x: float, y: float, theta: float, now: float) -> ControlOutput:
+    def _step(self, pose: ReceivedPose, now: float) -> ControlOutput:
         """Run the controller's step; should it ever raise, the robot stops, not the node."""
         try:
-            return self.controller.step(t, x, y, theta, now)
+            return self.controller.step(pose.t, pose.x, pose.y, pose.theta, now)
         except (ArithmeticError, ValueError) as err:
             self.get_logger().error(f'control step failed ({err!r}): zero command',
                                     throttle_duration_sec=THROTTLE)
-            return self.controller.zero(now, (x, y, theta), f'control step failed: {err}')
+            return self.controller.zero(now, pose.xytheta, StopReason.STEP_FAILED, str(err))
 
-    def _publish(self, out: ControlOutput, detail: str = '') -> None:
-        """Guard and publish the commands, then controller_state and the log of one step."""
+    def _send(self, out: ControlOutput, detail: str = '') -> None:
+        """Guard and send ``out`` at the tick's phase, then log a stop (``detail``: why)."""
         p = self.params.value
-        omega_r, omega_l = limit_command(out.omega_R, out.omega_L, p.omega_wheel_max)
-        if (omega_r, omega_l) != (out.omega_R, out.omega_L):
-            self.guard_interventions += 1
-            self.get_logger().error(
-                f'command ({out.omega_R!r}, {out.omega_L!r}) rad/s outside the limit '
-                f'{p.omega_wheel_max:g}: sent ({omega_r:g}, {omega_l:g})',
-                throttle_duration_sec=THROTTLE)
-        if self._command_phase is not None:
-            self._command_phase.wait()   # the tick's phase (nothing noted: at once)
-        if self._wheels_pub is not None:
-            self._wheels_out = wheels_msg(omega_r, omega_l, self._wheels_out)
-            self._wheels_pub.publish(self._wheels_out)
-        if self._twist_pub is not None:
-            w, v = wheels_to_unicycle(omega_r, omega_l, p.wheel_radius, p.wheel_base)
-            self._twist_pub.publish(twist_msg(self._clock_now().nanoseconds, v, w,
-                                              self.node_params.value.cmd_vel_frame_id))
-        self._state_out = state_msg(out.row, self._state_out)
-        self._state_pub.publish(self._state_out)
-        self._last_out = out
-        self.steps += 1
-        self._report(out, detail)
-
-    def _report(self, out: ControlOutput, detail: str) -> None:
-        """Log once when the robot is stopped (and why), and when it runs again."""
-        reason = out.reason
-        if reason == self._stop_reason:
-            return
-        self._stop_reason = reason
-        text = f'zero command: {reason}' + (f': {detail}' if detail else '')
-        if reason is None:
-            self.get_logger().info('control running')
-        elif out.row[IN_DELTA] == 1.0 or reason.startswith('non-finite'):
-            self.get_logger().error(text)
-        elif reason.startswith('reference finished'):
-            self.get_logger().info(reason)
-        else:
-            self.get_logger().warning(text)
+        command = self.outputs.guard(out, p.omega_wheel_max)
+        self.control_timer.wait_phase()
+        self.outputs.send(command, out, p, self.node_params.value.cmd_vel_frame_id)
+        self.stats.command_sent()
+        self._stop_log.report(out, detail)
 
     # -- diagnostics --------------------------------------------------------------------
     def status(self) -> Dict[str, Any]:
         """Return the node's state as the diagnostics report it (plain values)."""
-        now_wall = time.monotonic()
-        period = self.node_params.value.diagnostics_period
-        fresh = [t for t in self._fresh_steps if t > now_wall - period]
-        poses = [t for t in self._pose_arrivals if t > now_wall - period]
-        steps = list(self._fresh_steps)
-        gaps = np.diff(steps) if len(steps) > 1 else []   # the deque keeps STATS_WINDOW
+        last = self.outputs.last
+        reference = self.inputs.reference
         return {
-            'state': state_name(self._last_out),
-            'stop_reason': '' if self._last_out is None else (self._last_out.reason or ''),
-            **flags(self._last_out),
-            'pose_age_s': (math.nan if self._pose is None else self._now() - self._pose[0]),
-            'pose_rate_hz': len(poses) / period,
-            'control_rate_hz': len(fresh) / period,
-            'largest_gap_s': float(np.max(gaps)) if len(gaps) else math.nan,
+            'state': state_name(last),
+            'stop_reason': '' if last is None else last.reason_text,
+            'severity': severity_of(last),
+            **flags(last),
+            'pose_age_s': self.intake.age(self._now()),
+            **self.stats.rates(time.monotonic(), self.node_params.value.diagnostics_period),
             'pose_timeout_s': self._pose_timeout,
-            'obstacles': len(self.controller.obstacles), 'reference_s': (
-                math.nan if self.reference is None else self.reference.duration),
+            'obstacles': len(self.controller.obstacles),
+            'reference_s': math.nan if reference is None else reference.duration,
             'refused': dict(self.refused), 'guard_interventions': self.guard_interventions,
-            'scene_issues': len(self._scene_issues),
+            'scene_issues': len(self.inputs.scene_issues),
         }
 
     def _publish_diagnostics(self) -> None:
         statuses = controller_statuses(self.get_fully_qualified_name(), self.status(),
-                                       self.pose_topic, self._scene_issues)
+                                       self.pose_topic, self.inputs.scene_issues)
         self._diagnostics_pub.publish(diagnostic_array(self.get_clock().now().nanoseconds,
                                                        statuses))
 
@@ -615,13 +368,7 @@ class ControllerNode(Node):
     # -- shutdown -----------------------------------------------------------------------
     def stop(self) -> None:
         """Publish an exact zero command and wait (briefly) until it is acknowledged."""
-        if self._wheels_pub is not None:
-            self._wheels_pub.publish(wheels_msg(0.0, 0.0))
-            self._wheels_pub.wait_for_all_acked(Duration(seconds=0.5))
-        if self._twist_pub is not None:
-            self._twist_pub.publish(twist_msg(self.get_clock().now().nanoseconds, 0.0, 0.0,
-                                              self.node_params.value.cmd_vel_frame_id))
-            self._twist_pub.wait_for_all_acked(Duration(seconds=0.5))
+        self.outputs.stop(self.node_params.value.cmd_vel_frame_id)
 
     def on_exit(self) -> None:
         """Stop the robot; called by main() before the node is destroyed."""
@@ -632,7 +379,7 @@ class ControllerNode(Node):
 
     def destroy_node(self) -> None:
         """Stop the input thread and process, then destroy the node."""
-        self._worker.stop()
+        self.inputs.stop()
         super().destroy_node()
 
 

@@ -5,9 +5,10 @@ the last step and turns the values into diagnostic_msgs/DiagnosticStatus entries
 concern, each with its level:
 
 ``<node>: control``  the state (waiting, stopped, tracking, in Gamma, frozen, saddle
-                     escape); error when stopped inside Delta or by a failed or non-finite
-                     step, warn when stopped or waiting or when the last guard ever had to
-                     change a command
+                     escape); stopped: the stop reason's severity (control.stop_reason:
+                     error inside Delta or for a failed or non-finite step, ok at the
+                     goal, warn else); warn when waiting or when the last guard ever had
+                     to change a command
 ``<node>: pose``     rate and age of the pose; warn once it is older than the pose timeout
 ``<node>: loop``     rate of commands from fresh poses and the largest gap between two
 ``<node>: inputs``   obstacles and reference in force, the scene checks' findings and the
@@ -23,11 +24,11 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from vfo_avoid_ros.control.controller import ControlOutput
 from vfo_avoid_ros.control.scene import SceneIssue
 from vfo_avoid_ros.control.state_row import FIELD_INDEX
+from vfo_avoid_ros.control.stop_reason import Severity
 from vfo_avoid_ros.conversion.messages import diagnostic_status
 
-#: stop reasons (substrings) that make the control status an error
-ERROR_STOPS = ('Delta', 'failed', 'non-finite')
-
+#: the level of diagnostic_status for each severity of the control layer
+LEVELS = {Severity.OK: 'ok', Severity.WARN: 'warn', Severity.ERROR: 'error'}
 
 #: the state row's flags the control status reports: key there -> state_row field
 FLAGS = {'in_gamma': 'in_gamma', 'frozen': 'frozen', 'saddle_escape': 'saddle'}
@@ -53,25 +54,32 @@ def state_name(out: Optional[ControlOutput]) -> str:
     return next((name for key, name in FLAG_STATES if raised[key]), 'tracking')
 
 
-def control_level(state: str, stop_reason: str, guard_interventions: int) -> str:
-    """Return the level of the control status: 'ok', 'warn' or 'error'."""
-    if state == 'stopped' and any(word in stop_reason for word in ERROR_STOPS):
-        return 'error'
-    if state in ('stopped', 'waiting') or guard_interventions:
-        return 'warn'
-    return 'ok'
+def severity_of(out: Optional[ControlOutput]) -> Severity:
+    """Return the severity of the last step's stop (OK: running, or no step yet)."""
+    return Severity.OK if out is None or out.reason is None else out.reason.severity
+
+
+def control_level(state: str, severity: Severity, guard_interventions: int) -> str:
+    """Return the level of the control status: 'ok', 'warn' or 'error'.
+
+    ``severity``: of the last step's stop (severity_of).
+    """
+    if state == 'waiting' or guard_interventions:
+        severity = max(severity, Severity.WARN)
+    return LEVELS[severity]
 
 
 def controller_statuses(name: str, status: Mapping[str, Any], pose_topic: str,
                         scene_issues: Sequence[SceneIssue]) -> List[DiagnosticStatus]:
     """Return the control, pose, loop and inputs statuses of the node ``name``.
 
-    ``status``: the values of ``ControllerNode.status``.
+    ``status``: the values of ``ControllerNode.status`` (``stop_reason``: the written
+    form of the last stop, ``severity``: its Severity).
     """
     s = status
     state, reason = s['state'], s['stop_reason']
     control = diagnostic_status(
-        f'{name}: control', name, control_level(state, reason, s['guard_interventions']),
+        f'{name}: control', name, control_level(state, s['severity'], s['guard_interventions']),
         state + (f': {reason}' if reason else ''),
         {k: s[k] for k in ('state', 'stop_reason', 'in_gamma', 'frozen', 'saddle_escape',
                            'guard_interventions')})

@@ -57,6 +57,12 @@ class InputWorker:
             self._cond.notify()
 
     @property
+    def waiting(self) -> bool:
+        """Tell whether a message waits to be begun."""
+        with self._cond:
+            return bool(self._inbox)
+
+    @property
     def idle(self) -> bool:
         """Tell whether nothing is waiting, being prepared or waiting to be applied."""
         with self._cond:

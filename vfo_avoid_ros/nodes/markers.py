@@ -1,0 +1,71 @@
+"""The controller's obstacle markers: built off the control path, once someone listens.
+
+The markers of the obstacle list in force are asked for (``request``) whenever a list is
+put in force or markers_rate changes; they are built in the input process (nodes.
+input_prep, kind 'markers') only once ``obstacle_markers`` has a listener, and at most
+markers_rate times a second: a list that comes sooner waits for a one-shot timer, and the
+markers then drawn are the newest list's. A periodic check looks for a first listener.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Any, Callable
+
+from rclpy.clock import Clock
+from rclpy.node import Node
+from rclpy.timer import Timer
+from vfo_avoid_ros.nodes import qos
+from visualization_msgs.msg import MarkerArray
+
+#: how often the controller looks for a first listener of obstacle_markers [s]
+MARKER_CHECK_PERIOD = 0.5
+
+
+def period_ns(seconds: float) -> int:
+    """Return a timer period of ``seconds`` in ns (at least 1)."""
+    return max(1, int(round(seconds * 1e9)))
+
+
+def arm_once(timer: Timer, seconds: float) -> None:
+    """Make a one-shot timer (its callback cancels it) fire ``seconds`` from now."""
+    timer.timer_period_ns = period_ns(seconds)
+    timer.reset()
+
+
+class ObstacleMarkers:
+    """Ask for the markers of the list in force at markers_rate; publish them latched."""
+
+    def __init__(self, node: Node, steady: Clock, rate: Callable[[], float],
+                 ask: Callable[[], None]) -> None:
+        """``rate``: markers_rate [1/s]; ``ask``: submit the markers' preparation."""
+        self._rate, self._ask = rate, ask
+        self.publisher = node.create_publisher(MarkerArray, 'obstacle_markers', qos.LATCHED,
+                                               event_callbacks=qos.no_events())
+        self.wanted = False           # the list in force has no markers out yet
+        self._asked = -math.inf       # steady time markers were last asked for
+        node.create_timer(MARKER_CHECK_PERIOD, self._if_due, clock=steady)
+        # fires once, when markers_rate allows the markers of a list that came too soon
+        self._timer = node.create_timer(1.0, self._if_due, clock=steady, autostart=False)
+
+    def request(self) -> None:
+        """Ask for the markers of the list in force (once someone listens, at markers_rate)."""
+        self.wanted = True
+        self._if_due()
+
+    def publish(self, markers: Any) -> None:
+        """Publish prepared markers (serialized already)."""
+        self.publisher.publish(markers)
+
+    def _if_due(self) -> None:
+        self._timer.cancel()
+        if not self.wanted or self.publisher.get_subscription_count() == 0:
+            return   # nothing new, or nobody listens: the periodic check looks again
+        now = time.monotonic()
+        wait = self._asked + 1.0 / self._rate() - now
+        if wait > 0.0:
+            arm_once(self._timer, wait)
+            return
+        self.wanted, self._asked = False, now
+        self._ask()

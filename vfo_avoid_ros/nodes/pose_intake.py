@@ -1,0 +1,137 @@
+"""The controller's pose intake: a message in, a checked pose value out.
+
+The pose source (``pose_source``) names the topic, the message type and its parser
+(POSE_TOPICS); a pose is refused (InvalidMessageError) when the parser refuses it or when
+its frame is not the expected one (no transform is applied). A taken pose is a
+``ReceivedPose``: its stamp and (x, y, theta) and the steady time it arrived, which the
+stale-pose rule (``stale``) judges together with the node clock. The intake keeps the
+newest pose taken (``latest``): the 'timer' trigger's tick and the watchdog step on it
+when no new one came.
+
+'timer' trigger: the tick takes the poses that came since the last one (nodes.polled,
+``take_newest``); each is checked in order and the newest good one counts. Issue 25
+(newest pose only, stale poses dropped and counted) lands in ``take_newest``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+from typing import Any, Callable, Iterable, Optional, Tuple
+
+from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
+from nav_msgs.msg import Odometry
+from vfo_avoid_ros.conversion.messages import (
+    InvalidMessageError,
+    pose_from_covariance_msg,
+    pose_from_msg,
+    pose_from_odometry,
+)
+
+#: a pose message -> (t, x, y, theta); raises InvalidMessageError
+Parse = Callable[[Any], Tuple[float, float, float, float]]
+#: the pose topic, message type and parser of each pose_source
+POSE_TOPICS = {'pose': ('pose', PoseStamped, pose_from_msg),
+               'odometry': ('odom', Odometry, pose_from_odometry),
+               'pose_with_covariance': ('pose', PoseWithCovarianceStamped,
+                                        pose_from_covariance_msg)}
+
+
+@dataclass(frozen=True, slots=True)
+class ReceivedPose:
+    """A checked pose: stamp t [s, node clock], (x, y, theta), arrival [s, steady clock]."""
+
+    t: float
+    x: float
+    y: float
+    theta: float
+    arrived: float
+
+    @property
+    def xytheta(self) -> Tuple[float, float, float]:
+        """Return (x, y, theta)."""
+        return self.x, self.y, self.theta
+
+    def age(self, now: float) -> float:
+        """Return the pose's age at node-clock time ``now`` [s] (negative: from the future)."""
+        return now - self.t
+
+
+def frame_problem(frame_id: str, expected_frame: str, reference_frame: str) -> Optional[str]:
+    """Say why a pose in ``frame_id`` cannot be used (None: it can).
+
+    ``expected_frame`` (the parameter) wins; '' means the reference Path's frame; with
+    neither known every frame is accepted.
+    """
+    expected = expected_frame or reference_frame
+    if expected and frame_id != expected:
+        source = 'expected_frame' if expected_frame else 'the reference Path frame'
+        return (f'pose in frame {frame_id!r}, expected {expected!r} ({source}): no '
+                'transform is applied')
+    return None
+
+
+def stale(pose: Optional[ReceivedPose], now: float, now_wall: float, timeout: float) -> bool:
+    """Tell whether the watchdog must stop the robot: a pose older than ``timeout``.
+
+    Older on the node clock (``now``) and none received for that long on the steady
+    clock (``now_wall``), so that a simulation slower or faster than real time (or in
+    lockstep) is judged by its own time only when poses really stop. No pose: False
+    (nothing to watch yet).
+    """
+    return (pose is not None and now_wall - pose.arrived > timeout
+            and pose.age(now) > timeout)
+
+
+class PoseIntake:
+    """Check pose messages of one source; keep the newest pose taken."""
+
+    def __init__(self, parse: Parse) -> None:
+        self._parse = parse
+        self.latest: Optional[ReceivedPose] = None
+        self.refused = 0
+        #: steady time of the watchdog's first zero since the last pose (None: not stale)
+        self.stale_since: Optional[float] = None
+
+    def take(self, msg: Any, arrived: float, expected_frame: str,
+             reference_frame: str) -> ReceivedPose:
+        """Check a pose message that arrived at steady time ``arrived``; return its pose.
+
+        Raises InvalidMessageError (counted in ``refused``): ``latest`` is kept then.
+        """
+        try:
+            t, x, y, theta = self._parse(msg)
+            problem = frame_problem(msg.header.frame_id, expected_frame, reference_frame)
+            if problem:
+                raise InvalidMessageError(problem)
+        except InvalidMessageError:
+            self.refused += 1
+            raise
+        self.latest = ReceivedPose(t, x, y, theta, arrived)
+        self.stale_since = None
+        return self.latest
+
+    def take_newest(self, messages: Iterable[Tuple[Any, float]], expected_frame: str,
+                    reference_frame: str,
+                    refused: Callable[[Any, InvalidMessageError], None]) -> Optional[ReceivedPose]:
+        """Take (message, arrival) pairs, oldest first; return the newest good pose.
+
+        ``refused`` is called for each refused message. None: no good pose among them
+        (``latest`` still holds the one before).
+        """
+        newest = None
+        for msg, arrived in messages:
+            try:
+                newest = self.take(msg, arrived, expected_frame, reference_frame)
+            except InvalidMessageError as err:
+                refused(msg, err)
+        return newest
+
+    def note_stale(self, now_wall: float) -> None:
+        """Note that the watchdog stopped the robot at steady time ``now_wall``."""
+        if self.stale_since is None:
+            self.stale_since = now_wall
+
+    def age(self, now: float) -> float:
+        """Return the age of the newest pose at node-clock time ``now`` (NaN: none yet)."""
+        return math.nan if self.latest is None else self.latest.age(now)

@@ -1,0 +1,221 @@
+"""The controller's slow inputs: references and obstacle lists, prepared off the control path.
+
+Obstacle lists and Paths are taken serialized (``submit``), handed to one input thread
+(nodes.input_worker: latest wins) that has them parsed, checked (A1, A3, margins) and
+turned into markers in a child process (nodes.input_prep), and put in force right after
+a control step (``end_of_step``): the swap, the rebuild of the screening's short list and
+the publication of a large message then use the slack after a command, not the moments
+before a tick. While no step runs (none for STEP_WAIT control periods) they go in at
+once; a one-shot timer puts them in should the next step not come. A message byte for
+byte the one in force is not prepared again; a refused one changes nothing.
+
+What is in force is public: ``reference`` (with its frame), ``obstacles_received``, the
+counts ``applied``, ``refused``, ``unchanged``, ``new_missions``, and the scene checks'
+``scene_issues``.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+import time
+from typing import Any, Callable, Dict, List, Optional, Tuple
+
+import numpy as np
+from rclpy.clock import Clock
+from rclpy.node import Node
+from vfo_avoid_ros.control.controller import VfoController
+from vfo_avoid_ros.control.params import ControllerParams
+from vfo_avoid_ros.control.references import SampledReference
+from vfo_avoid_ros.control.scene import SceneIssue
+from vfo_avoid_ros.conversion.messages import InvalidMessageError
+from vfo_avoid_ros.nodes.input_prep import InForce, PreparerProcess, Situation
+from vfo_avoid_ros.nodes.input_worker import InputWorker
+from vfo_avoid_ros.nodes.markers import arm_once, ObstacleMarkers
+from vfo_avoid_ros.nodes.runtime import SceneLog
+
+#: throttle period of refused-input warnings [s]
+THROTTLE = 1.0
+#: prepared inputs and markers wait for the end of the next control step unless none has
+#: run for this many control periods (no pose yet, poses stopped): then they go at once
+STEP_WAIT = 1.5
+#: (kind, (serialized message, prepared result)) waiting for the end of a step
+Prepared = Tuple[str, Tuple[Any, Any]]
+
+
+class SlowInputs:
+    """Prepare references, obstacle lists and markers in a child; swap them in between steps."""
+
+    def __init__(self, node: Node, controller: VfoController, steady: Clock,
+                 params: Callable[[], ControllerParams], markers_rate: Callable[[], float],
+                 frame_id: Callable[[], str],
+                 position: Callable[[], Optional[Tuple[float, float]]]) -> None:
+        """Wire the inputs to the law ``controller`` of ``node``.
+
+        ``params``: the controller parameters in force; ``markers_rate`` [1/s] and
+        ``frame_id`` (of the markers): the node's; ``position``: the robot's latest.
+        """
+        self._node, self._controller = node, controller
+        self._params, self._position = params, position
+        self._scene = SceneLog(node)
+        self.reference: Optional[SampledReference] = None
+        self.reference_frame = ''
+        self._reference_start = 0.0
+        self._reference_samples: Optional[Tuple[np.ndarray, ...]] = None
+        self.obstacles_received = False
+        self.scene_issues: List[SceneIssue] = []
+        #: refused and applied messages per kind; inputs equal to the one in force (skipped)
+        self.refused: Counter = Counter()
+        self.applied: Counter = Counter()
+        self.unchanged: Counter = Counter()
+        self.new_missions = 0
+        self.mission_running = False   # a fresh command sent since the mission began
+        self._in_force_bytes: Dict[str, bytes] = {}
+        self._after_step: List[Prepared] = []
+        self._last_step: Optional[float] = None   # steady time of the last step's end
+        self.markers = ObstacleMarkers(node, steady, markers_rate,
+                                       lambda: self.submit('markers', frame_id()))
+        # fires once, STEP_WAIT periods after an input was prepared while steps ran
+        self._overdue_timer = node.create_timer(1.0, self._overdue, clock=steady,
+                                                autostart=False)
+        self._process = PreparerProcess(f'{node.get_name()}-inputs', self._in_force)
+        self._worker = InputWorker(node, lambda kind, item: self.prepare(kind, item),
+                                   self._take_prepared, self._refuse,
+                                   interrupt=self._process.stop)
+
+    # -- public state -------------------------------------------------------------------
+    @property
+    def ready(self) -> bool:
+        """Tell whether a reference and an obstacle list are in force."""
+        return self.reference is not None and self.obstacles_received
+
+    @property
+    def idle(self) -> bool:
+        """Tell whether every received reference and obstacle list has been handled."""
+        return self._worker.idle and not self._after_step
+
+    @property
+    def worker(self) -> InputWorker:
+        """Return the input thread (its counts: prepared, superseded)."""
+        return self._worker
+
+    @property
+    def process_pid(self) -> Optional[int]:
+        """Return the pid of the child process that prepares the inputs (None: none yet)."""
+        return self._process.pid
+
+    # -- in -----------------------------------------------------------------------------
+    def submit(self, kind: str, data: Any) -> None:
+        """Hand an input (serialized) to the input thread, with the situation it meets.
+
+        ``kind``: 'reference', 'obstacles' (serialized messages), 'check' (the scene
+        checks again, data None) or 'markers' (data: their frame).
+        """
+        if data is not None and data == self._in_force_bytes.get(kind):
+            self.unchanged[kind] += 1
+            return
+        self._worker.submit(kind, (data, self._situation()))
+
+    def _situation(self) -> Situation:
+        schedule = self._controller.schedule
+        return Situation(self._params(), self._position(), self.mission_running,
+                         None if schedule is None else schedule.reached_time)
+
+    def _in_force(self) -> InForce:
+        return InForce(self._controller.obstacles, self.reference, self._reference_start,
+                       self._reference_samples)
+
+    def prepare(self, kind: str, item: Tuple[Any, Situation]) -> Tuple[Any, Any]:
+        """Prepare one input in the child (input thread; raises to refuse it).
+
+        ``item``: (the serialized message, its Situation); returns (the message, the
+        prepared result).
+        """
+        return item[0], self._process.call(kind, *item)
+
+    def _refuse(self, kind: str, err: BaseException) -> None:
+        self.refused[kind] += 1
+        log = self._node.get_logger()
+        if not isinstance(err, InvalidMessageError):
+            log.error(f'{kind} could not be prepared ({err!r}): ignored',
+                      throttle_duration_sec=THROTTLE)
+            return
+        log.warning(f'{kind} refused: {err}', throttle_duration_sec=THROTTLE)
+
+    # -- the swap -----------------------------------------------------------------------
+    def _take_prepared(self, kind: str, prepared: Tuple[Any, Any]) -> None:
+        """Take a prepared input (executor's thread): in force at the end of the next step."""
+        self._after_step.append((kind, prepared))
+        if self._steps_stopped():
+            self._put_waiting()   # no step to wait for
+            return
+        arm_once(self._overdue_timer, self._step_wait())   # should no step come
+
+    def end_of_step(self) -> None:
+        """Put the prepared inputs in force, in order: a step's command is out."""
+        self._put_waiting()
+        self._last_step = time.monotonic()
+
+    def _overdue(self) -> None:
+        self._overdue_timer.cancel()
+        if self._after_step:   # no step came since
+            self._put_waiting()
+
+    def _put_waiting(self) -> None:
+        waiting, self._after_step = self._after_step, []
+        for kind, prepared in waiting:
+            self._put_in_force(kind, prepared)
+
+    def _step_wait(self) -> float:
+        """Return STEP_WAIT control periods [s]."""
+        return STEP_WAIT / self._params().control_rate
+
+    def _steps_stopped(self) -> bool:
+        """Tell whether no control step ran for STEP_WAIT control periods."""
+        last = self._last_step
+        return last is None or time.monotonic() - last > self._step_wait()
+
+    def _put_in_force(self, kind: str, prepared: Tuple[Any, Any]) -> None:
+        data, result = prepared
+        if kind in ('obstacles', 'reference'):
+            self._in_force_bytes[kind] = data
+        if kind == 'obstacles':
+            self._put_obstacles(result)
+        elif kind == 'reference':
+            self._put_reference(result)
+        elif kind == 'check':
+            self._report_scene(result)
+        elif kind == 'markers':
+            self.markers.publish(result)
+
+    def _put_obstacles(self, result: Any) -> None:
+        changed = len(result.obstacles) != len(self._controller.obstacles)
+        self._controller.set_obstacles(result.obstacles)
+        self.applied['obstacles'] += 1
+        # a perception node republishes every frame: a line per change in the count
+        if changed or not self.obstacles_received:
+            self._node.get_logger().info(f'obstacles: {len(result.obstacles)}')
+        self.obstacles_received = True
+        self.markers.request()
+        self._report_scene(result.issues)
+
+    def _put_reference(self, result: Any) -> None:
+        reference = result.reference
+        self._controller.set_reference(reference, result.start, result.new_mission)
+        self.reference, self._reference_start = reference, result.start
+        self._reference_samples, self.reference_frame = result.samples, result.frame_id
+        self.applied['reference'] += 1
+        self.new_missions += int(result.new_mission)
+        self.mission_running &= not result.new_mission
+        self._node.get_logger().info(
+            f'reference ({"new mission" if result.new_mission else "continued"}): '
+            f'{result.poses} poses, {reference.duration:.2f} s from t = '
+            f'{result.start:.3f} s, frame {result.frame_id!r}')
+        self._report_scene(result.issues)
+
+    def _report_scene(self, issues: List[SceneIssue]) -> None:
+        self.scene_issues = list(issues)
+        self._scene.report(issues)
+
+    def stop(self) -> None:
+        """Stop the input thread and the child process (what is pending is dropped)."""
+        self._worker.stop()
