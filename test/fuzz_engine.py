@@ -352,7 +352,7 @@ class ControllerFuzzer:
     def _handled(self, topic: str) -> int:
         """Count the inputs refused, applied or skipped as equal to the one in force."""
         node = self.node
-        return node.refused[topic] + node.applied[topic] + node.unchanged[topic]
+        return node.refused[topic] + node.inputs.applied[topic] + node.inputs.unchanged[topic]
 
     # -- inputs -----------------------------------------------------------------------------
     def now_ns(self) -> int:
@@ -370,7 +370,7 @@ class ControllerFuzzer:
             self.publish_latched(self.obs_pub, 'obstacles', obstacles_message(item))
         else:
             self.set_parameter(item.name, item.value)
-        guarded = self.node.guard_interventions
+        guarded = self.node.outputs.guard_interventions
         if guarded > self.guarded:   # the last guard must never be what keeps it clean
             self.bad.append(f'the last guard before publishing intervened {guarded - self.guarded}'
                             f' time(s) after {item!r}')
@@ -397,7 +397,7 @@ class ControllerFuzzer:
 
     def _answers(self) -> int:
         """Return the commands the node sent in answer to poses (not its stale watchdog)."""
-        return self.node.steps - self.node.watchdog_steps
+        return self.node.steps - self.node.stats.watchdog_steps
 
     def publish_latched(self, publisher: Any, topic: str, msg: Any) -> None:
         """Publish a reference or obstacle list and wait until it was applied or refused."""

@@ -125,7 +125,7 @@ def test_a_rolling_window_survives_a_pause_longer_than_itself(h):
     # the source rolls its window on: 1 s of trajectory from 0.8 s on (a continuation)
     later = Line((0.04, 0.5), 0.0, 0.05)
     rig.ref_pub.publish(reference_path_msg(later, t0 + int(0.8 * SEC), 1.0, 0.02, 'map'))
-    h.spin_until(lambda: rig.node.applied['reference'] == 2, what='the second window')
+    h.spin_until(lambda: rig.node.inputs.applied['reference'] == 2, what='the second window')
     assert rig.node.inputs.new_missions == 1                      # the first one only
     sample = schedule.reference.sample(schedule.reference_time(rig.now() * 1e-9))
     assert sample.x == pytest.approx(0.05 * tau, abs=0.01)  # where it paused, not 0.04

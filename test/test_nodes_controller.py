@@ -39,7 +39,6 @@ from vfo_avoid_ros.conversion.messages import (
 )
 from vfo_avoid_ros.conversion.node_params import REALTIME_PRIORITY
 from vfo_avoid_ros.nodes import qos
-from vfo_avoid_ros.nodes.command_outputs import limit_command
 from vfo_avoid_ros.nodes.controller import ControllerNode
 from visualization_msgs.msg import Marker, MarkerArray
 
@@ -140,13 +139,6 @@ def test_inside_delta_gives_zeros_and_an_error(h, capfd):
     assert 'ERROR' in err and 'Delta' in err
 
 
-def test_limit_command_is_the_last_guard():
-    assert limit_command(math.nan, 1.0, 10.0) == (0.0, 0.0)
-    assert limit_command(1.0, -math.inf, 10.0) == (0.0, 0.0)
-    assert limit_command(20.0, -10.0, 10.0) == (10.0, -5.0)
-    assert limit_command(3.0, -4.0, 10.0) == (3.0, -4.0)
-
-
 def test_timer_mode_publishes_zeros_without_pose_then_tracks(h):
     rig = Rig(h, trigger='timer', control_rate=100.0, pose_timeout=0.2)
     h.spin_until(lambda: len(rig.wheels) >= 3, what='timer commands')
@@ -220,7 +212,7 @@ def test_pose_watchdog_waits_one_pose_timeout_then_sends_zeros_at_control_rate(h
     assert cmd != (0.0, 0.0)
     # armed at the pose timeout, not at one control period (which a late pose would hit)
     assert timer.period_ns == round(0.3e9)
-    h.spin_until(lambda: rig.node.watchdog_steps >= 3, what='the stale-pose watchdog')
+    h.spin_until(lambda: rig.node.stats.watchdog_steps >= 3, what='the stale-pose watchdog')
     assert tuple(rig.wheels[-1].data) == (0.0, 0.0)
     assert stopped(state_from_msg(rig.states[-1]))
     assert timer.period_ns == control_ns      # zeros at control_rate
@@ -257,7 +249,7 @@ def test_bad_obstacles_are_refused(h, msg):
     plain.publish(msg)
     h.spin_until(lambda: rig.node.refused['obstacles'] == 1, what='refusal')
     np.testing.assert_array_equal(rig.node.controller.obstacles.as_array(), before)
-    assert rig.node.applied['obstacles'] == 1
+    assert rig.node.inputs.applied['obstacles'] == 1
 
 
 def _path(stamps_ns) -> Path:
@@ -280,7 +272,7 @@ def test_bad_paths_are_refused(h, make):
     rig.ref_pub.publish(make(start))
     h.spin_until(lambda: rig.node.refused['reference'] == 1, what='refusal')
     assert rig.node.inputs.reference is reference
-    assert rig.node.applied['reference'] == 1
+    assert rig.node.inputs.applied['reference'] == 1
 
 
 def _nan_path(s: int) -> Path:
@@ -389,7 +381,7 @@ def test_scene_issues_are_logged_once(h, capfd):
     obstacle = [0.0, 0.306, 0.05, 0.07]  # on p_d(0) (A1), with a thin APF ring (margin)
     rig.setup(start, obstacles=obstacle)
     rig.obs_pub.publish(obstacles_msg(np.array([obstacle, [5.0, 5.0, 0.1, 0.9]])))
-    h.spin_until(lambda: rig.node.applied['obstacles'] == 2, what='a new obstacle list')
+    h.spin_until(lambda: rig.node.inputs.applied['obstacles'] == 2, what='a new obstacle list')
     err = capfd.readouterr().err
     assert err.count('scene check A1') == 1
     assert err.count('scene check margin') == 1
@@ -400,15 +392,15 @@ def test_a_republished_unchanged_list_is_not_prepared_again(h):
     rig = Rig(h)
     table = np.array([OBSTACLE, [5.0, 5.0, 0.1, 0.3]])
     rig.setup(rig.now_ns(), obstacles=table)
-    worker = rig.node.inputs.worker
-    prepared = worker.prepared
+    inputs = rig.node.inputs
+    prepared = inputs.worker.prepared
     for k in range(3):
         rig.obs_pub.publish(obstacles_msg(table))
-        h.spin_until(lambda n=k + 1: rig.node.unchanged['obstacles'] == n, what='the republished')
-    assert worker.prepared == prepared and rig.node.applied['obstacles'] == 1
+        h.spin_until(lambda n=k + 1: inputs.unchanged['obstacles'] == n, what='the republished')
+    assert inputs.worker.prepared == prepared and inputs.applied['obstacles'] == 1
     moved = table + [[0.0, 0.0, 0.0, 0.0], [0.1, 0.0, 0.0, 0.0]]
     rig.obs_pub.publish(obstacles_msg(moved))           # one row moved: prepared, applied
-    h.spin_until(lambda: rig.node.applied['obstacles'] == 2, what='the moved list')
+    h.spin_until(lambda: inputs.applied['obstacles'] == 2, what='the moved list')
     np.testing.assert_array_equal(rig.node.controller.obstacles.as_array(), moved)
 
 
@@ -435,9 +427,9 @@ def test_late_controller_gets_latched_inputs_once(h):
     h.spin_until(lambda: node.ready and markers, what='latched inputs')
     # a new latched message reaches both subscriptions; it is applied once
     ref_pub.publish(lissajous_path(start + SEC))
-    h.spin_until(lambda: node.applied['reference'] == 2, what='second reference')
+    h.spin_until(lambda: node.inputs.applied['reference'] == 2, what='second reference')
     h.spin_for(0.2)
-    assert node.applied['reference'] == 2
+    assert node.inputs.applied['reference'] == 2
     assert node.controller.schedule.start_time == pytest.approx((start + SEC) * 1e-9)
     kinds = [(m.ns, m.action) for m in markers[-1].markers]
     assert kinds == [('', Marker.DELETEALL), ('obstacle_r', Marker.ADD),
@@ -463,7 +455,7 @@ def test_markers_rate_holds_markers_back_then_draws_the_newest_list(h):
     h.spin_until(lambda: markers, what='the first markers (none before them: at once)')
     for k, x in enumerate((5.0, 6.0)):
         rig.obs_pub.publish(obstacles_msg(np.array([OBSTACLE, [x, 5.0, 0.05, 0.3]])))
-        h.spin_until(lambda k=k: rig.node.applied['obstacles'] == 2 + k, what='a new list')
+        h.spin_until(lambda k=k: rig.node.inputs.applied['obstacles'] == 2 + k, what='a new list')
     h.spin_for(0.3)
     assert len(markers) == 1   # held back
     rig.node.set_parameters([Parameter('markers_rate', value=100.0)])
@@ -530,7 +522,7 @@ def test_volatile_publishers_are_accepted(h):
     ref_pub.publish(lissajous_path(h.node.get_clock().now().nanoseconds))
     obs_pub.publish(Float64MultiArray(data=OBSTACLE))  # no layout, as typed by hand
     h.spin_until(lambda: node.ready, what='volatile inputs')
-    assert node.applied == {'reference': 1, 'obstacles': 1}
+    assert node.inputs.applied == {'reference': 1, 'obstacles': 1}
 
 
 # -- shutdown -------------------------------------------------------------------------------

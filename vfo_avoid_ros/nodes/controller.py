@@ -89,7 +89,7 @@ from vfo_avoid_ros.nodes.loop_stats import LoopStatistics
 from vfo_avoid_ros.nodes.params import ParameterSet
 from vfo_avoid_ros.nodes.polled import monotonic_of, PolledGroup, take_all
 from vfo_avoid_ros.nodes.pose_intake import POSE_TOPICS, PoseIntake, ReceivedPose, stale
-from vfo_avoid_ros.nodes.runtime import realtime_priority, run_node
+from vfo_avoid_ros.nodes.runtime import run_node, take_realtime_priority
 from vfo_avoid_ros.nodes.slow_inputs import SlowInputs
 from vfo_avoid_ros.nodes.stop_log import StopLog
 
@@ -179,26 +179,6 @@ class ControllerNode(Node):
         if self.intake.refused:
             refused['pose'] = self.intake.refused
         return refused
-
-    @property
-    def applied(self) -> Counter:
-        """Return the references and obstacle lists put in force."""
-        return self.inputs.applied
-
-    @property
-    def unchanged(self) -> Counter:
-        """Return the inputs skipped as byte for byte the one in force."""
-        return self.inputs.unchanged
-
-    @property
-    def guard_interventions(self) -> int:
-        """Return the commands the last guard had to change (never expected)."""
-        return self.outputs.guard_interventions
-
-    @property
-    def watchdog_steps(self) -> int:
-        """Return the steps the stale-pose watchdog ran ('pose' trigger)."""
-        return self.stats.watchdog_steps
 
     # -- parameters ---------------------------------------------------------------------
     def _on_params(self, old: ControllerParams, new: ControllerParams) -> None:
@@ -336,7 +316,8 @@ class ControllerNode(Node):
             'pose_timeout_s': self._pose_timeout,
             'obstacles': len(self.controller.obstacles),
             'reference_s': math.nan if reference is None else reference.duration,
-            'refused': dict(self.refused), 'guard_interventions': self.guard_interventions,
+            'refused': dict(self.refused),
+            'guard_interventions': self.outputs.guard_interventions,
             'scene_issues': len(self.inputs.scene_issues),
         }
 
@@ -353,17 +334,8 @@ class ControllerNode(Node):
         Called by main() once the input thread and process run (they keep normal
         scheduling). Return whether the thread now runs under SCHED_FIFO.
         """
-        priority = self.node_params.value.realtime_priority
-        if priority == 0:
-            return False
-        refused = realtime_priority(priority)
-        if refused:
-            self.get_logger().warning(
-                f'realtime_priority {priority} refused ({refused}): normal scheduling. Grant '
-                'CAP_SYS_NICE or an rtprio limit (limits.conf), or set realtime_priority 0')
-            return False
-        self.get_logger().info(f'control steps under SCHED_FIFO, priority {priority}')
-        return True
+        return take_realtime_priority(self.get_logger(),
+                                      self.node_params.value.realtime_priority)
 
     # -- shutdown -----------------------------------------------------------------------
     def stop(self) -> None:

@@ -49,6 +49,23 @@ def realtime_priority(priority: int) -> Optional[str]:
     return None
 
 
+def take_realtime_priority(logger: Any, priority: int) -> bool:
+    """Run the calling thread at ``priority`` (realtime_priority); log the outcome.
+
+    Return whether the thread now runs under SCHED_FIFO (0: not asked, False).
+    """
+    if priority == 0:
+        return False
+    refused = realtime_priority(priority)
+    if refused:
+        logger.warning(
+            f'realtime_priority {priority} refused ({refused}): normal scheduling. Grant '
+            'CAP_SYS_NICE or an rtprio limit (limits.conf), or set realtime_priority 0')
+        return False
+    logger.info(f'control steps under SCHED_FIFO, priority {priority}')
+    return True
+
+
 def run_node(factory: Callable[[], Node], args: Optional[List[str]] = None,
              before_spin: Optional[Callable[[Node], None]] = None) -> int:
     """init, spin until SIGINT/SIGTERM, then the node's ``on_exit``, destroy, shutdown.

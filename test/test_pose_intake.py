@@ -1,0 +1,96 @@
+"""nodes.pose_intake: a pose message in, a checked pose value out; the stale-pose rule."""
+
+from __future__ import annotations
+
+import math
+
+from geometry_msgs.msg import PoseStamped
+import pytest
+from vfo_avoid_ros.conversion.messages import InvalidMessageError, pose_from_msg, pose_msg
+from vfo_avoid_ros.nodes.pose_intake import (
+    frame_problem,
+    POSE_TOPICS,
+    PoseIntake,
+    ReceivedPose,
+    stale,
+)
+
+SEC = 10**9
+
+
+def _bad(ns: int) -> PoseStamped:
+    msg = pose_msg(ns, 0.0, 0.0, 0.0, 'map')
+    msg.pose.position.x = math.nan
+    return msg
+
+
+def test_each_pose_source_names_its_topic_type_and_parser():
+    assert {k: v[0] for k, v in POSE_TOPICS.items()} == {
+        'pose': 'pose', 'odometry': 'odom', 'pose_with_covariance': 'pose'}
+    assert POSE_TOPICS['pose'][1] is PoseStamped and POSE_TOPICS['pose'][2] is pose_from_msg
+
+
+@pytest.mark.parametrize('frame, expected, reference, problem', [
+    ('map', '', '', None),                 # nothing known: any frame
+    ('odom', '', 'map', 'the reference Path frame'),
+    ('map', '', 'map', None),
+    ('map', 'mocap', 'map', 'expected_frame'),   # the parameter wins
+    ('mocap', 'mocap', 'map', None),
+])
+def test_frame_problem_names_the_frame_expected_and_why(frame, expected, reference, problem):
+    said = frame_problem(frame, expected, reference)
+    if problem is None:
+        assert said is None
+    else:
+        assert problem in said and repr(frame) in said and 'no transform' in said
+
+
+def test_a_taken_pose_is_a_value_with_its_stamp_and_arrival():
+    intake = PoseIntake(pose_from_msg)
+    assert intake.latest is None and math.isnan(intake.age(1.0))
+    pose = intake.take(pose_msg(2 * SEC, 0.5, -0.25, 1.0, 'map'), 7.5, '', '')
+    assert pose == ReceivedPose(2.0, 0.5, -0.25, pytest.approx(1.0), 7.5)
+    assert pose.xytheta == (0.5, -0.25, pose.theta)
+    assert intake.latest is pose and intake.age(2.25) == pytest.approx(0.25)
+    assert pose.age(1.5) == pytest.approx(-0.5)   # from the future: negative
+
+
+def test_a_refused_pose_is_counted_and_keeps_the_latest():
+    intake = PoseIntake(pose_from_msg)
+    good = intake.take(pose_msg(SEC, 0.1, 0.2, 0.0, 'map'), 1.0, '', 'map')
+    with pytest.raises(InvalidMessageError):
+        intake.take(_bad(2 * SEC), 2.0, '', 'map')
+    with pytest.raises(InvalidMessageError, match='frame'):
+        intake.take(pose_msg(3 * SEC, 0.1, 0.2, 0.0, 'odom'), 3.0, '', 'map')
+    assert intake.refused == 2 and intake.latest is good
+
+
+def test_take_newest_keeps_the_newest_good_pose_and_reports_each_refused_one():
+    intake = PoseIntake(pose_from_msg)
+    refused = []
+    messages = [(pose_msg(SEC, 0.1, 0.0, 0.0, 'map'), 1.0),
+                (pose_msg(2 * SEC, 0.2, 0.0, 0.0, 'map'), 2.0),
+                (_bad(3 * SEC), 3.0)]
+    newest = intake.take_newest(messages, '', '', lambda msg, err: refused.append(msg))
+    assert (newest.t, newest.x, newest.arrived) == (2.0, 0.2, 2.0)
+    assert refused == [messages[2][0]] and intake.refused == 1
+    assert intake.take_newest([], '', '', refused.append) is None
+    assert intake.latest is newest   # nothing new: the tick steps on the one before
+
+
+def test_stale_needs_both_clocks_past_the_timeout():
+    pose = ReceivedPose(10.0, 0.0, 0.0, 0.0, arrived=100.0)
+    assert not stale(None, 99.0, 999.0, 0.1)              # no pose: nothing to watch
+    assert not stale(pose, 10.05, 100.05, 0.1)            # fresh on both
+    assert not stale(pose, 10.5, 100.05, 0.1)             # sim clock ran ahead: still coming
+    assert not stale(pose, 10.05, 100.5, 0.1)             # lockstep: its own time stood
+    assert stale(pose, 10.5, 100.5, 0.1)
+
+
+def test_stale_since_is_the_first_watchdog_stop_and_a_pose_clears_it():
+    intake = PoseIntake(pose_from_msg)
+    intake.note_stale(5.0)
+    intake.note_stale(6.0)
+    assert intake.stale_since == 5.0
+    intake.take(pose_msg(SEC, 0.0, 0.0, 0.0, 'map'), 7.0, '', '')
+    assert intake.stale_since is None

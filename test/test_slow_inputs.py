@@ -1,0 +1,64 @@
+"""nodes.slow_inputs: inputs prepared in a child, put in force at the end of a step."""
+
+from __future__ import annotations
+
+from controller_rig import lissajous_path, OBSTACLE
+import numpy as np
+import pytest
+from rclpy.clock import Clock, ClockType
+from rclpy.serialization import serialize_message
+from vfo_avoid_ros.control.controller import VfoController
+from vfo_avoid_ros.control.params import ControllerParams
+from vfo_avoid_ros.control.schema import replace
+from vfo_avoid_ros.conversion.messages import obstacles_msg
+from vfo_avoid_ros.nodes.slow_inputs import SlowInputs
+
+#: one control period a second: steps count as running for STEP_WAIT = 1.5 s
+SLOW = replace(ControllerParams(), control_rate=1.0)
+
+
+@pytest.fixture
+def inputs(h):
+    """Yield SlowInputs on the harness node (law: a VfoController with SLOW)."""
+    made = SlowInputs(h.node, VfoController(SLOW), Clock(clock_type=ClockType.STEADY_TIME),
+                      lambda: SLOW, lambda: 10.0, lambda: 'map', lambda: None)
+    yield made
+    made.stop()
+
+
+def _obstacles(rows) -> bytes:
+    return serialize_message(obstacles_msg(np.array(rows, dtype=float).reshape(-1, 4)))
+
+
+def test_while_no_step_runs_a_prepared_input_goes_in_at_once(h, inputs):
+    assert not inputs.ready and inputs.idle
+    inputs.submit('obstacles', _obstacles(OBSTACLE))
+    inputs.submit('reference', serialize_message(lissajous_path(0)))
+    h.spin_until(lambda: inputs.ready, what='both inputs in force')
+    assert inputs.applied == {'obstacles': 1, 'reference': 1} and inputs.idle
+    assert inputs.reference_frame == 'map' and inputs.new_missions == 1
+    assert inputs.process_pid is not None
+
+
+def test_while_steps_run_an_input_waits_for_the_end_of_the_next_step(h, inputs):
+    inputs.submit('obstacles', _obstacles(OBSTACLE))
+    h.spin_until(lambda: inputs.obstacles_received, what='the first list')
+    inputs.end_of_step()                            # a step ran just now
+    inputs.submit('obstacles', _obstacles([OBSTACLE, [5.0, 5.0, 0.1, 0.3]]))
+    h.spin_until(lambda: inputs.worker.idle, what='the preparation')
+    h.spin_for(0.3)
+    assert inputs.applied['obstacles'] == 1 and not inputs.idle   # waiting for a step
+    inputs.end_of_step()
+    assert inputs.applied['obstacles'] == 2 and inputs.idle
+
+
+def test_the_list_in_force_is_not_prepared_again_and_a_refused_one_changes_nothing(h, inputs):
+    table = _obstacles(OBSTACLE)
+    inputs.submit('obstacles', table)
+    h.spin_until(lambda: inputs.obstacles_received, what='the list')
+    prepared = inputs.worker.prepared
+    inputs.submit('obstacles', table)
+    assert inputs.unchanged['obstacles'] == 1 and inputs.worker.prepared == prepared
+    inputs.submit('obstacles', _obstacles([0.5, 0.5, 0.3, 0.1]))   # R < r
+    h.spin_until(lambda: inputs.refused['obstacles'] == 1, what='the refusal')
+    assert inputs.applied['obstacles'] == 1
