@@ -27,6 +27,7 @@ from vfo_avoid_ros.control.controller import VfoController
 from vfo_avoid_ros.control.params import ControllerParams
 from vfo_avoid_ros.control.schema import replace
 from vfo_avoid_ros.control.state_row import FIELD_INDEX, STATE_FIELDS
+from vfo_avoid_ros.control.stop_reason import StopReason
 from vfo_avoid_ros.conversion.messages import (
     obstacles_msg,
     path_msg,
@@ -59,6 +60,8 @@ def test_no_obstacle_list_gives_exact_zeros_until_one_arrives(h):
     h.spin_until(lambda: rig.node.inputs.reference is not None, what='the reference')
     cmd, row = rig.step(rig.now_ns(), 0.1, 0.2, 0.3)
     assert cmd == (0.0, 0.0) and stopped(row)
+    assert rig.node.status()['stop_reason'] == StopReason.NO_OBSTACLES.text
+    assert StopReason.NO_OBSTACLES.text == 'no obstacle list yet'   # the string it replaced
     rig.obs_pub.publish(obstacles_msg(np.zeros((0, 4))))
     h.spin_until(lambda: rig.node.inputs.obstacles_received, what='the empty obstacle list')
     cmd, row = rig.step(rig.now_ns(), 0.1, 0.2, 0.3)
@@ -96,10 +99,14 @@ def test_stale_pose_gives_zeros_then_control_resumes(h):
     rig.setup(99 * SEC)
     cmd, row = rig.step(99 * SEC, 0.0, 0.1, 0.0)  # 1 s old > pose_timeout 0.5 s
     assert cmd == (0.0, 0.0) and stopped(row)
+    assert rig.node.outputs.last.reason is StopReason.STALE_POSE
     cmd, row = rig.step(101 * SEC, 0.0, 0.1, 0.0)  # 1 s ahead of the clock
     assert cmd == (0.0, 0.0) and stopped(row)
+    assert rig.node.outputs.last.reason is StopReason.FUTURE_POSE
     cmd, row = rig.step(100 * SEC - SEC // 10, 0.0, 0.1, 0.0)  # fresh again
     assert cmd != (0.0, 0.0) and not stopped(row)
+    assert rig.node.outputs.last.reason is None
+    assert rig.node.status()['stop_reason'] == ''
 
 
 @pytest.mark.parametrize('field, value', [('x', math.nan), ('y', math.inf),
@@ -135,6 +142,7 @@ def test_inside_delta_gives_zeros_and_an_error(h, capfd):
     cmd, row = rig.step(rig.now_ns(), 0.05, 0.0, 0.0)
     assert cmd == (0.0, 0.0) and stopped(row)
     assert row[FIELD_INDEX['in_delta']] == 1.0
+    assert rig.node.outputs.last.reason is StopReason.IN_DELTA
     err = capfd.readouterr().err
     assert 'ERROR' in err and 'Delta' in err
 

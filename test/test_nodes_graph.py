@@ -93,9 +93,9 @@ def test_every_pose_is_answered_in_real_time(ros_context):
         start = time.monotonic()
         h.spin_until(lambda: time.monotonic() > start + 3.0, timeout=30.0, what='3 s')
         published = emulator.poses_published
-        h.spin_until(lambda: controller.steps - controller.watchdog_steps >= published
+        h.spin_until(lambda: controller.steps - controller.stats.watchdog_steps >= published
                      and len(commands) >= published, what='the answers to every pose')
-        assert controller.steps - controller.watchdog_steps == published
+        assert controller.steps - controller.stats.watchdog_steps == published
         assert len(commands) >= published
         assert any(tuple(m.data) != (0.0, 0.0) for m in commands)
     finally:
