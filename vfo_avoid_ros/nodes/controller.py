@@ -47,8 +47,9 @@ pose travels as an argument from its message to the command:
 Safety: no pose yet, a pose older than the pose timeout (``pose_timeout``, or 3 periods
 of ``pose_rate``; also a stamp that far ahead of the node clock), a pose in the wrong
 frame, no reference, no obstacle list yet, the robot inside Delta: exact zeros, logged
-once per episode (control.stop_reason: each reason's text and severity). Refused inputs (NaN, bad lengths, bad radii, empty or non-increasing
-paths) are dropped with a throttled warning. Right before publishing, a command that is
+once per episode (control.stop_reason: each reason's text and severity). Refused inputs
+(NaN, bad lengths, bad radii, empty or non-increasing paths) are dropped with a
+throttled warning. Right before publishing, a command that is
 not finite is replaced by zeros and one above omega_wheel_max is scaled down (both are
 reported as errors: that guard must never be what keeps the output clean). On SIGINT or
 SIGTERM a last zero command is published.
