@@ -14,7 +14,7 @@ from rclpy.clock import Clock
 from rclpy.node import Node
 from rclpy.timer import Timer
 from vfo_avoid_ros.nodes.command_phase import CommandPhase
-from vfo_avoid_ros.nodes.markers import period_ns
+from vfo_avoid_ros.nodes.timers import period_ns
 
 
 class ControlTimer:

@@ -78,7 +78,7 @@ from vfo_avoid_ros.conversion.messages import (
 )
 from vfo_avoid_ros.conversion.node_params import CONTROLLER_NODE, ControllerNodeParams
 from vfo_avoid_ros.nodes import qos
-from vfo_avoid_ros.nodes.command_outputs import CommandOutputs, limit_command
+from vfo_avoid_ros.nodes.command_outputs import CommandOutputs
 from vfo_avoid_ros.nodes.control_timer import ControlTimer
 from vfo_avoid_ros.nodes.controller_status import (
     controller_statuses,
@@ -93,8 +93,6 @@ from vfo_avoid_ros.nodes.pose_intake import POSE_TOPICS, PoseIntake, ReceivedPos
 from vfo_avoid_ros.nodes.runtime import run_node, take_realtime_priority
 from vfo_avoid_ros.nodes.slow_inputs import SlowInputs
 from vfo_avoid_ros.nodes.stop_log import StopLog
-
-__all__ = ['ControllerNode', 'limit_command', 'main']
 
 NODE_NAME = CONTROLLER_NODE
 #: throttle period of refused-pose errors [s]

@@ -15,23 +15,12 @@ from typing import Any, Callable
 
 from rclpy.clock import Clock
 from rclpy.node import Node
-from rclpy.timer import Timer
 from vfo_avoid_ros.nodes import qos
+from vfo_avoid_ros.nodes.timers import arm_once
 from visualization_msgs.msg import MarkerArray
 
 #: how often the controller looks for a first listener of obstacle_markers [s]
 MARKER_CHECK_PERIOD = 0.5
-
-
-def period_ns(seconds: float) -> int:
-    """Return a timer period of ``seconds`` in ns (at least 1)."""
-    return max(1, int(round(seconds * 1e9)))
-
-
-def arm_once(timer: Timer, seconds: float) -> None:
-    """Make a one-shot timer (its callback cancels it) fire ``seconds`` from now."""
-    timer.timer_period_ns = period_ns(seconds)
-    timer.reset()
 
 
 class ObstacleMarkers:

@@ -30,8 +30,9 @@ from vfo_avoid_ros.control.scene import SceneIssue
 from vfo_avoid_ros.conversion.messages import InvalidMessageError
 from vfo_avoid_ros.nodes.input_prep import InForce, PreparerProcess, Situation
 from vfo_avoid_ros.nodes.input_worker import InputWorker
-from vfo_avoid_ros.nodes.markers import arm_once, ObstacleMarkers
+from vfo_avoid_ros.nodes.markers import ObstacleMarkers
 from vfo_avoid_ros.nodes.runtime import SceneLog
+from vfo_avoid_ros.nodes.timers import arm_once
 
 #: throttle period of refused-input warnings [s]
 THROTTLE = 1.0
