@@ -181,6 +181,7 @@ def test_timer_trigger_takes_poses_at_its_tick_aged_from_their_reception(h):
     h.spin_until(lambda: intake.latest is not None, what='the tick taking the pose')
     assert intake.latest.arrived < resumed   # its age counts from when it came
     assert (intake.latest.x, intake.latest.y) == (0.0, 0.1)
+    assert rig.node.status()['pose_rate_hz'] > 0.0   # counted for the diagnostics
 
 
 def test_timer_commands_pass_their_phase_on_the_system_clock_only(h):

@@ -65,17 +65,18 @@ def test_a_refused_pose_is_counted_and_keeps_the_latest():
     assert intake.refused == 2 and intake.latest is good
 
 
-def test_take_newest_keeps_the_newest_good_pose_and_reports_each_refused_one():
+def test_take_all_returns_the_good_poses_the_newest_latest_and_reports_refused_ones():
     intake = PoseIntake(pose_from_msg)
     refused = []
     messages = [(pose_msg(SEC, 0.1, 0.0, 0.0, 'map'), 1.0),
                 (pose_msg(2 * SEC, 0.2, 0.0, 0.0, 'map'), 2.0),
                 (_bad(3 * SEC), 3.0)]
-    newest = intake.take_newest(messages, '', '', lambda msg, err: refused.append(msg))
-    assert (newest.t, newest.x, newest.arrived) == (2.0, 0.2, 2.0)
+    taken = intake.take_all(messages, '', '', lambda msg, err: refused.append(msg))
+    assert [(p.t, p.x, p.arrived) for p in taken] == [(1.0, 0.1, 1.0), (2.0, 0.2, 2.0)]
+    assert intake.latest is taken[-1]
     assert refused == [messages[2][0]] and intake.refused == 1
-    assert intake.take_newest([], '', '', refused.append) is None
-    assert intake.latest is newest   # nothing new: the tick steps on the one before
+    assert intake.take_all([], '', '', refused.append) == []
+    assert intake.latest is taken[-1]   # nothing new: the tick steps on the one before
 
 
 def test_stale_needs_both_clocks_past_the_timeout():

@@ -109,7 +109,7 @@ class ControllerNode(Node):
     (LoopStatistics); the law is ``controller``. A lifecycle variant switches
     ``outputs.enabled``; an action server or a progress monitor reads ``inputs.reference``,
     ``controller.schedule``, ``outputs.last`` and ``stats``; the pose policy of the 'timer'
-    tick is ``intake.take_newest``.
+    tick is ``intake.take_all``.
     """
 
     def __init__(self, **kwargs: Any) -> None:
@@ -235,9 +235,10 @@ class ControllerNode(Node):
         """'timer' trigger: take the poses that came since the last tick; step on the newest."""
         self.control_timer.tick(self.get_clock().ros_time_is_active)
         n = self.node_params.value
-        self.intake.take_newest(((msg, monotonic_of(ns)) for msg, ns in take_all(self._pose_sub)),
-                                n.expected_frame, self.inputs.reference_frame,
-                                self._refused_pose)
+        messages = ((msg, monotonic_of(ns)) for msg, ns in take_all(self._pose_sub))
+        for pose in self.intake.take_all(messages, n.expected_frame,
+                                         self.inputs.reference_frame, self._refused_pose):
+            self.stats.pose_arrived(pose.arrived)
         self._control(self.intake.latest)
 
     def _watchdog(self) -> None:

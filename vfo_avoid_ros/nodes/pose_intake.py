@@ -9,15 +9,15 @@ newest pose taken (``latest``): the 'timer' trigger's tick and the watchdog step
 when no new one came.
 
 'timer' trigger: the tick takes the poses that came since the last one (nodes.polled,
-``take_newest``); each is checked in order and the newest good one counts. Issue 25
-(newest pose only, stale poses dropped and counted) lands in ``take_newest``.
+``take_all``); each is checked in order and the newest good one counts. Issue 25
+(newest pose only, stale poses dropped and counted) lands in ``take_all``.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 import math
-from typing import Any, Callable, Iterable, Optional, Tuple
+from typing import Any, Callable, Iterable, List, Optional, Tuple
 
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from nav_msgs.msg import Odometry
@@ -111,21 +111,21 @@ class PoseIntake:
         self.stale_since = None
         return self.latest
 
-    def take_newest(self, messages: Iterable[Tuple[Any, float]], expected_frame: str,
-                    reference_frame: str,
-                    refused: Callable[[Any, InvalidMessageError], None]) -> Optional[ReceivedPose]:
-        """Take (message, arrival) pairs, oldest first; return the newest good pose.
+    def take_all(self, messages: Iterable[Tuple[Any, float]], expected_frame: str,
+                 reference_frame: str,
+                 refused: Callable[[Any, InvalidMessageError], None]) -> List[ReceivedPose]:
+        """Take (message, arrival) pairs, oldest first; return the good poses, in order.
 
-        ``refused`` is called for each refused message. None: no good pose among them
-        (``latest`` still holds the one before).
+        ``refused`` is called for each refused message. The newest good pose is
+        ``latest`` afterwards (none good: the one before stays).
         """
-        newest = None
+        taken = []
         for msg, arrived in messages:
             try:
-                newest = self.take(msg, arrived, expected_frame, reference_frame)
+                taken.append(self.take(msg, arrived, expected_frame, reference_frame))
             except InvalidMessageError as err:
                 refused(msg, err)
-        return newest
+        return taken
 
     def note_stale(self, now_wall: float) -> None:
         """Note that the watchdog stopped the robot at steady time ``now_wall``."""
