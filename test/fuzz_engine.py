@@ -22,6 +22,7 @@ from typing import Any, Callable, List, Optional, Sequence, Tuple, Union
 
 from builtin_interfaces.msg import Time
 from conftest import next_domain_id
+from controller_rig import lissajous_path, OBSTACLE
 from geometry_msgs.msg import PoseStamped
 from hypothesis import given, HealthCheck, Phase, seed, settings
 from hypothesis import strategies as st
@@ -33,7 +34,6 @@ from rclpy.context import Context
 from rclpy.logging import LoggingSeverity
 from rclpy.parameter import Parameter
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
-from test_nodes_controller import lissajous_path, OBSTACLE
 from vfo_avoid_ros.config.params import ControllerParams, effective_pose_timeout, ScenarioParams
 from vfo_avoid_ros.control.references import make_reference
 from vfo_avoid_ros.conversion.messages import obstacles_msg, pose_msg
@@ -352,7 +352,7 @@ class ControllerFuzzer:
     def _handled(self, topic: str) -> int:
         """Count the inputs refused, applied or skipped as equal to the one in force."""
         node = self.node
-        return node.refused[topic] + node.applied[topic] + node.unchanged[topic]
+        return node.refused[topic] + node.inputs.applied[topic] + node.inputs.unchanged[topic]
 
     # -- inputs -----------------------------------------------------------------------------
     def now_ns(self) -> int:
@@ -370,7 +370,7 @@ class ControllerFuzzer:
             self.publish_latched(self.obs_pub, 'obstacles', obstacles_message(item))
         else:
             self.set_parameter(item.name, item.value)
-        guarded = self.node.guard_interventions
+        guarded = self.node.outputs.guard_interventions
         if guarded > self.guarded:   # the last guard must never be what keeps it clean
             self.bad.append(f'the last guard before publishing intervened {guarded - self.guarded}'
                             f' time(s) after {item!r}')
@@ -397,7 +397,7 @@ class ControllerFuzzer:
 
     def _answers(self) -> int:
         """Return the commands the node sent in answer to poses (not its stale watchdog)."""
-        return self.node.steps - self.node.watchdog_steps
+        return self.node.steps - self.node.stats.watchdog_steps
 
     def publish_latched(self, publisher: Any, topic: str, msg: Any) -> None:
         """Publish a reference or obstacle list and wait until it was applied or refused."""

@@ -21,6 +21,7 @@ from vfo_avoid_ros.control.apf import Obstacles
 from vfo_avoid_ros.control.baselines import KanayamaController, stop_at_obstacle
 from vfo_avoid_ros.control.references import make_reference
 from vfo_avoid_ros.control.state_row import STATE_FIELDS
+from vfo_avoid_ros.control.stop_reason import StopReason
 from vfo_avoid_ros.evaluation.campaign import (
     CampaignError,
     failures,
@@ -318,7 +319,7 @@ def test_kanayama_stops_inside_delta_with_a_reason():
     controller.set_obstacles(np.array([[0.0, 0.0, 0.1, 0.3]]))
     controller.set_reference(make_reference(ScenarioParams()))
     out = controller.step(0.0, 0.05, 0.0, 0.0)
-    assert (out.omega_R, out.omega_L) == (0.0, 0.0) and 'Delta' in out.reason
+    assert (out.omega_R, out.omega_L) == (0.0, 0.0) and out.reason is StopReason.IN_DELTA
 
 
 def test_experiment_files_round_trip_with_the_law_section(tmp_path):
