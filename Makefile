@@ -35,8 +35,9 @@ test: venv
 lint: venv
 	$(PY) -m ruff check .
 
+## The control-step and simulator benchmark: writes benchmarks/results/core.json
 bench: venv
-	$(PY) benchmarks/core.py
+	$(PY) -m benchmarks.core
 
 clean:
 	rm -rf $(VENV) build install log $(OUT) *.egg-info

@@ -5,27 +5,23 @@ and the mean theta_a rate, control.sampled.SampledThetaARate), alone and with th
 compensation. Each row is the mean over 10 frame-loss realisations
 (drive seeds 1-10); min clearance is the worst of the 10.
 
-Prints a table and writes benchmarks/beyond.json: min clearance, peak ||w||, chattering
+Prints a table and writes benchmarks/results/beyond.json: min clearance, peak ||w||, chattering
 (sign changes of u1 per second, total variation of the wheel commands), RMS tracking
-error outside D and final error. Run: python benchmarks/beyond.py
+error outside D and final error. Run: python -m benchmarks.beyond
 """
 
 from __future__ import annotations
 
-import json
-from pathlib import Path
-
+from benchmarks.stamped import CONFIG, result_path, write_stamped
 from vfo_avoid_ros.conversion.params_file import load_experiment
-from vfo_avoid_ros.evaluation.provenance import stamp
 from vfo_avoid_ros.evaluation.seeds import mean_over_seeds, OPTION_KEYS, with_delay_options
 
-ROOT = Path(__file__).resolve().parents[1]
 KEYS = OPTION_KEYS
 
 
 def run(delay: float, compensate: bool, limit: bool = False, rate: bool = False) -> dict:
     """Return the measures of experiment 5 with these options, over drive seeds 1-10."""
-    base = load_experiment(ROOT / 'config' / 'experiment5.yaml')
+    base = load_experiment(CONFIG / 'experiment5.yaml')
     return mean_over_seeds(with_delay_options(base, delay, compensate, limit, rate))
 
 
@@ -46,9 +42,8 @@ def main() -> None:
     print(f'{"run":<52}' + ''.join(f'{k:>24}' for k in KEYS))
     for name, row in rows.items():
         print(f'{name:<52}' + ''.join(f'{row[k]:>24.4g}' for k in KEYS))
-    out = {'rows': rows, 'seeds': '1-10', 'experiment': 'config/experiment5.yaml',
-           'provenance': stamp(ROOT)}
-    (ROOT / 'benchmarks' / 'beyond.json').write_text(json.dumps(out, indent=2) + '\n')
+    write_stamped(result_path('beyond'), {'rows': rows, 'seeds': '1-10',
+                                          'experiment': 'config/experiment5.yaml'})
 
 
 if __name__ == '__main__':

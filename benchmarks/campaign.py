@@ -10,26 +10,25 @@ this is checked. The four ways take turns for ``--repeat`` rounds and each keeps
 round, which filters out most of what other load on the machine does to a round (the load
 averages before and after are recorded).
 
-Run: python benchmarks/campaign.py [--scenes 40] [--repeat 3]. Writes benchmarks/campaign.json.
+Run: python -m benchmarks.campaign [--scenes 40] [--repeat 3].
+Writes benchmarks/results/campaign.json.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import os
 from pathlib import Path
 import tempfile
 import time
 from typing import Any, Dict
 
+from benchmarks.stamped import CONFIG, result_path, ROOT, write_stamped
 from distributed import LocalCluster
 from vfo_avoid_ros.app.campaign_run import load
 from vfo_avoid_ros.evaluation.campaign import ROW_METRICS, run_campaign
-from vfo_avoid_ros.evaluation.provenance import stamp
 
-ROOT = Path(__file__).resolve().parents[1]
-CAMPAIGN = ROOT / 'config' / 'campaigns' / 'montecarlo.yaml'
+CAMPAIGN = CONFIG / 'campaigns' / 'montecarlo.yaml'
 
 
 def timed(campaign: Any, out: Path, **how: Any) -> Dict[str, Any]:
@@ -45,7 +44,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--scenes', type=int, default=40)
     parser.add_argument('--repeat', type=int, default=3, help='rounds; the best counts')
-    parser.add_argument('--out', type=Path, default=ROOT / 'benchmarks' / 'campaign.json')
+    parser.add_argument('--out', type=Path, default=result_path('campaign'))
     args = parser.parse_args()
     campaign = load(CAMPAIGN, args.scenes)
     ways: Dict[str, Dict[str, Any]] = {}
@@ -85,12 +84,11 @@ def main() -> None:
                'cpus': os.cpu_count(), 'same_rows_every_way': True, 'rounds': args.repeat,
                'ways': ways,
                'load_average_1_5_15_min': {'before': [round(v, 2) for v in load_before],
-                                           'after': [round(v, 2) for v in os.getloadavg()]},
-               'provenance': stamp(ROOT)}
+                                           'after': [round(v, 2) for v in os.getloadavg()]}}
     for name, way in ways.items():
         print(f'{name:<32}{way["scenes_per_s"]:>8.2f} scenes/s  x{way["speedup"]:<5}'
               f'({way["wall_s"]} s)')
-    args.out.write_text(json.dumps(results, indent=2) + '\n')
+    write_stamped(args.out, results)
 
 
 if __name__ == '__main__':

@@ -1,13 +1,13 @@
-"""Controllers compared on the same random scenes: the README's comparison table.
+"""Controllers compared on the same random scenes: the comparison table of docs/campaigns.md.
 
 Runs config/campaigns/controllers.yaml (the paper's law, each option beyond the paper,
 and the two baselines of control/baselines.py through the same plant) with the engine of
 ``vfo_avoid campaign``, and writes the measures of each controller to
-benchmarks/controllers.json, from which benchmarks/tables.py fills the README's table.
+benchmarks/results/controllers.json, from which benchmarks.tables fills the table.
 
-Run: python benchmarks/controllers.py [--scenes 200] [--workers N]
+Run: python -m benchmarks.controllers [--scenes 200] [--workers N]
          [--campaign-dir runs/campaigns]
-     python benchmarks/controllers.py --reuse runs/campaigns/controllers
+     python -m benchmarks.controllers --reuse runs/campaigns/controllers
          (take a finished campaign folder as it is)
 """
 
@@ -18,10 +18,10 @@ import json
 from pathlib import Path
 from typing import Any, Dict, Optional
 
+from benchmarks.stamped import CONFIG, result_path, ROOT
 from vfo_avoid_ros.app.campaign_run import run_file
 
-ROOT = Path(__file__).resolve().parents[1]
-CAMPAIGN = ROOT / 'config' / 'campaigns' / 'controllers.yaml'
+CAMPAIGN = CONFIG / 'campaigns' / 'controllers.yaml'
 #: the measures kept per controller (campaign_report.COMPARE_KEYS)
 KEYS = ('runs', 'collision_runs', 'collision_steps', 'min_clearance_m',
         'mean_min_clearance_m', 'converged_fraction', 'deadlocks',
@@ -49,7 +49,7 @@ def main(argv: Optional[list] = None) -> None:
     parser.add_argument('--campaign', type=Path, default=CAMPAIGN,
                         help='the campaign file whose variants are compared (e.g. '
                              'config/campaigns/options.yaml)')
-    parser.add_argument('--out', type=Path, default=ROOT / 'benchmarks' / 'controllers.json')
+    parser.add_argument('--out', type=Path, default=result_path('controllers'))
     args = parser.parse_args(argv)
     if args.reuse:
         summary = json.loads((args.reuse / 'summary.json').read_text())

@@ -1,39 +1,26 @@
 """Benchmark of the control core: one control step and an offline experiment.
 
-Prints a table and writes benchmarks/core.json with
+Prints a table and writes benchmarks/results/core.json with
 step_us_m1, step_us_m10000: median microseconds of one control step (controller.step on a
     pose of experiment 1 in Gamma of its obstacle) with 1 and 10,000 obstacles;
 sim_s_30s: seconds to simulate 30 s of experiment 1 offline (best of 5).
-Run: python benchmarks/core.py
+Run: python -m benchmarks.core [--out FILE]
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 import statistics
 import time
 
-import numpy as np
-from vfo_avoid_ros.control.references import make_reference
+from benchmarks.scenes import obstacle_load
+from benchmarks.stamped import CONFIG as CONFIGS
+from benchmarks.stamped import result_path, write_stamped
 from vfo_avoid_ros.conversion.params_file import load_experiment
-from vfo_avoid_ros.evaluation.provenance import stamp
-from vfo_avoid_ros.plant.experiment import Experiment, obstacle_table
-from vfo_avoid_ros.plant.random_scenes import obstacle_field
 from vfo_avoid_ros.plant.simulator import build_controller, simulate
 
-ROOT = Path(__file__).resolve().parents[1]
-CONFIG = ROOT / 'config' / 'experiment1.yaml'
-
-
-def obstacle_load(experiment: Experiment, count: int) -> np.ndarray:
-    """Return the experiment's first obstacle and count - 1 small ones packed round its path."""
-    first = obstacle_table(experiment.scenario)[:1]
-    if count <= 1:
-        return first
-    return obstacle_field(make_reference(experiment.scenario), count - 1, 60.0, keep=first,
-                          start=experiment.drive.initial_pose)
+CONFIG = CONFIGS / 'experiment1.yaml'
 
 
 def step_time_us(count: int, repeats: int = 20000) -> float:
@@ -64,7 +51,7 @@ def sim_time_s(runs: int = 5) -> float:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument('--out', type=Path, default=ROOT / 'benchmarks' / 'core.json')
+    parser.add_argument('--out', type=Path, default=result_path('core'))
     args = parser.parse_args()
     results = {
         'step_us_m1': round(step_time_us(1), 2),
@@ -75,8 +62,7 @@ def main() -> None:
     print(f'{"metric":<16}{"measured":>12}{"goal":>10}')
     for key, value in results.items():
         print(f'{key:<16}{value:>12}{goals[key]:>10}')
-    results['provenance'] = stamp(ROOT)
-    args.out.write_text(json.dumps(results, indent=2) + '\n')
+    write_stamped(args.out, results)
 
 
 if __name__ == '__main__':

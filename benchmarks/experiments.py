@@ -3,10 +3,10 @@
 For each config/experimentN.yaml: ``vfo_avoid simulate`` (the offline simulator) and
 ``vfo_avoid experiment`` (scenario, controller, emulator and recorder in lockstep, the
 metrics computed from the recorded bag's ground truth), each with its wall clock. Writes
-benchmarks/experiments.json (stamped with the commit, command and machine), from which
-the README's experiment tables are generated (benchmarks/tables.py).
+benchmarks/results/experiments.json (stamped with the commit, command and machine), from
+which the experiment tables of docs/results.md are generated (benchmarks.tables).
 
-Run: python benchmarks/experiments.py [--only 1,5]
+Run: python -m benchmarks.experiments [--only 1,5]
 """
 
 from __future__ import annotations
@@ -18,16 +18,15 @@ import tempfile
 import time
 from typing import Any, Dict
 
+from benchmarks.stamped import CONFIG, result_path, write_stamped
 from vfo_avoid_ros.app.cli import main as vfo_avoid
-from vfo_avoid_ros.evaluation.provenance import stamp
 
-ROOT = Path(__file__).resolve().parents[1]
-OUT = ROOT / 'benchmarks' / 'experiments.json'
+OUT = result_path('experiments')
 
 
 def run(n: int, tmp: Path) -> Dict[str, Any]:
     """Return the offline and ROS summaries of experiment ``n`` with their wall clocks."""
-    config = str(ROOT / 'config' / f'experiment{n}.yaml')
+    config = str(CONFIG / f'experiment{n}.yaml')
     out: Dict[str, Any] = {}
     for verb in ('simulate', 'experiment'):
         folder = tmp / f'{verb}{n}'
@@ -49,8 +48,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         for n in (int(k) for k in args.only.split(',')):
             results[f'experiment{n}'] = run(n, Path(tmp))
-    results['provenance'] = stamp(ROOT)
-    args.out.write_text(json.dumps(results, indent=2) + '\n')
+    write_stamped(args.out, results)
     print(f'wrote {args.out}')
 
 

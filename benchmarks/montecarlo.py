@@ -12,9 +12,9 @@ A thin wrapper around three campaign files, run by the same engine as
 3. config/campaigns/deadlocks.yaml: deadlocks with and without deadlock-free freezing on
    scenes that violate A1.
 
-Run: python benchmarks/montecarlo.py [--scenes 1000] [--sweep-scenes 60]
+Run: python -m benchmarks.montecarlo [--scenes 1000] [--sweep-scenes 60]
      [--deadlock-scenes 100] [--workers N] [--campaign-dir runs/campaigns]
-Writes benchmarks/montecarlo.json, and each campaign's folder (results.csv, summary.json,
+Writes benchmarks/results/montecarlo.json, and each campaign's folder (results.csv, summary.json,
 figures, seed files) under --campaign-dir. The seeds are the campaign files' (1, 2, 3).
 """
 
@@ -25,11 +25,10 @@ import json
 from pathlib import Path
 from typing import Any, Dict, Optional
 
+from benchmarks.stamped import CONFIG, result_path, ROOT, write_stamped
 from vfo_avoid_ros.app.campaign_run import run_file
-from vfo_avoid_ros.evaluation.provenance import stamp
 
-ROOT = Path(__file__).resolve().parents[1]
-CAMPAIGNS = ROOT / 'config' / 'campaigns'
+CAMPAIGNS = CONFIG / 'campaigns'
 
 
 def run_campaign(name: str, scenes: int, campaign_dir: Path, workers: int) -> Dict[str, Any]:
@@ -96,7 +95,7 @@ def main(argv: Optional[list] = None) -> None:
                         help='scenes of the guarantee campaign (each run at 2 wheel limits)')
     parser.add_argument('--workers', type=int, help='local processes (default: every core)')
     parser.add_argument('--campaign-dir', type=Path, default=ROOT / 'runs' / 'campaigns')
-    parser.add_argument('--out', type=Path, default=ROOT / 'benchmarks' / 'montecarlo.json')
+    parser.add_argument('--out', type=Path, default=result_path('montecarlo'))
     parser.add_argument('--only-deadlocks', action='store_true',
                         help='rerun only the deadlock count and update montecarlo.json')
     args = parser.parse_args(argv)
@@ -105,8 +104,7 @@ def main(argv: Optional[list] = None) -> None:
         results = json.loads(path.read_text())
         results['deadlock_free_freezing'] = deadlocks(args.deadlock_scenes, args)
         print(results['deadlock_free_freezing'])
-        results['provenance'] = stamp(ROOT)
-        path.write_text(json.dumps(results, indent=2) + '\n')
+        write_stamped(path, results)
         return
     results = campaign(args.scenes, args)
     results['fault_sweep'] = sweep(args.sweep_scenes, args)
@@ -127,8 +125,7 @@ def main(argv: Optional[list] = None) -> None:
     for key, row in results['deadlock_free_freezing'].items():
         print(f'A1 violated, {key} deadlock-free freezing: {row}')
     results['campaign_dir'] = str(args.campaign_dir)
-    results['provenance'] = stamp(ROOT)
-    path.write_text(json.dumps(results, indent=2) + '\n')
+    write_stamped(path, results)
 
 
 if __name__ == '__main__':

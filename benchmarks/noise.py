@@ -22,26 +22,24 @@
 The campaigns run on the engine of ``vfo_avoid campaign`` (each can be rerun alone with
 that command; their folders go under --campaign-dir).
 
-Run: python benchmarks/noise.py [--jobs 2] [--sweep-scenes 60] [--mc-scenes 1000]
-Writes benchmarks/noise.json (stamped with evaluation.provenance.stamp).
+Run: python -m benchmarks.noise [--jobs 2] [--sweep-scenes 60] [--mc-scenes 1000]
+Writes benchmarks/results/noise.json (stamped with evaluation.provenance.stamp).
 """
 
 from __future__ import annotations
 
 import argparse
 from concurrent.futures import ProcessPoolExecutor
-import json
 from pathlib import Path
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
-from montecarlo import run_campaign  # a sibling script: benchmarks/ is on sys.path
+from benchmarks.montecarlo import run_campaign
+from benchmarks.stamped import CONFIG, result_path, ROOT, write_stamped
 import numpy as np
 from vfo_avoid_ros.conversion.params_file import load_experiment
-from vfo_avoid_ros.evaluation.provenance import stamp
 from vfo_avoid_ros.evaluation.seeds import runs_over_seeds, with_noise_options
 from vfo_avoid_ros.plant.experiment import Experiment
 
-ROOT = Path(__file__).resolve().parents[1]
 KEYS = ('u1_sign_changes_per_s', 'wheel_total_variation', 'final_error_m',
         'final_error_held_m', 'min_clearance_m', 'collisions', 'converged',
         'gamma_entries', 'time_in_gamma_s', 'rms_error_outside_m')
@@ -49,7 +47,7 @@ LEVELS = ((0.005, 0.01), (0.01, 0.02))
 
 
 def experiment(n: int) -> Experiment:
-    return load_experiment(ROOT / 'config' / f'experiment{n}.yaml')
+    return load_experiment(CONFIG / f'experiment{n}.yaml')
 
 
 def summarise(runs: List[Dict[str, Any]]) -> Dict[str, Any]:
@@ -167,7 +165,7 @@ def main() -> None:
     parser.add_argument('--mc-scenes', type=int, default=1000, help='0: no campaign')
     parser.add_argument('--jobs', type=int, default=1, help='worker processes')
     parser.add_argument('--campaign-dir', type=Path, default=ROOT / 'runs' / 'campaigns')
-    parser.add_argument('--out', type=Path, default=ROOT / 'benchmarks' / 'noise.json')
+    parser.add_argument('--out', type=Path, default=result_path('noise'))
     args = parser.parse_args()
     results: Dict[str, Any] = {'goal_table': goal_table(range(1, args.seeds + 1), args.jobs)}
     print_table(results['goal_table'])
@@ -180,8 +178,7 @@ def main() -> None:
         for key in ('options_off', 'options_on'):
             row = results['montecarlo'][key]
             print(f'Monte-Carlo, {key}:', {k: v for k, v in row.items() if k != 'failures'})
-    results['provenance'] = stamp(ROOT)
-    args.out.write_text(json.dumps(results, indent=2) + '\n')
+    write_stamped(args.out, results)
 
 
 if __name__ == '__main__':

@@ -1,41 +1,40 @@
-"""Every benchmark in one command: prints a table, writes benchmarks/results.json.
+"""Every benchmark in one command: prints a table, writes benchmarks/results/results.json.
 
-Each part is its own script, run in its own process, writing its own stamped JSON file:
-benchmarks/core.py (core.json: control step with 1 and 10,000 obstacles, offline
-simulator speed), benchmarks/ros.py (ros.json: the lockstep graph, the controller fuzzer,
-pose-to-command latency, recorder losses, the real-time rate under load) and
-benchmarks/montecarlo.py (montecarlo.json: the random-scene campaign, the fault sweep,
-deadlock-free freezing, from config/campaigns/) and benchmarks/campaign.py (campaign.json:
-campaign scenes per second on 1 and 2 local workers and a 2-worker Dask LocalCluster).
-results.json merges them, each under its own key with the
-provenance of its file.
+Each part is its own module, run in its own process, writing its own stamped JSON file
+into benchmarks/results/: benchmarks.core (core.json: control step with 1 and 10,000
+obstacles, offline simulator speed), benchmarks.ros (ros.json: the lockstep graph, the
+controller fuzzer, pose-to-command latency, the real-time rate under load, jitter, CPU,
+recorder losses), benchmarks.montecarlo (montecarlo.json: the random-scene campaign, the
+fault sweep, deadlock-free freezing, the guarantee, from config/campaigns/) and
+benchmarks.campaign (campaign.json: campaign scenes per second on 1 and 2 local workers
+and a 2-worker Dask LocalCluster). results.json merges them, each under its own key with
+the provenance of its file.
 
-Run: python benchmarks/run.py [--scenes 1000] [--fuzz-inputs 10000] [--seconds 10]
-     [--reuse-montecarlo]   (take benchmarks/montecarlo.json as it is; results.json says so)
+Run (from the repository root):
+     python -m benchmarks.run [--scenes 1000] [--fuzz-inputs 10000] [--seconds 10]
+     [--reuse-montecarlo]   (take benchmarks/results/montecarlo.json as it is; results.json
+                             says so)
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-from pathlib import Path
 import subprocess
 import sys
 import time
 from typing import Any, Dict, List, Optional
 
-from vfo_avoid_ros.evaluation.provenance import stamp
+from benchmarks.stamped import result_path, ROOT, write_stamped
 
-ROOT = Path(__file__).resolve().parents[1]
-BENCH = ROOT / 'benchmarks'
-RESULTS = BENCH / 'results.json'
+PARTS = ('core', 'ros', 'montecarlo', 'campaign')
 
 
-def run_script(name: str, *args: str) -> float:
-    """Run benchmarks/<name>.py with ``args``; return its wall time [s]."""
+def run_part(name: str, *args: str) -> float:
+    """Run ``python -m benchmarks.<name>`` with ``args``; return its wall time [s]."""
     t0 = time.perf_counter()
     print(f'... {name} {" ".join(args)}', file=sys.stderr, flush=True)
-    subprocess.run([sys.executable, str(BENCH / f'{name}.py'), *args], check=True, cwd=ROOT)
+    subprocess.run([sys.executable, '-m', f'benchmarks.{name}', *args], check=True, cwd=ROOT)
     return round(time.perf_counter() - t0, 1)
 
 
@@ -43,28 +42,28 @@ def main(argv: Optional[List[str]] = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--scenes', type=int, default=1000, help='Monte-Carlo scenes')
     parser.add_argument('--reuse-montecarlo', action='store_true',
-                        help='do not rerun the campaign: take benchmarks/montecarlo.json')
+                        help='do not rerun the campaign: take benchmarks/results/montecarlo.json')
     parser.add_argument('--fuzz-inputs', type=int, default=10_000)
     parser.add_argument('--seconds', type=float, default=10.0,
                         help='measuring window of the real-time runs [s]')
     args = parser.parse_args(argv)
     wall: Dict[str, Any] = {}
-    wall['core'] = run_script('core')
-    wall['ros'] = run_script('ros', '--fuzz-inputs', str(args.fuzz_inputs),
-                             '--seconds', str(args.seconds))
+    wall['core'] = run_part('core')
+    wall['ros'] = run_part('ros', '--fuzz-inputs', str(args.fuzz_inputs),
+                           '--seconds', str(args.seconds))
     if args.reuse_montecarlo:
         wall['montecarlo'] = 'reused'
     else:
-        wall['montecarlo'] = run_script('montecarlo', '--scenes', str(args.scenes))
-    wall['campaign'] = run_script('campaign')
-    results: Dict[str, Any] = {name: json.loads((BENCH / f'{name}.json').read_text())
-                               for name in ('core', 'ros', 'montecarlo', 'campaign')}
-    results['montecarlo_source'] = ('reused benchmarks/montecarlo.json'
+        wall['montecarlo'] = run_part('montecarlo', '--scenes', str(args.scenes))
+    wall['campaign'] = run_part('campaign')
+    results: Dict[str, Any] = {name: json.loads(result_path(name).read_text())
+                               for name in PARTS}
+    results['montecarlo_source'] = ('reused benchmarks/results/montecarlo.json'
                                     if args.reuse_montecarlo else 'run')
     results['part_wall_s'] = wall
-    results['provenance'] = stamp(ROOT)
-    RESULTS.write_text(json.dumps(results, indent=2) + '\n')
-    print(f'wrote {RESULTS.relative_to(ROOT)}; wall time per part [s]: {wall}')
+    out = result_path('results')
+    write_stamped(out, results)
+    print(f'wrote {out.relative_to(ROOT)}; wall time per part [s]: {wall}')
 
 
 if __name__ == '__main__':

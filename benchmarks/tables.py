@@ -1,40 +1,34 @@
-"""The README's result tables, generated from the stamped benchmark files, never typed.
+"""The docs' result tables, generated from the stamped benchmark files, never typed.
 
-Each table sits in README.md between ``<!-- BEGIN generated:NAME -->`` and
-``<!-- END generated:NAME -->`` and is rebuilt from benchmarks/*.json; under each table a
-line names the file, its commit and the command that produced it.
+Each table sits in README.md or a docs/*.md file between ``<!-- BEGIN generated:NAME -->``
+and ``<!-- END generated:NAME -->`` and is rebuilt from benchmarks/results/*.json (the
+parameter tables from the parameter declarations); under each result table a line names
+the file, its commit and the command that produced it.
 
-Run: python benchmarks/tables.py            (rewrite the README's generated tables)
-     python benchmarks/tables.py --check    (exit 1 if the README differs: the test suite)
+Run: python -m benchmarks.tables            (rewrite every generated table)
+     python -m benchmarks.tables --check    (exit 1 if a file differs: the test suite)
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 import re
 import sys
 from typing import Any, Callable, Dict, List, Optional, Sequence
 
-ROOT = Path(__file__).resolve().parents[1]
-BENCH = ROOT / 'benchmarks'
-README = ROOT / 'README.md'
+from benchmarks.stamped import load_stamped, ROOT
+
 BLOCK = re.compile(r'(<!-- BEGIN generated:(?P<name>[a-z0-9_]+) -->\n)(.*?)'
                    r'(<!-- END generated:(?P=name) -->)', re.S)
 
 
-def load(name: str) -> Optional[Dict[str, Any]]:
-    """Return benchmarks/<name>.json, or None when it has not been produced.
+load = load_stamped
 
-    A file without a provenance stamp counts as not produced: its numbers cannot be
-    traced to a commit.
-    """
-    path = BENCH / f'{name}.json'
-    if not path.exists():
-        return None
-    data = json.loads(path.read_text())
-    return data if 'provenance' in data else None
+
+def documents() -> List[Path]:
+    """Return the files that may hold generated tables: README.md and docs/*.md."""
+    return [ROOT / 'README.md', *sorted((ROOT / 'docs').glob('*.md'))]
 
 
 def fmt(value: Any, digits: int = 4) -> str:
@@ -66,13 +60,15 @@ def source(*names: str) -> str:
         prov = data.get('provenance', {})
         commit = (prov.get('commit') or 'unknown')[:10]
         dirty = ' (uncommitted changes)' if prov.get('dirty') else ''
-        parts.append(f'`benchmarks/{name}.json` (commit {commit}{dirty}; '
+        parts.append(f'`benchmarks/results/{name}.json` (commit {commit}{dirty}; '
                      f'`{prov.get("command", "?")}`)')
     return 'Source: ' + '; '.join(parts) + '.'
 
 
 def missing(name: str, command: str) -> str:
-    return f'_Not measured yet: run `{command}` (it writes benchmarks/{name}.json)._'
+    """Say that a result file is not there yet, and which command writes it."""
+    return (f'_Not measured yet: run `{command}` (it writes '
+            f'benchmarks/results/{name}.json)._')
 
 
 # -- the tables ---------------------------------------------------------------------------
@@ -90,53 +86,17 @@ EXPERIMENT_COLUMNS = (
 def experiments(kind: str) -> str:
     data = load('experiments')
     if data is None:
-        return missing('experiments', 'python benchmarks/experiments.py')
+        return missing('experiments', 'python -m benchmarks.experiments')
     rows = [[name[len('experiment'):]] + [run[kind].get(key) for key, _ in EXPERIMENT_COLUMNS]
             for name, run in data.items() if name.startswith('experiment')]
     return (table(['exp'] + [label for _, label in EXPERIMENT_COLUMNS], rows) + '\n\n'
             + source('experiments'))
 
 
-def before_after() -> str:
-    old, new = load('before/experiments'), load('experiments')
-    if old is None or new is None:
-        return missing('experiments', 'python benchmarks/experiments.py')
-    rows = []
-    for name in sorted(k for k in new if k.startswith('experiment')):
-        o, n = old[name]['ros'], new[name]['ros']
-        rows.append([name[len('experiment'):], o.get('min_clearance_m'),
-                     n.get('min_clearance_m'), o.get('final_error_m'), n.get('final_error_m'),
-                     n.get('final_error_held_m'), o.get('convergence_time_s'),
-                     n.get('convergence_time_s')])
-    header = ['exp', 'min clearance, camera frames (before)', 'min clearance, 512 Hz truth',
-              'final error (before: the law e as logged)', 'final error, true pose to p_d(t)',
-              'final error, true pose to held reference', 'convergence time (before) [s]',
-              'convergence time, true pose [s]']
-    return (table(header, rows) + '\n\n' + source('before/experiments', 'experiments'))
-
-
-def before_after_montecarlo() -> str:
-    old, new = load('before/montecarlo'), load('montecarlo')
-    if old is None or new is None:
-        return missing('montecarlo', 'python benchmarks/montecarlo.py')
-    keys = (('montecarlo_scenes', 'scenes'), ('montecarlo_collisions', 'collisions'),
-            ('montecarlo_min_clearance_m', 'min clearance [m]'),
-            ('montecarlo_converged_fraction', 'converged fraction'))
-    rows = [[label, old.get(key), new.get(key)] for key, label in keys]
-    for level in sorted(k for k in new.get('fault_sweep', {}) if k.startswith('pose_noise')):
-        for field in ('min_clearance_m', 'converged_fraction'):
-            before = old.get('fault_sweep', {}).get(level, {}).get(field)
-            rows.append([f'fault sweep {level}: {field}', before,
-                         new['fault_sweep'][level].get(field)])
-    return (table(['Monte-Carlo measure', 'before (camera frames, measured pose)',
-                   'now (512 Hz truth, true pose)'], rows) + '\n\n'
-            + source('before/montecarlo', 'montecarlo'))
-
-
 def fault_sweep() -> str:
     data = load('montecarlo')
     if data is None or 'fault_sweep' not in data:
-        return missing('montecarlo', 'python benchmarks/montecarlo.py')
+        return missing('montecarlo', 'python -m benchmarks.montecarlo')
     groups: Dict[str, List[tuple]] = {}
     for level, row in data['fault_sweep'].items():
         name, value = level.split('=')
@@ -155,7 +115,7 @@ def fault_sweep() -> str:
 def robustness() -> str:
     core, mc = load('core'), load('montecarlo')
     if core is None or mc is None:
-        return missing('core', 'python benchmarks/run.py')
+        return missing('core', 'python -m benchmarks.run')
     rows = [
         ['Monte-Carlo scenes (random A1/A3 scenes, 22 ms delay, 1 % frame loss)',
          mc.get('montecarlo_scenes'), '>= 1000'],
@@ -175,7 +135,7 @@ def robustness() -> str:
 def ros_latency() -> str:
     data = load('ros')
     if data is None:
-        return missing('ros', 'python benchmarks/ros.py')
+        return missing('ros', 'python -m benchmarks.ros')
     goals = data.get('goals', [])
     rows = [[g.get('what', g.get('name')), g.get('measured'), g.get('goal'),
              'met' if g.get('met') else 'not met'] for g in goals]
@@ -186,7 +146,7 @@ def ros_scheduling() -> str:
     """Return the jitter part's runs side by side: each configuration and its floor."""
     data = load('ros')
     if data is None:
-        return missing('ros', 'python benchmarks/ros.py')
+        return missing('ros', 'python -m benchmarks.ros')
     rows = [[f'{run.get("scheduling", key)}, {run.get("lists", "-")}',
              run.get('pooled_jitter_at_controller_p99_ms'),
              ' / '.join(fmt(v) for v in run.get('round_p99_ms', [])),
@@ -199,19 +159,6 @@ def ros_scheduling() -> str:
     return table(header, rows) + '\n\n' + source('ros')
 
 
-def before_after_ros() -> str:
-    """Return the ROS goals as measured before (benchmarks/before/ros.json) and now."""
-    old, new = load('before/ros'), load('ros')
-    if old is None or new is None:
-        return missing('ros', 'python benchmarks/ros.py')
-    before = {g['name']: g for g in old.get('goals', [])}
-    rows = [[g.get('what', g['name']), before.get(g['name'], {}).get('measured'),
-             g.get('measured'), g.get('goal'), 'met' if g.get('met') else 'not met']
-            for g in new.get('goals', [])]
-    return (table(['measure (now)', 'before', 'now', 'goal', 'now'], rows) + '\n\n'
-            + source('before/ros', 'ros'))
-
-
 def _times(value: Any, ref: Any) -> str:
     """Format ``value`` with its ratio to ``ref`` ('2.09 (1.01x)')."""
     if value is None or not ref:
@@ -222,7 +169,7 @@ def _times(value: Any, ref: Any) -> str:
 def noise_goals() -> str:
     data = load('noise')
     if data is None or 'goal_table' not in data:
-        return missing('noise', 'python benchmarks/noise.py')
+        return missing('noise', 'python -m benchmarks.noise')
     rows = []
     for name, row in data['goal_table'].items():
         ref = data['goal_table'][name.split(',')[0] + ", no noise, the paper's law"]
@@ -248,7 +195,7 @@ def noise_goals() -> str:
 def noise_sweep() -> str:
     data = load('noise')
     if data is None or 'fault_sweep' not in data:
-        return missing('noise', 'python benchmarks/noise.py')
+        return missing('noise', 'python -m benchmarks.noise')
     groups: Dict[tuple, List[tuple]] = {}
     for label, row in data['fault_sweep'].items():
         variant, level = label.split(' ', 1)
@@ -269,7 +216,7 @@ def noise_sweep() -> str:
 def noise_montecarlo() -> str:
     data = load('noise')
     if data is None or 'montecarlo' not in data:
-        return missing('noise', 'python benchmarks/noise.py')
+        return missing('noise', 'python -m benchmarks.noise')
     mc = data['montecarlo']
     rows = [[key.replace('_', ' '), mc[key]['scenes'], mc[key]['collisions'],
              mc[key]['min_clearance_m'], mc[key]['converged_fraction'], mc[key]['deadlocks'],
@@ -282,7 +229,7 @@ def noise_montecarlo() -> str:
 
 
 def controllers(name: str = 'controllers',
-                command: str = 'python benchmarks/controllers.py') -> str:
+                command: str = 'python -m benchmarks.controllers') -> str:
     """Return the variants of a campaign compared on the same scenes."""
     data = load(name)
     if data is None:
@@ -303,7 +250,7 @@ def parameters() -> str:
     """Return every node's parameter table (from the dataclasses, not a benchmark)."""
     from vfo_avoid_ros.app.docs import node_parameter_sets, parameter_table
 
-    blocks = [f'#### `{node}`\n\n{parameter_table(classes)}'
+    blocks = [f'## `{node}`\n\n{parameter_table(classes)}'
               for node, classes in node_parameter_sets()]
     return '\n\n'.join(blocks)
 
@@ -311,7 +258,7 @@ def parameters() -> str:
 def guarantee() -> str:
     data = load('montecarlo')
     if data is None or 'guarantee' not in data:
-        return missing('montecarlo', 'python benchmarks/montecarlo.py')
+        return missing('montecarlo', 'python -m benchmarks.montecarlo')
     g = data['guarantee']
     rows = [[label.replace('_', ' '), row['runs'], row['collision_steps'],
              row['min_clearance_m'], row['converged_fraction']]
@@ -327,7 +274,7 @@ def guarantee() -> str:
 def campaign_scaling() -> str:
     data = load('campaign')
     if data is None:
-        return missing('campaign', 'python benchmarks/campaign.py')
+        return missing('campaign', 'python -m benchmarks.campaign')
     rows = [[way.replace('_', ' '), w.get('scenes_per_s'), w.get('speedup'),
              w.get('cluster_start_s')] for way, w in data['ways'].items()]
     load_avg = data.get('load_average_1_5_15_min', {}).get('before')
@@ -341,7 +288,7 @@ def campaign_scaling() -> str:
 def beyond() -> str:
     data = load('beyond')
     if data is None:
-        return missing('beyond', 'python benchmarks/beyond.py')
+        return missing('beyond', 'python -m benchmarks.beyond')
     keys = (('min_clearance_m', 'worst min clearance [m]'), ('peak_w_norm', 'peak ‖w‖'),
             ('u1_sign_changes_per_s', 'u1 sign changes / s'),
             ('wheel_total_variation', 'wheel command total variation [rad/s]'),
@@ -355,7 +302,7 @@ def beyond() -> str:
 def deadlocks() -> str:
     data = load('montecarlo')
     if data is None or 'deadlock_free_freezing' not in data:
-        return missing('montecarlo', 'python benchmarks/montecarlo.py')
+        return missing('montecarlo', 'python -m benchmarks.montecarlo')
     rows = [[label.replace('_', ' '), g.get('scenes'), g.get('deadlocks'), g.get('collisions'),
              g.get('converged_fraction')]
             for label, g in data['deadlock_free_freezing'].items()]
@@ -367,20 +314,17 @@ TABLES: Dict[str, Callable[[], str]] = {
     'deadlocks': deadlocks,
     'beyond': beyond,
     'options': lambda: controllers(
-        'options', 'python benchmarks/controllers.py --campaign '
-        'config/campaigns/options.yaml --out benchmarks/options.json'),
+        'options', 'python -m benchmarks.controllers --campaign '
+        'config/campaigns/options.yaml --out benchmarks/results/options.json'),
     'guarantee': guarantee,
     'campaign_scaling': campaign_scaling,
     'parameters': parameters,
-    'before_after_montecarlo': before_after_montecarlo,
     'fault_sweep': fault_sweep,
     'robustness': robustness,
     'ros_latency': ros_latency,
-    'before_after_ros': before_after_ros,
     'ros_scheduling': ros_scheduling,
     'experiments_ros': lambda: experiments('ros'),
     'experiments_offline': lambda: experiments('offline'),
-    'before_after_experiments': before_after,
     'noise_goals': noise_goals,
     'noise_sweep': noise_sweep,
     'noise_montecarlo': noise_montecarlo,
@@ -393,7 +337,7 @@ def render(text: str, tables: Dict[str, Callable[[], str]]) -> str:
     def one(m: 're.Match[str]') -> str:
         name = m.group('name')
         if name not in tables:
-            raise KeyError(f'README block {name!r} has no generator in benchmarks/tables.py')
+            raise KeyError(f'block {name!r} has no generator in benchmarks/tables.py')
         return m.group(1) + tables[name]().rstrip() + '\n' + m.group(4)
     return BLOCK.sub(one, text)
 
@@ -401,17 +345,21 @@ def render(text: str, tables: Dict[str, Callable[[], str]]) -> str:
 def main(argv: Optional[List[str]] = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--check', action='store_true',
-                        help='exit 1 when the README differs from the benchmark files')
+                        help='exit 1 when a file differs from the benchmark files')
     args = parser.parse_args(argv)
-    text = README.read_text()
-    new = render(text, TABLES)
-    if args.check:
-        if new != text:
-            print('README.md tables differ from benchmarks/*.json: run python '
-                  'benchmarks/tables.py', file=sys.stderr)
-            return 1
-        return 0
-    README.write_text(new)
+    stale = []
+    for path in documents():
+        text = path.read_text()
+        new = render(text, TABLES)
+        if new == text:
+            continue
+        stale.append(str(path.relative_to(ROOT)))
+        if not args.check:
+            path.write_text(new)
+    if args.check and stale:
+        print(f'generated tables differ from benchmarks/results/*.json in {", ".join(stale)}:'
+              ' run python -m benchmarks.tables', file=sys.stderr)
+        return 1
     return 0
 
 

@@ -1,7 +1,8 @@
 """Fuzzing a live controller node with hypothesis: no bad command, no exception, ever.
 
-The engine (input strategies, the node under test, the checks) is ``fuzz_engine.py``;
-``benchmarks/ros.py`` runs the same engine for its fuzz_inputs / fuzz_bad_outputs.
+The engine (input strategies, the node under test, the checks) is ``benchmarks/fuzz.py``;
+the fuzz part of ``benchmarks.ros`` runs the same engine for its fuzz_inputs /
+fuzz_bad_outputs.
 Each check: every wheel_velocities message has exactly two finite values with
 |omega| <= the omega_wheel_max in force, every pose gets one command, nothing escapes a
 callback, a refused parameter changes nothing, and after the inputs the node, given
@@ -14,8 +15,7 @@ from __future__ import annotations
 import math
 from typing import Iterator, List
 
-from conftest import next_domain_id
-from fuzz_engine import (
+from benchmarks.fuzz import (
     BIG_KINDS,
     BIG_ROWS,
     BigObstacles,
@@ -27,6 +27,7 @@ from fuzz_engine import (
     PoseInput,
     Stamp,
 )
+from conftest import next_domain_id
 from hypothesis import given, HealthCheck, settings
 from hypothesis import strategies as st
 import pytest

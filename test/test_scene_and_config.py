@@ -129,7 +129,7 @@ def test_simulate_command_reports_bad_file(tmp_path, capsys):
 def test_readme_documents_every_parameter():
     from vfo_avoid_ros.app.docs import node_parameter_sets
 
-    readme = (CONFIG.parent / 'README.md').read_text()
+    readme = (CONFIG.parent / 'docs' / 'parameters.md').read_text()
     for _, classes in node_parameter_sets():
         for cls in classes:
             for f in dataclasses.fields(cls):

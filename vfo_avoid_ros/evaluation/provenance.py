@@ -1,7 +1,8 @@
 """Where a number came from: the commit, the command and the machine, stamped on results.
 
-Every file of results (benchmarks/*.json, a campaign's summary.json) carries this record, so
-a table generated from it can say what produced it, and a stale file is visible as such.
+Every file of results (benchmarks/results/*.json, a campaign's summary.json) carries this
+record, so a table generated from it can say what produced it, and a stale file is visible
+as such.
 """
 
 from __future__ import annotations
@@ -25,14 +26,14 @@ def _git(args: Sequence[str], cwd: Path) -> Optional[str]:
 
 
 #: what a benchmark run itself rewrites: changed results are not changed code
-RESULT_FILES = ':(top,exclude,glob)benchmarks/*.json'
+RESULT_FILES = ':(top,exclude,glob)benchmarks/results/**/*.json'
 
 
 def commit_of(path: Path) -> Dict[str, Any]:
     """Return the git commit of the checkout holding ``path`` and whether it had changes.
 
-    Changes to benchmarks/*.json do not count: each benchmark rewrites its file, and a
-    run of several would otherwise call the later ones dirty.
+    Changes to benchmarks/results/*.json do not count: each benchmark rewrites its file, and
+    a run of several would otherwise call the later ones dirty.
     """
     cwd = path if path.is_dir() else path.parent
     commit = _git(['rev-parse', 'HEAD'], cwd)

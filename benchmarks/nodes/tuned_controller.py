@@ -1,8 +1,8 @@
 """The controller node with the GC and GIL settings proposed for it: an experiment.
 
-``python benchmarks/tuned_controller.py --ros-args ...`` runs what
+``python -m benchmarks.nodes.tuned_controller --ros-args ...`` runs what
 ``python -m vfo_avoid_ros.nodes.controller --ros-args ...`` runs, with two changes made
-here, outside the package, so that benchmarks/ros.py (``--tuned-controller``) can measure
+here, outside the package, so that benchmarks.ros (``--tuned-controller``) can measure
 them side by side with the node as it is:
 
 * ``gc.freeze()`` once the node is built: the start-up heap (modules, numpy, scipy,
@@ -22,7 +22,7 @@ VFO_TUNED_GC_REPORT=<file> writes the collector's pauses (count, total, p99 and 
 generation, wall and CPU) there at exit. VFO_TUNED_FREEZE=0 only skips this script's own
 freeze: run_node's stays.
 
-Run: python benchmarks/tuned_controller.py --ros-args [--params-file F] [-p ...]
+Run: python -m benchmarks.nodes.tuned_controller --ros-args [--params-file F] [-p ...]
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
-"""Input load for benchmarks/ros.py: an obstacle list republished, a markers listener.
+"""Input load for benchmarks.ros: an obstacle list republished, a markers listener.
 
 Node ``obstacle_load`` publishes the obstacle table of ``--obstacles`` (a .npy file of
-rows [x, y, r, R], written by benchmarks/ros.py) on ``obstacles`` every 1/``--rate`` s
+rows [x, y, r, R], written by benchmarks.ros) on ``obstacles`` every 1/``--rate`` s
 (latched QoS, as the scenario node publishes it; the message is built once, and every
 publication is a new one for the controller; with ``--vary`` the rows after the first
 are shifted by a different 0.1 mm step each time, cycling through 10 variants, so that
@@ -12,7 +12,7 @@ or SIGTERM it writes what it did to ``--out`` (JSON): the time.perf_counter() ti
 (CLOCK_MONOTONIC, comparable across processes) of its publications and of the markers
 received, and the markers' mean size.
 
-Run: python benchmarks/load_node.py --obstacles FILE.npy --out FILE.json [--rate 10]
+Run: python -m benchmarks.nodes.load --obstacles FILE.npy --out FILE.json [--rate 10]
      [--vary] [--no-markers] [--ros-args -r __ns:=/ns]
 """
 

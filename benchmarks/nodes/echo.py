@@ -1,4 +1,4 @@
-"""A bare rclpy echo node: the floor of pose-to-command latency for benchmarks/ros.py.
+"""A bare rclpy echo node: the floor of pose-to-command latency for benchmarks.ros.
 
 Pose in, Float64MultiArray out, nothing else: each geometry_msgs/PoseStamped on ``pose``
 is answered at once by a std_msgs/Float64MultiArray [x, y] on ``wheel_velocities``, so
@@ -11,7 +11,7 @@ spinning thread runs under SCHED_FIFO, set by the controller's own call
 scheduling. Nothing else of the package is used: the path from pose to answer is rclpy
 alone.
 
-Run: python benchmarks/echo_node.py [--priority 50] [--ros-args -r __ns:=/ns]
+Run: python -m benchmarks.nodes.echo [--priority 50] [--ros-args -r __ns:=/ns]
 """
 
 from __future__ import annotations

@@ -1,7 +1,8 @@
 """Fuzzing a live ControllerNode: random and malformed inputs, every command checked.
 
-Shared by ``test_fuzz_controller.py`` (hypothesis ``@given``) and ``benchmarks/ros.py``
-(``fuzz(n_inputs, seed)``). Inputs are small frozen specs drawn by the hypothesis
+Shared by ``test/test_fuzz_controller.py`` (hypothesis ``@given``) and the fuzz part of
+``benchmarks.ros`` (``python -m benchmarks.fuzz --inputs N --seed S --out FILE``, which runs
+``fuzz(n_inputs, seed)``). Inputs are small frozen specs drawn by the hypothesis
 strategies below; ``ControllerFuzzer.run`` turns each into a message (stamps relative
 to the node's clock at that moment) or a ``set_parameters`` call, spins until the node
 handled it and checks every ``wheel_velocities`` message it publishes: exactly two
@@ -20,25 +21,26 @@ import time
 import traceback
 from typing import Any, Callable, List, Optional, Sequence, Tuple, Union
 
+from benchmarks.ros.experiment import EXPERIMENT, REFERENCE
+from benchmarks.ros.processes import next_domain_id, next_namespace
 from builtin_interfaces.msg import Time
-from conftest import next_domain_id
 from geometry_msgs.msg import PoseStamped
 from hypothesis import given, HealthCheck, Phase, seed, settings
 from hypothesis import strategies as st
 from nav_msgs.msg import Path
-from nodes_harness import Harness
 import numpy as np
 import rclpy
 from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.logging import LoggingSeverity
 from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
-from test_nodes_controller import lissajous_path, OBSTACLE
-from vfo_avoid_ros.control.params import ControllerParams, effective_pose_timeout, ScenarioParams
-from vfo_avoid_ros.control.references import make_reference
-from vfo_avoid_ros.conversion.messages import obstacles_msg, pose_msg
+from vfo_avoid_ros.control.params import ControllerParams, effective_pose_timeout
+from vfo_avoid_ros.conversion.messages import obstacles_msg, pose_msg, reference_path_msg
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.controller import ControllerNode
+from vfo_avoid_ros.plant.experiment import obstacle_table
 from vfo_avoid_ros.plant.random_scenes import obstacle_field
 
 SEC = 1_000_000_000
@@ -54,6 +56,12 @@ NASTY = (math.nan, math.inf, -math.inf, 1e300, -1e300, 1e-300, 0.0, -0.0, 5e-324
 PARAM_NAMES = ('k1', 'kp', 'omega_wheel_max', 'control_rate', 'freeze_mode', 'pose_timeout',
                'h_epsilon', 'goal_tolerance', 'saddle_escape', 'delay_compensation',
                'expected_delay', 'wheel_radius', 'wheel_base', 'trigger', 'frame_id')
+#: experiment 1's obstacle [x, y, r, R]: the known-good state has it, and its reference
+OBSTACLE = obstacle_table(EXPERIMENT.scenario)[0]
+#: the commands are counted: reliable and KEEP_ALL, none lost while the CPU is busy
+EVERY_MESSAGE = QoSProfile(history=HistoryPolicy.KEEP_ALL,
+                           reliability=ReliabilityPolicy.RELIABLE,
+                           durability=DurabilityPolicy.VOLATILE)
 
 
 # -- input specs ----------------------------------------------------------------------------
@@ -258,12 +266,14 @@ def path_message(spec: PathInput, now_ns: int) -> Path:
     return msg
 
 
+def reference_message(start_ns: int, horizon: float = 20.0) -> Path:
+    """Experiment 1's Lissajous as a Path whose time 0 is ``start_ns``."""
+    return reference_path_msg(REFERENCE, start_ns, horizon, 0.02, 'map')
+
+
 @functools.lru_cache(maxsize=1)
 def _big_field() -> np.ndarray:
-    params = ScenarioParams(amplitude=(0.3, 0.8), frequency=(0.4, 0.2),
-                            phase=(0.0, math.pi / 8))
-    return obstacle_field(make_reference(params), BIG_ROWS - 1, 60.0,
-                          keep=np.array([OBSTACLE]))
+    return obstacle_field(REFERENCE, BIG_ROWS - 1, 60.0, keep=np.array([OBSTACLE]))
 
 
 def big_field() -> np.ndarray:
@@ -297,9 +307,13 @@ class ControllerFuzzer:
     """A ControllerNode (trigger 'pose', wall clock) fed fuzz inputs; checks its commands."""
 
     def __init__(self, context: Context, quiet: bool = False) -> None:
-        self.h = Harness(context)
-        self.node: ControllerNode = self.h.add(ControllerNode, trigger='pose',
-                                               use_sim_time=False)
+        namespace = next_namespace('fuzz')
+        self.executor = SingleThreadedExecutor(context=context)
+        self.helper = rclpy.create_node('fuzzer', namespace=namespace, context=context)
+        self.node = ControllerNode(context=context, namespace=namespace, parameter_overrides=[
+            Parameter('trigger', value='pose'), Parameter('use_sim_time', value=False)])
+        for node in (self.helper, self.node):
+            self.executor.add_node(node)
         if quiet:
             self.node.get_logger().set_level(LoggingSeverity.FATAL)
         self.commands = 0        # wheel_velocities messages received
@@ -309,16 +323,21 @@ class ControllerFuzzer:
         self.bad: List[str] = []
         self.nonzero = 0         # commands that were not exact zeros
         self.last: Tuple[float, ...] = ()
-        self.h.collect(Float64MultiArray, 'wheel_velocities', callback=self._on_wheels)
-        self.pose_pub = self.h.publisher(PoseStamped, 'pose')
-        self.ref_pub = self.h.publisher(Path, 'reference', qos.LATCHED)
-        self.obs_pub = self.h.publisher(Float64MultiArray, 'obstacles', qos.LATCHED)
-        self._spin_until(lambda: self.h.matched(self.pose_pub) and self.h.matched(
-            self.ref_pub) and self.h.matched(self.obs_pub), 'the node matching')
+        self.helper.create_subscription(Float64MultiArray, 'wheel_velocities', self._on_wheels,
+                                        EVERY_MESSAGE)
+        self.pose_pub = self.helper.create_publisher(PoseStamped, 'pose', qos.RELIABLE)
+        self.ref_pub = self.helper.create_publisher(Path, 'reference', qos.LATCHED)
+        self.obs_pub = self.helper.create_publisher(Float64MultiArray, 'obstacles',
+                                                    qos.LATCHED)
+        self._spin_until(lambda: all(p.get_subscription_count() for p in (
+            self.pose_pub, self.ref_pub, self.obs_pub)), 'the node matching')
 
     def close(self) -> None:
         """Destroy the nodes (the context stays the caller's)."""
-        self.h.close()
+        for node in (self.node, self.helper):
+            self.executor.remove_node(node)
+            node.destroy_node()
+        self.executor.shutdown()
 
     # -- checks -----------------------------------------------------------------------------
     def _on_wheels(self, msg: Float64MultiArray) -> None:
@@ -341,7 +360,7 @@ class ControllerFuzzer:
                 self.bad.append(f'timed out waiting for {what}')
                 return False
             try:
-                self.h.executor.spin_once(timeout_sec=0.01)
+                self.executor.spin_once(timeout_sec=0.01)
             except Exception as err:  # noqa: BLE001 - any escape is a finding
                 where = traceback.extract_tb(err.__traceback__)[-1]
                 self.bad.append(f'{type(err).__name__} out of a callback ({where.filename}:'
@@ -425,7 +444,7 @@ class ControllerFuzzer:
     def restore(self) -> None:
         """Experiment 1's obstacle, its reference from now, default parameters."""
         self.publish_latched(self.obs_pub, 'obstacles', obstacles_msg(np.array([OBSTACLE])))
-        self.publish_latched(self.ref_pub, 'reference', lissajous_path(self.now_ns()))
+        self.publish_latched(self.ref_pub, 'reference', reference_message(self.now_ns()))
         for name, value in vars(ControllerParams()).items():
             if self.node.get_parameter(name).value != value:
                 self.set_parameter(name, value)
@@ -483,7 +502,7 @@ def fuzz(n_inputs: int, seed_value: int = 0, batch: int = 10,
 
 
 def main() -> None:
-    """``python test/fuzz_engine.py --inputs N --seed S --out FILE``: fuzz, write JSON."""
+    """``python -m benchmarks.fuzz --inputs N --seed S --out FILE``: fuzz, write JSON."""
     import argparse
     import json
 

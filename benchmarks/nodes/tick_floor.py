@@ -1,4 +1,4 @@
-"""The floor of the control period jitter for benchmarks/ros.py: a bare loop of ticks.
+"""The floor of the control period jitter for benchmarks.ros: a bare loop of ticks.
 
 A Python process that sleeps to each tick of a fixed rate (absolute times on
 CLOCK_MONOTONIC, as an rcl timer keeps them) and does nothing else: no ROS, no step, no
@@ -9,7 +9,7 @@ controller's realtime_priority makes (nodes.runtime.realtime_priority; importing
 rclpy, which the loop never uses). On SIGINT or SIGTERM it writes the time.perf_counter() times
 (CLOCK_MONOTONIC, comparable across processes) of its ticks to ``--out`` (JSON).
 
-Run: python benchmarks/tick_floor.py --out FILE.json [--rate 45] [--priority 50]
+Run: python -m benchmarks.nodes.tick_floor --out FILE.json [--rate 45] [--priority 50]
 """
 
 from __future__ import annotations

@@ -1,0 +1,83 @@
+"""The goals of the ROS benchmark: each measure next to its bound and the computed verdict."""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Dict, List, Mapping, Optional
+
+from benchmarks.ros.experiment import PERIOD, RATE, rounded
+from benchmarks.ros.parts import NORMAL_SUFFIX
+
+#: the issues' goals (and derived ones, marked so)
+LATENCY_RATIO_GOAL = 1.25        # controller p50 / echo p50, trigger 'pose'
+LATENCY_P99_GOAL_MS = 5.0        # trigger 'pose'
+JITTER_P99_GOAL_MS = 1.0
+CPU_GOAL = 0.10                  # of one core, controller with 1 obstacle
+RATE_TOLERANCE_HZ = 0.5         # issue 12: 45 +- 0.5 Hz of commands from fresh poses
+
+
+def goal(name: str, measured: Optional[float], op: str, limit: float, unit: str,
+         what: str, derived: bool = False) -> Dict[str, Any]:
+    """Return one goal: the measured value next to its bound and the computed verdict.
+
+    ``met`` is None when the value could not be measured. The list of these dicts is
+    what benchmarks.tables turns into the goal table of docs/robustness.md.
+    """
+    tests = {'<=': lambda v: v <= limit, '<': lambda v: v < limit, '>=': lambda v: v >= limit}
+    return {'name': name, 'what': what + (' (derived goal)' if derived else ''),
+            'measured': measured, 'goal': f'{op} {limit:g}{unit}',
+            'met': None if measured is None else bool(tests[op](measured)),
+            'derived': derived}
+
+
+def goals_of(results: Mapping[str, Any], big: int) -> List[Dict[str, Any]]:
+    """Return the goals that the parts run can judge."""
+    out: List[Dict[str, Any]] = []
+    latency = results.get('latency', {})
+    for count in (1, big):
+        echo, pose = latency.get(f'echo_{count}_obstacles'), latency.get(f'pose_{count}_obstacles')
+        if echo and pose:
+            e50, p50 = echo['latency_p50_ms'], pose['latency_p50_ms']
+            ratio = rounded(p50 / e50) if e50 and p50 is not None else None
+            both = (pose.get('scheduling') if pose.get('scheduling') == echo.get('scheduling')
+                    else f'{pose.get("scheduling")} / {echo.get("scheduling")}')
+            out.append(goal(
+                f'latency_pose_p50_vs_echo_{count}_obstacles', ratio, '<=',
+                LATENCY_RATIO_GOAL, 'x', f'pose-to-command p50, controller (trigger pose) / '
+                f'echo node: {p50} / {e50} ms, {count:,} obstacle(s), both {both}'))
+            out.append(goal(
+                f'latency_pose_p99_{count}_obstacles', pose['latency_p99_ms'], '<=',
+                LATENCY_P99_GOAL_MS, ' ms', f'pose-to-command p99 [ms], controller (trigger '
+                f'pose), {count:,} obstacle(s)'))
+    for key, run in results.get('jitter', {}).items():
+        if key.endswith(NORMAL_SUFFIX):   # not the default: the README's scheduling table
+            continue
+        rounds = run.get('rounds', 1)
+        out.append(goal(
+            f'jitter_p99_{key}', run.get('pooled_jitter_at_controller_p99_ms',
+                                         run['stream']['jitter_at_controller_p99_ms']), '<=',
+            JITTER_P99_GOAL_MS, ' ms', f'control period jitter p99, abs(period - 1/{RATE:g} s), '
+            f'[ms] at the controller (trigger {run["trigger"]}, {run["scheduling"]}), '
+            f'{rounds} x {run["stream"]["window_s"]:g} s with emulator, scenario, recorder, '
+            f'{run["obstacles"]:,} obstacles republished at {run["republish_hz"]:g} Hz '
+            f'({run["lists"]}) and a markers listener; the floor, a bare '
+            'Python loop sleeping to the same ticks beside it: '
+            f'{run.get("floor_pooled_jitter_p99_ms")} ms'))
+    for key, run in results.get('cpu', {}).items():
+        out.append(goal(
+            f'cpu_controller_{key}', run['cpu_share'].get('controller'), '<', CPU_GOAL,
+            ' core', f'controller CPU share of one core, {run["obstacles"]:,} obstacle(s), '
+            f'trigger {run["trigger"]}, experiment 1 rates'))
+    for key, run in results.get('load', {}).items():
+        s = run['stream']
+        hz = run.get('load', {}).get('rate_hz', math.nan)
+        out.append(goal(
+            f'load_rate_{key}', s['fresh_rate_hz'], '>=', RATE - RATE_TOLERANCE_HZ,
+            ' Hz', f'fresh commands per second [Hz], {run["target"]}, {RATE:g} Hz poses, '
+            f'{run["obstacles"]:,} obstacles republished at {hz:g} Hz '
+            f'({run["lists"]}), markers listener'))
+        out.append(goal(
+            f'load_largest_gap_{key}', s['largest_gap_ms'], '<=', round(2e3 * PERIOD, 1),
+            ' ms', f'largest gap between fresh commands [ms], {run["target"]}, same load: '
+            'at most two periods'))
+    return out

@@ -1,0 +1,199 @@
+"""The probe: a node in this process that sends poses to one node process and times it.
+
+The probe publishes poses (time.perf_counter at publish and in the receiving callback), a
+latched Path and the obstacles; the target is the echo node (benchmarks.nodes.echo, the
+floor) or the controller with either trigger. ``probe_run`` measures pose-to-command
+latency and the stream of commands, with or without the load node republishing the
+obstacles.
+"""
+
+from __future__ import annotations
+
+import contextlib
+from pathlib import Path
+import tempfile
+import time
+from typing import Any, Callable, Dict, List, Optional, Tuple
+
+from benchmarks.ros.experiment import (
+    GRAPH_WARM_UP,
+    obstacle_load,
+    PERIOD,
+    probe_pose,
+    READY_TIMEOUT,
+    REFERENCE,
+    rounded,
+    WARM_UP,
+)
+from benchmarks.ros.processes import (
+    child_env,
+    granted_fifo,
+    helper_argv,
+    lists,
+    load_argv,
+    namespaced_params,
+    next_domain_id,
+    next_namespace,
+    node_argv,
+    Processes,
+    scheduling,
+)
+from benchmarks.ros.streams import latency_stats, Listener, load_report, stream_stats
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Path as PathMsg
+import rclpy
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from std_msgs.msg import Float64MultiArray
+from vfo_avoid_ros.conversion.messages import obstacles_msg, pose_msg, reference_path_msg
+from vfo_avoid_ros.conversion.node_params import REALTIME_PRIORITY
+from vfo_avoid_ros.nodes import qos
+
+
+class Probe:
+    """A node in this process that publishes poses, a Path, obstacles, and listens."""
+
+    def __init__(self, domain: int, namespace: str) -> None:
+        self.context = Context()
+        rclpy.init(context=self.context, domain_id=domain)
+        self.node = rclpy.create_node('probe', namespace=namespace, context=self.context,
+                                      start_parameter_services=False)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.listener = Listener(self.node, namespace)
+        self.pose_pub = self.node.create_publisher(PoseStamped, 'pose', qos.RELIABLE)
+        self.ref_pub = self.node.create_publisher(PathMsg, 'reference', qos.LATCHED)
+        self.obs_pub = self.node.create_publisher(Float64MultiArray, 'obstacles', qos.LATCHED)
+        self.sent: List[Tuple[int, float, float, float]] = []   # (k, perf_counter, x, y)
+        self._k = 0
+        self._due: Optional[float] = None
+
+    def now_ns(self) -> int:
+        """Return the node clock (system time) [ns]."""
+        return self.node.get_clock().now().nanoseconds
+
+    def send_pose(self) -> None:
+        """Publish the next probe pose, stamped now."""
+        x, y, theta = probe_pose(self._k)
+        msg = pose_msg(self.now_ns(), x, y, theta, 'map')
+        self.sent.append((self._k, time.perf_counter(), x, y))
+        self._k += 1
+        self.pose_pub.publish(msg)
+
+    def stream(self, period: float, until: Callable[[], bool], check: Callable[[], None],
+               timeout: float, what: str) -> None:
+        """Send poses every ``period`` s until ``until()``, spinning in between.
+
+        The schedule continues the previous stream's: the first pose is due one period
+        (of that stream) after its last one.
+        """
+        deadline = time.perf_counter() + timeout
+        if self._due is None:
+            self._due = time.perf_counter()
+        while not until():
+            while (wait := self._due - time.perf_counter()) > 0:
+                self.executor.spin_once(timeout_sec=wait)
+            self.send_pose()
+            self._due += period
+            check()
+            if time.perf_counter() > deadline:
+                raise TimeoutError(f'{what} did not happen within {timeout:g} s')
+
+    def spin_for(self, seconds: float) -> None:
+        """Spin (receive) for ``seconds``."""
+        end = time.perf_counter() + seconds
+        while (wait := end - time.perf_counter()) > 0:
+            self.executor.spin_once(timeout_sec=wait)
+
+    def close(self) -> None:
+        """Destroy the node and shut its context down."""
+        self.node.destroy_node()
+        self.executor.shutdown()
+        rclpy.try_shutdown(context=self.context)
+
+
+def probe_run(target: str, count: int, period: float, poses: int,
+              republish_hz: float = 0.0, vary: bool = False,
+              tuned: bool = False) -> Dict[str, Any]:
+    """Run ``target`` ('echo', or a controller trigger) against the probe.
+
+    The probe publishes a latched Path and, unless ``republish_hz``, the obstacle table
+    latched; with ``republish_hz`` the load node republishes it (``vary``: a new list each
+    time) and listens to the markers. ``tuned``: benchmarks.nodes.tuned_controller runs
+    instead of the package's controller.
+    Once the target answers (and the controller has the table in force), a warm-up of
+    poses (1 s; GRAPH_WARM_UP with the load node, a third process to discover), then
+    ``poses`` poses every ``period`` s: the latency of each and the stream of commands
+    during them.
+    """
+    domain, namespace = next_domain_id(), next_namespace(target)
+    table = obstacle_load(count)
+    echo = target == 'echo'
+    with tempfile.TemporaryDirectory() as tmp, contextlib.ExitStack() as stack:
+        work = Path(tmp)
+        procs = stack.enter_context(Processes(child_env(domain), work))
+        if echo:   # with the scheduling the controller asks for by default
+            node = procs.start('echo', helper_argv('echo', '--priority', REALTIME_PRIORITY,
+                                                   namespace=namespace))
+        else:
+            params = namespaced_params(work / 'params.yaml', namespace)
+            node = procs.start('controller', node_argv(
+                'controller', params, namespace, '-p', f'trigger:={target}', tuned=tuned))
+        if republish_hz:
+            procs.start('load', load_argv(work, table, republish_hz, vary, namespace))
+        probe = Probe(domain, namespace)
+        stack.callback(probe.close)
+        listen = probe.listener
+        horizon = max(60.0, 2.0 * (WARM_UP + poses * period) + 30.0)
+        probe.ref_pub.publish(reference_path_msg(REFERENCE, probe.now_ns(), horizon, 0.02,
+                                                 'map'))
+        if not republish_hz:
+            probe.obs_pub.publish(obstacles_msg(table))
+
+        def ready() -> bool:
+            return bool(listen.wheels) if echo else listen.controls_with(len(table))
+
+        t_start = time.perf_counter()
+        with procs.logs_on_timeout():
+            probe.stream(PERIOD, ready, procs.check, READY_TIMEOUT, f'{target} answering '
+                         f'with {len(table)} obstacles in force')
+        setup = time.perf_counter() - t_start
+        warm_up = GRAPH_WARM_UP if republish_hz else WARM_UP
+        warm_end = time.perf_counter() + warm_up
+        probe.stream(PERIOD, lambda: time.perf_counter() >= warm_end, procs.check,
+                     2 * warm_up + 5, 'the warm-up')
+        first = len(probe.sent)
+        cpu0, wall0 = node.cpu(), time.perf_counter()
+        probe.stream(period, lambda: len(probe.sent) >= first + poses, procs.check,
+                     2 * poses * period + 10, f'{poses} poses')
+        # the last pose's answer comes while the probe spins, as every other one's: reading
+        # the CPU times walks /proc for milliseconds, and an answer that arrived meanwhile
+        # would be stamped late (it was the slowest answer of every round)
+        probe.spin_for(period)
+        cpu1, wall1 = node.cpu(), time.perf_counter()
+        t0 = probe.sent[first][1]
+        t1 = t0 + poses * period
+        probe.spin_for(0.5)
+        # the controller runs its default realtime_priority, the echo node takes the same
+        priority, granted = REALTIME_PRIORITY, granted_fifo(node)
+        stack.close()   # stops the processes: the load node writes its report
+        commands, unpaired = listen.commands(echo)
+        window = [(t, x, y) for _k, t, x, y in probe.sent[first:]]
+        out: Dict[str, Any] = {'target': 'echo node' if echo else f'controller, trigger '
+                               f'{target}', 'obstacles': len(table),
+                               'setup_s': rounded(setup, 2),
+                               'pose_period_ms': rounded(period * 1e3, 4),
+                               'realtime_priority': priority, 'realtime_granted': granted,
+                               'scheduling': scheduling(priority, granted)}
+        out.update(latency_stats(window, commands))
+        if cpu0 is not None and cpu1 is not None:   # the target's CPU work, load or not
+            out['target_cpu_share'] = rounded((cpu1 - cpu0) / (wall1 - wall0), 4)
+            out['target_cpu_ms_per_pose'] = rounded((cpu1 - cpu0) / poses * 1e3, 4)
+        # the timer steps at the control period, the rest answer each pose
+        out['stream'] = stream_stats(commands, t0, t1, PERIOD if target == 'timer' else period)
+        out['stream'].update(unpaired)
+        if republish_hz:
+            out['load'] = load_report(work / 'load.json', t0, t1)
+            out['lists'] = lists(vary)
+        out['exit_codes'] = procs.exit_codes()
+        return out
