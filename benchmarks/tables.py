@@ -52,8 +52,24 @@ def table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
     return '\n'.join(lines)
 
 
+#: the command that writes each result file (run from the repository root with the venv's
+#: Python); a file's provenance says which command wrote the numbers it holds
+COMMANDS = {
+    'core': 'python -m benchmarks.core',
+    'ros': 'python -m benchmarks.ros',
+    'montecarlo': 'python -m benchmarks.montecarlo',
+    'campaign': 'python -m benchmarks.campaign',
+    'experiments': 'python -m benchmarks.experiments',
+    'noise': 'python -m benchmarks.noise --jobs 2',
+    'beyond': 'python -m benchmarks.beyond',
+    'controllers': 'python -m benchmarks.controllers',
+    'options': 'python -m benchmarks.controllers --campaign config/campaigns/options.yaml '
+               '--out benchmarks/results/options.json',
+}
+
+
 def source(*names: str) -> str:
-    """Return the line naming the files, their commits and commands."""
+    """Return the lines naming the files, their commits and commands, and how to re-measure."""
     parts = []
     for name in names:
         data = load(name) or {}
@@ -62,12 +78,13 @@ def source(*names: str) -> str:
         dirty = ' (uncommitted changes)' if prov.get('dirty') else ''
         parts.append(f'`benchmarks/results/{name}.json` (commit {commit}{dirty}; '
                      f'`{prov.get("command", "?")}`)')
-    return 'Source: ' + '; '.join(parts) + '.'
+    again = '; '.join(f'`{COMMANDS[name]}`' for name in names)
+    return 'Source: ' + '; '.join(parts) + '.\n\nRe-measure: ' + again + '.'
 
 
-def missing(name: str, command: str) -> str:
+def missing(name: str) -> str:
     """Say that a result file is not there yet, and which command writes it."""
-    return (f'_Not measured yet: run `{command}` (it writes '
+    return (f'_Not measured yet: run `{COMMANDS[name]}` (it writes '
             f'benchmarks/results/{name}.json)._')
 
 
@@ -86,7 +103,7 @@ EXPERIMENT_COLUMNS = (
 def experiments(kind: str) -> str:
     data = load('experiments')
     if data is None:
-        return missing('experiments', 'python -m benchmarks.experiments')
+        return missing('experiments')
     rows = [[name[len('experiment'):]] + [run[kind].get(key) for key, _ in EXPERIMENT_COLUMNS]
             for name, run in data.items() if name.startswith('experiment')]
     return (table(['exp'] + [label for _, label in EXPERIMENT_COLUMNS], rows) + '\n\n'
@@ -96,7 +113,7 @@ def experiments(kind: str) -> str:
 def fault_sweep() -> str:
     data = load('montecarlo')
     if data is None or 'fault_sweep' not in data:
-        return missing('montecarlo', 'python -m benchmarks.montecarlo')
+        return missing('montecarlo')
     groups: Dict[str, List[tuple]] = {}
     for level, row in data['fault_sweep'].items():
         name, value = level.split('=')
@@ -115,7 +132,7 @@ def fault_sweep() -> str:
 def robustness() -> str:
     core, mc = load('core'), load('montecarlo')
     if core is None or mc is None:
-        return missing('core', 'python -m benchmarks.run')
+        return missing('core')
     rows = [
         ['Monte-Carlo scenes (random A1/A3 scenes, 22 ms delay, 1 % frame loss)',
          mc.get('montecarlo_scenes'), '>= 1000'],
@@ -135,7 +152,7 @@ def robustness() -> str:
 def ros_latency() -> str:
     data = load('ros')
     if data is None:
-        return missing('ros', 'python -m benchmarks.ros')
+        return missing('ros')
     goals = data.get('goals', [])
     rows = [[g.get('what', g.get('name')), g.get('measured'), g.get('goal'),
              'met' if g.get('met') else 'not met'] for g in goals]
@@ -146,7 +163,7 @@ def ros_scheduling() -> str:
     """Return the jitter part's runs side by side: each configuration and its floor."""
     data = load('ros')
     if data is None:
-        return missing('ros', 'python -m benchmarks.ros')
+        return missing('ros')
     rows = [[f'{run.get("scheduling", key)}, {run.get("lists", "-")}',
              run.get('pooled_jitter_at_controller_p99_ms'),
              ' / '.join(fmt(v) for v in run.get('round_p99_ms', [])),
@@ -169,7 +186,7 @@ def _times(value: Any, ref: Any) -> str:
 def noise_goals() -> str:
     data = load('noise')
     if data is None or 'goal_table' not in data:
-        return missing('noise', 'python -m benchmarks.noise')
+        return missing('noise')
     rows = []
     for name, row in data['goal_table'].items():
         ref = data['goal_table'][name.split(',')[0] + ", no noise, the paper's law"]
@@ -195,7 +212,7 @@ def noise_goals() -> str:
 def noise_sweep() -> str:
     data = load('noise')
     if data is None or 'fault_sweep' not in data:
-        return missing('noise', 'python -m benchmarks.noise')
+        return missing('noise')
     groups: Dict[tuple, List[tuple]] = {}
     for label, row in data['fault_sweep'].items():
         variant, level = label.split(' ', 1)
@@ -216,7 +233,7 @@ def noise_sweep() -> str:
 def noise_montecarlo() -> str:
     data = load('noise')
     if data is None or 'montecarlo' not in data:
-        return missing('noise', 'python -m benchmarks.noise')
+        return missing('noise')
     mc = data['montecarlo']
     rows = [[key.replace('_', ' '), mc[key]['scenes'], mc[key]['collisions'],
              mc[key]['min_clearance_m'], mc[key]['converged_fraction'], mc[key]['deadlocks'],
@@ -228,12 +245,11 @@ def noise_montecarlo() -> str:
             + '\n\n' + source('noise'))
 
 
-def controllers(name: str = 'controllers',
-                command: str = 'python -m benchmarks.controllers') -> str:
+def controllers(name: str = 'controllers') -> str:
     """Return the variants of a campaign compared on the same scenes."""
     data = load(name)
     if data is None:
-        return missing(name, command)
+        return missing(name)
     keys = ('collision_runs', 'min_clearance_m', 'mean_min_clearance_m', 'converged_fraction',
             'deadlocks', 'median_convergence_time_s', 'mean_rms_error_outside_m',
             'mean_u1_sign_changes_per_s', 'mean_wheel_total_variation')
@@ -258,7 +274,7 @@ def parameters() -> str:
 def guarantee() -> str:
     data = load('montecarlo')
     if data is None or 'guarantee' not in data:
-        return missing('montecarlo', 'python -m benchmarks.montecarlo')
+        return missing('montecarlo')
     g = data['guarantee']
     rows = [[label.replace('_', ' '), row['runs'], row['collision_steps'],
              row['min_clearance_m'], row['converged_fraction']]
@@ -274,7 +290,7 @@ def guarantee() -> str:
 def campaign_scaling() -> str:
     data = load('campaign')
     if data is None:
-        return missing('campaign', 'python -m benchmarks.campaign')
+        return missing('campaign')
     rows = [[way.replace('_', ' '), w.get('scenes_per_s'), w.get('speedup'),
              w.get('cluster_start_s')] for way, w in data['ways'].items()]
     load_avg = data.get('load_average_1_5_15_min', {}).get('before')
@@ -288,7 +304,7 @@ def campaign_scaling() -> str:
 def beyond() -> str:
     data = load('beyond')
     if data is None:
-        return missing('beyond', 'python -m benchmarks.beyond')
+        return missing('beyond')
     keys = (('min_clearance_m', 'worst min clearance [m]'), ('peak_w_norm', 'peak ‖w‖'),
             ('u1_sign_changes_per_s', 'u1 sign changes / s'),
             ('wheel_total_variation', 'wheel command total variation [rad/s]'),
@@ -302,7 +318,7 @@ def beyond() -> str:
 def deadlocks() -> str:
     data = load('montecarlo')
     if data is None or 'deadlock_free_freezing' not in data:
-        return missing('montecarlo', 'python -m benchmarks.montecarlo')
+        return missing('montecarlo')
     rows = [[label.replace('_', ' '), g.get('scenes'), g.get('deadlocks'), g.get('collisions'),
              g.get('converged_fraction')]
             for label, g in data['deadlock_free_freezing'].items()]
@@ -313,9 +329,7 @@ def deadlocks() -> str:
 TABLES: Dict[str, Callable[[], str]] = {
     'deadlocks': deadlocks,
     'beyond': beyond,
-    'options': lambda: controllers(
-        'options', 'python -m benchmarks.controllers --campaign '
-        'config/campaigns/options.yaml --out benchmarks/results/options.json'),
+    'options': lambda: controllers('options'),
     'guarantee': guarantee,
     'campaign_scaling': campaign_scaling,
     'parameters': parameters,

@@ -51,7 +51,8 @@ def test_every_generator_has_a_block_and_every_block_names_its_source() -> None:
             name, body = match.group('name'), match.group(3)
             used.append(name)
             if name != 'parameters':   # generated from the parameter declarations
-                assert ('Source: `benchmarks/results/' in body
+                assert (('Source: `benchmarks/results/' in body
+                         and 'Re-measure: `python -m benchmarks.' in body)
                         or '_Not measured yet' in body), (name, body[:200])
     assert sorted(used) == sorted(tables.TABLES), 'a table is generated twice or never'
 
