@@ -74,7 +74,7 @@ def test_lockstep_graph_in_a_namespace_with_an_extra_node(ros_context):
 def test_every_pose_is_answered_in_real_time(ros_context):
     """Controller ('pose' trigger) and emulator on the system clock: one command per pose.
 
-    The rate itself is a benchmark (benchmarks/ros.py); here the behaviour: over 3 s of
+    The rate itself is a benchmark (benchmarks.ros); here the behaviour: over 3 s of
     wall clock every pose the emulator published got its command, and they moved the robot.
     """
     h = Harness(ros_context)

@@ -1,4 +1,4 @@
-# The README's deadlock count: scenes that violate A1 (an obstacle's zone D on the
+# Deadlocks (docs/beyond_the_paper.md): scenes that violate A1 (an obstacle's zone D on the
 # reference), with and without deadlock-free freezing (advance_out_of_d). Freeze modes
 # alternate jump, resume. A deadlock: in Gamma for the last 10 s of the run.
 #   vfo_avoid campaign config/campaigns/deadlocks.yaml --out runs/deadlocks

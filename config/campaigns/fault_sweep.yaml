@@ -1,4 +1,4 @@
-# The README's fault sweep: one fault varied at a time from the paper's conditions, on the
+# Fault sweep (docs/robustness.md): one fault varied at a time from the paper's conditions, on the
 # same 60 random scenes for every level, starts outside every D (so the closest approach
 # is the controller's doing). The levels are evaluation.montecarlo.FAULT_LEVELS (a test
 # keeps the two equal).

@@ -1,4 +1,4 @@
-# The README's Monte-Carlo campaign: random scenes with 1 to 10 obstacles (A1 and A3 hold,
+# Monte-Carlo (docs/robustness.md): random scenes with 1 to 10 obstacles (A1 and A3 hold,
 # random starts outside Delta, mostly behind an obstacle), freeze modes cycling none, jump,
 # resume, the paper's 22 ms delay and 1 % frame loss (the drive defaults). Judged on the
 # ground truth: collisions at the drive rate, convergence ||e|| < 1 cm within 20 s of the

@@ -1,4 +1,4 @@
-# The noise rows of the README's fault sweep with the options against camera noise off and
+# Noise rows of the fault sweep (docs/beyond_the_paper.md), options against camera noise off and
 # on (pose_filter at its defaults with zone_hysteresis 0.01 m, control/pose_filter.py):
 # the same 60 random scenes as config/campaigns/fault_sweep.yaml (seed 2, starts outside
 # every D), one noise level at a time, judged on the ground truth.

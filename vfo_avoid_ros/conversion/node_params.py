@@ -3,7 +3,7 @@
 With ``control.params.ControllerParams``, ``plant.params.DriveParams`` and
 ``control.params.ScenarioParams`` these dataclasses are the one list of every node's
 parameters: the nodes declare them (``nodes.params.ParameterSet``), the parameter-file
-reader accepts exactly them (``conversion.params_file``) and the README's tables are
+reader accepts exactly them (``conversion.params_file``) and docs/parameters.md is
 generated from them (``app.docs``).
 """
 
@@ -29,7 +29,7 @@ CLOCK_MODES = ('system', 'paced', 'lockstep')
 COMPRESSIONS = ('none', 'zstd')
 #: realtime_priority's default: SCHED_FIFO at ros2_control_node's thread_priority. With the
 #: robot's other processes keeping the cores busy, the 45 Hz period's jitter p99 is above
-#: 1 ms under normal scheduling and below it under SCHED_FIFO (benchmarks/ros.json, jitter)
+#: 1 ms under normal scheduling and below it under SCHED_FIFO (benchmarks/results/ros.json)
 REALTIME_PRIORITY = 50
 #: command_phase's default [s]: above the 99.9th percentile of tick lateness plus step
 #: (2.3 ms at most) measured in the jitter's graph with 10,000 obstacles under SCHED_FIFO
