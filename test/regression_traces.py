@@ -3,15 +3,17 @@
 ``python test/regression_traces.py`` records, at the current commit, the offline traces of
 the five experiments and of ``config/deadlock.yaml`` and the lockstep trace of experiment 1
 through the ROS nodes, into ``test/data/regression_traces.npz`` (with the commit that
-produced them). ``test_regression.py`` reruns them and asks for every value of every row
-to be bit-identical: a refactoring must not change a single bit.
+produced them); ``python test/regression_traces.py deadlock`` re-records only the offline
+trace(s) named and keeps the others. ``test_regression.py`` reruns them and asks for
+every value of every row to be bit-identical: a refactoring must not change a single bit.
 """
 
 from __future__ import annotations
 
 import pathlib
 import subprocess
-from typing import Dict
+import sys
+from typing import Dict, Sequence
 
 import numpy as np
 
@@ -38,12 +40,16 @@ def lockstep_trace(name: str, domain_id: int) -> Dict[str, np.ndarray]:
     return run_lockstep(ROOT / 'config' / f'{name}.yaml', domain_id=domain_id).trace
 
 
-def record(domain_id: int = 77) -> None:
+def record(domain_id: int = 77, only: Sequence[str] = ()) -> None:
+    """Record every trace, or only the offline traces named in ``only`` (the rest kept)."""
     arrays: Dict[str, np.ndarray] = {}
-    for name in OFFLINE:
+    if only:
+        arrays = {k: v for k, v in load().items() if k != 'commit'
+                  and not any(k.startswith(f'offline/{name}/') for name in only)}
+    for name in only or OFFLINE:
         for key, value in offline_trace(name).items():
             arrays[f'offline/{name}/{key}'] = value
-    for name in LOCKSTEP:
+    for name in () if only else LOCKSTEP:
         for key, value in lockstep_trace(name, domain_id).items():
             arrays[f'lockstep/{name}/{key}'] = value
     commit = subprocess.run(['git', 'rev-parse', 'HEAD'], cwd=ROOT, capture_output=True,
@@ -59,4 +65,4 @@ def load() -> Dict[str, np.ndarray]:
 
 
 if __name__ == '__main__':
-    record()
+    record(only=[name for name in sys.argv[1:] if name in OFFLINE])

@@ -65,12 +65,13 @@ def test_deadlock_scene_is_reported_and_escaped():
     for advance in (False, True):
         e = dataclasses.replace(exp, controller=dataclasses.replace(
             exp.controller, advance_out_of_d=advance))
-        tr = simulate(e).trace
-        ends[advance] = (tr['in_gamma'][-1], np.hypot(tr['ex'][-1], tr['ey'][-1]),
+        tr = simulate(e, 30.0).trace   # 30 s: before the reference comes back (33 s)
+        ends[advance] = (tr['in_gamma'][-1], np.hypot(tr['x'][-1] - tr['xd_nominal'][-1],
+                                                      tr['y'][-1] - tr['yd_nominal'][-1]),
                          np.mean(tr['in_gamma']))
     stuck, escaped = ends[False], ends[True]
     assert stuck[0] == 1.0 and stuck[2] > 0.8       # rests in Gamma for the rest of the run
-    assert escaped[0] == 0.0 and escaped[1] < 0.01 and escaped[2] < 0.2
+    assert escaped[0] == 0.0 and escaped[1] < 0.01 and escaped[2] < 0.2  # on p_d(t) itself
 
 
 def test_advance_has_no_effect_when_the_reference_keeps_clear_of_every_zone():

@@ -7,7 +7,12 @@
            the reference continues from where it was suspended: no jump.
 
 Beyond the paper: with deadlock-free freezing (``control.advance``) the held point is
-moved forward out of every zone D, and on release the reference never goes back behind it.
+moved forward out of every zone D, to q_d(tau_f) with tau_f > tau the reference time on
+entry, and on release the reference never goes back behind it. How it goes on from there
+depends on the mode (``ReferenceSchedule.__call__``): in ``resume`` the reference clock
+skips forward to tau_f (the pause shrinks: ``resume`` is a time-shifted p_d by design); in
+``jump`` the moved point stays held until p_d(t) reaches it, so q_d is p_d(t) again from
+then on and no time offset remains.
 """
 
 from __future__ import annotations
@@ -96,19 +101,35 @@ class ReferenceSchedule:
         if freeze and self.mode == 'resume' and self._held is not None:
             self._paused += dt
         tau = self.reference_time(t)
+        finished = tau >= self.reference.duration
+        if not freeze and self._floor is not None and tau < self._floor:
+            if self.mode == 'jump':
+                return self._hold_moved_point(tau, finished)
+            self._paused -= self._floor - tau   # resume: continue from the moved point
+            tau = self._floor
         if not freeze:
             self._held = None
-            if self._floor is not None:
-                if tau < self._floor:   # continue from the moved point, never behind it
-                    self._paused -= self._floor - tau
-                    tau = self._floor
-                self._floor = None
+            self._floor = None
             return ScheduledSample(self.reference.sample(tau), tau, False,
                                    tau >= self.reference.duration)
-        finished = tau >= self.reference.duration
         if self._held is None:
             held_tau = self.advance.held_time(self.reference, tau)
             if held_tau > tau:
                 self._floor = held_tau
             self._held = self.reference.sample(held_tau).at_rest()
+        return ScheduledSample(self._held, tau, True, finished)
+
+    def _hold_moved_point(self, tau: float, finished: bool) -> ScheduledSample:
+        """Keep q_d = q_d(tau_f) at rest after release in ``jump`` while tau < tau_f.
+
+        In ``jump`` A2 asks for q_d(t) = p_d(t) outside Gamma: no pause, tau = t - t_0.
+        Once the held point has been moved forward to q_d(tau_f) (out of every D), going
+        on from tau_f at release would shift the reference by tau_f - tau for the rest of
+        the run (the robot would converge to p_d(t + tau_f - tau), never to p_d(t)); going
+        back to p_d(tau) would lead it into D again. So the moved point stays held, with
+        zero derivatives, until p_d(t) reaches it (tau >= tau_f): from then on q_d(t) =
+        p_d(t), continuous in position at the hand-over, and the time offset is zero.
+        """
+        if self._held is None:
+            self._held = self.reference.sample(self._floor).at_rest()
         return ScheduledSample(self._held, tau, True, finished)
