@@ -1,16 +1,21 @@
-"""``drive_emulator`` executable, node ``mtv3_emulator``: the MTV3 robot and its camera.
+"""``drive_emulator`` executable, node ``mtv3_emulator``: the robot and its pose sensor.
 
-Runs plant.drive.Mtv3Drive (radio link with delay and frame loss, 512 Hz PI wheel loops,
-DC motors, unicycle pose, the command watchdog ``command_timeout``) and
-plant.vision.VisionSensor, as a standard diff-drive robot would appear on ROS:
+Runs the plant that ``plant`` names (plant.simulator.make_drive): plant.drive.Mtv3Drive
+(radio link with delay and frame loss, 512 Hz PI wheel loops, DC motors, unicycle pose,
+the command watchdog ``command_timeout``), or plant.diff_drive.DiffDrive (a generic robot
+under diff_drive_controller: body limits, lag, a cmd_vel timeout against the command
+stamp), and plant.vision.VisionSensor (the camera, or the odometry at its rate), as a
+standard diff-drive robot would appear on ROS:
 
 Subscribes, whichever arrives:
   ``wheel_velocities`` std_msgs/Float64MultiArray [omega_R, omega_L] rad/s (what
                        ros2_control's JointGroupVelocityController takes; other lengths
                        and NaN/inf are refused);
   ``cmd_vel``          geometry_msgs/TwistStamped (v = linear.x, w = angular.z, as
-                       diff_drive_controller takes it; a stamp older than command_timeout
-                       is ignored, as diff_drive_controller does).
+                       diff_drive_controller takes it; ``mtv3``: a stamp older than
+                       command_timeout is ignored; ``diff_drive``: the plant judges the
+                       stamp's age at every update and brakes to zero past the timeout,
+                       as diff_drive_controller does).
   ``obstacles``        the scene, for the ground truth.
 Publishes:
   ``pose``             geometry_msgs/PoseStamped, the camera's measurement (stamp = capture
@@ -71,9 +76,10 @@ from vfo_avoid_ros.conversion.node_params import EMULATOR_NODE, EmulatorNodePara
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.params import ParameterSet
 from vfo_avoid_ros.nodes.runtime import run_node
-from vfo_avoid_ros.plant.drive import Mtv3Drive
+from vfo_avoid_ros.plant.diff_drive import DiffDrive
 from vfo_avoid_ros.plant.ground_truth import ClearanceMonitor
 from vfo_avoid_ros.plant.params import DriveParams
+from vfo_avoid_ros.plant.simulator import make_drive
 from vfo_avoid_ros.plant.vision import VisionSensor
 
 NODE_NAME = EMULATOR_NODE
@@ -103,7 +109,7 @@ class EmulatorNode(Node):
                                                    'lockstep_timeout'),
                                         on_change=self._on_node_params)
         self.mode = self.node_params.value.clock_mode
-        self.drive: Optional[Mtv3Drive] = None
+        self.drive: Any = None      # plant.drive.Mtv3Drive or plant.diff_drive.DiffDrive
         self.vision: Optional[VisionSensor] = None
         self._epoch_ns = 0          # stamps = epoch + drive time
         self.poses_published = 0
@@ -146,7 +152,8 @@ class EmulatorNode(Node):
             self._timeout.cancel()
             self._startup = self.create_timer(POLL_PERIOD, self._on_lockstep_startup,
                                               clock=self._steady)
-        self.get_logger().info(f'clock_mode {self.mode}, vision {1.0 / period:g} Hz, drive '
+        self.get_logger().info(f'plant {self.params.value.plant}, clock_mode {self.mode}, '
+                               f'pose {1.0 / period:g} Hz, drive '
                                f'{self.params.value.drive_rate:g} Hz, delay '
                                f'{self.params.value.transport_delay:g} s, frame loss '
                                f'{self.params.value.frame_loss:g}')
@@ -167,7 +174,7 @@ class EmulatorNode(Node):
         p = self.params.value
         self._epoch_ns = int(epoch_ns)
         monitor = self.drive.monitor if self.drive is not None else None
-        self.drive = Mtv3Drive(p)
+        self.drive = make_drive(p)
         if pose is not None:
             self.drive.reset(pose=pose)
         # the truth spans restarts of the drive (a clock jump keeps what was seen)
@@ -252,7 +259,9 @@ class EmulatorNode(Node):
         else:
             timeout = self.params.value.command_timeout
             age = self._now_ns() - stamp
-            if timeout > 0.0 and age > seconds_to_ns(timeout):
+            if isinstance(self.drive, DiffDrive):
+                self._twist(stamp, v, w)
+            elif timeout > 0.0 and age > seconds_to_ns(timeout):
                 self._refuse('cmd_vel', f'stamp {age * 1e-9:.3f} s old (command_timeout '
                                         f'{timeout:g} s)')
             else:
@@ -273,6 +282,17 @@ class EmulatorNode(Node):
     def _refuse(self, topic: str, reason: str) -> None:
         self.commands_refused += 1
         self.get_logger().warning(f'{topic} refused: {reason}', throttle_duration_sec=THROTTLE)
+
+    def _twist(self, stamp_ns: int, v: float, w: float) -> None:
+        """Send (v, w) to the diff-drive plant with its stamp in drive time.
+
+        A zero stamp is taken as now, as diff_drive_controller does.
+        """
+        if stamp_ns == 0:
+            stamp_ns = self._now_ns()
+        t = max(self._command_time(), self.drive.time)
+        self.drive.advance_to(t)
+        self.drive.send_twist(t, v, w, (stamp_ns - self._epoch_ns) * 1e-9)
 
     def _command(self, omega_r: float, omega_l: float) -> None:
         if self.drive is not None:

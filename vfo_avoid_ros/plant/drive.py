@@ -37,7 +37,7 @@ def random_stream(seed: int, stream: int) -> np.random.Generator:
 
 
 class CommandFrame(NamedTuple):
-    """One wheel speed command on the radio link."""
+    """One command on the link: wheel speeds (MTV3), or (v, w) (plant.diff_drive)."""
 
     sent: float
     arrival: float
@@ -60,8 +60,13 @@ class CommandLink:
         self.lost = 0
         self.delivered = 0
 
-    def send(self, t: float, omega_r: float, omega_l: float) -> Optional[float]:
-        """Send a frame at time t; return its arrival time, or None if it is lost."""
+    def send(self, t: float, omega_r: float, omega_l: float,
+             stamp: Optional[float] = None) -> Optional[float]:
+        """Send a frame at time t; return its arrival time, or None if it is lost.
+
+        ``stamp`` (default t) is the frame's ``sent`` time, the one a receiver judges its
+        age by (a TwistStamped's header stamp).
+        """
         # both draws every frame, so the loss pattern does not depend on the jitter
         u_loss, u_jitter = self._rng.random(2)
         self.sent += 1
@@ -70,7 +75,8 @@ class CommandLink:
             return None
         arrival = max(t + self.delay + self.jitter * float(u_jitter), self._last_arrival)
         self._last_arrival = arrival
-        self._queue.append(CommandFrame(t, arrival, float(omega_r), float(omega_l)))
+        sent = t if stamp is None else float(stamp)
+        self._queue.append(CommandFrame(sent, arrival, float(omega_r), float(omega_l)))
         return arrival
 
     def next_delivery_time(self) -> float:

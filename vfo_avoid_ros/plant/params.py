@@ -7,15 +7,28 @@ from typing import Tuple
 
 from vfo_avoid_ros.control.schema import param
 
+#: the plant models: the MTV3 of Sec. 5.1 (plant.drive) and a generic diff-drive robot
+#: under ros2_control's diff_drive_controller (plant.diff_drive)
+PLANTS = ('mtv3', 'diff_drive')
+
 
 @dataclass(frozen=True)
 class DriveParams:
-    """The MTV3 drive level emulated by the simulator and the drive emulator node.
+    """The plant emulated by the simulator and the drive emulator node.
 
-    The paper states the 512 Hz PI loops, the 22 ms delay bound and the 1 % frame loss;
-    the motor constants are [chosen] for a small DC gear motor so that a 10 rad/s step
-    settles in about 50 ms.
+    ``plant: mtv3`` (default): the MTV3 drive level. The paper states the 512 Hz PI
+    loops, the 22 ms delay bound and the 1 % frame loss; the motor constants are [chosen]
+    for a small DC gear motor so that a 10 rad/s step settles in about 50 ms.
+    ``plant: diff_drive``: a generic robot at the body level (plant.diff_drive): the
+    v/w and acceleration limits and the lag below; the link, the watchdog (against the
+    command stamp), the update rate (drive_rate) and the pose sensor (vision_rate: the
+    odometry rate, with its noise, latency and drops) are shared; the motor constants
+    are not used.
     """
+
+    plant: str = param(
+        'mtv3', "plant model: 'mtv3' (Sec. 5.1: link, PI wheel loops, DC motors) or "
+        "'diff_drive' (body-level robot under diff_drive_controller)", choices=PLANTS)
 
     wheel_radius: float = param(0.026, 'wheel radius [m]; [chosen]', 1e-4, 10.0)
     wheel_base: float = param(0.066, 'distance between the wheels [m]; [chosen]', 1e-4, 10.0)
@@ -42,6 +55,18 @@ class DriveParams:
         0.5, 'drive watchdog: no command frame delivered for this long brings the wheel '
         'setpoints to zero (0: off) [s]; [chosen] as diff_drive_controller cmd_vel_timeout',
         0.0, 3600.0)
+    v_max: float = param(
+        0.5, 'diff_drive: |v| limit [m/s] (diff_drive_controller linear.x.max_velocity)',
+        1e-6, 100.0)
+    w_max: float = param(
+        4.0, 'diff_drive: |w| limit [rad/s] (angular.z.max_velocity)', 1e-6, 1000.0)
+    a_max: float = param(
+        0.0, 'diff_drive: |dv/dt| limit on the command [m/s^2] (0: none)', 0.0, 1e4)
+    alpha_max: float = param(
+        0.0, 'diff_drive: |dw/dt| limit on the command [rad/s^2] (0: none)', 0.0, 1e5)
+    lag_time_constant: float = param(
+        0.05, 'diff_drive: first-order lag of the body velocity behind the limited '
+        'command [s] (0: none)', 0.0, 10.0)
     vision_rate: float = param(45.0, 'pose measurement rate [Hz] (paper: 45 Hz)', 1.0, 1e4)
     pose_noise_xy: float = param(0.0, 'pose noise standard deviation, x and y [m]', 0.0, 1.0)
     pose_noise_theta: float = param(0.0, 'pose noise standard deviation, theta [rad]',

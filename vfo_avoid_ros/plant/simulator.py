@@ -5,23 +5,27 @@ loops up to the frame's release time; the frame (captured from the true pose, wi
 and latency as configured) reaches the controller, which computes [omega_R, omega_L]
 at once and sends them over the radio link; the link delivers them ``transport_delay``
 later, unless the frame is lost. The same controller object runs in the ROS node.
+The plant is the experiment's ``plant`` (DriveParams): the MTV3 drive level, or the
+generic diff-drive robot of ``plant.diff_drive``, commanded by (v, w) as the controller
+node's TwistStamped output carries them.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Callable, Dict, List, Optional, Tuple
+from typing import Any, Callable, Dict, List, Optional, Tuple, Union
 
 import numpy as np
 from vfo_avoid_ros.control.baselines import make_baseline
 from vfo_avoid_ros.control.controller import VfoController
 from vfo_avoid_ros.control.kinematics import integrate_unicycle
-from vfo_avoid_ros.control.params import effective_pose_timeout
+from vfo_avoid_ros.control.params import ControllerParams, effective_pose_timeout
 from vfo_avoid_ros.control.references import check_speed, make_reference
 from vfo_avoid_ros.control.saddle import SaddleEvent
 from vfo_avoid_ros.control.scene import check_scene, SceneIssue
 from vfo_avoid_ros.control.state_row import rows_to_trace
 from vfo_avoid_ros.control.wheels import wheels_to_unicycle
+from vfo_avoid_ros.plant.diff_drive import DiffDrive
 from vfo_avoid_ros.plant.drive import Mtv3Drive
 from vfo_avoid_ros.plant.experiment import Experiment, obstacle_table
 from vfo_avoid_ros.plant.ground_truth import ClearanceMonitor, TruthSummary
@@ -111,12 +115,35 @@ def scene_issues(experiment: Experiment, controller: Any,
         return issues + [SceneIssue('error', 'PE', str(err))]
 
 
+def make_drive(params: DriveParams) -> Union[Mtv3Drive, DiffDrive]:
+    """Return the plant that ``params.plant`` names, at rest at its initial pose."""
+    return DiffDrive(params) if params.plant == 'diff_drive' else Mtv3Drive(params)
+
+
+def command_input(drive: Any, controller: ControllerParams) -> Callable[[float, float, float],
+                                                                        Any]:
+    """Return how a wheel-speed command (t, omega_R, omega_L) reaches ``drive``.
+
+    The diff-drive robot takes (v, w): the wheel speeds mapped by eq. (37) with the
+    controller's wheel geometry, exactly as the controller node fills its TwistStamped
+    (``command_output: twist``). Every other drive takes the wheel speeds.
+    """
+    if not isinstance(drive, DiffDrive):
+        return drive.send_command
+    radius, base = controller.wheel_radius, controller.wheel_base
+
+    def send(t: float, omega_r: float, omega_l: float) -> Optional[float]:
+        w, v = wheels_to_unicycle(omega_r, omega_l, radius, base)
+        return drive.send_twist(t, v, w)
+    return send
+
+
 def simulate(experiment: Experiment, duration: Optional[float] = None, ideal: bool = False,
              progress: Optional[Callable[[float], None]] = None,
              controller: Any = None) -> SimResult:
     """Run the closed loop for ``duration`` seconds (default: the experiment's).
 
-    ``ideal`` replaces the MTV3 drive by :class:`IdealDrive` (the paper's theory: no
+    ``ideal`` replaces the plant (``make_drive``) by :class:`IdealDrive` (the paper's theory: no
     delay, no motor dynamics). ``progress`` is called with the simulated time now and
     then (for a progress bar). ``controller`` replaces the one ``build_controller``
     makes: any object with the VfoController's ``step``, ``obstacles`` and ``schedule``,
@@ -125,7 +152,8 @@ def simulate(experiment: Experiment, duration: Optional[float] = None, ideal: bo
     T = experiment.duration if duration is None else float(duration)
     controller = build_controller(experiment, T) if controller is None else controller
     issues = scene_issues(experiment, controller, T)
-    drive = IdealDrive(experiment.drive) if ideal else Mtv3Drive(experiment.drive)
+    drive = IdealDrive(experiment.drive) if ideal else make_drive(experiment.drive)
+    send = command_input(drive, experiment.controller)
     vision = VisionSensor(experiment.drive)
     monitor = ClearanceMonitor(controller.obstacles.as_array())
     drive.monitor = monitor
@@ -142,7 +170,7 @@ def simulate(experiment: Experiment, duration: Optional[float] = None, ideal: bo
         true = drive.pose
         for m in vision.poll(t, true):
             out = step(m.stamp, m.x, m.y, m.theta, t)
-            drive.send_command(t, out.omega_R, out.omega_L)
+            send(t, out.omega_R, out.omega_L)
             between_steps()
             rows.append(out.row)
             truth.append((m.stamp,) + m.true)
