@@ -32,7 +32,8 @@ class DriveParams:
 
     wheel_radius: float = param(0.026, 'wheel radius [m]; [chosen]', 1e-4, 10.0)
     wheel_base: float = param(0.066, 'distance between the wheels [m]; [chosen]', 1e-4, 10.0)
-    drive_rate: float = param(512.0, 'PI wheel loop rate [Hz] (paper: 512 Hz)', 1.0, 1e5)
+    drive_rate: float = param(
+        512.0, 'PI wheel loop rate [Hz] (paper: 512 Hz); diff_drive: the update rate', 1.0, 1e5)
     motor_gain: float = param(
         8.0, 'DC motor steady-state speed per volt [rad/s/V]; [chosen]', 1e-3, 1e4)
     motor_time_constant: float = param(
@@ -53,7 +54,8 @@ class DriveParams:
         '(paper: 99 % delivered)', 0.0, 1.0)
     command_timeout: float = param(
         0.5, 'drive watchdog: no command frame delivered for this long brings the wheel '
-        'setpoints to zero (0: off) [s]; [chosen] as diff_drive_controller cmd_vel_timeout',
+        'setpoints to zero (0: off) [s]; [chosen] as diff_drive_controller cmd_vel_timeout; '
+        'diff_drive: a command whose stamp is older than this brakes to zero',
         0.0, 3600.0)
     v_max: float = param(
         0.5, 'diff_drive: |v| limit [m/s] (diff_drive_controller linear.x.max_velocity)',
@@ -67,7 +69,9 @@ class DriveParams:
     lag_time_constant: float = param(
         0.05, 'diff_drive: first-order lag of the body velocity behind the limited '
         'command [s] (0: none)', 0.0, 10.0)
-    vision_rate: float = param(45.0, 'pose measurement rate [Hz] (paper: 45 Hz)', 1.0, 1e4)
+    vision_rate: float = param(
+        45.0, 'pose measurement rate [Hz] (paper: 45 Hz); diff_drive: the odometry rate',
+        1.0, 1e4)
     pose_noise_xy: float = param(0.0, 'pose noise standard deviation, x and y [m]', 0.0, 1.0)
     pose_noise_theta: float = param(0.0, 'pose noise standard deviation, theta [rad]',
                                     0.0, 3.2)
