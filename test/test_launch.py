@@ -420,8 +420,8 @@ SIGINT_DEFAULT_EXEC = ('import os, signal, sys; signal.signal(signal.SIGINT, sig
 class Launched:
     """`ros2 launch` in its own process group, its output read as it comes."""
 
-    def __init__(self, install, arguments, cwd):
-        self.domain = next_domain_id()
+    def __init__(self, install, arguments, cwd, domain=None):
+        self.domain = next_domain_id() if domain is None else domain
         env = sourced_env(install, ROS_DOMAIN_ID=str(self.domain),
                           ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', PYTHONUNBUFFERED='1')
         self.proc = subprocess.Popen(
@@ -597,4 +597,47 @@ def test_ros2_launch_robot_answers_remapped_odometry_with_twist(install, harness
         code = _stopped_cleanly(launched, ('controller',))
     finally:
         launched.kill()
+    assert code == 0, launched.output
+
+
+@needs_ros2_launch
+def test_ros2_launch_robot_drives_the_diff_drive_plant_in_lockstep(
+        install, harness_on, tmp_path):
+    """robot.launch.py end to end: the controller as launched, on the diff-drive emulator.
+
+    config/robot_line_obstacle.yaml gives the controller (robot.launch.py's params_file),
+    the scenario and the emulator (plant: diff_drive, lockstep on /clock, here in the
+    test's process): TwistStamped on cmd_vel, 50 Hz Odometry on odom; the robot goes round
+    the obstacle on its Path, on the true motion.
+    """
+    config = CONFIG / 'robot_line_obstacle.yaml'
+    doc = _yaml(config)
+    launched = None
+    h = None
+    try:
+        domain = next_domain_id()
+        h = harness_on(domain)
+        launched = Launched(install, [
+            'robot.launch.py', f'params_file:={config}', f'namespace:={h.namespace}',
+            'odom_topic:=odom', 'cmd_vel_topic:=cmd_vel', 'use_sim_time:=true'],
+            cwd=tmp_path, domain=domain)
+        from vfo_avoid_ros.nodes.drive_emulator import EmulatorNode
+        from vfo_avoid_ros.nodes.scenario import ScenarioNode
+        h.add(ScenarioNode, **section(doc, SCENARIO_NODE), use_sim_time=True)
+        emulator = h.add(EmulatorNode, **section(doc, EMULATOR_NODE), clock_mode='lockstep',
+                         lockstep_timeout=5.0)
+        twists = h.collect(TwistStamped, 'cmd_vel')
+        _spin_while_launched(h, launched, lambda: emulator.drive is not None
+                             and emulator.drive.time >= 23.0,
+                             '23 s of simulated time')
+        x, y, _ = emulator.drive.pose
+        truth = emulator.drive.monitor.summary()
+        assert truth.delta_entries == 0 and truth.min_clearance > 0.05
+        assert x > 2.0 and abs(y) < 0.05         # past the obstacle at 1.5 m, back on the Path
+        assert twists and all(t.header.frame_id == 'base_link' for t in twists)
+        assert max(abs(t.twist.linear.x) for t in twists) <= 0.5
+        code = _stopped_cleanly(launched, ('controller',))
+    finally:
+        if launched is not None:
+            launched.kill()
     assert code == 0, launched.output

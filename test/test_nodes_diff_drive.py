@@ -82,8 +82,8 @@ def test_cmd_vel_in_odometry_out_at_its_rate_as_the_plant_offline(h):
         assert msg.child_frame_id == 'base_link' and msg.header.frame_id == 'odom'
         p = msg.pose.pose.position
         assert (p.x, p.y) == (m.x, m.y)
-        assert yaw_from_quaternion(msg.pose.pose.orientation) == pytest.approx(m.theta,
-                                                                              abs=1e-12)
+        yaw = yaw_from_quaternion(msg.pose.pose.orientation)
+        assert yaw == pytest.approx(m.theta, abs=1e-12)
     assert node.commands_refused == 0 and node.drive.pose[0] > 0.1
     v, w = node.drive.velocity
     assert abs(v) <= 0.5 and abs(w) <= 4.0

@@ -125,7 +125,7 @@ class DiffDrive:
 
     @property
     def velocity(self) -> Tuple[float, float]:
-        """Body velocity (v [m/s], w [rad/s]) now."""
+        """Return the body velocity now: v [m/s] and w [rad/s]."""
         return self._velocity
 
     @property
