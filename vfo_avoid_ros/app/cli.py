@@ -49,7 +49,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
              'scene_issues': [str(i) for i in result.issues], 'source': 'offline simulator'}
     summary = write_run(out, result.trace, result.obstacles,
                         experiment.controller.omega_wheel_max, Path(args.config).stem, extra,
-                        true_pose=result.true_pose, truth=result.truth.as_dict())
+                        true_pose=result.true_pose, truth=result.truth.as_dict(),
+                        robot_radius=experiment.controller.robot_radius)
     print_table(Path(args.config).stem, summary)
     return 0
 

@@ -73,7 +73,8 @@ def run_experiment(config: Path, out: Path, duration: Optional[float] = None,
              'frames_sent': result.frames_sent, 'frames_lost': result.frames_lost,
              'messages': run.counts, 'measured_on': run.pose_source}
     summary = write_run(out, run.trace, run.obstacles, experiment.controller.omega_wheel_max,
-                        config.stem, extra, true_pose=run.true_pose, truth=run.truth)
+                        config.stem, extra, true_pose=run.true_pose, truth=run.truth,
+                        robot_radius=experiment.controller.robot_radius)
     print_table(config.stem, summary)
     print(f'bag: {bag}\nsummary: {out / "summary.json"}\nfigures: {out / "figures"}')
     return summary

@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Tuple
 
+from vfo_avoid_ros.control.path_timing import PATH_TIMINGS
 from vfo_avoid_ros.control.schema import INF, param
 
 FREEZE_MODES = ('none', 'jump', 'resume')
@@ -110,6 +111,28 @@ class ControllerParams:
         0.0, 'beyond the paper: width of a band centred on each rim R within which the '
         'in-Gamma test that decides the freezing (A2) keeps its previous value, so a noisy '
         'pose cannot toggle it; 0: the paper [m]', 0.0, 0.05)
+    robot_radius: float = param(
+        0.0, "radius of a circle around the robot's centre that holds its footprint [m]: "
+        "added to every obstacle's r and R for the law and the scene checks, so r is the "
+        'distance the centre keeps (docs/footprint.md); 0: the robot is a point (the '
+        'paper); applies to the obstacle lists that arrive after a change', 0.0, 10.0)
+    path_timing: str = param(
+        'auto', "where a Path's schedule comes from: 'stamps': its stamps (they must "
+        "increase strictly); 'speed': timed here (path_speed, path_accel, "
+        'path_lateral_accel and the wheel limit), the stamps ignored; '
+        "'auto': the stamps when they increase strictly, else timed here (a planner's "
+        'Path, every stamp equal or zero). A Path timed here starts at its first stamp, '
+        'else at its header stamp, else when it arrives, at rest, and stops at its end',
+        choices=PATH_TIMINGS)
+    path_speed: float = param(
+        0.1, 'cruise speed of a Path timed here [m/s]; curvature and the wheels may cap it '
+        '(control.path_timing)', 1e-3, 100.0)
+    path_accel: float = param(
+        0.2, 'along-path acceleration of a Path timed here, starting and stopping [m/s^2]',
+        1e-3, 100.0)
+    path_lateral_accel: float = param(
+        0.2, 'lateral acceleration v^2 |kappa| of a Path timed here in its curves [m/s^2]; '
+        'the faster wheel is also kept below 80 % of omega_wheel_max', 1e-3, 100.0)
 
 
 @dataclass(frozen=True)

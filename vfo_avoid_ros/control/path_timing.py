@@ -354,7 +354,8 @@ def sample_times(duration: float, step: float) -> np.ndarray:
     n = max(1, math.ceil(duration / step - 1e-9))
     uniform = np.linspace(0.0, duration, n + 1)
     first = uniform[1] * 0.5 ** np.arange(1, END_KNOTS + 1)
-    return np.unique(np.concatenate([uniform, first, duration - first]))
+    times = np.concatenate([uniform, first, duration - first])
+    return np.unique(np.round(times * 1e9) * 1e-9)   # whole nanoseconds, as stamps
 
 
 def _vertex_arc_lengths(curve: Curve, x: np.ndarray, y: np.ndarray) -> np.ndarray:

@@ -24,10 +24,14 @@ from nav_msgs.msg import Odometry, Path
 import numpy as np
 from std_msgs.msg import ColorRGBA, Float64MultiArray, MultiArrayDimension
 from vfo_avoid_ros.control import angles
+from vfo_avoid_ros.control.path_timing import SpeedLimits, time_path
 from vfo_avoid_ros.control.reference_types import Reference
 from vfo_avoid_ros.control.references import path_samples, SampledReference
 from vfo_avoid_ros.control.state_row import STATE_FIELDS
 from visualization_msgs.msg import Marker, MarkerArray
+
+#: path samples: stamps [int64 ns], x, y, yaw
+Samples = Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 
 #: layout labels of the obstacles array: one row [x, y, r, R] per obstacle
 OBSTACLE_DIMS = ('obstacles', 'fields')
@@ -147,8 +151,8 @@ def reference_path_msg(reference: Reference, start_ns: int, horizon: float,
                     header_ns=start_ns)
 
 
-def path_from_msg(msg: Path) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """(stamps [int64 ns], x, y, yaw) of a Path; InvalidMessageError if it is unusable."""
+def path_poses(msg: Path) -> Samples:
+    """(stamps [int64 ns], x, y, yaw) of a Path's poses, checked; the stamps as they are."""
     n = len(msg.poses)
     if n < 2:
         raise InvalidMessageError(f'path needs at least 2 poses, got {n}')
@@ -160,12 +164,50 @@ def path_from_msg(msg: Path) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.nda
         except InvalidMessageError as err:
             raise InvalidMessageError(f'path pose {k}: {err}') from None
         stamps[k] = stamp_ns(ps.header.stamp)
-    steps = np.diff(stamps)
+    return stamps, table[:, 0].copy(), table[:, 1].copy(), table[:, 2].copy()
+
+
+def increasing(samples: Samples) -> Samples:
+    """Return path samples whose stamps increase strictly; InvalidMessageError if not."""
+    steps = np.diff(samples[0])
     if np.any(steps <= 0):
         k = int(np.argmax(steps <= 0)) + 1
         raise InvalidMessageError(f'path stamps must increase strictly (pose {k} is not after '
                                   f'pose {k - 1})')
-    return stamps, table[:, 0].copy(), table[:, 1].copy(), table[:, 2].copy()
+    return samples
+
+
+def path_from_msg(msg: Path) -> Samples:
+    """(stamps [int64 ns], x, y, yaw) of a timed Path; InvalidMessageError if it is unusable."""
+    return increasing(path_poses(msg))
+
+
+def untimed_start_ns(stamps: np.ndarray, header_ns: int, now_ns: Optional[int]) -> int:
+    """Return when a Path timed here starts: its first stamp, else its header's, else now.
+
+    A stamp of 0 counts as none; with none and no ``now_ns``, InvalidMessageError.
+    """
+    for ns in (int(stamps[0]), int(header_ns)):
+        if ns > 0:
+            return ns
+    if now_ns is None:
+        raise InvalidMessageError('an untimed path with zero stamps needs header.stamp set '
+                                  'to the time it starts')
+    return int(now_ns)
+
+
+def timed_samples(poses: Samples, limits: SpeedLimits, start_ns: int) -> Samples:
+    """Time a Path's poses here (control.path_timing) from ``start_ns``: samples as stamped.
+
+    InvalidMessageError for a path that cannot be timed (one point, a cusp).
+    """
+    _, x, y, yaw = poses
+    try:
+        timed = time_path(x, y, yaw, limits)
+    except ValueError as err:
+        raise InvalidMessageError(f'untimed path: {err}') from None
+    stamps = int(start_ns) + np.round(timed.t * 1e9).astype(np.int64)
+    return stamps, timed.x, timed.y, timed.theta
 
 
 def reference_from_samples(samples: Tuple[np.ndarray, ...]) -> Tuple[SampledReference, float]:

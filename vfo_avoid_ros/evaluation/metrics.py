@@ -43,7 +43,8 @@ SUMMARY_KEYS: Tuple[str, ...] = (
 
 #: All keys of compute_metrics, in table order.
 METRIC_KEYS: Tuple[str, ...] = (
-    'pose_source', 'duration_s', 'samples', 'min_clearance_m', 'min_clearance_per_obstacle_m',
+    'pose_source', 'duration_s', 'samples', 'min_clearance_m', 'min_clearance_hull_m',
+    'min_clearance_per_obstacle_m',
     'collisions', 'delta_entries', 'gamma_entries', 'time_in_gamma_s', 'ise', 'iae',
     'rms_error_outside_m', 'final_error_m', 'final_error_held_m', 'converged',
     'convergence_time_s', 'converged_nominal',
@@ -192,8 +193,13 @@ def _wheel_metrics(trace: Mapping[str, np.ndarray], dt: np.ndarray,
 def compute_metrics(trace: Mapping[str, np.ndarray], obstacles: Any,
                     converge_eps: float = 0.01, omega_max: Optional[float] = None,
                     deadband: float = 1e-3, true_pose: Optional[np.ndarray] = None,
-                    truth: Optional[Mapping[str, Any]] = None) -> Dict[str, Any]:
+                    truth: Optional[Mapping[str, Any]] = None,
+                    robot_radius: float = 0.0) -> Dict[str, Any]:
     """Return the scalar measures of one run (see the module docstring for conventions).
+
+    Clearances are l_i - r_i from the robot's centre to the true obstacles (the paper's);
+    ``min_clearance_hull_m`` is the least clearance of the hull, a circle of
+    ``robot_radius`` around the centre (control.footprint): the centre's less that radius.
 
     ``true_pose`` is an (N, 4) array [t, x, y, theta] of the true pose at each of the
     trace's N rows; ``truth`` the drive-rate summary (``TruthSummary.as_dict()``), whose
@@ -237,6 +243,8 @@ def compute_metrics(trace: Mapping[str, np.ndarray], obstacles: Any,
         out['min_clearance_m'] = truth.get('min_clearance_m')
         out['collisions'] = int(truth.get('delta_steps', 0))
         out['delta_entries'] = int(truth.get('delta_entries', 0))
+    centre = out['min_clearance_m']
+    out['min_clearance_hull_m'] = None if centre is None else _num(centre - robot_radius)
     gamma = out.pop('_gamma')
     k = _converged_index(err_held, gamma, converge_eps)
     k_nominal = _converged_index(err, gamma, converge_eps)

@@ -34,15 +34,21 @@ from nav_msgs.msg import Path
 from rclpy.serialization import deserialize_message, serialize_message
 from std_msgs.msg import Float64MultiArray
 from vfo_avoid_ros.control.apf import Obstacles
+from vfo_avoid_ros.control.footprint import inflate
 from vfo_avoid_ros.control.missions import continues, merge_windows
 from vfo_avoid_ros.control.params import ControllerParams, effective_pose_timeout
+from vfo_avoid_ros.control.path_timing import PathTiming, robot_limits, times_here
 from vfo_avoid_ros.control.references import SampledReference
 from vfo_avoid_ros.control.scene import check_scene, SceneIssue
 from vfo_avoid_ros.conversion.messages import (
+    increasing,
     obstacle_markers,
     obstacles_from_msg,
-    path_from_msg,
+    path_poses,
     reference_from_samples,
+    stamp_ns,
+    timed_samples,
+    untimed_start_ns,
 )
 
 #: longest stretch of a reference checked against A1 [s]
@@ -67,6 +73,9 @@ class Situation:
     #: position is no longer a start (being in Gamma then is avoidance, not a warning)
     running: bool = False
     schedule_now: Optional[float] = None   # absolute reference time the schedule is at [s]
+    #: clock time the input arrived [ns]: the start of a Path timed here whose stamps
+    #: and header stamp are all zero (None: such a Path is refused)
+    now_ns: Optional[int] = None
 
 
 @dataclass(frozen=True)
@@ -122,9 +131,12 @@ class InputPreparer:
         raise ValueError(f'unknown input kind {kind!r}')
 
     def prepare_obstacles(self, data: bytes, situation: Situation) -> ObstaclesResult:
-        """Parse a serialized Float64MultiArray [x, y, r, R] rows and check the scene."""
-        obstacles = Obstacles.from_array(obstacles_from_msg(
-            deserialize_message(data, Float64MultiArray)))
+        """Parse a serialized Float64MultiArray [x, y, r, R] rows and check the scene.
+
+        Every r and R grows by the robot_radius in force (control.footprint).
+        """
+        obstacles = Obstacles.from_array(inflate(obstacles_from_msg(
+            deserialize_message(data, Float64MultiArray)), situation.params.robot_radius))
         issues = self.check(obstacles, self.reference, situation, not situation.running)
         obstacles.centre_tree()   # built here, not in a control step: it travels pickled
         self.obstacles = obstacles
@@ -133,7 +145,7 @@ class InputPreparer:
     def prepare_reference(self, data: bytes, situation: Situation) -> ReferenceResult:
         """Parse a serialized Path; a continuation keeps the old samples still needed."""
         msg = deserialize_message(data, Path)
-        samples = path_from_msg(msg)
+        samples = self.path_samples(msg, situation)
         reference, start = reference_from_samples(samples)
         new_mission = self.reference is None or not continues(
             self.reference, self.reference_start, reference, start)
@@ -147,6 +159,18 @@ class InputPreparer:
         self.reference, self.reference_start, self.samples = reference, start, samples
         return ReferenceResult(reference, start, samples, msg.header.frame_id, new_mission,
                                issues, len(msg.poses))
+
+    @staticmethod
+    def path_samples(msg: Path, situation: Situation) -> Samples:
+        """Return a Path's samples: its stamps, or timed here (the path_timing parameter)."""
+        p = situation.params
+        poses = path_poses(msg)
+        if not times_here(PathTiming(p.path_timing), poses[0]):
+            return increasing(poses)
+        limits = robot_limits(p.path_speed, p.path_accel, p.path_lateral_accel,
+                              p.omega_wheel_max, p.wheel_radius, p.wheel_base)
+        start = untimed_start_ns(poses[0], stamp_ns(msg.header.stamp), situation.now_ns)
+        return timed_samples(poses, limits, start)
 
     @staticmethod
     def check(obstacles: Obstacles, reference: Optional[SampledReference],

@@ -15,6 +15,7 @@ from typing import Any, Callable, Dict, List, Optional, Tuple
 import numpy as np
 from vfo_avoid_ros.control.baselines import make_baseline
 from vfo_avoid_ros.control.controller import VfoController
+from vfo_avoid_ros.control.footprint import inflate
 from vfo_avoid_ros.control.kinematics import integrate_unicycle
 from vfo_avoid_ros.control.params import effective_pose_timeout
 from vfo_avoid_ros.control.references import check_speed, make_reference
@@ -90,7 +91,8 @@ def build_controller(experiment: Experiment, horizon: Optional[float] = None) ->
         controller = VfoController(experiment.controller)
     else:
         controller = make_baseline(experiment.law, experiment.controller)
-    controller.set_obstacles(obstacle_table(experiment.scenario))
+    controller.set_obstacles(inflate(obstacle_table(experiment.scenario),
+                                     experiment.controller.robot_radius))
     span = experiment.duration if horizon is None else horizon
     controller.set_reference(make_reference(experiment.scenario, span),
                              experiment.scenario.start_time)
@@ -127,7 +129,7 @@ def simulate(experiment: Experiment, duration: Optional[float] = None, ideal: bo
     issues = scene_issues(experiment, controller, T)
     drive = IdealDrive(experiment.drive) if ideal else Mtv3Drive(experiment.drive)
     vision = VisionSensor(experiment.drive)
-    monitor = ClearanceMonitor(controller.obstacles.as_array())
+    monitor = ClearanceMonitor(obstacle_table(experiment.scenario))   # centre to true r
     drive.monitor = monitor
     rows: List[tuple] = []
     truth: List[tuple] = []
