@@ -15,6 +15,8 @@ from vfo_avoid_ros.control.references import Line
 from vfo_avoid_ros.conversion.messages import (
     InvalidMessageError,
     obstacles_msg,
+    path_from_msg,
+    path_msg,
     reference_path_msg,
 )
 from vfo_avoid_ros.nodes.input_prep import (
@@ -139,3 +141,65 @@ def test_after_stop_every_call_is_refused(child):
     child.stop()
     with pytest.raises(InputProcessError):
         child.call('check', None, AT_REST)
+
+
+# -- untimed paths (control.path_timing) and the footprint (control.footprint) ---------
+def planner_path(stamp_ns: int, header_ns: int = 0, x=(0.0, 0.5, 1.0, 1.0),
+                 y=(0.0, 0.0, 0.0, 0.5)):
+    """A Nav2-style Path: every pose stamped alike, identity orientations."""
+    return path_msg([stamp_ns] * len(x), x, y, [0.0] * len(x), 'odom', header_ns)
+
+
+def test_a_planner_path_is_timed_from_its_stamp_and_tracked_at_path_speed():
+    params = ControllerParams(path_speed=0.2)
+    result = InputPreparer().prepare(
+        'reference', serialize_message(planner_path(50 * SEC)), Situation(params))
+    ref = result.reference
+    assert result.start == 50.0 and result.new_mission and result.frame_id == 'odom'
+    assert ref.sample(0.0).u2d == pytest.approx(0.0, abs=1e-9)
+    assert max(abs(ref.sample(t).u2d) for t in np.linspace(0.0, ref.duration, 500)) \
+        == pytest.approx(0.2, rel=1e-3)
+    end = ref.sample(ref.duration)
+    assert (end.x, end.y) == (pytest.approx(1.0), pytest.approx(0.5))
+    assert np.all(np.diff(result.samples[0]) > 0)
+
+
+def test_zero_stamps_start_at_the_header_stamp_else_at_arrival_else_are_refused():
+    prep = InputPreparer()
+    header = prep.prepare('reference', serialize_message(planner_path(0, 7 * SEC)), AT_REST)
+    assert header.start == 7.0
+    now = Situation(ControllerParams(), now_ns=9 * SEC)
+    assert prep.prepare('reference', serialize_message(planner_path(0)), now).start == 9.0
+    with pytest.raises(InvalidMessageError, match='header.stamp'):
+        prep.prepare('reference', serialize_message(planner_path(0)), AT_REST)
+
+
+def test_timed_paths_keep_their_stamps_and_stamps_mode_refuses_untimed_ones():
+    msg = reference_path_msg(Line((0.0, 0.0), 0.0, 0.1), 100 * SEC, 2.0, 0.02, 'map')
+    samples = InputPreparer.path_samples(msg, AT_REST)
+    for got, want in zip(samples, path_from_msg(msg), strict=True):
+        np.testing.assert_array_equal(got, want)   # bit for bit, as before path_timing
+    stamps = Situation(ControllerParams(path_timing='stamps'))
+    with pytest.raises(InvalidMessageError, match='stamps must increase strictly'):
+        InputPreparer.path_samples(planner_path(5 * SEC), stamps)
+    speed = Situation(ControllerParams(path_timing='speed', path_speed=0.05))
+    timed = InputPreparer.path_samples(msg, speed)     # 0.2 m retimed at 0.05 m/s
+    assert timed[0][0] == 100 * SEC and (timed[0][-1] - timed[0][0]) * 1e-9 > 4.0
+
+
+def test_a_path_that_reverses_is_refused_as_a_cusp():
+    msg = planner_path(5 * SEC, x=(0.0, 1.0, 0.2), y=(0.0, 0.0, 0.05))
+    with pytest.raises(InvalidMessageError, match='untimed path: .*cusp'):
+        InputPreparer().prepare('reference', serialize_message(msg), AT_REST)
+
+
+def test_robot_radius_inflates_r_and_R_of_every_obstacle_for_the_checks():
+    footprint = Situation(ControllerParams(robot_radius=0.105), position=(0.15, 0.0))
+    result = InputPreparer().prepare('obstacles', obstacles_bytes(TABLE), footprint)
+    np.testing.assert_allclose(result.obstacles.as_array(),
+                               TABLE + np.array([0.0, 0.0, 0.105, 0.105]))
+    # the centre is 0.35 m from obstacle 0: outside its R = 0.3, inside the inflated 0.405
+    assert 'start-in-Gamma' in codes(result.issues)
+    point = Situation(ControllerParams(), position=(0.15, 0.0))
+    bare = InputPreparer().prepare('obstacles', obstacles_bytes(TABLE), point)
+    assert 'start-in-Gamma' not in codes(bare.issues)

@@ -213,7 +213,9 @@ def rounded_curve(x: np.ndarray, y: np.ndarray,
 def _grid(curve: Curve) -> np.ndarray:
     """Arc lengths every GRID_STEP at most, every piece boundary included."""
     n = max(1, math.ceil(curve.total / GRID_STEP))
-    return np.unique(np.concatenate([np.linspace(0.0, curve.total, n + 1), curve.s0]))
+    s = np.unique(np.concatenate([np.linspace(0.0, curve.total, n + 1), curve.s0]))
+    s = s[np.concatenate([np.diff(s) > 1e-9, [False]])]   # no point within 1 nm of the next
+    return np.append(s, curve.total)
 
 
 def _eroded_caps(curve: Curve, s: np.ndarray, limits: SpeedLimits,
