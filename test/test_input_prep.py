@@ -146,7 +146,7 @@ def test_after_stop_every_call_is_refused(child):
 # -- untimed paths (control.path_timing) and the footprint (control.footprint) ---------
 def planner_path(stamp_ns: int, header_ns: int = 0, x=(0.0, 0.5, 1.0, 1.0),
                  y=(0.0, 0.0, 0.0, 0.5)):
-    """A Nav2-style Path: every pose stamped alike, identity orientations."""
+    """Return a Nav2-style Path: every pose stamped alike, identity orientations."""
     return path_msg([stamp_ns] * len(x), x, y, [0.0] * len(x), 'odom', header_ns)
 
 

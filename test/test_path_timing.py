@@ -25,7 +25,7 @@ RIM_MAX = 6.6 * 0.033   # the wheel limit itself [m/s]
 
 
 def motion(x, y, theta=None, limits=LIMITS, n=4001):
-    """The SampledReference of the timed path and its samples at n instants."""
+    """Return the SampledReference of the timed path and its samples at n instants."""
     theta = np.zeros(len(x)) if theta is None else theta
     timed = time_path(x, y, theta, limits)
     ref = SampledReference(timed.t, timed.x, timed.y, timed.theta)
@@ -38,12 +38,12 @@ def speeds(rows) -> np.ndarray:
 
 
 def rims(rows) -> np.ndarray:
-    """The faster wheel's rim speed |u_2d| + |u_1d| b / 2."""
+    """Return the faster wheel's rim speed |u_2d| + |u_1d| b / 2."""
     return np.array([abs(r.u2d) + abs(r.u1d) * 0.08 for r in rows])
 
 
 def polyline_distance(px, py, x, y) -> np.ndarray:
-    """Distance of each point (px, py) to the polyline through (x, y)."""
+    """Return the distance of each point (px, py) to the polyline through (x, y)."""
     a = np.column_stack([x[:-1], y[:-1]])
     d = np.column_stack([np.diff(x), np.diff(y)])
     p = np.column_stack([px, py])[:, None, :]

@@ -120,8 +120,11 @@ def robot_limits(path_speed: float, path_accel: float, path_lateral_accel: float
 
 
 class Curve(NamedTuple):
-    """Pieces of constant curvature in arc length: piece k starts at s0[k] at (x0, y0)
-    heading psi0 with curvature kappa, and is ``length`` long."""
+    """Pieces of constant curvature in arc length.
+
+    Piece k starts at s0[k] at (x0[k], y0[k]) heading psi0[k], with curvature kappa[k],
+    and is length[k] long.
+    """
 
     s0: np.ndarray
     x0: np.ndarray
@@ -211,7 +214,7 @@ def rounded_curve(x: np.ndarray, y: np.ndarray,
 
 
 def _grid(curve: Curve) -> np.ndarray:
-    """Arc lengths every GRID_STEP at most, every piece boundary included."""
+    """Return arc lengths every GRID_STEP at most, every piece boundary included."""
     n = max(1, math.ceil(curve.total / GRID_STEP))
     s = np.unique(np.concatenate([np.linspace(0.0, curve.total, n + 1), curve.s0]))
     s = s[np.concatenate([np.diff(s) > 1e-9, [False]])]   # no point within 1 nm of the next
@@ -220,7 +223,7 @@ def _grid(curve: Curve) -> np.ndarray:
 
 def _eroded_caps(curve: Curve, s: np.ndarray, limits: SpeedLimits,
                  reach: float) -> np.ndarray:
-    """Speed caps at the grid points: the lowest cap of any piece within ``reach``."""
+    """Return the speed caps at the grid points: the lowest cap of any piece within ``reach``."""
     cap = limits.caps(curve.kappa)
     lo = curve.piece_of(np.maximum(s - reach, 0.0))
     hi = curve.piece_of(np.minimum(s + reach, curve.total))
@@ -232,8 +235,11 @@ def _eroded_caps(curve: Curve, s: np.ndarray, limits: SpeedLimits,
 
 
 def speed_profile(s: np.ndarray, caps: np.ndarray, accel: float) -> np.ndarray:
-    """Fastest speeds at the grid ``s`` under ``caps`` and ``accel``, at rest at both ends."""
-    v = np.minimum(caps, np.inf)
+    """Return the fastest speeds on the grid ``s`` under ``caps`` and ``accel``.
+
+    At rest at both ends; a forward pass (accelerating) and a backward one (braking).
+    """
+    v = np.array(caps, dtype=float)
     v[0] = v[-1] = 0.0
     ds = np.diff(s)
     for i in range(1, len(s)):
@@ -244,7 +250,7 @@ def speed_profile(s: np.ndarray, caps: np.ndarray, accel: float) -> np.ndarray:
 
 
 def _times(s: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Times at the grid points (constant acceleration between them)."""
+    """Return the times at the grid points (constant acceleration between them)."""
     return np.concatenate([[0.0], np.cumsum(2.0 * np.diff(s) / (v[:-1] + v[1:]))])
 
 
@@ -347,7 +353,7 @@ def time_path(x: Sequence[float], y: Sequence[float], theta: Sequence[float],
 
 
 def sample_times(duration: float, step: float) -> np.ndarray:
-    """Times every ``step`` over [0, duration], and END_KNOTS more near each end.
+    """Return times every ``step`` over [0, duration], END_KNOTS more near each end.
 
     The reference is a cubic spline in time through the samples; knots that halve their
     distance to each end make its velocity vanish there to rounding (the motion at rest),
@@ -361,6 +367,6 @@ def sample_times(duration: float, step: float) -> np.ndarray:
 
 
 def _vertex_arc_lengths(curve: Curve, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """Approximate arc lengths of the path's points: cumulative chord lengths, scaled."""
+    """Return approximate arc lengths of the path's points: cumulative chord lengths, scaled."""
     chord = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(x), np.diff(y)))])
     return chord * (curve.total / chord[-1])
