@@ -5,6 +5,7 @@ from __future__ import annotations
 from nav_msgs.msg import Path
 import numpy as np
 import pytest
+from rclpy.parameter import Parameter
 from std_msgs.msg import Float64MultiArray
 from vfo_avoid_ros.conversion.messages import obstacles_msg, path_msg
 from vfo_avoid_ros.nodes import qos
@@ -31,3 +32,13 @@ def test_a_planner_path_is_timed_at_path_speed_and_obstacles_grow_by_robot_radiu
         == pytest.approx(0.1, rel=1e-3)
     obstacles = node.controller.obstacles
     assert (obstacles.r[0], obstacles.R[0]) == (pytest.approx(0.205), pytest.approx(0.405))
+
+
+def test_path_timing_is_a_described_parameter_with_its_choices(h):
+    node = h.add(ControllerNode)
+    assert node.get_parameter('path_timing').value == 'auto'
+    described = node.describe_parameter('path_timing')
+    assert 'one of: stamps, speed, auto' in described.additional_constraints
+    assert not node.set_parameters([Parameter('path_timing', value='fast')])[0].successful
+    assert node.set_parameters([Parameter('path_timing', value='stamps')])[0].successful
+    assert node.describe_parameter('robot_radius').floating_point_range[0].from_value == 0.0
