@@ -314,7 +314,7 @@ def _path(stamps_ns) -> Path:
     lambda s: _nan_path(s),
 ], ids=['empty', 'one-pose', 'equal-stamps', 'decreasing', 'nan'])
 def test_bad_paths_are_refused(h, make):
-    rig = Rig(h)
+    rig = Rig(h, path_timing='stamps')   # 'auto' times equal or decreasing stamps instead
     start = rig.now_ns()
     rig.setup(start)
     reference = rig.node.reference

@@ -121,8 +121,9 @@ class ControllerParams:
         "increase strictly); 'speed': timed here (path_speed, path_accel, "
         'path_lateral_accel and the wheel limit), the stamps ignored; '
         "'auto': the stamps when they increase strictly, else timed here (a planner's "
-        'Path, every stamp equal or zero). A Path timed here starts at its first stamp, '
-        'else at its header stamp, else when it arrives, at rest, and stops at its end',
+        'Path, every stamp equal or zero). A Path timed here starts at rest at its first '
+        'stamp, else at its header stamp (one with every stamp zero needs header.stamp), '
+        'and stops at rest at its end',
         choices=PATH_TIMINGS)
     path_speed: float = param(
         0.1, 'cruise speed of a Path timed here [m/s]; curvature and the wheels may cap it '
