@@ -167,3 +167,12 @@ def test_any_forward_path_is_timed_within_the_limits(pts, speed, accel):
     assert speeds(rows).max() <= speed * 1.05            # the spline between samples
     assert rims(rows).max() <= RIM_MAX
     assert {r.sigma for r in rows} == {1.0}
+
+
+def test_the_lateral_acceleration_caps_the_speed_in_curves_when_the_wheels_do_not():
+    a = np.linspace(0.0, 6.0 * math.pi, 400)
+    r = 0.1 + 0.05 * a
+    fast_wheels = robot_limits(0.5, 0.3, 0.1, 1000.0, 0.033, 0.16)
+    _, _, rows = motion(r * np.cos(a), r * np.sin(a), limits=fast_wheels)
+    lateral = np.array([abs(rw.u1d * rw.u2d) for rw in rows])   # v^2 |kappa|
+    assert 0.09 < lateral.max() <= 0.1 * 1.05
