@@ -7,9 +7,22 @@ description. Values the paper does not give are marked ``[chosen]`` with the rea
 from __future__ import annotations
 
 from dataclasses import dataclass
+import enum
 from typing import Tuple
 
 from vfo_avoid_ros.config.schema import INF, param
+
+
+class PathTiming(enum.Enum):
+    """Where a Path's schedule comes from (the ``path_timing`` parameter)."""
+
+    STAMPS = 'stamps'   # the stamps (they must increase strictly)
+    SPEED = 'speed'     # always timed here, the stamps ignored (the first gives the start)
+    AUTO = 'auto'       # the stamps when they increase strictly, else timed here
+
+
+PATH_TIMINGS = tuple(m.value for m in PathTiming)
+
 
 FREEZE_MODES = ('none', 'jump', 'resume')
 TRAJECTORY_TYPES = ('lissajous', 'circle', 'figure_eight', 'line')
@@ -112,6 +125,29 @@ class ControllerParams:
         0.0, 'beyond the paper: width of a band centred on each rim R within which the '
         'in-Gamma test that decides the freezing (A2) keeps its previous value, so a noisy '
         'pose cannot toggle it; 0: the paper [m]', 0.0, 0.05)
+    robot_radius: float = param(
+        0.0, "radius of a circle around the robot's centre that holds its footprint [m]: "
+        "added to every obstacle's r and R for the law and the scene checks, so r is the "
+        'distance the centre keeps (docs/footprint.md); 0: the robot is a point (the '
+        'paper); applies to the obstacle lists that arrive after a change', 0.0, 10.0)
+    path_timing: str = param(
+        'auto', "where a Path's schedule comes from: 'stamps': its stamps (they must "
+        "increase strictly); 'speed': timed here (path_speed, path_accel, "
+        'path_lateral_accel and the wheel limit), the stamps ignored; '
+        "'auto': the stamps when they increase strictly, else timed here (a planner's "
+        'Path, every stamp equal or zero). A Path timed here starts at rest at its first '
+        'stamp, else at its header stamp, else when it arrives, and stops at rest at its '
+        'end',
+        choices=PATH_TIMINGS)
+    path_speed: float = param(
+        0.1, 'cruise speed of a Path timed here [m/s]; curvature and the wheels may cap it '
+        '(control.path_timing)', 1e-3, 100.0)
+    path_accel: float = param(
+        0.2, 'along-path acceleration of a Path timed here, starting and stopping [m/s^2]',
+        1e-3, 100.0)
+    path_lateral_accel: float = param(
+        0.2, 'lateral acceleration v^2 |kappa| of a Path timed here in its curves [m/s^2]; '
+        'the faster wheel is also kept below 80 % of omega_wheel_max', 1e-3, 100.0)
 
 
 @dataclass(frozen=True)

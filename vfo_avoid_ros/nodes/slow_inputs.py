@@ -119,7 +119,8 @@ class SlowInputs:
     def _situation(self) -> Situation:
         schedule = self._controller.schedule
         return Situation(self._params(), self._position(), self.mission_running,
-                         None if schedule is None else schedule.reached_time)
+                         None if schedule is None else schedule.reached_time,
+                         now_ns=self._node.get_clock().now().nanoseconds)
 
     def _in_force(self) -> InForce:
         return InForce(self._controller.obstacles, self.reference, self._reference_start,

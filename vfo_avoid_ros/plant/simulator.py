@@ -23,6 +23,7 @@ from vfo_avoid_ros.control.baselines import make_baseline
 from vfo_avoid_ros.control.controller import VfoController
 from vfo_avoid_ros.control.controller_types import Controller
 from vfo_avoid_ros.control.excitation import check_speed
+from vfo_avoid_ros.control.footprint import inflate
 from vfo_avoid_ros.control.kinematics import integrate_unicycle
 from vfo_avoid_ros.control.references import make_reference
 from vfo_avoid_ros.control.saddle import SaddleEvent
@@ -97,7 +98,8 @@ def build_controller(experiment: Experiment, horizon: Optional[float] = None) ->
         controller = VfoController(experiment.controller)
     else:
         controller = make_baseline(experiment.law, experiment.controller)
-    controller.set_obstacles(obstacle_table(experiment.scenario))
+    controller.set_obstacles(inflate(obstacle_table(experiment.scenario),
+                                     experiment.controller.robot_radius))
     span = experiment.duration if horizon is None else horizon
     controller.set_reference(make_reference(experiment.scenario, span),
                              experiment.scenario.start_time)
@@ -160,7 +162,7 @@ def simulate(experiment: Experiment, duration: Optional[float] = None, ideal: bo
     drive = IdealDrive(experiment.drive) if ideal else make_drive(experiment.drive)
     send = command_input(drive, experiment.controller)
     vision = VisionSensor(experiment.drive)
-    monitor = ClearanceMonitor(controller.obstacles.as_array())
+    monitor = ClearanceMonitor(obstacle_table(experiment.scenario))   # centre to true r
     drive.monitor = monitor
     rows: List[tuple] = []
     truth: List[tuple] = []
