@@ -1,6 +1,6 @@
 """Fuzzing a live ControllerNode: random and malformed inputs, every command checked.
 
-Shared by ``test/test_fuzz_controller.py`` (hypothesis ``@given``) and the fuzz part of
+Shared by ``test/nodes/test_fuzz_controller.py`` (hypothesis ``@given``) and the fuzz part of
 ``benchmarks.ros`` (``python -m benchmarks.fuzz --inputs N --seed S --out FILE``, which runs
 ``fuzz(n_inputs, seed)``). Inputs are small frozen specs drawn by the hypothesis
 strategies below; ``ControllerFuzzer.run`` turns each into a message (stamps relative

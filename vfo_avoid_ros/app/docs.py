@@ -1,7 +1,7 @@
 """Markdown tables of every node parameter, generated from the parameter dataclasses.
 
 ``python -m vfo_avoid_ros.app.docs`` prints the tables that docs/parameters.md holds (written
-there by ``python -m benchmarks.tables``; test/test_docs.py checks them).
+there by ``python -m benchmarks.tables``; test/project/test_docs.py checks them).
 """
 
 from __future__ import annotations

@@ -12,7 +12,7 @@ from typing import List
 from benchmarks import tables
 import pytest
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
+ROOT = pathlib.Path(__file__).resolve().parents[2]
 DOCUMENTS = tables.documents()
 #: [text](target) and ![alt](target); the target ends at the first space or ')'
 LINK = re.compile(r'!?\[[^\]]*\]\(([^)\s]+)\)')

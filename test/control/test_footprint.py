@@ -12,7 +12,7 @@ from vfo_avoid_ros.control.footprint import inflate
 from vfo_avoid_ros.evaluation.metrics import compute_metrics
 from vfo_avoid_ros.plant.simulator import build_controller, simulate
 
-CONFIG = Path(__file__).resolve().parents[1] / 'config'
+CONFIG = Path(__file__).resolve().parents[2] / 'config'
 TABLE = np.array([[0.5, 0.0, 0.1, 0.3], [3.0, 3.0, 0.2, 0.5]])
 
 

@@ -39,7 +39,7 @@ from vfo_avoid_ros.nodes.controller import ControllerNode
 from vfo_avoid_ros.nodes.drive_emulator import EmulatorNode
 from vfo_avoid_ros.nodes.graph import run_lockstep
 
-CONFIG = Path(__file__).resolve().parents[1] / 'config' / 'experiment1.yaml'
+CONFIG = Path(__file__).resolve().parents[2] / 'config' / 'experiment1.yaml'
 EXPERIMENT = load_experiment(CONFIG)
 POSE = (0.68, -0.55, 2.2)
 SEC = 10**9

@@ -26,7 +26,7 @@ from vfo_avoid_ros.plant.drive import Mtv3Drive
 from vfo_avoid_ros.plant.simulator import command_input, make_drive, simulate
 from vfo_avoid_ros.plant.vision import VisionSensor
 
-CONFIG = Path(__file__).resolve().parents[1] / 'config'
+CONFIG = Path(__file__).resolve().parents[2] / 'config'
 #: the robot of issue 23: 0.5 m/s, 4 rad/s, 50 ms lag, 0.5 s timeout, no link faults
 ROBOT = DriveParams(plant='diff_drive', drive_rate=100.0, transport_delay=0.0,
                     frame_loss=0.0, v_max=0.5, w_max=4.0, lag_time_constant=0.05,

@@ -37,7 +37,7 @@ from vfo_avoid_ros.evaluation.metrics import delta_mask
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.graph import GraphResult, run_lockstep
 
-CONFIG = Path(__file__).resolve().parents[1] / 'config' / 'experiment1.yaml'
+CONFIG = Path(__file__).resolve().parents[2] / 'config' / 'experiment1.yaml'
 EXPERIMENT = load_experiment(CONFIG)
 LIMIT = EXPERIMENT.controller.omega_wheel_max
 TIMEOUT = effective_pose_timeout(EXPERIMENT.controller)

@@ -23,7 +23,7 @@ from vfo_avoid_ros.control.progress import (
 from vfo_avoid_ros.plant.simulator import simulate
 
 RATE = 50.0
-CONFIG = Path(__file__).resolve().parents[1] / 'config'
+CONFIG = Path(__file__).resolve().parents[2] / 'config'
 
 
 def _run(monitor, poses, refs, t0=0.0):

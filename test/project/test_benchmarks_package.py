@@ -15,7 +15,7 @@ from typing import Iterator, Tuple
 from benchmarks.ros.processes import Processes
 import pytest
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
+ROOT = pathlib.Path(__file__).resolve().parents[2]
 BENCH = ROOT / 'benchmarks'
 MODULES = sorted(BENCH.rglob('*.py'))
 #: where installed distributions live (a venv may sit inside the tree)

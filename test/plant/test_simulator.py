@@ -19,7 +19,7 @@ from vfo_avoid_ros.evaluation.metrics import compute_metrics
 from vfo_avoid_ros.evaluation.random_scenes import random_experiment
 from vfo_avoid_ros.plant.simulator import build_controller, simulate
 
-CONFIG = Path(__file__).resolve().parents[1] / 'config'
+CONFIG = Path(__file__).resolve().parents[2] / 'config'
 REFERENCES = [('lissajous', (0.3, 0.8), (0.4, 0.2)), ('circle', (0.5, 0.0), (0.3, 0.0)),
               ('figure_eight', (0.6, 0.3), (0.2, 0.0)), ('line', (0.0, 0.0), (0.0, 0.0))]
 

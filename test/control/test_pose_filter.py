@@ -24,7 +24,7 @@ from vfo_avoid_ros.control.zones import GammaLatch, in_gamma, in_gamma_hysteresi
 from vfo_avoid_ros.evaluation.seeds import runs_over_seeds, with_noise_options
 from vfo_avoid_ros.plant.simulator import build_controller, simulate
 
-CONFIG = Path(__file__).resolve().parents[1] / 'config'
+CONFIG = Path(__file__).resolve().parents[2] / 'config'
 P = ControllerParams()
 PERIOD = 1.0 / 45.0
 DELAY = 0.033

@@ -16,7 +16,7 @@ from vfo_avoid_ros.control.wheels import wheels_to_unicycle
 from vfo_avoid_ros.evaluation.seeds import mean_over_seeds, OPTION_KEYS, with_delay_options
 from vfo_avoid_ros.plant.simulator import build_controller, simulate
 
-CONFIG = Path(__file__).resolve().parents[1] / 'config'
+CONFIG = Path(__file__).resolve().parents[2] / 'config'
 
 
 def test_predictor_rolls_the_pose_through_commands_in_flight():

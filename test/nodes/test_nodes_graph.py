@@ -24,7 +24,7 @@ from vfo_avoid_ros.nodes.scenario import ScenarioNode
 from vfo_avoid_ros.plant.simulator import simulate
 import yaml
 
-CONFIG = Path(__file__).resolve().parents[1] / 'config' / 'experiment1.yaml'
+CONFIG = Path(__file__).resolve().parents[2] / 'config' / 'experiment1.yaml'
 
 
 def test_lockstep_graph_reproduces_the_offline_simulator(ros_context):

@@ -26,7 +26,7 @@ from vfo_avoid_ros.plant.diff_drive import DiffDrive
 from vfo_avoid_ros.plant.simulator import simulate
 from vfo_avoid_ros.plant.vision import VisionSensor
 
-CONFIG = Path(__file__).resolve().parents[1] / 'config' / 'robot_line_obstacle.yaml'
+CONFIG = Path(__file__).resolve().parents[2] / 'config' / 'robot_line_obstacle.yaml'
 ROBOT = {'plant': 'diff_drive', 'drive_rate': 100.0, 'transport_delay': 0.0,
          'frame_loss': 0.0, 'vision_rate': 50.0, 'pose_noise_xy': 0.002,
          'pose_noise_theta': 0.005, 'seed': 5, 'initial_pose': [0.0, 0.0, 0.0],

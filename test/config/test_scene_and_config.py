@@ -17,7 +17,7 @@ from vfo_avoid_ros.evaluation.metrics import SUMMARY_KEYS
 from vfo_avoid_ros.plant.simulator import build_controller, scene_issues, simulate
 import yaml
 
-CONFIG = Path(__file__).resolve().parents[1] / 'config'
+CONFIG = Path(__file__).resolve().parents[2] / 'config'
 EXPERIMENTS = sorted(CONFIG.glob('experiment[1-5].yaml'))
 
 

@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
+ROOT = pathlib.Path(__file__).resolve().parents[2]
 BIN = pathlib.Path(sys.executable).parent
 #: what ament_flake8 checks in an ament_python package: the package, tests, scripts
 LINTED = ('vfo_avoid_ros', 'test', 'benchmarks', 'setup.py', 'launch')

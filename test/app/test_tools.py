@@ -24,7 +24,7 @@ from vfo_avoid_ros.evaluation.metrics import SUMMARY_KEYS
 from vfo_avoid_ros.nodes.replay import play, raw_messages, REPLAY_DEPTH
 import yaml
 
-CONFIG = Path(__file__).resolve().parents[1] / 'config'
+CONFIG = Path(__file__).resolve().parents[2] / 'config'
 #: a listener that loses nothing it was sent: every test here counts messages
 EVERY_MESSAGE = QoSProfile(history=HistoryPolicy.KEEP_ALL,
                            reliability=ReliabilityPolicy.RELIABLE)

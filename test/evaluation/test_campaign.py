@@ -37,7 +37,7 @@ from vfo_avoid_ros.evaluation.random_scenes import scene_experiment
 from vfo_avoid_ros.plant.simulator import simulate
 import yaml
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 CAMPAIGNS = ROOT / 'config' / 'campaigns'
 #: short scenes: a campaign of a few of them takes a second
 QUICK = {'generator': 'random', 'max_obstacles': 3, 'duration': 8.0}

@@ -9,7 +9,7 @@ import pytest
 from vfo_avoid_ros.app.cli import main
 from vfo_avoid_ros.app.outputs import claim_outputs, OutputExistsError
 
-CONFIG = Path(__file__).resolve().parents[1] / 'config'
+CONFIG = Path(__file__).resolve().parents[2] / 'config'
 
 
 def test_claim_refuses_occupied_outputs_and_overwrite_removes_them(tmp_path):
