@@ -2,6 +2,7 @@
 
 from hypothesis import given, settings
 from hypothesis import strategies as st
+import matplotlib.image
 from matplotlib.patches import Circle
 import numpy as np
 import pytest
@@ -86,10 +87,19 @@ def test_controls_figure_has_limit_lines():
 
 
 def _assert_pngs(paths, names):
+    """Each file is a PNG that decodes to a picture with something drawn on it."""
     assert [p.name for p in paths] == names
     for p in paths:
-        data = p.read_bytes()
-        assert data.startswith(PNG_MAGIC) and len(data) > 1000
+        assert p.read_bytes().startswith(PNG_MAGIC)
+        pixels = matplotlib.image.imread(p)
+        height, width = pixels.shape[:2]
+        assert height >= 200 and width >= 200, p.name
+        # a blank canvas has one colour; axes, lines and text give many
+        colours = np.unique(pixels.reshape(-1, pixels.shape[-1]), axis=0)
+        assert len(colours) > 20, p.name
+        # ink: a real share of the pixels differs from the background (the most common)
+        background = np.all(pixels == pixels[0, 0], axis=-1).mean()
+        assert background < 0.97, p.name
 
 
 def test_make_figures_writes_pngs(tmp_path):
@@ -101,7 +111,8 @@ def test_make_figures_writes_pngs(tmp_path):
 
 def test_make_figures_without_obstacles(tmp_path):
     paths = figures.make_figures(synthetic_trace(), np.zeros((0, 4)), tmp_path)
-    assert len(paths) == 5 and all(p.stat().st_size > 0 for p in paths)
+    _assert_pngs(paths, ['xy.png', 'position_errors.png', 'angle_errors.png',
+                         'controls.png', 'avoidance.png'])
 
 
 def test_compare_figures_writes_pngs(tmp_path):

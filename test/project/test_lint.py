@@ -1,6 +1,7 @@
 """Lint as ament does (the real ament_flake8), the layering contracts, and ruff."""
 
 import pathlib
+import re
 import shutil
 import subprocess
 import sys
@@ -39,7 +40,11 @@ def test_import_contracts_kept() -> None:
     result = _run(_tool('lint-imports'), '--config', str(ROOT / '.importlinter'),
                   '--no-cache')
     assert result.returncode == 0, result.stdout + result.stderr
-    assert 'broken' in result.stdout and '0 broken' in result.stdout
+    counts = re.search(r'Contracts: (\d+) kept, (\d+) broken', result.stdout)
+    assert counts is not None, result.stdout
+    declared = len(re.findall(r'^\[importlinter:contract:', (ROOT / '.importlinter').read_text(),
+                              re.M))
+    assert (int(counts[1]), int(counts[2])) == (declared, 0), result.stdout
 
 
 def test_ruff_clean() -> None:
