@@ -40,7 +40,7 @@ def test_a_release_before_the_moved_point_keeps_it_in_jump_and_skips_to_it_in_re
     t_in = T_OBSTACLE - 0.5                   # p_d(t_in) lies inside D
     schedule(t_in - 0.1, False)
     held = schedule(t_in, True)
-    tau_f = schedule._floor
+    tau_f = schedule.moved_point_time
     assert held.frozen and tau_f is not None and tau_f > t_in + 0.5
     ref_f = reference.sample(tau_f)
     assert (held.sample.x, held.sample.y) == (ref_f.x, ref_f.y)

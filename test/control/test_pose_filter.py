@@ -214,7 +214,7 @@ def test_controller_options_off_are_the_paper():
     for k in range(50):
         pose = (0.0 + 0.005 * rng.standard_normal(), -0.2, 0.5)
         assert paper.step(k * PERIOD, *pose).row == off.step(k * PERIOD, *pose).row
-    assert len(off.delay.predictor._times) == 0                 # no history kept
+    assert len(off.delay.predictor) == 0                 # no history kept
 
 
 def test_controller_runs_the_law_on_the_estimate_and_keeps_the_measured_pose():
@@ -227,7 +227,7 @@ def test_controller_runs_the_law_on_the_estimate_and_keeps_the_measured_pose():
     estimated = np.hypot(trace['x_law'] - true[:, 1], trace['y_law'] - true[:, 2])
     assert 0.004 < np.sqrt(np.mean(measured ** 2)) < 0.01         # the row: the frame
     assert np.sqrt(np.mean(estimated ** 2)) < 0.4 * np.sqrt(np.mean(measured ** 2))
-    assert len(controller.delay.predictor._times) > 0            # the commands it fused
+    assert len(controller.delay.predictor) > 0            # the commands it fused
     assert controller.pose_filter.fused > 0.9 * len(true)
 
 

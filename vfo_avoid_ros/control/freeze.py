@@ -54,6 +54,11 @@ class ReferenceSchedule:
         return t - self.start_time - self._paused
 
     @property
+    def moved_point_time(self) -> Optional[float]:
+        """Return the reference time of a moved held point not yet passed (None: none)."""
+        return self._floor
+
+    @property
     def last_time(self) -> Optional[float]:
         """Return the clock time of the last call (None before the first)."""
         return self._last_t

@@ -45,6 +45,10 @@ class DelayPredictor:
             self._times.popleft()
             self._commands.popleft()
 
+    def __len__(self) -> int:
+        """Return how many sent commands the history holds."""
+        return len(self._times)
+
     def clear(self) -> None:
         self._times.clear()
         self._commands.clear()
