@@ -380,7 +380,7 @@ def test_recover_truncated_anywhere_gives_a_prefix(tmp_path: Path) -> None:
     assert previous == len(written)
 
 
-def test_recover_stops_at_a_corrupt_chunk(tmp_path: Path) -> None:
+def test_recover_drops_only_a_corrupt_chunk(tmp_path: Path) -> None:
     bag, written = crashed_bag(tmp_path)
     path = bag / 'crashed_0.mcap'
     chunks = chunks_of(path)
@@ -390,9 +390,12 @@ def test_recover_stops_at_a_corrupt_chunk(tmp_path: Path) -> None:
     data[fourth + len(chunks[3].data) // 2] ^= 0xFF
     path.write_bytes(bytes(data))
     report = recover_bag(bag, tmp_path / 'out')
-    assert report.messages == 18
-    assert report.chunks == 3
-    assert report.stopped_by
+    assert report.chunks == 9 and report.dropped_chunks == 1
+    assert report.messages == 54          # the 6 of the fourth chunk are lost, no more
+    with Reader(tmp_path / 'out') as reader:
+        got = [(c.topic, t, bytes(d)) for c, t, d in reader.messages()]
+    assert got == written[:18] + written[24:]
+    assert '1 corrupt chunk(s) dropped' in report.summary()
 
 
 def test_recover_complete_bag_is_lossless(tmp_path: Path) -> None:

@@ -3,11 +3,15 @@
 from __future__ import annotations
 
 import argparse
+import math
+import os
 from pathlib import Path
 import sys
-from typing import List, Optional
+import traceback
+from typing import Any, List, Optional
 
-from vfo_avoid_ros.app.outputs import claim_outputs
+from vfo_avoid_ros.app.errors import BAD_INPUT, exit_code, FAILED, INTERRUPTED, one_line
+from vfo_avoid_ros.app.outputs import check_apart, claim_outputs, staged_output
 
 
 def _progress_bar(total: float, label: str):
@@ -31,37 +35,55 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     """Offline closed loop on a parameter file: summary.json and figures."""
     from vfo_avoid_ros.conversion.params_file import load_experiment
     from vfo_avoid_ros.evaluation.report import print_table, write_run
-    from vfo_avoid_ros.plant.simulator import simulate
+    from vfo_avoid_ros.plant.simulator import build_controller, scene_issues, simulate
 
-    experiment = load_experiment(args.config)
     out = Path(args.out)
     claim_outputs([out / 'summary.json', out / 'figures'], args.overwrite)
+    experiment = load_experiment(args.config)
     duration = experiment.duration if args.duration is None else args.duration
-    bar, update = _progress_bar(duration, 'simulate')
-    try:
-        result = simulate(experiment, duration, progress=update)
-    finally:
-        bar.close()
-    for issue in result.issues:
-        print(issue, file=sys.stderr)
-    extra = {'saddle_events': [vars(e) for e in result.saddle_events],
-             'frames_sent': result.frames_sent, 'frames_lost': result.frames_lost,
-             'scene_issues': [str(i) for i in result.issues], 'source': 'offline simulator'}
-    summary = write_run(out, result.trace, result.obstacles,
-                        experiment.controller.omega_wheel_max, Path(args.config).stem, extra,
-                        true_pose=result.true_pose, truth=result.truth.as_dict())
+    controller = build_controller(experiment, duration)
+    refuse_scene_errors(scene_issues(experiment, controller, duration))
+    with staged_output(out, ['summary.json', 'figures'], args.overwrite,
+                       [Path(args.config)]) as stage:
+        bar, update = _progress_bar(duration, 'simulate')
+        try:
+            result = simulate(experiment, duration, progress=update, controller=controller)
+        finally:
+            bar.close()
+        for issue in result.issues:
+            print(issue, file=sys.stderr)
+        extra = {'saddle_events': [vars(e) for e in result.saddle_events],
+                 'frames_sent': result.frames_sent, 'frames_lost': result.frames_lost,
+                 'scene_issues': [str(i) for i in result.issues],
+                 'source': 'offline simulator'}
+        summary = write_run(stage, result.trace, result.obstacles,
+                            experiment.controller.omega_wheel_max, Path(args.config).stem,
+                            extra, true_pose=result.true_pose, truth=result.truth.as_dict())
     print_table(Path(args.config).stem, summary)
     return 0
+
+
+def refuse_scene_errors(issues: List[Any]) -> None:
+    """Raise ValueError with the first scene finding of level 'error' (start in Delta...)."""
+    errors = [issue for issue in issues if issue.level == 'error']
+    if errors:
+        more = f' (and {len(errors) - 1} more)' if len(errors) > 1 else ''
+        raise ValueError(f'{errors[0]}{more}')
 
 
 def cmd_experiment(args: argparse.Namespace) -> int:
     """Run an experiment through the ROS nodes, record it to a bag, analyse it."""
     from vfo_avoid_ros.app.experiment_run import run_experiment
+    from vfo_avoid_ros.conversion.params_file import load_experiment
 
     out = Path(args.out)
-    claim_outputs([out / 'bag', out / 'summary.json', out / 'figures', out / 'params.yaml'],
-                  args.overwrite)
-    run_experiment(Path(args.config), out, args.duration, args.real_time)
+    names = ['bag', 'summary.json', 'figures', 'params.yaml']
+    claim_outputs([out / name for name in names], args.overwrite)
+    load_experiment(args.config)   # a refused file leaves everything as it was
+    with staged_output(out, names, args.overwrite, [Path(args.config)],
+                       keep_interrupted=True) as stage:
+        run_experiment(Path(args.config), stage, args.duration, args.real_time,
+                       shown_as=out)
     return 0
 
 
@@ -71,14 +93,17 @@ def cmd_analyse(args: argparse.Namespace) -> int:
     from vfo_avoid_ros.evaluation.report import print_table, write_run
 
     bag = Path(args.bag)
-    run = load_run(bag)
     out = Path(args.out) if args.out else bag.parent / (bag.name + '_analysis')
-    claim_outputs([out / 'summary.json', out / 'figures'], args.overwrite)
+    names = ['summary.json', 'figures']
+    check_apart(out, [bag])
+    claim_outputs([out / name for name in names], args.overwrite)
+    run = load_run(bag)
     omega_max = args.omega_max if args.omega_max is not None else run.omega_max
     extra = {'messages': run.counts, 'source': str(bag),
              'undecodable_messages': run.stats.skipped, 'measured_on': run.pose_source}
-    summary = write_run(out, run.trace, run.obstacles, omega_max, bag.name, extra,
-                        true_pose=run.true_pose, truth=run.truth)
+    with staged_output(out, names, args.overwrite, [bag]) as stage:
+        summary = write_run(stage, run.trace, run.obstacles, omega_max, bag.name, extra,
+                            true_pose=run.true_pose, truth=run.truth)
     print_table(bag.name, summary)
     print(f'wrote {out / "summary.json"} and {out / "figures"}')
     return 0
@@ -86,37 +111,45 @@ def cmd_analyse(args: argparse.Namespace) -> int:
 
 def cmd_compare(args: argparse.Namespace) -> int:
     """Several bags overlaid, with a metrics table; campaign folders as a table of groups."""
+    inputs = [Path(b) for b in args.bags]
+    if args.out:   # once, for the campaigns' figures and the bags'
+        with staged_output(Path(args.out), None, args.overwrite, inputs) as stage:
+            _compare(args.bags, stage)
+        print(f'wrote figures to {args.out}')
+    else:
+        _compare(args.bags, None)
+    return 0
+
+
+def _compare(given: List[str], out: Optional[Path]) -> None:
+    """Print the table of the bags and of the campaign folders; figures into ``out``."""
     from vfo_avoid_ros.bag.analysis import load_run
     from vfo_avoid_ros.evaluation.campaign_report import is_campaign_folder
     from vfo_avoid_ros.evaluation.figures import compare_figures
     from vfo_avoid_ros.evaluation.metrics import compute_metrics, format_table
 
-    if args.out:   # once, for the campaigns' figures and the bags'
-        claim_outputs([Path(args.out)], args.overwrite)
-    campaigns = [b for b in args.bags if is_campaign_folder(Path(b))]
+    campaigns = [b for b in given if is_campaign_folder(Path(b))]
     if campaigns:
-        _compare_campaigns(campaigns, args.out)
-        args.bags = [b for b in args.bags if b not in campaigns]
-        if not args.bags:
-            return 0
-    names = [Path(b).name for b in args.bags]
+        _compare_campaigns(campaigns, out)
+    bags = [b for b in given if b not in campaigns]
+    if not bags:
+        return
+    names = [Path(b).name for b in bags]
     labels = names if len(set(names)) == len(names) else [
-        f'{Path(b).parent.name}/{Path(b).name}' for b in args.bags]
+        f'{Path(b).parent.name}/{Path(b).name}' for b in bags]
     if len(set(labels)) != len(labels):
-        labels = list(args.bags)
-    runs = {label: load_run(Path(b)) for label, b in zip(labels, args.bags)}
+        labels = list(bags)
+    runs = {label: load_run(Path(b)) for label, b in zip(labels, bags)}
     table = {label: compute_metrics(r.trace, r.obstacles, omega_max=r.omega_max,
                                     true_pose=r.true_pose, truth=r.truth)
              for label, r in runs.items()}
     print(format_table(table))
-    if args.out:
+    if out is not None:
         first = next(iter(runs.values()))
-        compare_figures({k: r.trace for k, r in runs.items()}, first.obstacles, Path(args.out))
-        print(f'wrote figures to {args.out}')
-    return 0
+        compare_figures({k: r.trace for k, r in runs.items()}, first.obstacles, out)
 
 
-def _compare_campaigns(folders: List[str], out: Optional[str]) -> None:
+def _compare_campaigns(folders: List[str], out: Optional[Path]) -> None:
     """Print the groups of campaign folders side by side; figures into ``out``."""
     from vfo_avoid_ros.evaluation.campaign_report import (
         compare_folders,
@@ -128,8 +161,7 @@ def _compare_campaigns(folders: List[str], out: Optional[str]) -> None:
     table, rows = compare_folders([Path(f) for f in folders])
     print(format_table(table, COMPARE_KEYS))
     if out:
-        write_figures(rows, Path(out), table, title='campaigns')
-        print(f'wrote campaign figures to {out}')
+        write_figures(rows, out, table, title='campaigns')
 
 
 def cmd_campaign(args: argparse.Namespace) -> int:
@@ -138,11 +170,19 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     from vfo_avoid_ros.evaluation.campaign_report import COMPARE_KEYS
     from vfo_avoid_ros.evaluation.metrics import format_table
 
-    result = run_file(Path(args.file), Path(args.out), args.scenes, args.workers,
-                      args.scheduler, args.overwrite)
+    out = Path(args.out)
+    if args.overwrite:   # a new run replaces the earlier one only once it is complete
+        with staged_output(out, None, True, [Path(args.file)]) as stage:
+            result = run_file(Path(args.file), stage, args.scenes, args.workers,
+                              args.scheduler, False)
+            if not result.complete:
+                raise KeyboardInterrupt(f'{out} left as it was (the new run is discarded)')
+    else:
+        check_apart(out, [Path(args.file)])
+        result = run_file(Path(args.file), out, args.scenes, args.workers, args.scheduler,
+                          False)
     print(format_table(result.summary['groups'], COMPARE_KEYS))
     print(summary_line(result))
-    out = Path(args.out)
     print(f'wrote {out / "results.csv"}, {out / "summary.json"}, {out / "table.md"}, '
           f'{out / "figures"}' + (f', {out / "seeds"}' if (out / 'seeds').exists() else ''))
     return 0 if result.complete else 130
@@ -175,10 +215,47 @@ def cmd_recover(args: argparse.Namespace) -> int:
     """Rebuild a valid bag from one left by a crash (SIGKILL, power loss)."""
     from vfo_avoid_ros.bag.recover import recover_bag
 
-    claim_outputs([Path(args.out)], args.overwrite)
-    report = recover_bag(Path(args.path), Path(args.out))
-    print(report.summary())
+    out = Path(args.out)
+    source = Path(args.path)
+    with staged_output(out, None, args.overwrite, [source]) as bag:
+        report = recover_bag(source, bag)
+    print(report.summary(shown_as=out))
     return 0
+
+
+#: the largest --scenes of a campaign (each scene is a simulation and a results row)
+MAX_SCENES = 100_000
+#: replay speed factors accepted
+RATE_RANGE = (0.01, 100.0)
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with its refusals on one line (the usage is in ``--help``)."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(BAD_INPUT, f'vfo_avoid: error: {self.prog}: {message} (see --help)\n')
+
+
+def _number(low: float, high: float, integer: bool = False, open_low: bool = False):
+    """Return an argparse type: a finite number in [low, high] ((low, high] if open_low)."""
+    def parse(text: str) -> float:
+        try:
+            value = int(text) if integer else float(text)
+        except ValueError:
+            kind = 'an integer' if integer else 'a number'
+            raise argparse.ArgumentTypeError(f'{text!r} is not {kind}') from None
+        above = value > low if open_low else value >= low
+        if not (math.isfinite(value) and above and value <= high):
+            bracket = '(' if open_low else '['
+            raise argparse.ArgumentTypeError(f'{text} is outside {bracket}{low:g}, {high:g}]')
+        return value
+    return parse
+
+
+def _seconds(text: str) -> float:
+    from vfo_avoid_ros.plant.experiment import MAX_DURATION
+
+    return _number(0.0, MAX_DURATION, open_low=True)(text)
 
 
 def _overwrite_flag(p: argparse.ArgumentParser) -> None:
@@ -187,20 +264,20 @@ def _overwrite_flag(p: argparse.ArgumentParser) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog='vfo_avoid', description='VFO + APF trajectory tracking: experiments and tools')
     sub = parser.add_subparsers(dest='command', required=True)
     p = sub.add_parser('simulate', help='offline multi-rate simulation of a parameter file')
     p.add_argument('config', help='experiment parameter file (config/experimentN.yaml)')
     p.add_argument('--out', required=True, help='output folder')
-    p.add_argument('--duration', type=float, help="simulated seconds (default: the file's)")
+    p.add_argument('--duration', type=_seconds, help="simulated seconds (default: the file's)")
     _overwrite_flag(p)
     p.set_defaults(func=cmd_simulate)
     p = sub.add_parser('experiment', help='run an experiment file through the ROS nodes, '
                        'record a bag, write summary.json and figures')
     p.add_argument('config', help='experiment parameter file (config/experimentN.yaml)')
     p.add_argument('--out', required=True, help='output folder (bag/, summary.json, figures/)')
-    p.add_argument('--duration', type=float, help="seconds to run (default: the file's)")
+    p.add_argument('--duration', type=_seconds, help="seconds to run (default: the file's)")
     p.add_argument('--real-time', action='store_true',
                    help='wall-clock time instead of lockstep simulated time')
     _overwrite_flag(p)
@@ -208,7 +285,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser('analyse', aliases=['analyze'], help='metrics and figures of a bag')
     p.add_argument('bag', help='rosbag2 folder (or .mcap file)')
     p.add_argument('--out', help='output folder (default: BAG_analysis beside the bag)')
-    p.add_argument('--omega-max', type=float, help='wheel limit for the figures [rad/s]')
+    p.add_argument('--omega-max', type=_number(0.0, 1e6, open_low=True),
+                   help='wheel limit for the figures [rad/s]')
     _overwrite_flag(p)
     p.set_defaults(func=cmd_analyse)
     p = sub.add_parser('compare', help='overlay several bags with a metrics table; campaign '
@@ -223,8 +301,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('file', help='campaign file (config/campaigns/*.yaml)')
     p.add_argument('--out', required=True, help='output folder (results.csv, summary.json, '
                    'table.md, figures/, seeds/); the same file into it again resumes')
-    p.add_argument('--scenes', type=int, help="number of scenes (default: the file's)")
-    p.add_argument('--workers', type=int, help='local worker processes (default: every core)')
+    p.add_argument('--scenes', type=_number(1, MAX_SCENES, integer=True),
+                   help="number of scenes (default: the file's)")
+    p.add_argument('--workers', type=_number(1, 1024, integer=True),
+                   help='local worker processes (default: every core)')
     p.add_argument('--scheduler', metavar='ADDRESS',
                    help='run on a Dask distributed cluster (tcp://host:8786) instead')
     p.add_argument('--overwrite', action='store_true',
@@ -232,7 +312,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_campaign)
     p = sub.add_parser('replay', help='publish a bag with its recorded timing')
     p.add_argument('bag', help='rosbag2 folder (or .mcap file)')
-    p.add_argument('--rate', type=float, default=1.0, help='playback speed factor')
+    p.add_argument('--rate', type=_number(*RATE_RANGE), default=1.0,
+                   help=f'playback speed factor in [{RATE_RANGE[0]:g}, {RATE_RANGE[1]:g}]')
     p.add_argument('--rerun-controller', action='store_true',
                    help='feed the recorded pose, reference and obstacles to a fresh '
                         'controller and report the largest difference of its commands')
@@ -248,12 +329,20 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Optional[List[str]] = None) -> int:
+    """Run one command; every error ends as one line on stderr (see ``app.errors``)."""
     args = build_parser().parse_args(argv)
     try:
         return int(args.func(args) or 0)
-    except (ValueError, FileNotFoundError, FileExistsError) as err:
-        print(f'vfo_avoid: error: {err}', file=sys.stderr)
-        return 2
+    except (Exception, KeyboardInterrupt) as err:  # noqa: B902 - the CLI's last word
+        if os.environ.get('VFO_AVOID_TRACEBACK'):
+            traceback.print_exc()
+        code = exit_code(err)
+        kind = {BAD_INPUT: 'error', FAILED: 'failed', INTERRUPTED: 'interrupted'}[code]
+        detail = one_line(err)
+        if code == FAILED:
+            detail = f'{type(err).__name__}: {detail}'
+        print(f'vfo_avoid: {kind}: {detail}', file=sys.stderr)
+        return code
 
 
 if __name__ == '__main__':

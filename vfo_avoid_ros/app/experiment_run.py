@@ -40,11 +40,17 @@ class ClockProgress(Node):
 
 
 def run_experiment(config: Path, out: Path, duration: Optional[float] = None,
-                   real_time: bool = False, progress: bool = True) -> Dict[str, Any]:
-    """Run, record and analyse one experiment file; return the summary."""
+                   real_time: bool = False, progress: bool = True,
+                   shown_as: Optional[Path] = None) -> Dict[str, Any]:
+    """Run, record and analyse one experiment file; return the summary.
+
+    ``shown_as``: the folder the summary and the printed lines name (``out`` is then a
+    temporary folder that ``app.outputs.staged_output`` moves there on success).
+    """
     experiment = load_experiment(config)
     T = experiment.duration if duration is None else float(duration)
     bag = out / 'bag'
+    shown = out if shown_as is None else Path(shown_as)
     if bag.exists():
         raise FileExistsError(f'{bag} exists: a recorded run is not replaced here '
                               '(vfo_avoid experiment --overwrite removes it first)')
@@ -67,7 +73,7 @@ def run_experiment(config: Path, out: Path, duration: Optional[float] = None,
         bar.close()
     run = load_run(bag)
     extra = {'source': f'ROS graph ({"real time" if real_time else "lockstep sim time"}), '
-                       f'bag {bag}',
+                       f'bag {shown / "bag"}',
              'wall_time_s': round(result.wall_time, 3),
              'real_time_factor': round(T / result.wall_time, 2) if result.wall_time else None,
              'frames_sent': result.frames_sent, 'frames_lost': result.frames_lost,
@@ -75,5 +81,6 @@ def run_experiment(config: Path, out: Path, duration: Optional[float] = None,
     summary = write_run(out, run.trace, run.obstacles, experiment.controller.omega_wheel_max,
                         config.stem, extra, true_pose=run.true_pose, truth=run.truth)
     print_table(config.stem, summary)
-    print(f'bag: {bag}\nsummary: {out / "summary.json"}\nfigures: {out / "figures"}')
+    print(f'bag: {shown / "bag"}\nsummary: {shown / "summary.json"}\n'
+          f'figures: {shown / "figures"}')
     return summary

@@ -7,6 +7,7 @@ nodes use (``conversion.messages``).
 """
 
 from vfo_avoid_ros.bag.reader import (
+    BagError,
     BagMessage,
     read_messages,
     read_messages_mcap,
@@ -17,6 +18,7 @@ from vfo_avoid_ros.bag.recover import recover_bag, RecoverReport
 from vfo_avoid_ros.bag.writer import BagWriter, BagWriterError
 
 __all__ = [
+    'BagError',
     'BagMessage',
     'BagWriter',
     'BagWriterError',

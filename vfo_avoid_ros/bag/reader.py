@@ -32,6 +32,10 @@ import yaml
 LOG = logging.getLogger(__name__)
 
 
+class BagError(ValueError):
+    """A path that holds no readable bag, or a bag whose bytes fail their checks."""
+
+
 class BagMessage(NamedTuple):
     """One decoded message of a bag."""
 
@@ -59,11 +63,22 @@ def mcap_files(bag_path: Path | str) -> list[Path]:
     path = Path(bag_path)
     if path.is_file():
         return [path]
+    if not path.exists():
+        raise BagError(f'{path} does not exist')
     meta = path / 'metadata.yaml'
     if meta.exists():
-        info = yaml.safe_load(meta.read_text())['rosbag2_bagfile_information']
-        return [path / Path(name).name for name in info['relative_file_paths']]
+        try:
+            info = yaml.safe_load(meta.read_text())['rosbag2_bagfile_information']
+            names = [str(name) for name in info['relative_file_paths']]
+        except (yaml.YAMLError, KeyError, TypeError, UnicodeDecodeError) as err:
+            raise BagError(f'{meta}: not a rosbag2 metadata file ({one_line(err)})') from None
+        return [path / Path(name).name for name in names]
     return sorted(path.glob('*.mcap'))
+
+
+def one_line(err: BaseException) -> str:
+    """Return an exception's text on one line."""
+    return ' '.join(str(err).split()) or type(err).__name__
 
 
 def decode_cdr(

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+import math
+from typing import Any
 
 import numpy as np
 from vfo_avoid_ros.control.baselines import LawParams
@@ -23,6 +25,21 @@ class Experiment:
     scenario: ScenarioParams
     duration: float = 30.0
     law: LawParams = LawParams()
+
+
+#: the longest run a file or ``--duration`` may ask for [s]: an hour at 45 Hz is 162,000
+#: control steps (tens of MB of trace); longer runs are split into several
+MAX_DURATION = 3600.0
+
+
+def checked_duration(value: Any, name: str = 'duration') -> float:
+    """Return ``value`` as a run duration in (0, MAX_DURATION] s; ValueError otherwise."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ValueError(f'{name} must be a number of seconds, got {value!r}')
+    seconds = float(value)
+    if not (math.isfinite(seconds) and 0.0 < seconds <= MAX_DURATION):
+        raise ValueError(f'{name} must be in (0, {MAX_DURATION:g}] s, got {value!r}')
+    return seconds
 
 
 def obstacle_table(scenario: ScenarioParams) -> np.ndarray:
