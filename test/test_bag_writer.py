@@ -13,7 +13,7 @@ from mcap.stream_reader import StreamReader
 from nav_msgs.msg import Path as PathMsg
 import pytest
 from rclpy.serialization import serialize_message
-from rosbags.highlevel import AnyReader, AnyReaderError
+from rosbags.highlevel import AnyReader
 from rosbags.interfaces import (
     Qos,
     QosDurability,
@@ -29,7 +29,13 @@ from rosbags.typesys import get_typestore, Stores
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
-from vfo_avoid_ros.bag.reader import read_messages, read_messages_mcap, ReadStats, to_plain
+from vfo_avoid_ros.bag.reader import (
+    BagError,
+    read_messages,
+    read_messages_mcap,
+    ReadStats,
+    to_plain,
+)
 from vfo_avoid_ros.bag.recover import recover_bag
 from vfo_avoid_ros.bag.writer import BagWriter, BagWriterError
 from visualization_msgs.msg import Marker, MarkerArray
@@ -349,7 +355,7 @@ def crashed_bag(tmp_path: Path, messages: int = 60, per_chunk: int = 6) -> tuple
 
 def test_recover_bag_of_killed_writer(tmp_path: Path) -> None:
     bag, written = crashed_bag(tmp_path)
-    with pytest.raises(AnyReaderError, match='magic'):  # no summary, no footer
+    with pytest.raises(BagError, match='vfo_avoid recover'):  # no summary, no footer
         list(read_messages(bag))
     report = recover_bag(bag, tmp_path / 'out')
     assert report.messages == len(written)

@@ -51,7 +51,7 @@ def test_experiment_refuses_an_existing_bag(tmp_path, capsys):
 
 
 def _simulated(tmp_path, capsys):
-    """A finished simulate run in tmp_path/sim, its summary text."""
+    """Run simulate into tmp_path/sim; return the folder, its summary and figures."""
     out = tmp_path / 'sim'
     assert main(['simulate', str(CONFIG / 'experiment1.yaml'), '--out', str(out),
                  '--duration', '0.5']) == 0

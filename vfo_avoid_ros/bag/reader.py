@@ -18,16 +18,21 @@ from collections.abc import Collection, Iterator
 import dataclasses
 import logging
 from pathlib import Path
+import struct
 from typing import Any, NamedTuple
 
+from mcap.exceptions import McapError
 from mcap.reader import make_reader
+from mcap.stream_reader import StreamReader
 from mcap_ros2.decoder import DecoderFactory
 import numpy as np
-from rosbags.highlevel import AnyReader
+from rosbags.highlevel import AnyReader, AnyReaderError
+from rosbags.rosbag2 import ReaderError
 from rosbags.serde import SerdeError
 from rosbags.typesys import get_typestore, Stores
 from rosbags.typesys.store import Typestore
 import yaml
+import zstandard
 
 LOG = logging.getLogger(__name__)
 
@@ -76,6 +81,32 @@ def mcap_files(bag_path: Path | str) -> list[Path]:
     return sorted(path.glob('*.mcap'))
 
 
+#: what the readers raise on damaged, cut or foreign bytes
+READ_ERRORS = (McapError, AnyReaderError, ReaderError, EOFError, struct.error, ValueError,
+               zstandard.ZstdError, UnicodeDecodeError, OSError, KeyError, TypeError)
+
+
+def damaged(path: Path, err: BaseException) -> BagError:
+    """Return the BagError that refuses a bag whose bytes fail a check (``err``)."""
+    return BagError(f'{path}: {one_line(err)}: the bag is damaged, cut or not a bag; refused '
+                    '(vfo_avoid recover keeps its intact chunks)')
+
+
+def verify_checksums(bag_path: Path | str) -> None:
+    """Read every record of the bag's files, checking each chunk's and the data CRC.
+
+    BagError names the first file that fails: a truncated file (no footer), a chunk
+    whose CRC does not match, a record that does not parse.
+    """
+    for path in mcap_files(bag_path):
+        try:
+            with path.open('rb') as stream:
+                for _ in StreamReader(stream, validate_crcs=True).records:
+                    pass
+        except READ_ERRORS as err:
+            raise damaged(path, err) from None
+
+
 def one_line(err: BaseException) -> str:
     """Return an exception's text on one line."""
     return ' '.join(str(err).split()) or type(err).__name__
@@ -109,16 +140,25 @@ def read_messages(
     *,
     stats: ReadStats | None = None,
 ) -> Iterator[BagMessage]:
-    """Decode a bag (folder or .mcap) with rosbags' AnyReader and the Jazzy typestore."""
+    """Decode a bag (folder or .mcap) with rosbags' AnyReader and the Jazzy typestore.
+
+    The checksums are verified first (:func:`verify_checksums`): a damaged bag is
+    refused with a BagError before anything is decoded.
+    """
+    verify_checksums(bag_path)
     default = get_typestore(Stores.ROS2_JAZZY)
-    with AnyReader([Path(bag_path)], default_typestore=default) as reader:
-        connections = [c for c in reader.connections if topics is None or c.topic in topics]
-        if not connections:
-            return
-        for conn, log_time, raw in reader.messages(connections=connections):
-            msg = decode_cdr(reader.typestore, raw, conn.msgtype, stats)
-            if msg is not None:
-                yield BagMessage(conn.topic, conn.msgtype, log_time, msg)
+    try:
+        with AnyReader([Path(bag_path)], default_typestore=default) as reader:
+            connections = [c for c in reader.connections
+                           if topics is None or c.topic in topics]
+            if not connections:
+                return
+            for conn, log_time, raw in reader.messages(connections=connections):
+                msg = decode_cdr(reader.typestore, raw, conn.msgtype, stats)
+                if msg is not None:
+                    yield BagMessage(conn.topic, conn.msgtype, log_time, msg)
+    except READ_ERRORS as err:
+        raise damaged(Path(bag_path), err) from None
 
 
 def read_messages_mcap(

@@ -34,7 +34,14 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray
-from vfo_avoid_ros.bag.reader import leaf_name, mcap_files
+from vfo_avoid_ros.bag.reader import (
+    BagError,
+    damaged,
+    leaf_name,
+    mcap_files,
+    READ_ERRORS,
+    verify_checksums,
+)
 from vfo_avoid_ros.conversion.topics import LATCHED_TOPICS, message_class
 from vfo_avoid_ros.nodes import qos
 
@@ -58,13 +65,27 @@ class RawMessage(NamedTuple):
 
 
 def raw_messages(bag: Path) -> Iterator[RawMessage]:
-    """Yield the bag's messages in receive-time order, undecoded."""
+    """Yield the bag's messages in receive-time order, undecoded.
+
+    The bag is refused (BagError) before the first message when a chunk's or the data
+    section's CRC does not match, the file is cut or a channel has no schema: a damaged
+    bag is never replayed in part (``vfo_avoid recover`` makes a valid bag of its
+    intact chunks).
+    """
+    verify_checksums(bag)
     for path in mcap_files(bag):
-        with path.open('rb') as stream:
-            reader = make_reader(stream)
-            for schema, channel, message in reader.iter_messages(log_time_order=True):
-                yield RawMessage(channel.topic, schema.name, message.log_time,
-                                 bytes(message.data))
+        try:
+            with path.open('rb') as stream:
+                reader = make_reader(stream, validate_crcs=True)
+                for schema, channel, message in reader.iter_messages(log_time_order=True):
+                    if schema is None:
+                        raise BagError(f'{path}: {channel.topic} has no schema')
+                    yield RawMessage(channel.topic, schema.name, message.log_time,
+                                     bytes(message.data))
+        except BagError:
+            raise
+        except READ_ERRORS as err:
+            raise damaged(path, err) from None
 
 
 def _profile(topic: str):
