@@ -35,14 +35,13 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     """Offline closed loop on a parameter file: summary.json and figures."""
     from vfo_avoid_ros.conversion.params_file import load_experiment
     from vfo_avoid_ros.evaluation.report import print_table, write_run
-    from vfo_avoid_ros.plant.simulator import build_controller, scene_issues, simulate
+    from vfo_avoid_ros.plant.simulator import simulate
 
     out = Path(args.out)
     claim_outputs([out / 'summary.json', out / 'figures'], args.overwrite)
     experiment = load_experiment(args.config)
     duration = experiment.duration if args.duration is None else args.duration
-    controller = build_controller(experiment, duration)
-    refuse_scene_errors(scene_issues(experiment, controller, duration))
+    controller = checked_scene(experiment, duration)
     with staged_output(out, ['summary.json', 'figures'], args.overwrite,
                        [Path(args.config)]) as stage:
         bar, update = _progress_bar(duration, 'simulate')
@@ -63,12 +62,24 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
-def refuse_scene_errors(issues: List[Any]) -> None:
-    """Raise ValueError with the first scene finding of level 'error' (start in Delta...)."""
+def checked_scene(experiment: Any, duration: float) -> Any:
+    """Return the experiment's controller; ValueError for a scene that cannot run.
+
+    The first finding of level 'error' of the scene checks (a start inside Delta, a
+    reference that stops) or a reference faster than the robot's wheels allow.
+    """
+    from vfo_avoid_ros.control.scene import check_reference_speed
+    from vfo_avoid_ros.plant.simulator import build_controller, scene_issues
+
+    controller = build_controller(experiment, duration)
+    c = experiment.controller
+    issues = scene_issues(experiment, controller, duration) + check_reference_speed(
+        controller.schedule.reference, c.omega_wheel_max, c.wheel_radius, duration)
     errors = [issue for issue in issues if issue.level == 'error']
     if errors:
         more = f' (and {len(errors) - 1} more)' if len(errors) > 1 else ''
         raise ValueError(f'{errors[0]}{more}')
+    return controller
 
 
 def cmd_experiment(args: argparse.Namespace) -> int:
@@ -79,7 +90,8 @@ def cmd_experiment(args: argparse.Namespace) -> int:
     out = Path(args.out)
     names = ['bag', 'summary.json', 'figures', 'params.yaml']
     claim_outputs([out / name for name in names], args.overwrite)
-    load_experiment(args.config)   # a refused file leaves everything as it was
+    experiment = load_experiment(args.config)   # a refused file leaves everything as it was
+    checked_scene(experiment, experiment.duration if args.duration is None else args.duration)
     with staged_output(out, names, args.overwrite, [Path(args.config)],
                        keep_interrupted=True) as stage:
         run_experiment(Path(args.config), stage, args.duration, args.real_time,

@@ -78,7 +78,10 @@ def mcap_files(bag_path: Path | str) -> list[Path]:
         except (yaml.YAMLError, KeyError, TypeError, UnicodeDecodeError) as err:
             raise BagError(f'{meta}: not a rosbag2 metadata file ({one_line(err)})') from None
         return [path / Path(name).name for name in names]
-    return sorted(path.glob('*.mcap'))
+    found = sorted(path.glob('*.mcap'))
+    if not found:
+        raise BagError(f'{path} holds no bag (no metadata.yaml, no .mcap file)')
+    return found
 
 
 #: what the readers raise on damaged, cut or foreign bytes

@@ -355,4 +355,3 @@ def _ensure_topic(writer: BagWriter, scan: _Scan, channel_id: int, topics: list[
                      msgdef=schema.data.decode(errors='replace'), type_hash=type_hash,
                      serialization_format=channel.message_encoding)
     return channel.topic
-

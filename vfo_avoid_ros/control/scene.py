@@ -160,6 +160,38 @@ def check_start(obstacles: Obstacles, x: float, y: float) -> List[SceneIssue]:
     return issues
 
 
+#: samples of the reference per block of the speed check (bounded memory on long runs)
+SPEED_BLOCK = 100_000
+
+
+def check_reference_speed(reference: Reference, omega_wheel_max: float, wheel_radius: float,
+                          horizon: float, resolution: float = 0.01) -> List[SceneIssue]:
+    """Return an error when |p_d'| exceeds omega_max r_w (the robot's top speed).
+
+    Sampled every ``resolution`` s over [0, min(duration, horizon)] in blocks of
+    SPEED_BLOCK samples, so that an hour of reference takes a few MB.
+    """
+    top = omega_wheel_max * wheel_radius
+    end = min(reference.duration, horizon)
+    if not (math.isfinite(top) and top > 0.0 and math.isfinite(end) and end > 0.0):
+        return []
+    steps = int(math.ceil(end / resolution))
+    peak, at = 0.0, 0.0
+    for first in range(0, steps, SPEED_BLOCK):
+        k = np.arange(first, min(first + SPEED_BLOCK, steps) + 1)
+        t = k * resolution
+        speed = np.hypot(*np.diff(reference.positions(t), axis=0).T) / resolution
+        i = int(np.argmax(speed))
+        if speed[i] > peak:
+            peak, at = float(speed[i]), float(t[i])
+    if peak <= top * (1.0 + 1e-6):
+        return []
+    return [SceneIssue('error', 'reference-speed',
+                       f'the reference moves at {peak:.3g} m/s at t = {at:.2f} s, faster than '
+                       f'the robot can drive (omega_max r_w = {omega_wheel_max:g} rad/s x '
+                       f'{wheel_radius:g} m = {top:.3g} m/s): it cannot be tracked')]
+
+
 def check_scene(obstacles: Obstacles, reference: Optional[Reference] = None,
                 start: Optional[Sequence[float]] = None, omega_wheel_max: float = math.inf,
                 wheel_radius: float = 0.0, control_rate: float = 45.0, delay: float = 0.0,

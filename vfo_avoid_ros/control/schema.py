@@ -60,7 +60,17 @@ def from_mapping(cls: Type[T], values: Mapping[str, Any]) -> T:
 
 
 def coerce(f: dataclasses.Field, value: Any) -> Any:
-    """Convert a YAML or ROS parameter value to the field's type."""
+    """Convert a YAML or ROS parameter value to the field's type (ValueError if it is not)."""
+    try:
+        return _coerce(f, value)
+    except (TypeError, OverflowError):   # null, a list for a number, .inf for an integer
+        kind = {'int': 'an integer', 'float': 'a number', 'tuple': 'a list'}.get(
+            type(field_default(f)).__name__, 'a value of its type')
+        raise ValueError(f'{f.name}: expected {kind}, got '
+                         f'{value!r}') from None
+
+
+def _coerce(f: dataclasses.Field, value: Any) -> Any:
     default = field_default(f)
     if isinstance(default, bool):
         if not isinstance(value, bool):

@@ -17,6 +17,7 @@ Experiment that differ from the defaults, in the same layout, so that a file wri
 from __future__ import annotations
 
 import dataclasses
+import difflib
 from pathlib import Path
 import tempfile
 from typing import Any, Dict, Mapping, Optional, Sequence, Union
@@ -30,11 +31,13 @@ from vfo_avoid_ros.conversion.node_params import (
     ROS_BUILTIN_PARAMETERS,
     SCENARIO_NODE,
 )
-from vfo_avoid_ros.plant.experiment import Experiment
+from vfo_avoid_ros.plant.experiment import checked_duration, Experiment
 import yaml
 
 #: the section of the law choice (read by the vfo_avoid tools only, like ``experiment``)
 LAW_SECTION = 'law'
+#: the section of the run's own settings (read by the vfo_avoid tools only)
+EXPERIMENT_SECTION = 'experiment'
 
 
 def section(doc: Mapping[str, Any], node: str) -> Dict[str, Any]:
@@ -63,20 +66,99 @@ def node_values(doc: Mapping[str, Any], node: str) -> tuple:
                                     if f.name in values}) for cls in classes)
 
 
+#: the sections a parameter file may hold: the nodes', and the tools' own
+SECTIONS = (*NODE_PARAMETERS, EXPERIMENT_SECTION, LAW_SECTION)
+#: the keys of the ``experiment`` section
+EXPERIMENT_KEYS = ('duration', 'description')
+
+
+def _hint(name: str, known: Sequence[str]) -> str:
+    close = difflib.get_close_matches(str(name), list(known), n=1, cutoff=0.6)
+    return f' (did you mean {close[0]!r}?)' if close else ''
+
+
+def _section_name(key: str) -> str:
+    """``vfo_controller``, ``/vfo_controller``, ``/**/vfo_controller`` -> the node name."""
+    return key.rsplit('/', 1)[-1] if key != '/**' else key
+
+
+def check_layout(doc: Any) -> None:
+    """Refuse a document that is not a mapping of known sections of ``ros__parameters``.
+
+    ValueError for an empty document, a top level that is a list or a scalar, an unknown
+    section (with a "did you mean" hint: ``vfo_controler``), a key outside any section
+    (``durration``: the hint names the section it belongs to), a section whose value is
+    not a mapping with ``ros__parameters``, and an unknown key of ``experiment``.
+    """
+    if doc is None:
+        raise ValueError('the file is empty: it needs sections such as vfo_controller, '
+                         'scenario and experiment')
+    if not isinstance(doc, Mapping):
+        raise ValueError(f'the top level must be a mapping of sections (node names), not a '
+                         f'{type(doc).__name__}')
+    parameters = sorted({f.name for classes in NODE_PARAMETERS.values() for cls in classes
+                         for f in dataclasses.fields(cls)} | set(EXPERIMENT_KEYS))
+    for key, value in doc.items():
+        name = _section_name(str(key))
+        if name == '/**' or name in SECTIONS:
+            body = value
+        elif isinstance(value, Mapping) and value and all(
+                _section_name(str(k)) in SECTIONS for k in value):
+            for inner in value.values():   # a namespace: {ns: {node: {ros__parameters}}}
+                _check_section(str(key), inner)
+            continue
+        elif not isinstance(value, Mapping):
+            raise ValueError(f'{key!r} is outside any section{_hint(key, parameters)}: '
+                             'parameters go under <section>: ros__parameters: (duration '
+                             'under experiment)')
+        else:
+            raise ValueError(f'unknown section {key!r}{_hint(name, SECTIONS)}; the sections '
+                             f'are {", ".join(SECTIONS)}')
+        _check_section(str(key), body)
+    unknown = sorted(set(section(doc, EXPERIMENT_SECTION)) - set(EXPERIMENT_KEYS))
+    if unknown:
+        raise ValueError(f'experiment: unknown parameters {unknown}'
+                         f'{_hint(unknown[0], EXPERIMENT_KEYS)}')
+
+
+def _check_section(key: str, body: Any) -> None:
+    if not isinstance(body, Mapping) or not isinstance(body.get('ros__parameters', {}),
+                                                       Mapping):
+        raise ValueError(f'{key}: a section must hold a mapping "ros__parameters:"')
+    extra = sorted(str(k) for k in body if k != 'ros__parameters')
+    if extra:
+        raise ValueError(f'{key}: {extra[0]!r} is outside ros__parameters'
+                         f'{_hint(extra[0], ["ros__parameters"])}')
+
+
 def parse_experiment(doc: Mapping[str, Any]) -> Experiment:
     """Build an Experiment from a parsed parameter file (every node section validated)."""
-    meta = section(doc, 'experiment')
+    check_layout(doc)
+    meta = section(doc, EXPERIMENT_SECTION)
     parsed = {node: node_values(doc, node) for node in NODE_PARAMETERS}
     return Experiment(
         controller=parsed[CONTROLLER_NODE][0], drive=parsed[EMULATOR_NODE][0],
-        scenario=parsed[SCENARIO_NODE][0], duration=float(meta.get('duration', 30.0)),
+        scenario=parsed[SCENARIO_NODE][0],
+        duration=checked_duration(meta.get('duration', 30.0), 'experiment: duration'),
         law=from_mapping(LawParams, section(doc, LAW_SECTION)))
+
+
+def read_document(path: Union[str, Path]) -> Any:
+    """Return the YAML document of ``path``; ValueError (one line) on a syntax error."""
+    with open(path, encoding='utf-8') as f:
+        try:
+            return yaml.safe_load(f)
+        except yaml.MarkedYAMLError as err:
+            mark = err.problem_mark
+            where = f' at line {mark.line + 1}, column {mark.column + 1}' if mark else ''
+            raise ValueError(f'{path}: YAML syntax error{where}: {err.problem}') from None
+        except (yaml.YAMLError, UnicodeDecodeError) as err:
+            raise ValueError(f'{path}: not a YAML file ({err})') from None
 
 
 def load_experiment(path: Union[str, Path]) -> Experiment:
     """Read config/experimentN.yaml (or any file of that layout)."""
-    with open(path, encoding='utf-8') as f:
-        doc = yaml.safe_load(f) or {}
+    doc = read_document(path)
     try:
         return parse_experiment(doc)
     except ValueError as err:

@@ -81,10 +81,10 @@ def message_class(msgtype: str) -> type:
             f'{msgtype!r} is not a ROS 2 message type name (pkg/msg/Name)')
     package, name = match.groups()
     if name not in installed_messages().get(package, frozenset()):
-        raise UnknownMessageTypeError(f'{msgtype} is not a message of an installed ROS 2 '
-                                 'interface package')
+        raise UnknownMessageTypeError(
+            f'{msgtype} is not a message of an installed ROS 2 interface package')
     cls = getattr(importlib.import_module(f'{package}.msg'), name, None)
     if not isinstance(cls, type):
-        raise UnknownMessageTypeError(f'{msgtype}: the installed package {package} has no such '
-                                 'message class')
+        raise UnknownMessageTypeError(
+            f'{msgtype}: the installed package {package} has no such message class')
     return cls
