@@ -333,3 +333,47 @@ def test_sigint_and_sigterm_leave_a_complete_bag(
         assert reader.message_count == sent
     assert sequence_numbers(bag) == list(range(sent))
     assert topic_metadata(bag)[topic]['message_count'] == sent
+
+
+def test_a_recorder_that_lags_by_seconds_loses_nothing(graph: Graph, tmp_path: Path) -> None:
+    """Block the bag writer for 2 s while 400 messages are published: all are recorded.
+
+    The publisher has the package's reliable profile (depth 100); a depth-100 recorder
+    subscription kept the first and the last 100 only.
+    """
+    import threading
+
+    from vfo_avoid_ros.nodes import qos
+
+    sent = 400
+    pub_node = graph.node('lagged_pub')
+    numbers = pub_node.create_publisher(Float64MultiArray, 'wheel_velocities', qos.RELIABLE)
+    bag = tmp_path / 'bag'
+    recorder = graph.recorder(bag, ['wheel_velocities'])
+    topic = f'{graph.namespace}/wheel_velocities'
+    assert graph.spin_until(lambda: numbers.get_subscription_count() == 1, HANG)
+    write = recorder.writer.write
+    blocked = threading.Event()
+
+    def slow_write(*args: object, **kwargs: object) -> None:
+        if not blocked.is_set():
+            blocked.set()
+            time.sleep(2.0)   # a disk or a machine that stalls the recorder for 2 s
+        write(*args, **kwargs)
+
+    recorder.writer.write = slow_write
+    done = threading.Event()
+    spinner = threading.Thread(target=lambda: (graph.spin_until(
+        lambda: count(recorder, topic) >= sent, HANG), done.set()))
+    spinner.start()
+    try:
+        numbers.publish(Float64MultiArray(data=[0.0]))
+        assert blocked.wait(HANG)
+        for i in range(1, sent):   # all of them while the recorder is stuck
+            numbers.publish(Float64MultiArray(data=[float(i)]))
+    finally:
+        spinner.join(HANG + 5.0)
+    assert done.is_set()
+    recorder.destroy_node()
+    values = [to_plain(m.msg)['data'][0] for m in read_messages(bag)]
+    assert values == [float(i) for i in range(sent)]

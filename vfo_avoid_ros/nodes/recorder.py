@@ -31,7 +31,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosbags.interfaces import (
     Qos,
     QosDurability,
@@ -50,7 +50,12 @@ from vfo_avoid_ros.conversion.topics import (
 )
 from vfo_avoid_ros.nodes.params import ParameterSet
 
-DEPTH = 100
+#: the recorder's subscriptions keep every message DDS received until the recorder took
+#: it (KEEP_ALL, reliable where the publisher offers it): a recorder that lags by seconds
+#: (a slow disk, a busy machine) loses nothing, its queue grows meanwhile. The DDS threads
+#: receive and acknowledge while the executor is busy, so the publishers' own histories
+#: (nodes.qos.RELIABLE, depth 100) are freed at once.
+HISTORY = HistoryPolicy.KEEP_ALL
 DISCOVERY_PERIOD = 0.5
 
 
@@ -85,7 +90,7 @@ def adapted_qos(default: QoSProfile, offered: Sequence[QoSProfile]) -> QoSProfil
     reliable = all(p.reliability == ReliabilityPolicy.RELIABLE for p in offered)
     latched = all(p.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in offered)
     return QoSProfile(
-        depth=DEPTH,
+        history=HISTORY,
         reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
         durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
     )
@@ -148,7 +153,7 @@ class Recorder(Node):
     def _default_qos(self, topic: str) -> QoSProfile:
         if topic in self._latched:
             return QoSProfile(
-                depth=DEPTH,
+                history=HISTORY,
                 reliability=ReliabilityPolicy.RELIABLE,
                 durability=DurabilityPolicy.TRANSIENT_LOCAL,
             )
@@ -156,7 +161,7 @@ class Recorder(Node):
         if topic in self._best_effort:
             reliability = ReliabilityPolicy.BEST_EFFORT
         return QoSProfile(
-            depth=DEPTH, reliability=reliability, durability=DurabilityPolicy.VOLATILE
+            history=HISTORY, reliability=reliability, durability=DurabilityPolicy.VOLATILE
         )
 
     def _offered(self, topic: str) -> list[QoSProfile]:
