@@ -178,26 +178,41 @@ def _compare_campaigns(folders: List[str], out: Optional[Path]) -> None:
 
 def cmd_campaign(args: argparse.Namespace) -> int:
     """Run a campaign file (Monte-Carlo, sweeps, comparisons) into a folder; resumable."""
-    from vfo_avoid_ros.app.campaign_run import run_file, summary_line
+    from vfo_avoid_ros.app.campaign_run import summary_line
+    from vfo_avoid_ros.app.cluster import connect, security_for, TlsFiles
     from vfo_avoid_ros.evaluation.campaign_report import COMPARE_KEYS
     from vfo_avoid_ros.evaluation.metrics import format_table
 
     out = Path(args.out)
-    if args.overwrite:   # a new run replaces the earlier one only once it is complete
-        with staged_output(out, None, True, [Path(args.file)]) as stage:
-            result = run_file(Path(args.file), stage, args.scenes, args.workers,
-                              args.scheduler, False)
-            if not result.complete:
-                raise KeyboardInterrupt(f'{out} left as it was (the new run is discarded)')
-    else:
-        check_apart(out, [Path(args.file)])
-        result = run_file(Path(args.file), out, args.scenes, args.workers, args.scheduler,
-                          False)
+    check_apart(out, [Path(args.file)])
+    client = None
+    if args.scheduler:   # Dask's Client, over TLS for a tls:// address
+        files = TlsFiles(args.tls_ca_file, args.tls_cert, args.tls_key)
+        client = connect(args.scheduler, security_for(args.scheduler, files))
+    try:
+        result = _run_campaign(args, out, client)
+    finally:
+        if client is not None:
+            client.close()
     print(format_table(result.summary['groups'], COMPARE_KEYS))
     print(summary_line(result))
     print(f'wrote {out / "results.csv"}, {out / "summary.json"}, {out / "table.md"}, '
           f'{out / "figures"}' + (f', {out / "seeds"}' if (out / 'seeds').exists() else ''))
     return 0 if result.complete else 130
+
+
+def _run_campaign(args: argparse.Namespace, out: Path, scheduler: Any) -> Any:
+    from vfo_avoid_ros.app.campaign_run import run_file
+
+    if not args.overwrite:
+        return run_file(Path(args.file), out, args.scenes, args.workers, scheduler, False)
+    with staged_output(out, None, True, [Path(args.file)]) as stage:
+        # a new run replaces the earlier one only once it is complete
+        result = run_file(Path(args.file), stage, args.scenes, args.workers, scheduler,
+                          False)
+        if not result.complete:
+            raise KeyboardInterrupt(f'{out} left as it was (the new run is discarded)')
+    return result
 
 
 def cmd_replay(args: argparse.Namespace) -> int:
@@ -318,7 +333,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--workers', type=_number(1, 1024, integer=True),
                    help='local worker processes (default: every core)')
     p.add_argument('--scheduler', metavar='ADDRESS',
-                   help='run on a Dask distributed cluster (tcp://host:8786) instead')
+                   help='run on a Dask distributed cluster instead: tls://host:8786 with '
+                        "the --tls-* files (or Dask's TLS configuration); a tcp:// "
+                        'scheduler runs code from anyone who reaches it '
+                        '(docs/campaigns_security.md)')
+    p.add_argument('--tls-ca-file', metavar='PEM', help='CA certificate of the cluster')
+    p.add_argument('--tls-cert', metavar='PEM', help='client certificate (signed by the CA)')
+    p.add_argument('--tls-key', metavar='PEM', help='key of the client certificate')
     p.add_argument('--overwrite', action='store_true',
                    help='replace what the output folder holds instead of resuming or refusing')
     p.set_defaults(func=cmd_campaign)
