@@ -15,8 +15,11 @@ from __future__ import annotations
 
 import array
 from collections.abc import Collection, Iterator
+from contextlib import contextmanager
 import dataclasses
+import io
 import logging
+import mmap
 from pathlib import Path
 import struct
 from typing import Any, NamedTuple
@@ -95,6 +98,31 @@ def damaged(path: Path, err: BaseException) -> BagError:
                     '(vfo_avoid recover keeps its intact chunks)')
 
 
+class _Mapped(mmap.mmap):
+    """A read-only file mapping with the file API the mcap readers use.
+
+    ``read(n)`` never returns (nor allocates) more than what is left of the file, so a
+    damaged length field cannot make a reader allocate gigabytes.
+    """
+
+    def seekable(self) -> bool:
+        return True
+
+
+@contextmanager
+def bounded(path: Path) -> Iterator[Any]:
+    """Open ``path`` for the mcap readers as a mapping (BytesIO for an empty file)."""
+    with path.open('rb') as f:
+        if f.seek(0, 2) == 0:
+            yield io.BytesIO(b'')
+            return
+        mapped = _Mapped(f.fileno(), 0, access=mmap.ACCESS_READ)
+    try:
+        yield mapped
+    finally:
+        mapped.close()
+
+
 def verify_checksums(bag_path: Path | str) -> None:
     """Read every record of the bag's files, checking each chunk's and the data CRC.
 
@@ -103,7 +131,7 @@ def verify_checksums(bag_path: Path | str) -> None:
     """
     for path in mcap_files(bag_path):
         try:
-            with path.open('rb') as stream:
+            with bounded(path) as stream:
                 for _ in StreamReader(stream, validate_crcs=True).records:
                     pass
         except READ_ERRORS as err:
@@ -169,7 +197,7 @@ def read_messages_mcap(
 ) -> Iterator[BagMessage]:
     """Decode a bag (folder or .mcap) with the mcap reader and mcap-ros2-support."""
     for path in mcap_files(bag_path):
-        with path.open('rb') as stream:
+        with bounded(path) as stream:
             reader = make_reader(stream, decoder_factories=[DecoderFactory()])
             wanted = None if topics is None else list(topics)
             for schema, channel, message, decoded in reader.iter_decoded_messages(

@@ -35,7 +35,7 @@ from mcap.stream_reader import breakup_chunk
 from rosbags.rosbag2.metadata import parse_qos
 from rosbags.typesys import get_typestore, Stores
 from rosbags.typesys.store import Typestore
-from vfo_avoid_ros.bag.reader import BagError, mcap_files
+from vfo_avoid_ros.bag.reader import BagError, bounded, mcap_files
 from vfo_avoid_ros.bag.writer import BagWriter
 import yaml
 import zstandard
@@ -149,7 +149,7 @@ def _intact_records(chunk: Chunk) -> list | None:
 def _summary_of(path: Path, scan: _Scan) -> list[int]:
     """Take schemas and channels from a readable summary; return its chunk offsets."""
     try:
-        with path.open('rb') as stream:
+        with bounded(path) as stream:
             summary = make_reader(stream).get_summary()
     except READ_ERRORS:
         return []

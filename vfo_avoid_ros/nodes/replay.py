@@ -36,6 +36,7 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray
 from vfo_avoid_ros.bag.reader import (
     BagError,
+    bounded,
     damaged,
     leaf_name,
     mcap_files,
@@ -75,7 +76,7 @@ def raw_messages(bag: Path) -> Iterator[RawMessage]:
     verify_checksums(bag)
     for path in mcap_files(bag):
         try:
-            with path.open('rb') as stream:
+            with bounded(path) as stream:
                 reader = make_reader(stream, validate_crcs=True)
                 for schema, channel, message in reader.iter_messages(log_time_order=True):
                     if schema is None:
