@@ -164,3 +164,35 @@ def test_ctrl_c_during_experiment_is_130_and_the_bag_is_closed(tmp_path, capsys,
     assert err.count('\n') == 1 and 'interrupted' in err and str(out) in err
     assert sum(1 for _ in read_messages(out / 'bag')) > 0   # closed: checksums, footer
     assert (out / 'params.yaml').exists() and not (out / 'summary.json').exists()
+
+
+def test_limits_on_obstacles_path_poses_and_file_size(tmp_path, capsys):
+    from geometry_msgs.msg import PoseStamped
+    from nav_msgs.msg import Path as PathMsg
+    import numpy as np
+    from std_msgs.msg import Float64MultiArray
+    from vfo_avoid_ros.control.params import MAX_OBSTACLES
+    from vfo_avoid_ros.conversion.messages import (
+        InvalidMessageError,
+        MAX_PATH_POSES,
+        obstacles_from_msg,
+        path_from_msg,
+    )
+    from vfo_avoid_ros.conversion.params_file import MAX_FILE_BYTES
+
+    many = np.tile([10.0, 10.0, 0.01, 0.02], MAX_OBSTACLES + 1)
+    many[0::4] = np.arange(MAX_OBSTACLES + 1)   # disjoint, far from everything
+    with pytest.raises(InvalidMessageError, match='more than'):
+        obstacles_from_msg(Float64MultiArray(data=many.tolist()))
+    path = PathMsg()
+    path.poses = [PoseStamped()] * (MAX_PATH_POSES + 1)
+    with pytest.raises(InvalidMessageError, match='more than'):
+        path_from_msg(path)
+    text = ('scenario:\n  ros__parameters:\n    obstacles: ['
+            + ', '.join(f'{v:g}' for v in many) + ']\n')
+    crowded = tmp_path / 'crowded.yaml'
+    crowded.write_text(text)
+    _refused(capsys, ['simulate', str(crowded), '--out', str(tmp_path / 'o')], 'more than')
+    big = tmp_path / 'big.yaml'
+    big.write_text('# ' + 'x' * MAX_FILE_BYTES + '\n')
+    _refused(capsys, ['simulate', str(big), '--out', str(tmp_path / 'o')], 'bytes')

@@ -112,6 +112,11 @@ class ControllerParams:
         'pose cannot toggle it; 0: the paper [m]', 0.0, 0.05)
 
 
+#: the most obstacles a scene (a file, an obstacles message) may hold: the APF sums over
+#: all of them at every control step, and the scene checks and figures scale with them
+MAX_OBSTACLES = 10_000
+
+
 @dataclass(frozen=True)
 class ScenarioParams:
     """The reference trajectory and the obstacles (published by the scenario node)."""
@@ -143,6 +148,9 @@ class ScenarioParams:
     def __post_init__(self) -> None:
         if len(self.obstacles) % 4:
             raise ValueError('obstacles needs 4 values per obstacle [x, y, r, R]')
+        if len(self.obstacles) > 4 * MAX_OBSTACLES:
+            raise ValueError(f'obstacles: {len(self.obstacles) // 4} obstacles, more than '
+                             f'the {MAX_OBSTACLES} a scene may hold')
         if self.direction == 0:
             raise ValueError('direction must be +1 or -1')
 

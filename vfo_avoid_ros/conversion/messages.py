@@ -24,6 +24,7 @@ from nav_msgs.msg import Odometry, Path
 import numpy as np
 from std_msgs.msg import ColorRGBA, Float64MultiArray, MultiArrayDimension
 from vfo_avoid_ros.control import angles
+from vfo_avoid_ros.control.params import MAX_OBSTACLES
 from vfo_avoid_ros.control.reference_types import Reference
 from vfo_avoid_ros.control.references import path_samples, SampledReference
 from vfo_avoid_ros.control.state_row import STATE_FIELDS
@@ -147,11 +148,18 @@ def reference_path_msg(reference: Reference, start_ns: int, horizon: float,
                     header_ns=start_ns)
 
 
+#: the most poses a reference Path may hold (an hour at 0.01 s is 360,000)
+MAX_PATH_POSES = 500_000
+
+
 def path_from_msg(msg: Path) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(stamps [int64 ns], x, y, yaw) of a Path; InvalidMessageError if it is unusable."""
     n = len(msg.poses)
     if n < 2:
         raise InvalidMessageError(f'path needs at least 2 poses, got {n}')
+    if n > MAX_PATH_POSES:
+        raise InvalidMessageError(f'path has {n} poses, more than {MAX_PATH_POSES}: publish '
+                                  'a shorter window (the scenario rolls it)')
     stamps = np.empty(n, dtype=np.int64)
     table = np.empty((n, 3))
     for k, ps in enumerate(msg.poses):
@@ -197,6 +205,8 @@ def _array_data(msg: Float64MultiArray) -> np.ndarray:
 
 def check_obstacles(table: np.ndarray) -> Optional[str]:
     """Why an (M, 4) obstacle table is unusable, or None."""
+    if len(table) > MAX_OBSTACLES:
+        return f'{len(table)} obstacles, more than the {MAX_OBSTACLES} a scene may hold'
     if not np.all(np.isfinite(table)):
         return 'obstacles contain NaN or inf'
     bad = np.flatnonzero(table[:, 2] <= 0.0)

@@ -36,6 +36,8 @@ import yaml
 
 #: the section of the law choice (read by the vfo_avoid tools only, like ``experiment``)
 LAW_SECTION = 'law'
+#: the largest parameter file read [bytes] (10,000 obstacles take about 400 kB)
+MAX_FILE_BYTES = 4 * 2**20
 #: the section of the run's own settings (read by the vfo_avoid tools only)
 EXPERIMENT_SECTION = 'experiment'
 
@@ -144,7 +146,15 @@ def parse_experiment(doc: Mapping[str, Any]) -> Experiment:
 
 
 def read_document(path: Union[str, Path]) -> Any:
-    """Return the YAML document of ``path``; ValueError (one line) on a syntax error."""
+    """Return the YAML document of ``path``; ValueError (one line) on a syntax error.
+
+    A file over MAX_FILE_BYTES is refused before it is parsed (a million obstacles
+    would keep the YAML parser busy for minutes).
+    """
+    size = Path(path).stat().st_size
+    if size > MAX_FILE_BYTES:
+        raise ValueError(f'{path}: {size} bytes, more than the {MAX_FILE_BYTES} a parameter '
+                         'file may have')
     with open(path, encoding='utf-8') as f:
         try:
             return yaml.safe_load(f)
