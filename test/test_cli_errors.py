@@ -196,3 +196,11 @@ def test_limits_on_obstacles_path_poses_and_file_size(tmp_path, capsys):
     big = tmp_path / 'big.yaml'
     big.write_text('# ' + 'x' * MAX_FILE_BYTES + '\n')
     _refused(capsys, ['simulate', str(big), '--out', str(tmp_path / 'o')], 'bytes')
+
+
+@pytest.mark.parametrize('name', ['list', 'syntax', 'misspelled section', 'null gain'])
+def test_rerun_controller_refuses_a_bad_parameter_file(tmp_path, capsys, name):
+    path = tmp_path / 'params.yaml'
+    path.write_text(BAD_FILES[name][0])
+    _refused(capsys, ['replay', str(_good_bag(tmp_path / 'bag')), '--rerun-controller',
+                      '--params', str(path)], BAD_FILES[name][1])

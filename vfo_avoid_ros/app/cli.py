@@ -219,16 +219,15 @@ def cmd_replay(args: argparse.Namespace) -> int:
     """Publish a bag with its timing, or re-run a fresh controller on it."""
     bag = Path(args.bag)
     if args.rerun_controller:
-        from vfo_avoid_ros.conversion.params_file import section
+        from vfo_avoid_ros.conversion.params_file import load_experiment, read_document, section
         from vfo_avoid_ros.nodes.replay import rerun_controller
-        import yaml
 
         params_file = Path(args.params) if args.params else bag.parent / 'params.yaml'
         if not params_file.exists():
             raise FileNotFoundError(f'{params_file}: the controller parameters of the run '
                                     '(give --params)')
-        doc = yaml.safe_load(params_file.read_text()) or {}
-        report = rerun_controller(bag, section(doc, 'vfo_controller'))
+        load_experiment(params_file)   # the whole file validated first
+        report = rerun_controller(bag, section(read_document(params_file), 'vfo_controller'))
         print(report.summary())
         return 0
     from vfo_avoid_ros.nodes.replay import play
