@@ -168,3 +168,20 @@ def test_overlapping_pairs_agree_with_brute_force_on_mixed_zone_sizes():
         want = {(i, j) for i in range(m) for j in range(i + 1, m)
                 if np.hypot(*(table[i, :2] - table[j, :2])) < table[i, 3] + table[j, 3]}
         assert got == want
+
+
+def test_reference_checks_in_blocks_find_what_one_block_finds(monkeypatch):
+    """A1 and the speed check sample p_d in blocks (bounded memory): same findings."""
+    from vfo_avoid_ros.control import scene
+
+    reference = make_reference(ScenarioParams(), 120.0)
+    on_path = reference.positions(np.array([5.0, 61.3, 90.0]))   # centres on p_d
+    obstacles = Obstacles.from_array(np.column_stack([on_path, np.full(3, 0.02),
+                                                      np.full(3, 0.05)]))
+    whole = (scene.check_reference(obstacles, reference, 120.0),
+             scene.check_reference_speed(reference, 1.0, 0.026, 120.0))
+    monkeypatch.setattr(scene, 'SPEED_BLOCK', 97)
+    blocks = (scene.check_reference(obstacles, reference, 120.0),
+              scene.check_reference_speed(reference, 1.0, 0.026, 120.0))
+    assert whole == blocks and whole[0] and whole[1]
+    assert whole[1][0].code == 'reference-speed'

@@ -22,6 +22,8 @@ from vfo_avoid_ros.control.zones import in_d, in_delta, in_gamma
 
 #: R - r must exceed this many times the distance covered in one period plus delay.
 STOPPING_MARGIN = 3.0
+#: reference samples per block of the checks that sample p_d (bounded memory)
+SPEED_BLOCK = 100_000
 
 
 @dataclass(frozen=True)
@@ -94,26 +96,27 @@ def check_reference(obstacles: Obstacles, reference: Reference, horizon: float,
                     resolution: float = 0.01) -> List[SceneIssue]:
     """A1: the reference stays outside every D_i over [0, min(duration, horizon)].
 
-    The samples of p_d and the obstacle centres go into k-d trees; only pairs closer
-    than max(R) are measured, so an hour of reference against 10,000 obstacles takes
-    about a second and little memory.
+    The samples of p_d (in blocks of SPEED_BLOCK) and the obstacle centres go into k-d
+    trees; only pairs closer than max(R) are measured, so an hour of reference against
+    10,000 obstacles takes about a second and a bounded amount of memory.
     """
     if len(obstacles) == 0:
         return []
     end = min(reference.duration, horizon)
-    t = np.arange(0.0, end + resolution, resolution)
-    pts = reference.positions(t)
-    centres = np.column_stack([obstacles.x, obstacles.y])
-    near = cKDTree(pts).sparse_distance_matrix(cKDTree(centres), float(obstacles.R.max()),
-                                               output_type='ndarray')
-    inside = near[in_d(near['v'], obstacles.R[near['j']])]
-    if inside.size == 0:
-        return []
+    steps = math.ceil((end + resolution) / resolution)   # len(np.arange(0, end + res, res))
+    centres = cKDTree(np.column_stack([obstacles.x, obstacles.y]))
     first = np.full(len(obstacles), np.inf)
-    np.minimum.at(first, inside['j'], t[inside['i']])
     closest = np.full(len(obstacles), np.inf)
-    np.minimum.at(closest, inside['j'], inside['v'])
+    for start in range(0, steps, SPEED_BLOCK):   # blocks: memory bounded on long runs
+        t = np.arange(start, min(start + SPEED_BLOCK, steps)) * resolution
+        near = cKDTree(reference.positions(t)).sparse_distance_matrix(
+            centres, float(obstacles.R.max()), output_type='ndarray')
+        inside = near[in_d(near['v'], obstacles.R[near['j']])]
+        np.minimum.at(first, inside['j'], t[inside['i']])
+        np.minimum.at(closest, inside['j'], inside['v'])
     bad = np.flatnonzero(np.isfinite(first))
+    if bad.size == 0:
+        return []
     i = int(bad[np.argmin(first[bad])])
     return [SceneIssue(
         'warning', 'A1', f'the reference enters D of {bad.size} obstacle(s) ({_listed(bad)});'
@@ -158,10 +161,6 @@ def check_start(obstacles: Obstacles, x: float, y: float) -> List[SceneIssue]:
                                  f'start ({x:.3f}, {y:.3f}) is in the APF zone of '
                                  f'obstacle {i}'))
     return issues
-
-
-#: samples of the reference per block of the speed check (bounded memory on long runs)
-SPEED_BLOCK = 100_000
 
 
 def check_reference_speed(reference: Reference, omega_wheel_max: float, wheel_radius: float,
