@@ -377,3 +377,34 @@ def test_a_recorder_that_lags_by_seconds_loses_nothing(graph: Graph, tmp_path: P
     recorder.destroy_node()
     values = [to_plain(m.msg)['data'][0] for m in read_messages(bag)]
     assert values == [float(i) for i in range(sent)]
+
+
+def test_a_shutdown_racing_a_callback_ends_the_spin_and_an_error_before_it_does_not(
+        graph: Graph, tmp_path: Path) -> None:
+    """The launch test once saw "context is invalid" from the discovery timer at SIGINT."""
+    from vfo_avoid_ros.nodes.recorder import spin_until_shutdown
+
+    recorder = graph.recorder(tmp_path / 'bag', ['x'])
+
+    def shutdown_then_ask() -> None:
+        rclpy.shutdown(context=graph.ctx)   # as rclpy's SIGINT handler does
+        recorder.get_publishers_info_by_topic('/x')   # raises: the context is invalid
+
+    recorder.create_timer(0.01, shutdown_then_ask)
+    spin_until_shutdown(recorder, graph.executor)   # returns: the error is the shutdown
+    recorder.close()
+    assert recorder.writer.closed
+    assert list(read_messages(tmp_path / 'bag')) == []
+
+
+def test_an_error_while_the_context_is_ok_is_raised(graph: Graph, tmp_path: Path) -> None:
+    from vfo_avoid_ros.nodes.recorder import spin_until_shutdown
+
+    recorder = graph.recorder(tmp_path / 'bag', ['x'])
+
+    def broken() -> None:
+        raise RuntimeError('a bug')
+
+    recorder.create_timer(0.01, broken)
+    with pytest.raises(RuntimeError, match='a bug'):
+        spin_until_shutdown(recorder, graph.executor)

@@ -29,7 +29,7 @@ from typing import Any
 import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import Executor, ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosbags.interfaces import (
@@ -231,22 +231,38 @@ def _sigint_after_rclpy(signum: int, frame: object) -> None:
     """Python-level SIGINT handler; rclpy's own handler has already shut the context down."""
 
 
+def spin_until_shutdown(node: Node, executor: Executor | None = None) -> None:
+    """Spin ``node`` (on ``executor``, default rclpy's) until its context is shut down.
+
+    The shutdown can land while a callback talks to rcl (the discovery timer asking for
+    a topic's publishers): that call then fails with "context is invalid". Such an error,
+    raised once the context is no longer ok, is the shutdown and ends the spin like
+    ExternalShutdownException; any error while the context is ok is raised.
+    """
+    try:
+        rclpy.spin(node, executor)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except Exception:  # noqa: B902 - re-raised unless it is the shutdown racing a callback
+        if node.context.ok():
+            raise
+
+
 def main(args: list[str] | None = None) -> None:
     """Console entry point.
 
     SIGINT gets a no-op Python handler *before* ``rclpy.init`` so that rclpy's handler
     (which chains to it) only shuts the context down: the default KeyboardInterrupt
     could fire in the middle of an MCAP write and corrupt the chunk being built.
-    Both SIGINT and SIGTERM therefore end ``spin`` with ExternalShutdownException.
+    Both SIGINT and SIGTERM therefore end the spin (:func:`spin_until_shutdown`), and
+    the bag is closed.
     """
     signal.signal(signal.SIGINT, _sigint_after_rclpy)
     rclpy.init(args=args)
     node = None
     try:
         node = Recorder()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+        spin_until_shutdown(node)
     finally:
         if node is not None:
             node.destroy_node()
