@@ -8,7 +8,6 @@ nanoseconds where precision matters (wall-clock stamps are ~1.7e9 s).
 
 from __future__ import annotations
 
-import importlib
 import math
 from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
 
@@ -24,6 +23,7 @@ from geometry_msgs.msg import (
 from nav_msgs.msg import Odometry, Path
 import numpy as np
 from std_msgs.msg import ColorRGBA, Float64MultiArray, MultiArrayDimension
+from vfo_avoid_ros.config.params import MAX_OBSTACLES
 from vfo_avoid_ros.control import angles
 from vfo_avoid_ros.control.path_timing import SpeedLimits, time_path
 from vfo_avoid_ros.control.reference_types import Reference
@@ -152,11 +152,18 @@ def reference_path_msg(reference: Reference, start_ns: int, horizon: float,
                     header_ns=start_ns)
 
 
+#: the most poses a reference Path may hold (an hour at 0.01 s is 360,000)
+MAX_PATH_POSES = 500_000
+
+
 def path_poses(msg: Path) -> Samples:
     """(stamps [int64 ns], x, y, yaw) of a Path's poses, checked; the stamps as they are."""
     n = len(msg.poses)
     if n < 2:
         raise InvalidMessageError(f'path needs at least 2 poses, got {n}')
+    if n > MAX_PATH_POSES:
+        raise InvalidMessageError(f'path has {n} poses, more than {MAX_PATH_POSES}: publish '
+                                  'a shorter window (the scenario rolls it)')
     stamps = np.empty(n, dtype=np.int64)
     table = np.empty((n, 3))
     for k, ps in enumerate(msg.poses):
@@ -240,6 +247,8 @@ def _array_data(msg: Float64MultiArray) -> np.ndarray:
 
 def check_obstacles(table: np.ndarray) -> Optional[str]:
     """Why an (M, 4) obstacle table is unusable, or None."""
+    if len(table) > MAX_OBSTACLES:
+        return f'{len(table)} obstacles, more than the {MAX_OBSTACLES} a scene may hold'
     if not np.all(np.isfinite(table)):
         return 'obstacles contain NaN or inf'
     bad = np.flatnonzero(table[:, 2] <= 0.0)
@@ -495,9 +504,3 @@ def obstacle_markers(table: np.ndarray, frame_id: str) -> MarkerArray:
             markers.append(_disks(ns, i, rows[radii == key, :2], key * MARKER_RADIUS_STEP,
                                   color, height, frame_id))
     return MarkerArray(markers=markers)
-
-
-def message_class(msgtype: str) -> type:
-    """Import the Python class of ``pkg/msg/Name``."""
-    package, kind, name = msgtype.split('/')
-    return getattr(importlib.import_module(f'{package}.{kind}'), name)
