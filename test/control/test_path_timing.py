@@ -176,3 +176,11 @@ def test_the_lateral_acceleration_caps_the_speed_in_curves_when_the_wheels_do_no
     _, _, rows = motion(r * np.cos(a), r * np.sin(a), limits=fast_wheels)
     lateral = np.array([abs(rw.u1d * rw.u2d) for rw in rows])   # v^2 |kappa|
     assert 0.09 < lateral.max() <= 0.1 * 1.05
+
+
+def test_a_path_of_a_few_millimetres_is_timed_from_rest_to_rest():
+    """Found by hypothesis: 3.9 mm made a grid of one interval, at rest at both ends."""
+    limits = robot_limits(0.5, 1.0, 0.3, 6.6, 0.033, 0.16)
+    timed = time_path([0.0, 0.0], [0.0, 0.0039], [0.0, 0.0], limits)
+    assert np.isfinite(timed.t).all() and 0.0 < timed.t[-1] < 1.0
+    assert (timed.y[0], timed.y[-1]) == (pytest.approx(0.0, abs=1e-12), pytest.approx(0.0039))

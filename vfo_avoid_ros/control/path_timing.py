@@ -49,6 +49,8 @@ REPEAT_DISTANCE = 1e-6
 CORNER_TOLERANCE = 0.05
 #: the speed profile is computed on an arc-length grid at most this fine [m]
 GRID_STEP = 0.005
+#: the fewest grid intervals of a path, however short (a few mm)
+MIN_INTERVALS = 4
 #: time window of the velocity's moving average: jerk <= path_accel / this [s]
 SMOOTHING_TIME = 0.25
 #: time between output samples [s]
@@ -204,7 +206,8 @@ def rounded_curve(x: np.ndarray, y: np.ndarray,
 
 def _grid(curve: Curve) -> np.ndarray:
     """Return arc lengths every GRID_STEP at most, every piece boundary included."""
-    n = max(1, math.ceil(curve.total / GRID_STEP))
+    # at least two intervals: with one, both ends at rest leave no speed between them
+    n = max(MIN_INTERVALS, math.ceil(curve.total / GRID_STEP))
     s = np.unique(np.concatenate([np.linspace(0.0, curve.total, n + 1), curve.s0]))
     s = s[np.concatenate([np.diff(s) > 1e-9, [False]])]   # no point within 1 nm of the next
     return np.append(s, curve.total)
