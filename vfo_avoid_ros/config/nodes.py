@@ -84,6 +84,24 @@ class ControllerNodeParams:
         '0: normal scheduling. Needs CAP_SYS_NICE or an rtprio limit (limits.conf); '
         'refused with one warning otherwise, and the node runs on under normal scheduling. '
         'The input thread and process keep normal scheduling', 0, 99, read_only=True)
+    follow_path_action: str = param(
+        'follow_path', 'name of the nav2_msgs/action/FollowPath server (where nav2_msgs is '
+        "installed; nodes.follow_path); '': none", read_only=True)
+    follow_path_feedback_rate: float = param(
+        10.0, 'FollowPath feedback (distance_to_goal, speed) and goal checks per second [Hz]',
+        0.1, 100.0, read_only=True)
+    follow_path_time_limit: float = param(
+        0.0, 'a FollowPath goal fails with CONTROLLER_TIMED_OUT when it is not done this long '
+        "after its path's scheduled end, and with PATIENCE_EXCEEDED when the law sends no "
+        'command (no pose, a stale pose, no obstacle list, ...) this long in a row [s]; '
+        '0: no limit', 0.0, 1e6)
+    progress_timeout: float = param(
+        10.0, "progress monitor: the robot's distance to the reference as held must shrink "
+        'by progress_distance within this time, else a FollowPath goal fails with '
+        "FAILED_TO_MAKE_PROGRESS [s] (Nav2's SimpleProgressChecker: 10 s)", 1e-3, 1e6)
+    progress_distance: float = param(
+        0.5, 'progress monitor: the decrease required within progress_timeout [m] (Nav2: '
+        '0.5 m)', 1e-4, 100.0)
 
 
 @dataclass(frozen=True)

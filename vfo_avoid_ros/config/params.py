@@ -58,6 +58,11 @@ class ControllerParams:
     goal_tolerance: float = param(
         0.005, 'at the end of a finite reference the robot stops within this distance [m]',
         1e-5, 1.0)
+    goal_tolerance_xy: float = param(
+        0.01, 'a FollowPath goal succeeds once the reference has ended and the robot is '
+        'this close to its final point [m]', 1e-5, 10.0)
+    goal_tolerance_yaw: float = param(
+        0.05, "... and its heading this close to the final pose's [rad]", 1e-5, 3.2)
     h_epsilon: float = param(
         1e-9, 'below this ||h*|| theta_a keeps its previous value, Remark 4.2 [m/s]',
         0.0, 1.0)

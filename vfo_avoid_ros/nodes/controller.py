@@ -86,6 +86,7 @@ from vfo_avoid_ros.nodes.controller_status import (
     severity_of,
     state_name,
 )
+from vfo_avoid_ros.nodes.follow_path import follow_path_server
 from vfo_avoid_ros.nodes.loop_stats import LoopStatistics
 from vfo_avoid_ros.nodes.params import ParameterSet
 from vfo_avoid_ros.nodes.polled import monotonic_of, PolledGroup, take_all
@@ -151,6 +152,7 @@ class ControllerNode(Node):
             lambda: self._clock_now().nanoseconds)
         self.control_timer.start(self.params.value.control_rate, n.command_phase)
         self.create_timer(n.diagnostics_period, self._publish_diagnostics, clock=steady)
+        self.follow_path = follow_path_server(self)   # None: no nav2_msgs, or disabled
         p = self.params.value
         self.get_logger().info(
             f'trigger {self.trigger}, pose from {self.pose_topic} ({n.pose_source}),'
@@ -355,6 +357,8 @@ class ControllerNode(Node):
     def destroy_node(self) -> None:
         """Stop the input thread and process, then destroy the node."""
         self.inputs.stop()
+        if self.follow_path is not None:
+            self.follow_path.destroy()
         super().destroy_node()
 
 

@@ -71,6 +71,9 @@ class SlowInputs:
         self.new_missions = 0
         self.mission_running = False   # a fresh command sent since the mission began
         self._in_force_bytes: Dict[str, bytes] = {}
+        #: the last refused message of each kind (serialized) and why
+        self.last_refused: Dict[str, Tuple[Any, BaseException]] = {}
+        self._withdrawn: Optional[bytes] = None   # a reference not to put in force
         self._after_step: List[Prepared] = []
         self._last_step: Optional[float] = None   # steady time of the last step's end
         self.markers = ObstacleMarkers(node, steady, markers_rate,
@@ -132,7 +135,29 @@ class SlowInputs:
         ``item``: (the serialized message, its Situation); returns (the message, the
         prepared result).
         """
-        return item[0], self._process.call(kind, *item)
+        try:
+            return item[0], self._process.call(kind, *item)
+        except Exception as err:
+            self.last_refused[kind] = (item[0], err)
+            raise
+
+    def in_force(self, kind: str) -> Optional[bytes]:
+        """Return the serialized 'reference' or 'obstacles' message in force (None: none)."""
+        return self._in_force_bytes.get(kind)
+
+    def withdraw_reference(self, pending: Optional[bytes] = None) -> None:
+        """Stop tracking: no reference in force, the law sends zeros (no reference).
+
+        ``pending``: a submitted reference (the very bytes object) that must not be put in
+        force once prepared; a message that arrives again is.
+        """
+        in_force = self._in_force_bytes.pop('reference', None)
+        self._withdrawn = in_force if pending is None else pending
+        self._after_step = [item for item in self._after_step if item[0] != 'reference']
+        self._controller.schedule = None
+        self.reference, self.reference_frame, self._reference_samples = None, '', None
+        self.mission_running = False
+        self.submit('restore', self._in_force())   # the child's mirror too
 
     def _refuse(self, kind: str, err: BaseException) -> None:
         self.refused[kind] += 1
@@ -178,6 +203,8 @@ class SlowInputs:
 
     def _put_in_force(self, kind: str, prepared: Tuple[Any, Any]) -> None:
         data, result = prepared
+        if kind == 'reference' and data is self._withdrawn:
+            return   # withdrawn while it was prepared
         if kind in ('obstacles', 'reference'):
             self._in_force_bytes[kind] = data
         if kind == 'obstacles':
