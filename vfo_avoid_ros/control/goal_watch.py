@@ -6,8 +6,9 @@ law ran (a command of the law, or a rest at the goal) or a fault stopped the rob
 
 - **succeeded**: the reference has ended and ||p - p_end|| <= ``xy`` and
   |theta - theta_end| <= ``yaw`` (p_end, theta_end: the reference's last sample);
-- **heading off**: the law rests at the final point (within ``xy``) but the heading is off
-  by more than ``yaw``: a unicycle at rest does not turn on the spot under the law;
+- **heading off**: the law rests at the final point (its goal tolerance; the robot
+  within ``xy``) but the heading is off by more than ``yaw``: the law does not turn the
+  robot on the spot at rest;
 - **no progress**: control.progress.ProgressMonitor says ERROR (no progress towards
   q_d, or turning in place);
 - **patience exceeded**: the law did not run (no pose, a stale or refused pose, no
@@ -69,8 +70,13 @@ class GoalWatch:
         self._law_ran_at: Optional[float] = None   # time the law last ran
 
     def update(self, t: float, pose: Pose, held: Tuple[float, float], ended: bool,
-               law_ran: bool) -> Verdict:
-        """Check at clock time t; ``ended``: the reference's schedule reached its end."""
+               law_ran: bool, at_rest: bool = False) -> Verdict:
+        """Check at clock time t.
+
+        ``ended``: the reference's schedule reached its end; ``law_ran``: the last command
+        came from the law (not a fault's zeros); ``at_rest``: the law rests at the final
+        point.
+        """
         lim = self.limits
         x, y, theta = pose
         distance = math.hypot(x - self.final[0], y - self.final[1])
@@ -79,7 +85,7 @@ class GoalWatch:
             if heading <= lim.yaw:
                 return Verdict(Outcome.SUCCEEDED, f'within {distance:.4f} m and {heading:.4f} '
                                'rad of the final pose')
-            if law_ran:
+            if at_rest:
                 return Verdict(Outcome.HEADING_OFF, f'the heading is {heading:.3f} rad off '
                                f'the final pose (goal_tolerance_yaw {lim.yaw:g} rad)')
         if law_ran or self._law_ran_at is None:

@@ -43,7 +43,7 @@ from vfo_avoid_ros.control.goal_watch import GoalLimits, GoalWatch, Outcome
 from vfo_avoid_ros.control.progress import ProgressParams
 from vfo_avoid_ros.control.remaining_path import RemainingPath
 from vfo_avoid_ros.control.state_row import FIELD_INDEX
-from vfo_avoid_ros.control.stop_reason import law_ran
+from vfo_avoid_ros.control.stop_reason import law_ran, StopReason
 from vfo_avoid_ros.control.wheels import wheels_to_unicycle
 from vfo_avoid_ros.nodes.pose_intake import ReceivedPose
 from vfo_avoid_ros.nodes.slow_inputs import SlowInputs
@@ -209,7 +209,8 @@ class FollowPathServer:
         held = (NAN, NAN) if out is None else (out.row[FIELD_INDEX['xd']],
                                                out.row[FIELD_INDEX['yd']])
         verdict = goal.watch.update(now, xytheta, held, reference_ended(self._controller),
-                                    out is not None and law_ran(out.reason))
+                                    out is not None and law_ran(out.reason),
+                                    out is not None and out.reason is StopReason.GOAL_REACHED)
         if verdict.outcome is not Outcome.RUNNING:
             self._end(goal, ENDINGS[verdict.outcome], verdict.message)
 
@@ -257,9 +258,11 @@ class FollowPathServer:
         message = f'{ending.text}: {detail}' if detail else ending.text
         getattr(goal.handle, ending.state)()
         self.finished[ending] += 1
-        log = self._node.get_logger()
-        (log.info if ending in (Ending.SUCCEEDED, Ending.CANCELED) else log.warning)(
-            f'FollowPath goal {ending.name}: {message}')
+        line = f'FollowPath goal {ending.name}: {message}'
+        if ending in (Ending.SUCCEEDED, Ending.CANCELED):   # one severity per call site
+            self._node.get_logger().info(line)
+        else:
+            self._node.get_logger().warning(line)
         goal.done.set_result(FollowPath.Result(error_code=ending.error_code,
                                                error_msg=message))
 
