@@ -1,5 +1,7 @@
-"""The controller's FollowPath action server, end to end: an rclpy ActionClient, the
-controller and the drive emulator in lockstep simulated time (the emulator owns /clock).
+"""The controller's FollowPath action server end to end, with an rclpy ActionClient.
+
+The controller and the drive emulator run in lockstep simulated time (the emulator owns
+/clock); the tests skip where nav2_msgs is missing.
 """
 
 from __future__ import annotations
@@ -7,9 +9,12 @@ from __future__ import annotations
 import math
 from typing import Any, List
 
+from action_msgs.msg import GoalStatus
 from nodes_harness import NO_LOCKSTEP_TIMEOUT
 import numpy as np
 import pytest
+from rclpy.action import ActionClient
+from rclpy.executors import MultiThreadedExecutor
 from std_msgs.msg import Float64MultiArray
 from vfo_avoid_ros.conversion.messages import obstacles_msg, path_msg
 from vfo_avoid_ros.nodes import qos
@@ -21,8 +26,6 @@ action = pytest.importorskip(
     'nav2_msgs.action', reason='nav2_msgs is not installed (apt ros-jazzy-nav2-msgs, or the '
     'wheel in ../shared/wheels): the FollowPath server does not exist without it')
 FollowPath = action.FollowPath
-from action_msgs.msg import GoalStatus  # noqa: E402
-from rclpy.action import ActionClient  # noqa: E402
 
 #: far from every path of these tests [x, y, r, R]
 FAR = [5.0, 5.0, 0.05, 0.3]
@@ -179,3 +182,15 @@ def test_the_server_name_is_a_parameter(h):
     client = ActionClient(h.node, FollowPath, 'fp')
     h.spin_until(client.server_is_ready, what='the renamed server')
     assert renamed.follow_path is not None
+
+
+def test_goals_are_served_under_a_multithreaded_executor(h):
+    """The server's callbacks and its timer share the node's default (exclusive) group."""
+    h.executor.remove_node(h.node)
+    h.executor.shutdown()
+    h.executor = MultiThreadedExecutor(num_threads=4, context=h.context)
+    h.executor.add_node(h.node)
+    rig = Rig(h)
+    status, result = rig.result(rig.send([0.0, 0.1, 0.2], [0.0] * 3))
+    assert status == GoalStatus.STATUS_SUCCEEDED, result.error_msg
+    assert rig.feedback
