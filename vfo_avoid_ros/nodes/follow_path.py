@@ -157,8 +157,9 @@ class FollowPathServer:
         return GoalResponse.ACCEPT
 
     def _on_accepted(self, handle: ServerGoalHandle) -> None:
-        if self._goal is not None:
-            self._end(self._goal, Ending.PREEMPTED, '')
+        old = self._goal
+        if old is not None:
+            self._end(old, Ending.CANCELED if old.canceled else Ending.PREEMPTED, '')
         path = handle.request.path
         data = serialize_message(path)
         done = Future(executor=self._node.executor)
