@@ -101,6 +101,9 @@ class ActiveGoal:
     path: RemainingPath
     done: Future                   # its Result, awaited by the execute coroutine
     applied: int                   # references put in force before it was submitted
+    #: the path of the goal it preempted while that was still prepared: it may come in
+    #: force first (it was being prepared), and does not replace this one
+    before: Optional[bytes] = None
     watch: Optional[GoalWatch] = None   # None while the path is prepared
     canceled: bool = False
 
@@ -167,7 +170,8 @@ class FollowPathServer:
         goal = ActiveGoal(handle, data,
                           RemainingPath([p.pose.position.x for p in path.poses],
                                         [p.pose.position.y for p in path.poses]),
-                          done, self._inputs.applied['reference'])
+                          done, self._inputs.applied['reference'],
+                          old.data if old is not None and old.watch is None else None)
         self._goal = goal
         handle.execute()
         if data == self._inputs.in_force('reference'):
@@ -217,13 +221,15 @@ class FollowPathServer:
 
     def _prepared(self, goal: ActiveGoal) -> bool:
         """Tell whether the goal's path is in force (else end the goal if it never will be)."""
-        if self._inputs.in_force('reference') is goal.data:
+        in_force = self._inputs.in_force('reference')
+        if in_force is goal.data:
             self._track(goal)
             return True
         refused = self._inputs.last_refused.get('reference')
         if refused is not None and refused[0] is goal.data:
             self._end(goal, Ending.INVALID_PATH, str(refused[1]))
-        elif self._inputs.applied['reference'] > goal.applied:
+        elif self._inputs.applied['reference'] > goal.applied and not (
+                goal.before is not None and in_force is goal.before):
             self._end(goal, Ending.REPLACED, '')   # another Path came first
         return False
 
