@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 from rclpy.action import ActionClient
 from rclpy.executors import MultiThreadedExecutor
+from rclpy.parameter import Parameter
 from std_msgs.msg import Float64MultiArray
 from vfo_avoid_ros.conversion.messages import obstacles_msg, path_msg
 from vfo_avoid_ros.nodes import qos
@@ -194,3 +195,25 @@ def test_goals_are_served_under_a_multithreaded_executor(h):
     status, result = rig.result(rig.send([0.0, 0.1, 0.2], [0.0] * 3))
     assert status == GoalStatus.STATUS_SUCCEEDED, result.error_msg
     assert rig.feedback
+
+
+def test_no_command_from_the_law_for_the_time_limit_exceeds_patience(h):
+    """The camera freezes (the emulator repeats its last pose): stale poses, zeros."""
+    rig = Rig(h, follow_path_time_limit=1.0)
+    handle = rig.send([0.0, 0.5, 1.0], [0.0] * 3)
+    h.spin_until(rig.moving, what='the robot moving')
+    rig.emulator.set_parameters([Parameter('pose_freeze', value=True)])
+    status, result = rig.result(handle)
+    assert status == GoalStatus.STATUS_ABORTED
+    assert result.error_code == FollowPath.Result.PATIENCE_EXCEEDED
+    assert 'no command' in result.error_msg
+
+
+def test_a_goal_not_done_by_the_time_limit_after_the_paths_end_times_out(h):
+    """The deadlock of the obstacle on the goal, the progress monitor patient."""
+    rig = Rig(h, obstacle=[0.4, 0.0, 0.05, 0.15], progress_timeout=1000.0,
+              follow_path_time_limit=1.0)
+    status, result = rig.result(rig.send([0.0, 0.2, 0.4], [0.0] * 3))
+    assert status == GoalStatus.STATUS_ABORTED
+    assert result.error_code == FollowPath.Result.CONTROLLER_TIMED_OUT
+    assert "past the path's scheduled end" in result.error_msg

@@ -10,8 +10,10 @@ once; a one-shot timer puts them in should the next step not come. A message byt
 byte the one in force is not prepared again; a refused one changes nothing.
 
 What is in force is public: ``reference`` (with its frame), ``obstacles_received``, the
-counts ``applied``, ``refused``, ``unchanged``, ``new_missions``, and the scene checks'
-``scene_issues``.
+counts ``applied``, ``refused``, ``unchanged``, ``new_missions``, the scene checks'
+``scene_issues``, the message in force of a kind (``in_force``) and the last refused one
+(``last_refused``). ``withdraw_reference`` stops tracking (a FollowPath goal canceled or
+failed, nodes.follow_path).
 """
 
 from __future__ import annotations
