@@ -81,6 +81,17 @@ def metrics_of(row):
      ['variants.a', 'frame_loss']),
     ({'scenes': 2, 'failure_when': ['boredom']}, ['failure_when']),
     ({'scenes': 2, 'scene': {'generator': 'file'}}, ['base']),
+    # limits, checked before anything is expanded (a 10^9-point grid would not fit in memory)
+    ({'scenes': 10**9}, ['scenes', 'at most 100,000']),
+    ({'scenes': 1, 'sweep': {'parameters': {
+        f'vfo_controller.{k}': [1.0 + i / 1000 for i in range(1000)]
+        for k in ('k1', 'kp', 'omega_wheel_max')}}}, ['1,000,000,000 points', 'at most 100,000']),
+    ({'scenes': 2, 'sweep': {'mode': 'random', 'samples': 10**9,
+                             'parameters': {'vfo_controller.k1': {'uniform': [1.0, 3.0]}}}},
+     ['sweep.samples', 'at most 100,000']),
+    ({'scenes': 100_000, 'sweep': {'parameters': {'vfo_controller.k1': [1.0, 2.0, 3.0]}},
+      'variants': {'a': {}, 'b': {}, 'c': {}, 'd': {}}},
+     ['1,200,000 runs', 'at most 1,000,000']),
 ])
 def test_a_bad_spec_is_refused_with_the_key_at_fault(spec, words):
     with pytest.raises(CampaignError) as err:

@@ -12,6 +12,7 @@ from typing import Any, List, Optional
 
 from vfo_avoid_ros.app.errors import BAD_INPUT, exit_code, FAILED, INTERRUPTED, one_line
 from vfo_avoid_ros.app.outputs import check_apart, claim_outputs, staged_output
+from vfo_avoid_ros.config.limits import MAX_SCENES
 
 
 def _progress_bar(total: float, label: str):
@@ -250,8 +251,6 @@ def cmd_recover(args: argparse.Namespace) -> int:
     return 0
 
 
-#: the largest --scenes of a campaign (each scene is a simulation and a results row)
-MAX_SCENES = 100_000
 #: replay speed factors accepted
 RATE_RANGE = (0.01, 100.0)
 

@@ -18,6 +18,7 @@ from typing import Any, Dict, List, Mapping, Optional, Tuple
 
 import numpy as np
 from vfo_avoid_ros.config.experiment import Experiment
+from vfo_avoid_ros.config.limits import MAX_POINTS, MAX_RUNS, MAX_SCENES
 from vfo_avoid_ros.config.params_file import load_experiment
 from vfo_avoid_ros.evaluation.campaign.failure import FAILURE_KINDS
 from vfo_avoid_ros.evaluation.campaign.results import columns
@@ -43,6 +44,7 @@ GENERATOR_DEFAULTS: Dict[str, Dict[str, Any]] = {
     'file': {},
 }
 SWEEP_MODES = ('grid', 'each', 'random')
+
 DISTRIBUTIONS = ('uniform', 'log_uniform', 'integers', 'choice')
 TOP_KEYS = ('description', 'seed', 'scenes', 'base', 'scene', 'set', 'sweep', 'variants',
             'failure_when')
@@ -147,9 +149,11 @@ def _mapping(value: Any, where: str) -> Dict[str, Any]:
     return dict(value)
 
 
-def _integer(value: Any, where: str, low: int) -> int:
+def _integer(value: Any, where: str, low: int, high: Optional[int] = None) -> int:
     if isinstance(value, bool) or not isinstance(value, int) or value < low:
         raise CampaignError(f'{where}: expected an integer >= {low}, got {value!r}')
+    if high is not None and value > high:
+        raise CampaignError(f'{where}: at most {high:,}, got {value:,}')
     return value
 
 
@@ -232,7 +236,7 @@ def _sweep(doc: Mapping[str, Any], seed: int, base: Experiment,
     if mode == 'random':
         if params and samples is None:
             raise CampaignError(f'{where}: sweep: random mode needs samples: N')
-        count = _integer(samples, f'{where}: sweep.samples', 1) if params else 1
+        count = _integer(samples, f'{where}: sweep.samples', 1, MAX_POINTS) if params else 1
         points = []
         for i in range(count):
             rng = np.random.default_rng([seed, i, 101])
@@ -246,6 +250,11 @@ def _sweep(doc: Mapping[str, Any], seed: int, base: Experiment,
             if not isinstance(params[n], list) or not params[n]:
                 raise CampaignError(f'{where}: sweep.parameters.{n}: give a non-empty list '
                                     f'of values, got {params[n]!r}')
+        size = math.prod(len(params[n]) for n in names) if mode == 'grid' else sum(
+            len(params[n]) for n in names)
+        if size > MAX_POINTS:   # counted before any point is made
+            raise CampaignError(f'{where}: sweep: {size:,} points, at most {MAX_POINTS:,}: '
+                                'sweep fewer values or use mode random with samples')
         if mode == 'grid':
             points = [dict(zip(names, combo)) for combo in
                       itertools.product(*(params[n] for n in names))]
@@ -277,7 +286,7 @@ def parse_campaign(doc: Any, name: str, where: str = '<campaign>',
                             f'{list(TOP_KEYS)}')
     if 'scenes' not in doc:
         raise CampaignError(f'{where}: scenes: N is required')
-    scenes = _integer(doc['scenes'], f'{where}: scenes', 1)
+    scenes = _integer(doc['scenes'], f'{where}: scenes', 1, MAX_SCENES)
     seed = _integer(doc.get('seed', 1), f'{where}: seed', 0)
     description = doc.get('description') or ''
     if not isinstance(description, str):
@@ -311,6 +320,11 @@ def parse_campaign(doc: Any, name: str, where: str = '<campaign>',
             variants[label] = values
         if not variants:
             raise CampaignError(f'{where}: variants: give at least one, or leave it out')
+    runs = scenes * len(points) * max(1, len(variants))
+    if runs > MAX_RUNS:
+        raise CampaignError(f'{where}: {scenes:,} scenes x {len(points):,} sweep points x '
+                            f'{max(1, len(variants))} variants = {runs:,} runs, at most '
+                            f'{MAX_RUNS:,}')
     failure = doc.get('failure_when', list(FAILURE_KINDS))
     if not isinstance(failure, list) or not set(failure) <= set(FAILURE_KINDS):
         raise CampaignError(f'{where}: failure_when: a list of {list(FAILURE_KINDS)}, got '
