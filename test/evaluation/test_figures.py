@@ -2,8 +2,8 @@
 
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from matplotlib.collections import PatchCollection
 import matplotlib.image
-from matplotlib.patches import Circle
 import numpy as np
 import pytest
 from vfo_avoid_ros.control.state_row import STATE_FIELDS
@@ -61,10 +61,18 @@ def test_desired_jumps_on_a_line_with_one_jump(at, size, heading):
 def test_xy_figure_draws_two_circles_per_obstacle():
     fig = figures.xy_figure(synthetic_trace(), OBSTACLES)
     ax = fig.axes[0]
-    circles = [p for p in ax.patches if isinstance(p, Circle)]
-    assert len(circles) == 2 * len(OBSTACLES)
-    radii = sorted(c.radius for c in circles)
-    assert radii == pytest.approx(sorted(OBSTACLES[:, 2:].ravel()))
+    drawn = {c.get_label(): c for c in ax.collections if isinstance(c, PatchCollection)}
+    assert set(drawn) == {'obstacle (r)', 'APF range (R)'}
+    for label, column in (('obstacle (r)', 2), ('APF range (R)', 3)):
+        paths = drawn[label].get_paths()
+        assert len(paths) == len(OBSTACLES)
+        centres = [(p.vertices.min(axis=0) + p.vertices.max(axis=0)) / 2 for p in paths]
+        radii = [np.ptp(p.vertices[:, 0]) / 2 for p in paths]
+        assert np.array(centres) == pytest.approx(OBSTACLES[:, :2], abs=1e-6)
+        assert radii == pytest.approx(OBSTACLES[:, column], rel=1e-3)
+    assert {'obstacle (r)', 'APF range (R)'} <= set(ax.get_legend_handles_labels()[1])
+    assert drawn['APF range (R)'].get_facecolor().size == 0 \
+        or drawn['APF range (R)'].get_facecolor()[0][3] == 0.0   # R: outline only
     labels = [line.get_label() for line in ax.get_lines()]
     assert 'desired-point jump' in labels
     assert ax.get_aspect() == 1.0
