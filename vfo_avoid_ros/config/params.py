@@ -26,6 +26,7 @@ PATH_TIMINGS = tuple(m.value for m in PathTiming)
 
 FREEZE_MODES = ('none', 'jump', 'resume')
 TRAJECTORY_TYPES = ('lissajous', 'circle', 'figure_eight', 'line')
+OBSTACLE_MOTIONS = ('static', 'constant', 'crossing', 'head_on', 'bounce')
 #: the laws the offline simulator can run: the paper's, then the baselines
 CONTROLLERS = ('vfo', 'vfo_stop', 'kanayama')
 
@@ -73,6 +74,10 @@ class ControllerParams:
         True, 'deadlock-free freezing: a held reference inside a zone D, or within 5 cm of '
         'one, moves forward to the first trajectory point 5 cm outside every D (beyond the '
         'paper; no effect while the reference keeps 5 cm outside every D)')
+    obstacle_velocity: bool = param(
+        True, 'moving obstacles: rows [x, y, r, R, vx, vy] are extrapolated to the time of '
+        'each pose and the law takes the zones\' time derivative (docs/moving_obstacles.md); '
+        'false: every list is static at its positions (4-column lists are static anyway)')
     sampled_apf_limit: bool = param(
         False, 'beyond the paper: in Gamma, scale u2 so that the one-sample gain '
         'T kp (1 + n^T H n) of the position loop along the heading stays <= 1 (H: APF '
@@ -177,10 +182,34 @@ class ScenarioParams:
         60.0, 'time span of a periodic trajectory published as a Path [s]', 0.1, 1e5)
     obstacles: Tuple[float, ...] = param(
         (), 'obstacles, 4 values each: x [m], y [m], r [m], R [m]')
+    obstacle_motion: str = param(
+        'static', "how the obstacles move (docs/moving_obstacles.md): 'static'; 'constant' "
+        "at obstacle_velocities; 'crossing' across the trajectory, 'head_on' against it, "
+        'both at obstacle_speed and each where its row says when p_d passes closest to '
+        "it; 'bounce' at obstacle_velocities, reflected by the walls of obstacle_box",
+        choices=OBSTACLE_MOTIONS)
+    obstacle_velocities: Tuple[float, ...] = param(
+        (), "'constant' and 'bounce': 2 values per obstacle, vx [m/s], vy [m/s]")
+    obstacle_speed: float = param(
+        0.1, "'crossing' and 'head_on': the obstacles' speed [m/s]", 0.0, 100.0)
+    obstacle_box: Tuple[float, ...] = param(
+        (-2.0, -2.0, 2.0, 2.0), "'bounce': the box the centres stay in, x_min, y_min, "
+        'x_max, y_max [m]', length=4)
+    obstacle_rate: float = param(
+        10.0, 'rate at which moving obstacles are republished with their current '
+        'positions and velocities [Hz]', 0.1, 1000.0)
 
     def __post_init__(self) -> None:
         if len(self.obstacles) % 4:
             raise ValueError('obstacles needs 4 values per obstacle [x, y, r, R]')
+        moves = self.obstacle_motion in ('constant', 'bounce')
+        if moves and len(self.obstacle_velocities) != len(self.obstacles) // 2:
+            raise ValueError(f'obstacle_motion {self.obstacle_motion!r} needs 2 values of '
+                             'obstacle_velocities per obstacle [vx, vy]')
+        box = self.obstacle_box
+        if not (box[0] < box[2] and box[1] < box[3]):
+            raise ValueError('obstacle_box must be [x_min, y_min, x_max, y_max] with '
+                             'x_min < x_max and y_min < y_max')
         if self.direction == 0:
             raise ValueError('direction must be +1 or -1')
 

@@ -237,7 +237,11 @@ def potential_derivatives(dist, r, R, exp=np.exp, expm1=np.expm1):
 
 
 class ApfTerms(NamedTuple):
-    """w of eq. (10), its Jacobian dw/dp (the sum of the Hessians of V_i) and the zones."""
+    """w of eq. (10), its Jacobian dw/dp (the sum of the Hessians of V_i) and the zones.
+
+    ``wtx``, ``wty``: the partial time derivative dw/dt at fixed p when the centres move
+    (``control.moving``): -sum_i Hess V_i v_oi; 0 for static zones.
+    """
 
     wx: float
     wy: float
@@ -248,18 +252,23 @@ class ApfTerms(NamedTuple):
     in_delta: bool
     active: Tuple[Candidate, ...]  # the obstacles whose Gamma_i holds p
     potential: float    # sum of V_i at p
+    wtx: float = 0.0
+    wty: float = 0.0
 
 
 ZERO_TERMS = ApfTerms(0.0, 0.0, 0.0, 0.0, 0.0, False, False, (), 0.0)
 
 
-def apf_terms(x: float, y: float, obstacles: Obstacles) -> ApfTerms:
+def apf_terms(x: float, y: float, obstacles: Obstacles,
+              velocity: Optional[Tuple[np.ndarray, np.ndarray]] = None) -> ApfTerms:
     """Evaluate w = sum_i grad V_i (eq. 10) and its Jacobian at p = (x, y).
 
     The screening (Obstacles.near) finds those with l_i < R_i, and only those few (under
     A3 at most one) are evaluated, as floats. grad V_i = V_i'(l) n_i with
     n_i = (p - p_oi) / l_i, and Hess V_i = V_i'' n n^T + V_i' / l (I - n n^T).
     Inside Delta (l_i <= r_i) the APF is undefined: ``in_delta`` is set and w is NaN.
+    ``velocity`` (vx, vy per obstacle, None: static) adds dw/dt = -sum_i Hess V_i v_oi
+    (docs/moving_obstacles.md).
     """
     if len(obstacles) == 0:
         return ZERO_TERMS
@@ -268,10 +277,10 @@ def apf_terms(x: float, y: float, obstacles: Obstacles) -> ApfTerms:
     if not near:
         return ZERO_TERMS
     # Under A3 at most one zone holds p: evaluate the few near obstacles as floats.
-    wx = wy = hxx = hxy = hyy = potential = 0.0
+    wx = wy = hxx = hxy = hyy = potential = wtx = wty = 0.0
     active = []
     for c in near:
-        _i, ox, oy, r, R, _R2 = c
+        i, ox, oy, r, R, _R2 = c
         ex, ey = x - ox, y - oy
         dist = math.sqrt(ex * ex + ey * ey)
         if not in_d(dist, R):  # l^2 < R^2, but sqrt rounded up to R: the outer rim, V = 0
@@ -291,6 +300,11 @@ def apf_terms(x: float, y: float, obstacles: Obstacles) -> ApfTerms:
         hxy += radial * nx * ny
         hyy += radial * ny * ny + tangential
         potential += V
+        if velocity is not None:   # dw_i/dt = -Hess V_i v_oi
+            vx, vy = float(velocity[0][i]), float(velocity[1][i])
+            along = radial * (nx * vx + ny * vy)
+            wtx -= along * nx + tangential * vx
+            wty -= along * ny + tangential * vy
     if not active:
         return ZERO_TERMS
-    return ApfTerms(wx, wy, hxx, hxy, hyy, True, False, tuple(active), potential)
+    return ApfTerms(wx, wy, hxx, hxy, hyy, True, False, tuple(active), potential, wtx, wty)

@@ -33,6 +33,7 @@ from vfo_avoid_ros.config.params import ControllerParams, effective_pose_timeout
 from vfo_avoid_ros.control.angles import unwrap_towards
 from vfo_avoid_ros.control.apf import apf_terms, ApfTerms, Obstacles
 from vfo_avoid_ros.control.freeze import ReferenceSchedule, ScheduledSample
+from vfo_avoid_ros.control.moving import MovingObstacles
 from vfo_avoid_ros.control.pose_filter import PoseFilter
 from vfo_avoid_ros.control.predictor import DelayCompensation
 from vfo_avoid_ros.control.reference_types import Reference, ReferenceSample
@@ -93,6 +94,7 @@ class VfoController:
     def __init__(self, params: ControllerParams) -> None:
         self.params = params
         self.obstacles = Obstacles.empty()
+        self.motion = MovingObstacles.static(self.obstacles)   # the zones over time
         self.schedule: Optional[ReferenceSchedule] = None
         self.saddle = SaddleEscape()
         # beyond the paper, each configured by set_params
@@ -155,13 +157,25 @@ class VfoController:
             self.schedule.advance.obstacles = (self.obstacles if self.params.advance_out_of_d
                                                else None)
 
-    def set_obstacles(self, obstacles: Union[np.ndarray, Obstacles]) -> None:
-        """Replace the obstacle list: an (M, 4) array of rows [x, y, r, R] or Obstacles.
+    def set_obstacles(self, obstacles: Union[np.ndarray, Obstacles, MovingObstacles],
+                      t0: float = 0.0) -> None:
+        """Replace the obstacle list: rows [x, y, r, R] (or [x, y, r, R, vx, vy] valid at
+        clock time ``t0``), Obstacles or MovingObstacles (``control.moving``).
 
+        ``obstacles`` stays the zones as received; each step extrapolates moving ones to
+        the time of its pose. With ``obstacle_velocity`` off the velocities are dropped.
         State tied to an obstacle (the saddle escape) is dropped when its obstacle is gone.
         """
-        self.obstacles = (obstacles if isinstance(obstacles, Obstacles)
-                          else Obstacles.from_array(obstacles))
+        if isinstance(obstacles, Obstacles):
+            motion = MovingObstacles.static(obstacles)
+        elif isinstance(obstacles, MovingObstacles):
+            motion = obstacles
+        else:
+            motion = MovingObstacles.from_rows(np.atleast_2d(obstacles), t0)
+        if not self.params.obstacle_velocity and motion.moving:
+            motion = MovingObstacles.static(motion.obstacles)
+        self.motion = motion
+        self.obstacles = motion.obstacles
         self.saddle.keep_only(self.obstacles.x, self.obstacles.y)
         self._configure_schedule()
         self.between_steps()   # the new list's short list: made now, not in the next step
@@ -215,17 +229,18 @@ class VfoController:
         if self.schedule is None:
             return self.zero(t, pose, StopReason.NO_REFERENCE)
         p = self.params
-        apf = apf_terms(estimate[0], estimate[1], self.obstacles)             # eq. (10)
+        obstacles, velocity = self._zones_at(t)                                # moving
+        apf = apf_terms(estimate[0], estimate[1], obstacles, velocity)         # eq. (10)
         self._screened_at = (estimate[0], estimate[1])
         if apf.in_delta:
             return self.zero(t, pose, StopReason.IN_DELTA)
         t_law, (x, y, theta), apf = self.delay.law_inputs(t_est, now, estimate,  # hook
-                                                          apf, self.obstacles)
+                                                          apf, obstacles, velocity)
         theta_c = unwrap_towards(theta, self._theta)
         in_gamma = self.gamma.update(apf.in_gamma,                             # hook
-                                     lambda: self.obstacles.distances(x, y),
-                                     self.obstacles.r, self.obstacles.R)
-        scheduled = self.schedule(t_law, in_gamma)                             # A2
+                                     lambda: obstacles.distances(x, y),
+                                     obstacles.r, obstacles.R)
+        scheduled = self.schedule(t_law, in_gamma, velocity is not None)       # A2
         ref = scheduled.sample
         held = ref if t_law == t else self.schedule.peek(t, scheduled.frozen)
         nominal = self.schedule.nominal(t)
@@ -234,7 +249,7 @@ class VfoController:
                       p.h_epsilon, factor)
         ref, law = self._saddle_escape(t_law, x, y, theta_c, ref, apf, law, factor)
         law = self.theta_a_rate.refine(law, x, y, theta_c, self._look_ahead(scheduled, ref),
-                                       apf, self.obstacles, p, factor)         # hook
+                                       apf, obstacles, p, factor)              # hook
         u1, u2, reason = self._goal_stop(law, scheduled)
         wR, wL = unicycle_to_wheels(u1, u2, p.wheel_radius, p.wheel_base)       # eq. (37)
         cR, cL, s = scale_wheels(wR, wL, p.omega_wheel_max)                     # eq. (38-39)
@@ -250,6 +265,20 @@ class VfoController:
                held.x, held.y, x, y, theta)
         return ControlOutput(cR, cL, row, reason)
 
+    def _zones_at(self, t: float) -> Tuple[Obstacles, Optional[Tuple[np.ndarray,
+                                                                     np.ndarray]]]:
+        """Return the zones at the pose's time t and their velocities (None: static).
+
+        Moving zones are also what the deadlock-free freezing tests its held point on.
+        """
+        velocity = self.motion.velocity
+        if velocity is None:
+            return self.obstacles, None
+        obstacles = self.motion.at(t)
+        if self.params.advance_out_of_d and self.schedule is not None:
+            self.schedule.advance.obstacles = obstacles
+        return obstacles, velocity
+
     def _saddle_escape(self, t: float, x: float, y: float, theta: float,
                        ref: ReferenceSample, apf: ApfTerms, law: VfoOutput,
                        factor: float) -> Tuple[ReferenceSample, VfoOutput]:
@@ -259,6 +288,9 @@ class VfoController:
         if apf.in_gamma:
             first = apf.active[0]
             active = (first.index, first.x, first.y)
+            if self.motion.moving:   # a moving obstacle is known by where it was received
+                i = first.index
+                active = (i, float(self.obstacles.x[i]), float(self.obstacles.y[i]))
         ox, oy = self.saddle.update(t, x, y, apf.in_gamma, law.h_norm, active, ref.x, ref.y)
         if ox or oy:
             ref = ref.shifted(ox, oy)

@@ -13,7 +13,8 @@ import numpy as np
 
 
 def inflate(table: np.ndarray, robot_radius: float) -> np.ndarray:
-    """Return obstacle rows [x, y, r, R] with r and R grown by ``robot_radius`` [m].
+    """Return obstacle rows [x, y, r, R] (or [x, y, r, R, vx, vy]) with r and R grown by
+    ``robot_radius`` [m].
 
     A radius of 0 returns ``table`` itself (the paper's point robot, bit for bit).
     """
@@ -21,6 +22,7 @@ def inflate(table: np.ndarray, robot_radius: float) -> np.ndarray:
         raise ValueError(f'robot_radius must be finite and >= 0, got {robot_radius!r}')
     if robot_radius == 0.0:
         return table
-    out = np.array(table, dtype=float).reshape(-1, 4)
+    out = np.array(table, dtype=float)
+    out = out.reshape(-1, out.shape[1] if out.ndim == 2 else 4)
     out[:, 2:4] += robot_radius
     return out

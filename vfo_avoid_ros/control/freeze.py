@@ -13,6 +13,14 @@ depends on the mode (``ReferenceSchedule.__call__``): in ``resume`` the referenc
 skips forward to tau_f (the pause shrinks: ``resume`` is a time-shifted p_d by design); in
 ``jump`` the moved point stays held until p_d(t) reaches it, so q_d is p_d(t) again from
 then on and no time offset remains.
+
+Moving zones (``control.moving``): a held point checked outside every D on entry may be
+covered later by an obstacle that moves onto it. The rule: with deadlock-free freezing,
+while a point is held (frozen, or the moved point of ``jump``) and the zones move, it is
+tested again at every step against the zones at that step's time; once some D_i(t),
+widened by the margin, holds it, it moves forward along p_d to the first point outside
+every D_i(t) (never backwards, the floor moving with it). Without deadlock-free freezing
+the paper's A2 holds the point where it was taken.
 """
 
 from __future__ import annotations
@@ -44,6 +52,7 @@ class ReferenceSchedule:
         self.start_time = float(start_time)
         self.mode = mode
         self._held: Optional[ReferenceSample] = None
+        self._held_tau = 0.0                        # reference time of the held point
         self._paused = 0.0
         self._last_t: Optional[float] = None
         self.advance = AdvanceOutOfD()                 # deadlock-free freezing
@@ -90,11 +99,15 @@ class ReferenceSchedule:
         """
         if self._floor is not None:
             self._floor += self.start_time - float(start_time)
+        self._held_tau += self.start_time - float(start_time)
         self.reference = reference
         self.start_time = float(start_time)
 
-    def __call__(self, t: float, in_gamma: bool) -> ScheduledSample:
-        """q_d at clock time t, given whether p is in Gamma now."""
+    def __call__(self, t: float, in_gamma: bool, zones_move: bool = False) -> ScheduledSample:
+        """q_d at clock time t, given whether p is in Gamma now.
+
+        ``zones_move``: the obstacles move, so a held point is tested again (``_moved_onto``).
+        """
         dt = 0.0 if self._last_t is None else max(0.0, t - self._last_t)
         self._last_t = t
         freeze = in_gamma and self.mode != 'none'
@@ -104,7 +117,7 @@ class ReferenceSchedule:
         finished = tau >= self.reference.duration
         if not freeze and self._floor is not None and tau < self._floor:
             if self.mode == 'jump':
-                return self._hold_moved_point(tau, finished)
+                return self._hold_moved_point(tau, finished, zones_move)
             self._paused -= self._floor - tau   # resume: continue from the moved point
             tau = self._floor
         if not freeze:
@@ -117,9 +130,24 @@ class ReferenceSchedule:
             if held_tau > tau:
                 self._floor = held_tau
             self._held = self.reference.sample(held_tau).at_rest()
+            self._held_tau = held_tau
+        elif zones_move:
+            self._moved_onto()
         return ScheduledSample(self._held, tau, True, finished)
 
-    def _hold_moved_point(self, tau: float, finished: bool) -> ScheduledSample:
+    def _moved_onto(self) -> None:
+        """Move the held point forward when a moving zone D has come to hold it."""
+        if self._held is None or not self.advance.inside_d(self._held):
+            return
+        moved = self.advance.first_outside(self.reference, self._held_tau)
+        if moved > self._held_tau:
+            self.advance.advances += 1
+            self._floor = moved if self._floor is None else max(self._floor, moved)
+            self._held_tau = moved
+            self._held = self.reference.sample(moved).at_rest()
+
+    def _hold_moved_point(self, tau: float, finished: bool,
+                          zones_move: bool = False) -> ScheduledSample:
         """Keep q_d = q_d(tau_f) at rest after release in ``jump`` while tau < tau_f.
 
         In ``jump`` A2 asks for q_d(t) = p_d(t) outside Gamma: no pause, tau = t - t_0.
@@ -132,4 +160,7 @@ class ReferenceSchedule:
         """
         if self._held is None:
             self._held = self.reference.sample(self._floor).at_rest()
+            self._held_tau = self._floor
+        elif zones_move:
+            self._moved_onto()
         return ScheduledSample(self._held, tau, True, finished)

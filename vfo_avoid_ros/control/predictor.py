@@ -14,6 +14,7 @@ from bisect import bisect_right
 from collections import deque
 from typing import Deque, Iterator, Optional, Tuple
 
+import numpy as np
 from vfo_avoid_ros.control.apf import apf_terms, ApfTerms, Obstacles
 from vfo_avoid_ros.control.kinematics import integrate_unicycle
 from vfo_avoid_ros.control.wheels import wheels_to_unicycle
@@ -113,13 +114,18 @@ class DelayCompensation:
         self.predictor.history = history
 
     def law_inputs(self, t: float, now: float, pose: Pose, apf: ApfTerms,
-                   obstacles: Obstacles) -> Tuple[float, Pose, ApfTerms]:
-        """Return the time, pose and APF terms at which to evaluate the law."""
+                   obstacles: Obstacles,
+                   velocity: Optional[Tuple[np.ndarray, np.ndarray]] = None
+                   ) -> Tuple[float, Pose, ApfTerms]:
+        """Return the time, pose and APF terms at which to evaluate the law.
+
+        ``velocity``: the zones' velocities (``control.moving``; None: static).
+        """
         if not self.enabled:
             return t, pose, apf
         t_law = now + self.predictor.delay
         predicted = self.predictor.predict(t, pose, t_law)
-        terms = apf_terms(predicted[0], predicted[1], obstacles)
+        terms = apf_terms(predicted[0], predicted[1], obstacles, velocity)
         if terms.in_delta:
             return t_law, pose, apf
         return t_law, predicted, terms

@@ -6,7 +6,8 @@ h* = [h2, h3] = kp E + p_d' and E = e - w(p) (eq. 9),
     dh*/dt = kp (p_d' - p' - (dw/dp) p') + p_d'',    p' = u2 [cos theta, sin theta]  (eq. 1),
     d(theta_a)/dt = (h2 h3' - h3 h2') / ||h*||^2     (sigma_d^2 = 1 in eq. 11),
 
-where dw/dp is the sum of the APF Hessians. u2 does not depend on theta_a, so the chain
+where dw/dp is the sum of the APF Hessians. With moving zones (``control.moving``) w also
+depends on t and dE/dt gains -dw/dt = sum_i Hess V_i v_oi (docs/moving_obstacles.md). u2 does not depend on theta_a, so the chain
 has no algebraic loop.
 """
 
@@ -66,8 +67,8 @@ def vfo_law(x: float, y: float, theta: float, ref: ReferenceSample, apf: ApfTerm
         theta_a = atan2c(sigma * h3, sigma * h2, previous)  # eq. (11)
         vx = u2 * c
         vy = u2 * s
-        dEx = ref.dx - vx - (apf.hxx * vx + apf.hxy * vy)
-        dEy = ref.dy - vy - (apf.hxy * vx + apf.hyy * vy)
+        dEx = ref.dx - vx - (apf.hxx * vx + apf.hxy * vy) - apf.wtx   # moving zones: dw/dt
+        dEy = ref.dy - vy - (apf.hxy * vx + apf.hyy * vy) - apf.wty
         dh2 = kp * dEx + ref.ddx
         dh3 = kp * dEy + ref.ddy
         dtheta_a = (h2 * dh3 - h3 * dh2) / n2

@@ -6,6 +6,8 @@ true position after every drive step and keeps what the guarantee of the paper i
 the smallest clearance l_i - r_i over the whole motion, and every entry into Delta, with
 its time. It costs O(M) per chunk of drive steps plus the few obstacles that can be
 nearest (the rest are ruled out by the distance travelled since the chunk began).
+Moving obstacles (``set_motion``, a ``plant.obstacle_motion.ObstacleMotion``): the
+clearance is measured against each centre where it is at each drive step's time.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 from vfo_avoid_ros.control.zones import in_delta, obstacle_table
+from vfo_avoid_ros.plant.obstacle_motion import ObstacleMotion
 
 #: drive steps buffered before they are checked
 BATCH = 2048
@@ -47,6 +50,7 @@ class ClearanceMonitor:
         self._bt: List[Tuple[float, float, int]] = []   # (t0, dt, n) per observe call
         self._bx: List[float] = []
         self._by: List[float] = []
+        self._motion: Optional[ObstacleMotion] = None
         self.set_obstacles(obstacles)
         self.min_clearance = math.inf
         self.min_clearance_time: Optional[float] = None
@@ -61,6 +65,12 @@ class ClearanceMonitor:
         self._check()
         table = obstacle_table(obstacles)
         self._ox, self._oy, self._r = table[:, 0].copy(), table[:, 1].copy(), table[:, 2].copy()
+        self._motion = None
+
+    def set_motion(self, motion: ObstacleMotion) -> None:
+        """Replace the obstacles by moving ones (their true motion); what was seen is kept."""
+        self.set_obstacles(motion.table)
+        self._motion = motion
 
     def observe(self, t0: float, dt: float, xs: Sequence[float], ys: Sequence[float]) -> None:
         """Take the positions after steps at t0 + dt, t0 + 2 dt, ... (one per drive step).
@@ -85,10 +95,15 @@ class ClearanceMonitor:
         self._bx, self._by, self._bt = [], [], []
         # clearances at the first point bound those along the batch: |change| <= path
         # length, so only a few obstacles can hold the minimum or be entered
-        first = np.hypot(px[0] - self._ox, py[0] - self._oy) - self._r
-        length = float(np.sum(np.hypot(np.diff(px), np.diff(py))))
-        near = np.flatnonzero((first - 2.0 * length <= first.min()) | (first <= length))
-        dist = np.hypot(px[:, None] - self._ox[near], py[:, None] - self._oy[near])
+        if self._motion is not None:   # every obstacle, where it is at each step
+            ox, oy, _, _ = self._motion.positions(pt)
+            near = np.arange(self._ox.size)
+            dist = np.hypot(px[:, None] - ox, py[:, None] - oy)
+        else:
+            first = np.hypot(px[0] - self._ox, py[0] - self._oy) - self._r
+            length = float(np.sum(np.hypot(np.diff(px), np.diff(py))))
+            near = np.flatnonzero((first - 2.0 * length <= first.min()) | (first <= length))
+            dist = np.hypot(px[:, None] - self._ox[near], py[:, None] - self._oy[near])
         clear = dist - self._r[near]
         per_step = clear.min(axis=1)
         k = int(np.argmin(per_step))
