@@ -76,7 +76,7 @@ class ControllerParams:
         'paper; no effect while the reference keeps 5 cm outside every D)')
     obstacle_velocity: bool = param(
         True, 'moving obstacles: rows [x, y, r, R, vx, vy] are extrapolated to the time of '
-        'each pose and the law takes the zones\' time derivative (docs/moving_obstacles.md); '
+        "each pose and the law takes the zones' time derivative (docs/moving_obstacles.md); "
         'false: every list is static at its positions (4-column lists are static anyway)')
     sampled_apf_limit: bool = param(
         False, 'beyond the paper: in Gamma, scale u2 so that the one-sample gain '

@@ -159,9 +159,9 @@ class VfoController:
 
     def set_obstacles(self, obstacles: Union[np.ndarray, Obstacles, MovingObstacles],
                       t0: float = 0.0) -> None:
-        """Replace the obstacle list: rows [x, y, r, R] (or [x, y, r, R, vx, vy] valid at
-        clock time ``t0``), Obstacles or MovingObstacles (``control.moving``).
+        """Replace the obstacle list: rows, Obstacles or MovingObstacles (``control.moving``).
 
+        Rows are [x, y, r, R] or [x, y, r, R, vx, vy], valid at clock time ``t0``.
         ``obstacles`` stays the zones as received; each step extrapolates moving ones to
         the time of its pose. With ``obstacle_velocity`` off the velocities are dropped.
         State tied to an obstacle (the saddle escape) is dropped when its obstacle is gone.

@@ -13,9 +13,9 @@ import numpy as np
 
 
 def inflate(table: np.ndarray, robot_radius: float) -> np.ndarray:
-    """Return obstacle rows [x, y, r, R] (or [x, y, r, R, vx, vy]) with r and R grown by
-    ``robot_radius`` [m].
+    """Return obstacle rows with r and R grown by ``robot_radius`` [m].
 
+    Rows [x, y, r, R] or [x, y, r, R, vx, vy].
     A radius of 0 returns ``table`` itself (the paper's point robot, bit for bit).
     """
     if not (robot_radius >= 0.0 and np.isfinite(robot_radius)):

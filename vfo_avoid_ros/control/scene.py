@@ -174,3 +174,32 @@ def check_scene(obstacles: Obstacles, reference: Optional[Reference] = None,
     if start is not None:
         issues += check_start(obstacles, float(start[0]), float(start[1]))
     return issues
+
+
+def check_moving(obstacles: Obstacles, speeds: np.ndarray, robot_speed: float,
+                 blind: float) -> List[SceneIssue]:
+    """Check moving obstacles (docs/moving_obstacles.md) against the robot's top speed.
+
+    An obstacle at least as fast as the robot (||v_oi|| >= robot_speed) can catch it from
+    behind or corner it: no law avoids it, and a warning says so. Closing at
+    robot_speed + ||v_oi||, the pair covers that times ``blind`` (the delay and one control
+    period) before a command reacts; a warning is given where that eats more than
+    1 / STOPPING_MARGIN of R - r.
+    """
+    speeds = np.asarray(speeds, dtype=float)
+    issues = []
+    faster = np.flatnonzero(speeds >= robot_speed)
+    if faster.size:
+        issues.append(SceneIssue(
+            'warning', 'faster-obstacle', f'{faster.size} obstacle(s) ({_listed(faster)}) '
+            f'move at up to {float(np.max(speeds[faster])):.3f} m/s, not slower than the '
+            f"robot's top speed {robot_speed:.3f} m/s: avoidance is not possible (it can "
+            'catch the robot)'))
+    reach = (robot_speed + speeds) * blind
+    small = np.flatnonzero((speeds > 0.0) & (obstacles.R - obstacles.r < STOPPING_MARGIN * reach))
+    if small.size:
+        issues.append(SceneIssue(
+            'warning', 'moving-margin', f'{small.size} moving obstacle(s) ({_listed(small)})'
+            f' have R - r small against the {float(np.max(reach[small])):.3f} m the robot '
+            f'and the obstacle close in {blind * 1e3:.0f} ms: avoidance is not guaranteed'))
+    return issues

@@ -7,7 +7,8 @@ h* = [h2, h3] = kp E + p_d' and E = e - w(p) (eq. 9),
     d(theta_a)/dt = (h2 h3' - h3 h2') / ||h*||^2     (sigma_d^2 = 1 in eq. 11),
 
 where dw/dp is the sum of the APF Hessians. With moving zones (``control.moving``) w also
-depends on t and dE/dt gains -dw/dt = sum_i Hess V_i v_oi (docs/moving_obstacles.md). u2 does not depend on theta_a, so the chain
+depends on t and dE/dt gains -dw/dt = sum_i Hess V_i v_oi (docs/moving_obstacles.md).
+u2 does not depend on theta_a, so the chain
 has no algebraic loop.
 """
 

@@ -27,12 +27,13 @@ from vfo_avoid_ros.control.footprint import inflate
 from vfo_avoid_ros.control.kinematics import integrate_unicycle
 from vfo_avoid_ros.control.references import make_reference
 from vfo_avoid_ros.control.saddle import SaddleEvent
-from vfo_avoid_ros.control.scene import check_scene, SceneIssue
+from vfo_avoid_ros.control.scene import check_moving, check_scene, SceneIssue
 from vfo_avoid_ros.control.state_row import rows_to_trace
 from vfo_avoid_ros.control.wheels import wheels_to_unicycle
 from vfo_avoid_ros.plant.diff_drive import DiffDrive
 from vfo_avoid_ros.plant.drive import Mtv3Drive
 from vfo_avoid_ros.plant.ground_truth import ClearanceMonitor, TruthSummary
+from vfo_avoid_ros.plant.obstacle_motion import ObstacleMotion, scene_motion
 from vfo_avoid_ros.plant.vision import VisionSensor
 
 
@@ -82,6 +83,7 @@ class SimResult:
     saddle_events: List[SaddleEvent] = field(default_factory=list)
     frames_sent: int = 0
     frames_lost: int = 0
+    motion: Optional[ObstacleMotion] = None   # the obstacles' true motion (None: static)
 
 
 def build_controller(experiment: Experiment, horizon: Optional[float] = None) -> Controller:
@@ -98,12 +100,30 @@ def build_controller(experiment: Experiment, horizon: Optional[float] = None) ->
         controller = VfoController(experiment.controller)
     else:
         controller = make_baseline(experiment.law, experiment.controller)
-    controller.set_obstacles(inflate(obstacle_table(experiment.scenario),
-                                     experiment.controller.robot_radius))
+    motion = scene_motion(experiment.scenario)
+    if motion is None:
+        controller.set_obstacles(inflate(obstacle_table(experiment.scenario),
+                                         experiment.controller.robot_radius))
+    else:
+        send_obstacles(controller, motion, 0.0, experiment.controller.robot_radius)
     span = experiment.duration if horizon is None else horizon
     controller.set_reference(make_reference(experiment.scenario, span),
                              experiment.scenario.start_time)
     return controller
+
+
+def send_obstacles(controller: Controller, motion: ObstacleMotion, t: float,
+                   robot_radius: float) -> None:
+    """Give the controller the obstacles as a perception node sees them at time t.
+
+    Rows [x, y, r, R, vx, vy] valid at t to the VFO controller; a baseline takes the
+    positions only.
+    """
+    rows = inflate(motion.rows(t), robot_radius)
+    if isinstance(controller, VfoController):
+        controller.set_obstacles(rows, t)
+    else:
+        controller.set_obstacles(rows[:, :4])
 
 
 def scene_issues(experiment: Experiment, controller: Controller,
@@ -116,6 +136,11 @@ def scene_issues(experiment: Experiment, controller: Controller,
     issues = check_scene(controller.obstacles, reference, d.initial_pose,
                          c.omega_wheel_max, c.wheel_radius, d.vision_rate, d.transport_delay,
                          horizon=duration, pose_timeout=effective_pose_timeout(c))
+    motion = scene_motion(experiment.scenario)
+    if motion is not None:
+        issues += check_moving(controller.obstacles, motion.speeds(),
+                               c.omega_wheel_max * c.wheel_radius,
+                               d.transport_delay + d.pose_latency + 1.0 / d.vision_rate)
     try:
         return issues + check_speed(reference, duration)
     except ValueError as err:   # the reference stops within the run
@@ -163,6 +188,11 @@ def simulate(experiment: Experiment, duration: Optional[float] = None, ideal: bo
     send = command_input(drive, experiment.controller)
     vision = VisionSensor(experiment.drive)
     monitor = ClearanceMonitor(obstacle_table(experiment.scenario))   # centre to true r
+    motion = scene_motion(experiment.scenario)
+    if motion is not None:
+        monitor.set_motion(motion)
+    period = 1.0 / experiment.scenario.obstacle_rate
+    next_list = period   # the list of t = 0 is the controller's already
     drive.monitor = monitor
     rows: List[tuple] = []
     truth: List[tuple] = []
@@ -175,6 +205,9 @@ def simulate(experiment: Experiment, duration: Optional[float] = None, ideal: bo
             break
         drive.advance_to(t)
         true = drive.pose
+        if motion is not None and t >= next_list:   # the list republished, as it is now
+            send_obstacles(controller, motion, t, experiment.controller.robot_radius)
+            next_list += period * max(1.0, float(np.floor((t - next_list) / period)) + 1.0)
         for m in vision.poll(t, true):
             out = step(m.stamp, m.x, m.y, m.theta, t)
             send(t, out.omega_R, out.omega_L)
@@ -189,4 +222,5 @@ def simulate(experiment: Experiment, duration: Optional[float] = None, ideal: bo
         trace=rows_to_trace(rows), true_pose=np.asarray(truth, dtype=float).reshape(-1, 4),
         obstacles=obstacle_table(experiment.scenario), truth=monitor.summary(), issues=issues,
         saddle_events=list(controller.saddle_events),
-        frames_sent=getattr(link, 'sent', len(rows)), frames_lost=getattr(link, 'lost', 0))
+        frames_sent=getattr(link, 'sent', len(rows)), frames_lost=getattr(link, 'lost', 0),
+        motion=motion)
