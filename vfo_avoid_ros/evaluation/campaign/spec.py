@@ -29,6 +29,7 @@ from vfo_avoid_ros.evaluation.campaign.values import (
     value_text,
     Values,
 )
+from vfo_avoid_ros.evaluation.moving_scenes import draw_scene, moving_experiment, MovingScene
 from vfo_avoid_ros.evaluation.random_scenes import crossing_experiment, scene_experiment
 import yaml
 
@@ -36,11 +37,16 @@ GENERATORS: Dict[str, Tuple[str, ...]] = {
     'random': ('max_obstacles', 'duration', 'start_outside_d'),
     'crossing': ('max_obstacles', 'duration'),
     'file': (),
+    'moving': ('motion', 'robot_speed', 'obstacle_speed', 'delay', 'zone_width'),
 }
+#: the ranges of the moving generator, [low, high]
+MOVING_RANGES = ('robot_speed', 'obstacle_speed', 'delay', 'zone_width')
 GENERATOR_DEFAULTS: Dict[str, Dict[str, Any]] = {
     'random': {'max_obstacles': 10, 'duration': 60.0, 'start_outside_d': False},
     'crossing': {'max_obstacles': 3, 'duration': 40.0},
     'file': {},
+    'moving': {'motion': 'crossing', 'robot_speed': [0.1, 0.3], 'obstacle_speed': [0.05, 0.3],
+               'delay': [0.0, 0.0], 'zone_width': [0.2, 0.2]},
 }
 SWEEP_MODES = ('grid', 'each', 'random')
 DISTRIBUTIONS = ('uniform', 'log_uniform', 'integers', 'choice')
@@ -96,12 +102,19 @@ class Campaign:
         if self.generator == 'random':
             return scene_experiment(self.seed, index, self.base, args['max_obstacles'],
                                     args['duration'], args['start_outside_d'])
+        if self.generator == 'moving':
+            return moving_experiment(self.base, args['motion'], self.moving_scene(index))
         if self.generator == 'crossing':
             return crossing_experiment(self.seed, index, self.base, args['max_obstacles'],
                                        args['duration'])
         rng = np.random.default_rng([self.seed, index])
         return dataclasses.replace(self.base, drive=dataclasses.replace(
             self.base.drive, seed=int(rng.integers(2**31))))
+
+    def moving_scene(self, index: int) -> MovingScene:
+        """What the moving generator draws for scene ``index``."""
+        args = self.generator_args
+        return draw_scene(self.seed, index, *(args[k] for k in MOVING_RANGES))
 
     def values(self, run: Run) -> Values:
         """Return the values the run applies to its scene: ``set``, the point, the variant."""
@@ -186,6 +199,17 @@ def _scene_args(doc: Mapping[str, Any], where: str) -> Tuple[str, Values]:
         args['duration'] = float(d)
     if 'start_outside_d' in args and not isinstance(args['start_outside_d'], bool):
         raise CampaignError(f'{where}: scene.start_outside_d must be true or false')
+    if generator == 'moving':
+        if args['motion'] not in ('crossing', 'head_on'):
+            raise CampaignError(f'{where}: scene.motion must be crossing or head_on, got '
+                                f"{args['motion']!r}")
+        for key in MOVING_RANGES:
+            v = args[key]
+            if (not isinstance(v, list) or len(v) != 2 or not all(
+                    isinstance(x, (int, float)) and not isinstance(x, bool) for x in v)
+                    or not 0 <= v[0] <= v[1] < math.inf):
+                raise CampaignError(f'{where}: scene.{key} must be [low, high] with '
+                                    f'0 <= low <= high, got {v!r}')
     return generator, args
 
 
@@ -285,8 +309,9 @@ def parse_campaign(doc: Any, name: str, where: str = '<campaign>',
     if doc.get('base') is not None and base is None:
         raise CampaignError(f'{where}: base: {doc["base"]!r} was not loaded')
     generator, args = _scene_args(doc, where)
-    if generator == 'file' and base is None:
-        raise CampaignError(f'{where}: scene.generator file needs base: an experiment file')
+    if generator in ('file', 'moving') and base is None:
+        raise CampaignError(f'{where}: scene.generator {generator} needs base: an experiment '
+                            'file')
     check = base if base is not None else DEFAULTS
     fixed = {check_name(k, f'{where}: set'): _yaml_value(v)
              for k, v in _mapping(doc.get('set'), f'{where}: set').items()}
