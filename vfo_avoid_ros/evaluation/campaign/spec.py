@@ -112,7 +112,7 @@ class Campaign:
             self.base.drive, seed=int(rng.integers(2**31))))
 
     def moving_scene(self, index: int) -> MovingScene:
-        """What the moving generator draws for scene ``index``."""
+        """Return what the moving generator draws for scene ``index``."""
         args = self.generator_args
         return draw_scene(self.seed, index, *(args[k] for k in MOVING_RANGES))
 
