@@ -34,8 +34,11 @@ from visualization_msgs.msg import Marker, MarkerArray
 #: path samples: stamps [int64 ns], x, y, yaw
 Samples = Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 
-#: layout labels of the obstacles array: one row [x, y, r, R] per obstacle
+#: layout labels of the obstacles array: one row [x, y, r, R] or [x, y, r, R, vx, vy] per
+#: obstacle (the 'fields' size says which)
 OBSTACLE_DIMS = ('obstacles', 'fields')
+#: the row widths an obstacles array may have: without and with a velocity
+OBSTACLE_WIDTHS = (4, 6)
 OBSTACLE_FIELDS = ('x', 'y', 'r', 'R')
 #: separator of the field names in the controller_state layout label
 LABEL_SEPARATOR = ','
@@ -239,7 +242,7 @@ def _array_data(msg: Float64MultiArray) -> np.ndarray:
 
 
 def check_obstacles(table: np.ndarray) -> Optional[str]:
-    """Why an (M, 4) obstacle table is unusable, or None."""
+    """Why an (M, 4) or (M, 6) obstacle table is unusable, or None."""
     if not np.all(np.isfinite(table)):
         return 'obstacles contain NaN or inf'
     bad = np.flatnonzero(table[:, 2] <= 0.0)
@@ -252,30 +255,48 @@ def check_obstacles(table: np.ndarray) -> Optional[str]:
     return None
 
 
-def obstacles_from_msg(msg: Float64MultiArray) -> np.ndarray:
-    """Read the (M, 4) table [x, y, r, R] of an obstacles array (InvalidMessageError: unusable)."""
+def obstacle_rows_from_msg(msg: Float64MultiArray) -> np.ndarray:
+    """Read the rows of an obstacles array (InvalidMessageError: unusable).
+
+    (M, 4) rows [x, y, r, R], or (M, 6) rows [x, y, r, R, vx, vy] when the layout's
+    'fields' dimension says 6. Without a layout the rows have 4 values.
+    """
     data = _array_data(msg)
-    if data.size % 4:
-        raise InvalidMessageError(f'obstacles need 4 values [x, y, r, R] each, got {data.size}')
     dims = msg.layout.dim
-    if dims and (len(dims) != 2 or dims[1].size != 4 or dims[0].size * 4 != data.size):
+    fields = dims[1].size if len(dims) == 2 else 4
+    if fields not in OBSTACLE_WIDTHS:
+        raise InvalidMessageError(f'obstacles fields must be 4 [x, y, r, R] or 6 [x, y, r, R, '
+                                  f'vx, vy], got {fields}')
+    if data.size % fields:
+        raise InvalidMessageError(f'obstacles need {fields} values each, got {data.size}')
+    if dims and (len(dims) != 2 or dims[0].size * fields != data.size):
         shape = [(d.label, d.size) for d in dims]
-        raise InvalidMessageError(f'obstacles layout {shape} does not describe M x 4 rows '
-                                  f'of {data.size} values')
-    table = data.reshape(-1, 4)
+        raise InvalidMessageError(f'obstacles layout {shape} does not describe M x {fields} '
+                                  f'rows of {data.size} values')
+    table = data.reshape(-1, fields)
     reason = check_obstacles(table)
     if reason:
         raise InvalidMessageError(reason)
     return table
 
 
+def obstacles_from_msg(msg: Float64MultiArray) -> np.ndarray:
+    """Read the (M, 4) table [x, y, r, R] of an obstacles array: positions as received."""
+    return obstacle_rows_from_msg(msg)[:, :4]
+
+
 def obstacles_msg(table: np.ndarray) -> Float64MultiArray:
-    """Build an obstacles array with the layout dims 'obstacles' x 'fields' [x, y, r, R]."""
-    table = np.asarray(table, dtype=float).reshape(-1, 4)
+    """Build an obstacles array with the layout dims 'obstacles' x 'fields'.
+
+    Rows [x, y, r, R] ('fields' 4) or [x, y, r, R, vx, vy] ('fields' 6).
+    """
+    table = np.asarray(table, dtype=float)
+    n = table.shape[1] if table.ndim == 2 and table.shape[1] in OBSTACLE_WIDTHS else 4
+    table = table.reshape(-1, n)
     msg = Float64MultiArray()
     m = table.shape[0]
-    msg.layout.dim = [MultiArrayDimension(label=OBSTACLE_DIMS[0], size=m, stride=4 * m),
-                      MultiArrayDimension(label=OBSTACLE_DIMS[1], size=4, stride=4)]
+    msg.layout.dim = [MultiArrayDimension(label=OBSTACLE_DIMS[0], size=m, stride=n * m),
+                      MultiArrayDimension(label=OBSTACLE_DIMS[1], size=n, stride=n)]
     msg.data = table.ravel().tolist()
     return msg
 

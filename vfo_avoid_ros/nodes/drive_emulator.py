@@ -48,7 +48,7 @@ pose, stamp included, instead of new ones).
 from __future__ import annotations
 
 from dataclasses import fields
-from typing import Any, List, Optional
+from typing import Any, List, Optional, Tuple
 
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from nav_msgs.msg import Odometry
@@ -63,7 +63,7 @@ from vfo_avoid_ros.config.nodes import EMULATOR_NODE, EmulatorNodeParams
 from vfo_avoid_ros.control.wheels import unicycle_to_wheels, wheels_to_unicycle
 from vfo_avoid_ros.conversion.messages import (
     InvalidMessageError,
-    obstacles_from_msg,
+    obstacle_rows_from_msg,
     odometry_msg,
     pose_msg,
     seconds_to_ns,
@@ -79,6 +79,7 @@ from vfo_avoid_ros.nodes.params import ParameterSet
 from vfo_avoid_ros.nodes.runtime import run_node
 from vfo_avoid_ros.plant.diff_drive import DiffDrive
 from vfo_avoid_ros.plant.ground_truth import ClearanceMonitor
+from vfo_avoid_ros.plant.obstacle_motion import ObstacleMotion
 from vfo_avoid_ros.plant.simulator import make_drive
 from vfo_avoid_ros.plant.vision import VisionSensor
 
@@ -126,6 +127,8 @@ class EmulatorNode(Node):
         self._truth_state_pub = self.create_publisher(Float64MultiArray, 'ground_truth_state',
                                                       qos.RELIABLE)
         self._obstacles = np.zeros((0, 4))
+        #: moving obstacles: rows [x, y, r, R, vx, vy] and the clock time they arrived [ns]
+        self._moving: Optional[Tuple[np.ndarray, int]] = None
         self.create_subscription(Float64MultiArray, 'obstacles', self._on_obstacles,
                                  qos.LATCHED)
         self._clock_pub = None
@@ -179,6 +182,7 @@ class EmulatorNode(Node):
             self.drive.reset(pose=pose)
         # the truth spans restarts of the drive (a clock jump keeps what was seen)
         self.drive.monitor = monitor or ClearanceMonitor(self._obstacles)
+        self._truth_obstacles()
         self.vision = VisionSensor(p)
 
     # -- parameters ---------------------------------------------------------------------
@@ -271,13 +275,30 @@ class EmulatorNode(Node):
 
     def _on_obstacles(self, msg: Float64MultiArray) -> None:
         try:
-            self._obstacles = obstacles_from_msg(msg)
+            rows = obstacle_rows_from_msg(msg)
         except InvalidMessageError as err:
             self.get_logger().warning(f'obstacles refused: {err}',
                                       throttle_duration_sec=THROTTLE)
             return
-        if self.drive is not None:
+        self._obstacles = rows[:, :4]
+        moving = rows.shape[1] > 4 and bool(np.any(rows[:, 4:] != 0.0))
+        self._moving = (rows, self._now_ns()) if moving else None
+        self._truth_obstacles()
+
+    def _truth_obstacles(self) -> None:
+        """Give the ground truth the obstacles: moving ones from where they were received.
+
+        Rows with velocities move on at constant velocity from their arrival (drive time)
+        until the next list comes (plant.obstacle_motion).
+        """
+        if self.drive is None:
+            return
+        if self._moving is None:
             self.drive.monitor.set_obstacles(self._obstacles)
+            return
+        rows, received_ns = self._moving
+        t0 = (received_ns - self._epoch_ns) * 1e-9
+        self.drive.monitor.set_motion(ObstacleMotion.from_rows(rows, t0))
 
     def _refuse(self, topic: str, reason: str) -> None:
         self.commands_refused += 1

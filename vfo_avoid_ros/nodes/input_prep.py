@@ -28,22 +28,24 @@ import multiprocessing
 from multiprocessing.connection import Connection
 import os
 import signal
-from typing import Any, Callable, List, Optional, Tuple
+from typing import Any, Callable, List, Optional, Tuple, Union
 
 from nav_msgs.msg import Path
+import numpy as np
 from rclpy.serialization import deserialize_message, serialize_message
 from std_msgs.msg import Float64MultiArray
 from vfo_avoid_ros.config.params import ControllerParams, effective_pose_timeout, PathTiming
 from vfo_avoid_ros.control.apf import Obstacles
 from vfo_avoid_ros.control.footprint import inflate
 from vfo_avoid_ros.control.missions import continues, merge_windows
+from vfo_avoid_ros.control.moving import MovingObstacles
 from vfo_avoid_ros.control.path_timing import robot_limits, times_here
 from vfo_avoid_ros.control.references import SampledReference
-from vfo_avoid_ros.control.scene import check_scene, SceneIssue
+from vfo_avoid_ros.control.scene import check_moving, check_scene, SceneIssue
 from vfo_avoid_ros.conversion.messages import (
     increasing,
     obstacle_markers,
-    obstacles_from_msg,
+    obstacle_rows_from_msg,
     path_poses,
     reference_from_samples,
     stamp_ns,
@@ -90,8 +92,23 @@ class InForce:
 
 @dataclass(frozen=True)
 class ObstaclesResult:
+    """A prepared list: the zones as received, and their velocities (None: static).
+
+    ``received``: the clock time the list arrived [s], when its positions are valid.
+    """
+
     obstacles: Obstacles
     issues: List[SceneIssue]
+    velocity: Optional[np.ndarray] = None   # (M, 2) [vx, vy]
+    received: float = 0.0
+
+
+def moving_obstacles(result: ObstaclesResult) -> Union[Obstacles, MovingObstacles]:
+    """Return what the controller takes of a prepared list: moving zones, or the static list."""
+    if result.velocity is None:
+        return result.obstacles
+    return MovingObstacles(result.obstacles, np.ascontiguousarray(result.velocity[:, 0]),
+                           np.ascontiguousarray(result.velocity[:, 1]), result.received)
 
 
 @dataclass(frozen=True)
@@ -131,16 +148,28 @@ class InputPreparer:
         raise ValueError(f'unknown input kind {kind!r}')
 
     def prepare_obstacles(self, data: bytes, situation: Situation) -> ObstaclesResult:
-        """Parse a serialized Float64MultiArray [x, y, r, R] rows and check the scene.
+        """Parse a serialized Float64MultiArray of rows and check the scene.
 
-        Every r and R grows by the robot_radius in force (control.footprint).
+        Rows [x, y, r, R] or [x, y, r, R, vx, vy] (control.moving: positions valid when
+        the list arrived, ``situation.now_ns``). Every r and R grows by the robot_radius
+        in force (control.footprint).
         """
-        obstacles = Obstacles.from_array(inflate(obstacles_from_msg(
-            deserialize_message(data, Float64MultiArray)), situation.params.robot_radius))
+        rows = inflate(obstacle_rows_from_msg(deserialize_message(data, Float64MultiArray)),
+                       situation.params.robot_radius)
+        obstacles = Obstacles.from_array(rows[:, :4])
         issues = self.check(obstacles, self.reference, situation, not situation.running)
+        velocity = rows[:, 4:] if rows.shape[1] > 4 and np.any(rows[:, 4:] != 0.0) else None
+        if velocity is not None and situation.now_ns is not None:
+            p = situation.params
+            issues += check_moving(obstacles, np.hypot(velocity[:, 0], velocity[:, 1]),
+                                   p.omega_wheel_max * p.wheel_radius,
+                                   p.expected_delay + 1.0 / p.control_rate)
+        else:
+            velocity = None   # no arrival time to anchor the motion: static
         obstacles.centre_tree()   # built here, not in a control step: it travels pickled
         self.obstacles = obstacles
-        return ObstaclesResult(obstacles, issues)
+        received = 0.0 if situation.now_ns is None else situation.now_ns * 1e-9
+        return ObstaclesResult(obstacles, issues, velocity, received)
 
     def prepare_reference(self, data: bytes, situation: Situation) -> ReferenceResult:
         """Parse a serialized Path; a continuation keeps the old samples still needed."""

@@ -7,7 +7,10 @@ Publishes, latched (transient local, reliable, depth 1):
                must be there), its orientation is theta_d. The start is ``start_time``
                on the node clock, or the node's time at start-up when that is 0.
 ``obstacles``  std_msgs/Float64MultiArray, rows [x, y, r, R] (layout 'obstacles' x
-               'fields').
+               'fields'). Moving obstacles (``obstacle_motion`` not 'static', see
+               plant.obstacle_motion) go out as rows [x, y, r, R, vx, vy] ('fields' 6)
+               with their current positions and velocities, republished at
+               ``obstacle_rate``.
 
 Parameters: every ScenarioParams field (``obstacles`` is a flat array of 4 values per
 obstacle) and ``frame_id``. Changes are validated (the reference must be buildable, the
@@ -33,12 +36,14 @@ from vfo_avoid_ros.conversion.messages import obstacles_msg, path_msg, seconds_t
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.params import ParameterSet
 from vfo_avoid_ros.nodes.runtime import run_node, SceneLog
+from vfo_avoid_ros.plant.obstacle_motion import ObstacleMotion, scene_motion
 
 NODE_NAME = SCENARIO_NODE
 #: a Path longer than this is refused (path_horizon / path_resolution too large)
 MAX_PATH_POSES = 200_000
 #: fields whose change republishes only the obstacles
-OBSTACLE_FIELDS = frozenset({'obstacles'})
+OBSTACLE_FIELDS = frozenset({'obstacles', 'obstacle_motion', 'obstacle_velocities',
+                             'obstacle_speed', 'obstacle_box', 'obstacle_rate'})
 
 
 def check_scenario(p: ScenarioParams) -> Optional[str]:
@@ -70,6 +75,8 @@ class ScenarioNode(Node):
         self._obstacles_pub = self.create_publisher(Float64MultiArray, 'obstacles',
                                                     qos.LATCHED)
         self._window_end = math.inf   # reference time the published Path reaches [s]
+        self._motion: Optional[ObstacleMotion] = None
+        self._obstacle_timer = None   # republishes moving obstacles at obstacle_rate
         self.publish()
         # a periodic reference is published as a rolling window: republish before its end
         self.create_timer(1.0, self._roll)
@@ -117,8 +124,10 @@ class ScenarioNode(Node):
             self.get_logger().info(f'reference: {p.trajectory}, {len(t)} poses over '
                                    f'{t[-1]:.2f} s from t = {start * 1e-9:.3f} s')
         if obstacles:
-            self._obstacles_pub.publish(obstacles_msg(table))
-            self.get_logger().info(f'obstacles: {len(table)}')
+            self._start_motion(p)
+            self._publish_obstacles()
+            self.get_logger().info(f'obstacles: {len(table)}'
+                                   + ('' if self._motion is None else f', {p.obstacle_motion}'))
         # each rolling window is checked as it goes out: an endless reference runs past
         # the path_horizon that the parameter check covered
         start = (max(0.0, self._reference_time() - 0.25 * p.path_horizon)
@@ -129,6 +138,24 @@ class ScenarioNode(Node):
             speed = [SceneIssue('error', 'PE', str(err))]
         self._scene.report(check_scene(Obstacles.from_array(table), ref,
                                        horizon=min(p.duration, p.path_horizon)) + speed)
+
+    def _start_motion(self, p: ScenarioParams) -> None:
+        """Set up the obstacles' motion and the timer that republishes them (moving only)."""
+        self._motion = scene_motion(p)
+        if self._obstacle_timer is not None:
+            self.destroy_timer(self._obstacle_timer)
+            self._obstacle_timer = None
+        if self._motion is not None:
+            self._obstacle_timer = self.create_timer(1.0 / p.obstacle_rate,
+                                                     self._publish_obstacles)
+
+    def _publish_obstacles(self) -> None:
+        """Publish the obstacles: as given, or moving ones where they are now."""
+        if self._motion is None:
+            self._obstacles_pub.publish(obstacles_msg(obstacle_table(self.params.value)))
+            return
+        t = self._reference_time() + self.params.value.start_time   # the motion's clock
+        self._obstacles_pub.publish(obstacles_msg(self._motion.rows(t)))
 
 
 def main(args: Optional[List[str]] = None) -> int:

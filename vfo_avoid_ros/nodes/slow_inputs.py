@@ -28,7 +28,12 @@ from vfo_avoid_ros.control.controller import VfoController
 from vfo_avoid_ros.control.references import SampledReference
 from vfo_avoid_ros.control.scene import SceneIssue
 from vfo_avoid_ros.conversion.messages import InvalidMessageError
-from vfo_avoid_ros.nodes.input_prep import InForce, PreparerProcess, Situation
+from vfo_avoid_ros.nodes.input_prep import (
+    InForce,
+    moving_obstacles,
+    PreparerProcess,
+    Situation,
+)
 from vfo_avoid_ros.nodes.input_worker import InputWorker
 from vfo_avoid_ros.nodes.markers import ObstacleMarkers
 from vfo_avoid_ros.nodes.runtime import SceneLog
@@ -191,7 +196,7 @@ class SlowInputs:
 
     def _put_obstacles(self, result: Any) -> None:
         changed = len(result.obstacles) != len(self._controller.obstacles)
-        self._controller.set_obstacles(result.obstacles)
+        self._controller.set_obstacles(moving_obstacles(result))
         self.applied['obstacles'] += 1
         # a perception node republishes every frame: a line per change in the count
         if changed or not self.obstacles_received:
