@@ -39,8 +39,7 @@ class ObstacleMotion:
     box: Optional[Tuple[float, float, float, float]] = None
     t0: float = 0.0
 
-    def positions(self, t: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray,
-                                                 np.ndarray]:
+    def positions(self, t: np.ndarray) -> Tuple[np.ndarray, ...]:
         """Return x, y, vx, vy of every centre at the times t: arrays of shape t.shape + (M,)."""
         dt = np.asarray(t, dtype=float)[..., None] - self.t0
         out = []
@@ -69,8 +68,8 @@ class ObstacleMotion:
         return cls(table[:, :4].copy(), table[:, 4:].copy(), None, float(t0))
 
 
-def _fold(q: np.ndarray, v: np.ndarray, low: float, high: float) -> Tuple[np.ndarray,
-                                                                           np.ndarray]:
+def _fold(q: np.ndarray, v: np.ndarray, low: float,
+          high: float) -> Tuple[np.ndarray, np.ndarray]:
     """Reflect free motion q at walls low and high: the position and the velocity's sign."""
     span = high - low
     u = np.mod(q - low, 2.0 * span)
