@@ -12,6 +12,8 @@ Run every module from the repository root, with the venv's Python
 - ``montecarlo``, ``noise``, ``beyond``, ``controllers``, ``campaign``, ``experiments``:
   the campaigns, the camera-noise options, delay compensation and the sampled-data
   options, the controllers compared, campaign throughput, the paper's five experiments.
+- ``moving``: moving obstacles, the law with velocities against static lists, and the
+  figure of a crossing run.
 - ``fuzz``: the controller fuzzer (hypothesis), shared with test/test_fuzz_controller.py.
 - ``nodes``: helper processes the ROS benchmarks start (echo node, load node, tick floor,
   tuned controller).

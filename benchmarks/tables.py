@@ -65,6 +65,7 @@ COMMANDS = {
     'controllers': 'python -m benchmarks.controllers',
     'options': 'python -m benchmarks.controllers --campaign config/campaigns/options.yaml '
                '--out benchmarks/results/options.json',
+    'moving': 'python -m benchmarks.moving',
 }
 
 
@@ -262,6 +263,43 @@ def controllers(name: str = 'controllers') -> str:
     return table(header, rows) + '\n\n' + source(name)
 
 
+MOVING_KEYS = ('runs', 'collision_runs', 'collision_steps', 'min_clearance_m',
+               'p5_clearance_m', 'median_clearance_m')
+MOVING_HEADER = ['runs', 'runs with collisions', 'drive steps in Delta',
+                 'true min clearance [m]', '5th percentile [m]', 'median [m]']
+MOVING_VARIANTS = {'velocity': 'with velocities', 'static': 'lists as static'}
+
+
+def moving() -> str:
+    """Return one row per moving-obstacle campaign and variant, and the condition rows."""
+    data = load('moving')
+    if data is None:
+        return missing('moving')
+    rows, conditions = [], []
+    for name in ('moving_crossing', 'moving_head_on'):
+        c = data[name]
+        title = name[len('moving_'):].replace('_', '-')
+        for variant, g in c['groups'].items():
+            rows.append([f'{title} ({c["scenes"]} scenes), {MOVING_VARIANTS[variant]}']
+                        + [g.get(k) for k in MOVING_KEYS])
+        for condition, by in c['conditions'].items():
+            conditions.append([f'{title}: {condition}'] + [
+                f'{fmt(by[v]["collision_runs"])} / {fmt(by[v]["runs"])}, '
+                f'{fmt(by[v]["min_clearance_m"])}' if v in by else '-'
+                for v in MOVING_VARIANTS])
+    f = data['faster_than_robot']
+    rows.append([f'head-on faster than the robot ({f["scenes"]} scenes, '
+                 f'{fmt(f["obstacle_speed_m_s"][0], 3)}-{fmt(f["obstacle_speed_m_s"][1], 3)} m/s '
+                 f'> {fmt(f["robot_top_speed_m_s"], 3)} m/s), with velocities']
+                + [f.get(k) for k in MOVING_KEYS])
+    note = (f'The scene check warned of {fmt(f["scene_check_warned"])} of the '
+            f'{fmt(f["scenes"])} scenes faster than the robot.')
+    return (table(['campaign, law'] + MOVING_HEADER, rows) + '\n\n'
+            + table(['condition', 'with velocities: runs with collisions, min clearance [m]',
+                     'lists as static: runs with collisions, min clearance [m]'], conditions)
+            + '\n\n' + note + '\n\n' + source('moving'))
+
+
 def parameters() -> str:
     """Return every node's parameter table (from the dataclasses, not a benchmark)."""
     from vfo_avoid_ros.app.docs import node_parameter_sets, parameter_table
@@ -343,6 +381,7 @@ TABLES: Dict[str, Callable[[], str]] = {
     'noise_sweep': noise_sweep,
     'noise_montecarlo': noise_montecarlo,
     'controllers': controllers,
+    'moving': moving,
 }
 
 

@@ -9,7 +9,7 @@ Inputs (QoS in ``nodes.qos``):
       must be there. A Path that agrees with the current one where their times overlap
       continues the mission (the freezing's schedule carries over); any other is a new
       mission (control.missions).
-  ``obstacles`` std_msgs/Float64MultiArray, rows [x, y, r, R].
+  ``obstacles`` std_msgs/Float64MultiArray, rows [x, y, r, R] or [x, y, r, R, vx, vy].
 Outputs (``command_output``, read-only): ``wheel_velocities`` Float64MultiArray
   [omega_R, omega_L] rad/s, scaled by eq. (38-39) (ros2_control's
   JointGroupVelocityController with joints [right, left] takes it), and/or ``cmd_vel``
