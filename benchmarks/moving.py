@@ -27,7 +27,7 @@ import argparse
 import dataclasses
 from pathlib import Path
 import tempfile
-from typing import Any, Dict, List, Mapping, Optional, Sequence
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 from benchmarks.stamped import CONFIG, result_path, ROOT, write_stamped
 import matplotlib
@@ -49,6 +49,10 @@ LAG = 0.05
 ODOMETRY_PERIOD = 0.02
 #: closing distance in one delay against R - r: the scene check's STOPPING_MARGIN
 MARGIN_SHARE = 1.0 / 3.0
+#: bins of the obstacle's speed over the reference's, and of the time the obstacle takes
+#: to sweep the zone width [s]
+SPEED_RATIO_BINS = (0.0, 1.0, 1.5, 2.0)
+SWEEP_BINS = (0.0, 1.0, 2.0)
 
 
 def _clearance(rows: Sequence[Mapping[str, Any]]) -> Dict[str, Any]:
@@ -63,20 +67,37 @@ def _clearance(rows: Sequence[Mapping[str, Any]]) -> Dict[str, Any]:
             'errors': sum(1 for r in rows if r.get('error'))}
 
 
+def _bin(value: float, edges: Sequence[float], unit: str, name: str) -> str:
+    """Return the label of the bin of ``edges`` that holds ``value``."""
+    low = max([e for e in edges if e <= value], default=edges[0])
+    higher = [e for e in edges if e > value]
+    if not higher:
+        return f'{name} >= {low:g}{unit}'
+    return f'{low:g}{unit} <= {name} < {higher[0]:g}{unit}'
+
+
+def condition_keys(robot_speed: float, obstacle_speed: float, delay: float,
+                   zone_width: float) -> Tuple[str, ...]:
+    """Return the condition bins a scene belongs to (docs/moving_obstacles.md)."""
+    closing = (robot_speed + obstacle_speed) * (delay + LAG + ODOMETRY_PERIOD)
+    return (_bin(obstacle_speed / robot_speed, SPEED_RATIO_BINS, '', '‖v_o‖ / v_r'),
+            _bin(zone_width / obstacle_speed, SWEEP_BINS, ' s', '(R - r) / ‖v_o‖'),
+            'closing in one delay < (R - r) / 3' if closing < MARGIN_SHARE * zone_width
+            else 'closing in one delay >= (R - r) / 3')
+
+
 def _conditions(campaign: Campaign, rows: Sequence[Mapping[str, Any]]) -> Dict[str, Any]:
-    """Group the runs by the two conditions of docs/moving_obstacles.md."""
+    """Group the runs by the conditions of docs/moving_obstacles.md."""
     groups: Dict[str, Dict[str, List[Mapping[str, Any]]]] = {}
     for row in rows:
         s = campaign.moving_scene(int(row['scene']))
-        closing = (s.robot_speed + s.obstacle_speed) * (s.delay + LAG + ODOMETRY_PERIOD)
-        keys = ('obstacle slower than p_d' if s.obstacle_speed < s.robot_speed
-                else 'obstacle at least as fast as p_d',
-                'closing in one delay < (R - r) / 3' if closing < MARGIN_SHARE * s.zone_width
-                else 'closing in one delay >= (R - r) / 3')
-        for key in keys:
+        for key in condition_keys(s.robot_speed, s.obstacle_speed, s.delay, s.zone_width):
             groups.setdefault(key, {}).setdefault(row['variant'], []).append(row)
-    return {key: {variant: _clearance(rs) for variant, rs in by.items()}
-            for key, by in groups.items()}
+    order = [_bin(e, SPEED_RATIO_BINS, '', '‖v_o‖ / v_r') for e in SPEED_RATIO_BINS]
+    order += [_bin(e, SWEEP_BINS, ' s', '(R - r) / ‖v_o‖') for e in SWEEP_BINS]
+    order += ['closing in one delay < (R - r) / 3', 'closing in one delay >= (R - r) / 3']
+    return {key: {variant: _clearance(rs) for variant, rs in groups[key].items()}
+            for key in order if key in groups}
 
 
 def measure(name: str, scenes: Optional[int], workers: Optional[int],
