@@ -5,6 +5,7 @@ from __future__ import annotations
 from geometry_msgs.msg import PoseStamped
 from nodes_harness import NO_LOCKSTEP_TIMEOUT
 import numpy as np
+import pytest
 from std_msgs.msg import Float64MultiArray
 from vfo_avoid_ros.conversion.messages import (
     obstacle_rows_from_msg,
@@ -38,25 +39,29 @@ def test_a_static_scenario_publishes_four_columns_once(h):
     assert len(lists) == 1 and [d.size for d in lists[0].layout.dim] == [1, 4]
 
 
-def _truth_with(h, rows):
-    """Run a robot at rest at the origin next to ``rows``; return the last truth."""
+def _truth_with(h, rows, done):
+    """Run a robot at rest at the origin next to ``rows`` until ``done(truth)``."""
     wheels = h.publisher(Float64MultiArray, 'wheel_velocities')
     h.collect(PoseStamped, 'pose', callback=lambda _m: wheels.publish(wheels_msg(0.0, 0.0)))
     truths = h.collect(Float64MultiArray, 'ground_truth_state')
     obstacles = h.publisher(Float64MultiArray, 'obstacles', qos.LATCHED)
-    node = h.add(EmulatorNode, clock_mode='lockstep', lockstep_timeout=NO_LOCKSTEP_TIMEOUT)
+    h.add(EmulatorNode, clock_mode='lockstep', lockstep_timeout=NO_LOCKSTEP_TIMEOUT)
     obstacles.publish(obstacles_msg(rows))
-    h.spin_until(lambda: node.time > 3.0 and truths, what='3 s of drive time')
+    # the positions are valid when the list arrives, whenever that is on a busy machine
+    h.spin_until(lambda: truths and done(truth_state_from_msg(truths[-1])),
+                 what='the truth of the obstacles')
     return truth_state_from_msg(truths[-1])
 
 
 def test_the_emulator_truth_measures_clearance_against_moving_obstacles(h):
-    # 1 m away, coming at 1 m/s: it runs over the robot at rest within 1 s
-    truth = _truth_with(h, np.array([[-1.0, 0.0, 0.1, 0.3, 1.0, 0.0]]))
-    assert truth['delta_entries'] >= 1 and truth['min_clearance_m'] < 0.0
+    # 1 m away, coming at 1 m/s: it runs over the robot at rest within 1 s of arriving
+    truth = _truth_with(h, np.array([[-1.0, 0.0, 0.1, 0.3, 1.0, 0.0]]),
+                        lambda t: t['delta_entries'] >= 1)
+    assert truth['min_clearance_m'] < 0.0
 
 
 def test_the_emulator_truth_of_a_static_list_stays_put(h):
-    truth = _truth_with(h, np.array([[-1.0, 0.0, 0.1, 0.3]]))
+    truth = _truth_with(h, np.array([[-1.0, 0.0, 0.1, 0.3]]),
+                        lambda t: t['min_clearance_m'] is not None and t['t'] > 3.0)
     assert truth['delta_entries'] == 0
-    assert truth['min_clearance_m'] > 0.85
+    assert truth['min_clearance_m'] == pytest.approx(0.9)
