@@ -65,3 +65,18 @@ def test_the_emulator_truth_of_a_static_list_stays_put(h):
                         lambda t: t['min_clearance_m'] is not None and t['t'] > 3.0)
     assert truth['delta_entries'] == 0
     assert truth['min_clearance_m'] == pytest.approx(0.9)
+
+
+def test_a_moving_list_that_arrives_before_the_drive_starts_counts_from_drive_time_0(h):
+    obstacles = h.publisher(Float64MultiArray, 'obstacles', qos.LATCHED)
+    obstacles.publish(obstacles_msg(np.array([[-1.0, 0.0, 0.1, 0.3, 1.0, 0.0]])))
+    node = h.add(EmulatorNode, clock_mode='lockstep', lockstep_timeout=NO_LOCKSTEP_TIMEOUT)
+    h.spin_for(0.5)
+    assert node.drive is None   # lockstep waits for a controller: no drive time yet
+    wheels = h.publisher(Float64MultiArray, 'wheel_velocities')
+    h.collect(PoseStamped, 'pose', callback=lambda _m: wheels.publish(wheels_msg(0.0, 0.0)))
+    truths = h.collect(Float64MultiArray, 'ground_truth_state')
+    h.spin_until(lambda: truths and truth_state_from_msg(truths[-1])['t'] > 1.5,
+                 what='1.5 s of drive time')
+    truth = truth_state_from_msg(truths[-1])
+    assert truth['delta_entries'] == 1 and truth['min_clearance_m'] < 0.0

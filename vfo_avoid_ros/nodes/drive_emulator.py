@@ -128,7 +128,8 @@ class EmulatorNode(Node):
                                                       qos.RELIABLE)
         self._obstacles = np.zeros((0, 4))
         #: moving obstacles: rows [x, y, r, R, vx, vy] and the clock time they arrived [ns]
-        self._moving: Optional[Tuple[np.ndarray, int]] = None
+        #: (None: before the drive started, so valid at its drive time 0)
+        self._moving: Optional[Tuple[np.ndarray, Optional[int]]] = None
         self.create_subscription(Float64MultiArray, 'obstacles', self._on_obstacles,
                                  qos.LATCHED)
         self._clock_pub = None
@@ -282,14 +283,16 @@ class EmulatorNode(Node):
             return
         self._obstacles = rows[:, :4]
         moving = rows.shape[1] > 4 and bool(np.any(rows[:, 4:] != 0.0))
-        self._moving = (rows, self._now_ns()) if moving else None
+        arrived = None if self.drive is None else self._now_ns()   # no drive time yet
+        self._moving = (rows, arrived) if moving else None
         self._truth_obstacles()
 
     def _truth_obstacles(self) -> None:
         """Give the ground truth the obstacles: moving ones from where they were received.
 
-        Rows with velocities move on at constant velocity from their arrival (drive time)
-        until the next list comes (plant.obstacle_motion).
+        Rows with velocities move on at constant velocity from their arrival (drive time;
+        a list that came before the drive started counts from drive time 0) until the
+        next list comes (plant.obstacle_motion).
         """
         if self.drive is None:
             return
@@ -297,7 +300,7 @@ class EmulatorNode(Node):
             self.drive.monitor.set_obstacles(self._obstacles)
             return
         rows, received_ns = self._moving
-        t0 = (received_ns - self._epoch_ns) * 1e-9
+        t0 = 0.0 if received_ns is None else (received_ns - self._epoch_ns) * 1e-9
         self.drive.monitor.set_motion(ObstacleMotion.from_rows(rows, t0))
 
     def _refuse(self, topic: str, reason: str) -> None:
