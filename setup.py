@@ -31,6 +31,7 @@ setup(
     entry_points={
         'console_scripts': [
             'controller = vfo_avoid_ros.nodes.controller:main',
+            'controller_lifecycle = vfo_avoid_ros.nodes.lifecycle:main',
             'drive_emulator = vfo_avoid_ros.nodes.drive_emulator:main',
             'scenario = vfo_avoid_ros.nodes.scenario:main',
             'recorder = vfo_avoid_ros.nodes.recorder:main',

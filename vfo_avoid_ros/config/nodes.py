@@ -57,6 +57,17 @@ class ControllerNodeParams:
     expected_frame: str = param(
         '', "frame the poses must be in; '': the reference Path's frame. A pose in another "
         'frame is refused (no transform is applied)')
+    expected_child_frame: str = param(
+        'base_link', 'child_frame_id an Odometry must carry (the robot frame the pose is '
+        "of); an Odometry of another child frame is refused; '': not checked")
+    obstacles_frame: str = param(
+        '', 'frame of the obstacle rows (std_msgs/Float64MultiArray has no header); a list '
+        "in a frame the poses are not in is refused (no transform is applied); '': the "
+        "reference Path's frame")
+    no_pose_warning: float = param(
+        3.0, 'no pose accepted this long after start (after configure for '
+        'controller_lifecycle): one warning naming the pose topic and its publisher count, '
+        'or why the poses that arrive are refused [s]', 0.1, 3600.0, read_only=True)
     command_output: str = param(
         'wheels', "'wheels': std_msgs/Float64MultiArray [omega_R, omega_L] on "
         'wheel_velocities (ros2_control JointGroupVelocityController, joints [right, '
@@ -84,6 +95,16 @@ class ControllerNodeParams:
         '0: normal scheduling. Needs CAP_SYS_NICE or an rtprio limit (limits.conf); '
         'refused with one warning otherwise, and the node runs on under normal scheduling. '
         'The input thread and process keep normal scheduling', 0, 99, read_only=True)
+
+
+@dataclass(frozen=True)
+class LifecycleParams:
+    """Parameters of the managed controller (``controller_lifecycle``) only."""
+
+    autostart: bool = param(
+        False, 'configure and activate at start, without a lifecycle manager; false: wait '
+        'for the lifecycle services (Nav2 lifecycle_manager, launch_ros LifecycleNode, '
+        '`ros2 lifecycle set`)', read_only=True)
 
 
 @dataclass(frozen=True)
@@ -132,7 +153,7 @@ class RecorderParams:
 
 #: node name -> its parameter dataclasses (law or plant first, then the node's own)
 NODE_PARAMETERS: Dict[str, Tuple[Type, ...]] = {
-    CONTROLLER_NODE: (ControllerParams, ControllerNodeParams),
+    CONTROLLER_NODE: (ControllerParams, ControllerNodeParams, LifecycleParams),
     EMULATOR_NODE: (DriveParams, EmulatorNodeParams),
     SCENARIO_NODE: (ScenarioParams, ScenarioNodeParams),
     RECORDER_NODE: (RecorderParams,),

@@ -114,6 +114,13 @@ class ControllerNode(Node):
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(NODE_NAME, **kwargs)
+        self.wire()
+
+    def wire(self) -> None:
+        """Declare the parameters; create the collaborators, topics and timers.
+
+        The constructor calls it; a lifecycle variant (nodes.lifecycle) in on_configure.
+        """
         self.params = ParameterSet(self, ControllerParams, on_change=self._on_params)
         self.node_params = ParameterSet(self, ControllerNodeParams,
                                         on_change=self._on_node_params)

@@ -155,6 +155,10 @@ class ParameterSet(Generic[T]):
         built from it); returns a reason to refuse, or None.
     on_change
         Called with (old, new) after a change was accepted and stored.
+
+    A parameter the node has declared already (a lifecycle node configured again after
+    its cleanup) is not declared again: its value stands. ``release`` removes the
+    callbacks; the parameters stay declared.
     """
 
     def __init__(self, node: Node, cls: Type[T], *, read_only: Collection[str] = (),
@@ -170,6 +174,8 @@ class ParameterSet(Generic[T]):
         self._on_change = on_change
         base = cls()
         for name, f in self._fields.items():
+            if node.has_parameter(name):
+                continue
             try:
                 node.declare_parameter(name, to_ros_value(getattr(base, name)),
                                        descriptor(f, name in read_only))
@@ -179,6 +185,11 @@ class ParameterSet(Generic[T]):
         self._value: T = self._candidate(base, declared)
         node.add_on_set_parameters_callback(self._on_set)
         node.add_post_set_parameters_callback(self._post_set)
+
+    def release(self) -> None:
+        """Stop validating and applying changes (the node's cleanup)."""
+        self._node.remove_on_set_parameters_callback(self._on_set)
+        self._node.remove_post_set_parameters_callback(self._post_set)
 
     @property
     def value(self) -> T:
