@@ -1,13 +1,14 @@
 """Lint as ament does (the real ament_flake8), the layering contracts, and ruff."""
 
 import pathlib
+import re
 import shutil
 import subprocess
 import sys
 
 import pytest
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
+ROOT = pathlib.Path(__file__).resolve().parents[2]
 BIN = pathlib.Path(sys.executable).parent
 #: what ament_flake8 checks in an ament_python package: the package, tests, scripts
 LINTED = ('vfo_avoid_ros', 'test', 'benchmarks', 'setup.py', 'launch')
@@ -39,7 +40,11 @@ def test_import_contracts_kept() -> None:
     result = _run(_tool('lint-imports'), '--config', str(ROOT / '.importlinter'),
                   '--no-cache')
     assert result.returncode == 0, result.stdout + result.stderr
-    assert 'broken' in result.stdout and '0 broken' in result.stdout
+    counts = re.search(r'Contracts: (\d+) kept, (\d+) broken', result.stdout)
+    assert counts is not None, result.stdout
+    declared = len(re.findall(r'^\[importlinter:contract:', (ROOT / '.importlinter').read_text(),
+                              re.M))
+    assert (int(counts[1]), int(counts[2])) == (declared, 0), result.stdout
 
 
 def test_ruff_clean() -> None:
