@@ -86,10 +86,18 @@ from vfo_avoid_ros.nodes.controller_status import (
     severity_of,
     state_name,
 )
+from vfo_avoid_ros.nodes.log_throttle import ThrottledLog
 from vfo_avoid_ros.nodes.loop_stats import LoopStatistics
 from vfo_avoid_ros.nodes.params import ParameterSet
 from vfo_avoid_ros.nodes.polled import monotonic_of, PolledGroup, take_all
-from vfo_avoid_ros.nodes.pose_intake import POSE_TOPICS, PoseIntake, ReceivedPose, stale
+from vfo_avoid_ros.nodes.pose_intake import (
+    obstacles_frame_problem,
+    POSE_TOPICS,
+    PoseIntake,
+    ReceivedPose,
+    stale,
+)
+from vfo_avoid_ros.nodes.pose_watch import NoPoseWarning, pose_problem
 from vfo_avoid_ros.nodes.runtime import run_node, take_realtime_priority
 from vfo_avoid_ros.nodes.slow_inputs import SlowInputs
 from vfo_avoid_ros.nodes.stop_log import StopLog
@@ -134,6 +142,7 @@ class ControllerNode(Node):
         self.outputs = CommandOutputs(self, n.command_output,
                                       lambda: self._clock_now().nanoseconds)
         self._stop_log = StopLog(self.get_logger())
+        self._log = ThrottledLog(self.get_logger())   # each reason once per LOG_PERIOD
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics',
                                                       qos.RELIABLE,
                                                       event_callbacks=qos.no_events())
@@ -150,8 +159,10 @@ class ControllerNode(Node):
             event_callbacks=qos.no_events(subscription=True))
         for kind, msg_type in (('reference', Path), ('obstacles', Float64MultiArray)):
             qos.LatchedSubscription(self, msg_type, kind,
-                                    lambda data, kind=kind: self.inputs.submit(kind, data),
+                                    lambda data, kind=kind: self._submit(kind, data),
                                     raw=True)
+        self.no_pose_warning = NoPoseWarning(self, self.intake, self._pose_sub.topic_name,
+                                             n.no_pose_warning, steady)
         self.control_timer = ControlTimer(
             self, self._on_each_pose, steady,
             self._watchdog if self._on_each_pose else self._on_tick,
@@ -214,9 +225,10 @@ class ControllerNode(Node):
 
     def _take(self, msg: Any, arrived: float) -> Optional[ReceivedPose]:
         """Check a pose that arrived at steady time ``arrived`` (None: refused)."""
+        n = self.node_params.value
         try:
-            pose = self.intake.take(msg, arrived, self.node_params.value.expected_frame,
-                                    self.inputs.reference_frame)
+            pose = self.intake.take(msg, arrived, n.expected_frame, self.inputs.reference_frame,
+                                    n.expected_child_frame, n.obstacles_frame)
         except InvalidMessageError as err:
             self._refused_pose(msg, err)
             return None
@@ -224,11 +236,11 @@ class ControllerNode(Node):
         return pose
 
     def _refused_pose(self, msg: Any, err: InvalidMessageError) -> None:
-        self.get_logger().error(f'{self.pose_topic} refused: {err}',
-                                throttle_duration_sec=THROTTLE)
-        if self._on_each_pose:  # still answer, with zeros
+        if self._on_each_pose:  # still answer, with zeros; the stop log says why
             self._send(self.controller.zero(stamp_seconds(msg.header.stamp), NO_POSE,
                                             StopReason.POSE_REFUSED), str(err))
+        else:
+            self._log.error(str(err), f'{self.pose_topic} refused: {err}')
 
     def _on_pose(self, msg: Any) -> None:
         """'pose' trigger: step on each pose that passes the intake."""
@@ -244,7 +256,8 @@ class ControllerNode(Node):
         n = self.node_params.value
         messages = ((msg, monotonic_of(ns)) for msg, ns in take_all(self._pose_sub))
         for pose in self.intake.take_all(messages, n.expected_frame,
-                                         self.inputs.reference_frame, self._refused_pose):
+                                         self.inputs.reference_frame, self._refused_pose,
+                                         n.expected_child_frame, n.obstacles_frame):
             self.stats.pose_arrived(pose.arrived)
         self._control(self.intake.latest)
 
@@ -256,6 +269,18 @@ class ControllerNode(Node):
             self.intake.note_stale(now_wall)
             self.stats.watchdog_step()
             self._control(pose)
+
+    # -- the slow inputs ----------------------------------------------------------------
+    def _submit(self, kind: str, data: bytes) -> None:
+        """Hand an input to the slow inputs; an obstacle list in another frame is refused."""
+        n = self.node_params.value
+        problem = kind == 'obstacles' and obstacles_frame_problem(
+            n.obstacles_frame, self.intake.pose_frame(n.expected_frame,
+                                                      self.inputs.reference_frame))
+        if problem:
+            self.inputs.refuse(kind, problem)
+        else:
+            self.inputs.submit(kind, data)
 
     # -- the control step ---------------------------------------------------------------
     def _now(self) -> float:
@@ -271,7 +296,8 @@ class ControllerNode(Node):
         now = self._now()
         timeout = self._pose_timeout
         if pose is None:
-            self._send(self.controller.zero(now, NO_POSE, StopReason.NO_POSE))
+            self._send(self.controller.zero(now, NO_POSE, StopReason.NO_POSE),
+                       self._pose_problem(timeout))
             return
         if not self.inputs.obstacles_received:  # never drive blind: an empty list is a list
             self._send(self.controller.zero(now, pose.xytheta, StopReason.NO_OBSTACLES))
@@ -279,8 +305,8 @@ class ControllerNode(Node):
         age = pose.age(now)
         if age > timeout:
             self._send(self.controller.zero(now, pose.xytheta, StopReason.STALE_POSE),
-                       f'the pose is {age:.3f} s old (pose timeout {timeout:g} s; check '
-                       'use_sim_time if this persists)')
+                       self._pose_problem(timeout) or f'the pose is {age:.3f} s old (pose '
+                       f'timeout {timeout:g} s; check use_sim_time if this persists)')
         elif age < -timeout:
             self._send(self.controller.zero(now, pose.xytheta, StopReason.FUTURE_POSE),
                        f'the pose stamp is {-age:.3f} s ahead of the node clock (check '
@@ -292,6 +318,10 @@ class ControllerNode(Node):
             if law_ran(out.reason):
                 self.stats.fresh_step(time.monotonic())
                 self.inputs.mission_running = True
+
+    def _pose_problem(self, timeout: float) -> str:
+        """Say that poses arrive but are refused ('': none refused within ``timeout``)."""
+        return pose_problem(self.intake, time.monotonic(), timeout) or ''
 
     def _step(self, pose: ReceivedPose, now: float) -> ControlOutput:
         """Run the controller's step; should it ever raise, the robot stops, not the node."""

@@ -1,4 +1,4 @@
-"""What a node created since a moment: its subscriptions, publishers, timers, ... released together.
+"""What a node created since a moment (subscriptions, publishers, timers): released together.
 
 A lifecycle node creates its topics and timers in on_configure and must destroy exactly
 those in on_cleanup (its lifecycle services and parameter services stay). ``NodeEntities``

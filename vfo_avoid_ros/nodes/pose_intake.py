@@ -71,6 +71,32 @@ def frame_problem(frame_id: str, expected_frame: str, reference_frame: str) -> O
     return None
 
 
+def child_frame_problem(child_frame_id: Optional[str], expected_child_frame: str) -> Optional[str]:
+    """Say why an Odometry of ``child_frame_id`` cannot be used (None: it can).
+
+    ``child_frame_id`` None: the message has none (a PoseStamped); ``expected_child_frame``
+    '': not checked.
+    """
+    if child_frame_id is None or not expected_child_frame:
+        return None
+    if child_frame_id != expected_child_frame:
+        return (f'odometry of child frame {child_frame_id!r}, expected '
+                f'{expected_child_frame!r} (expected_child_frame): the pose must be that of '
+                'the robot base')
+    return None
+
+
+def obstacles_frame_problem(obstacles_frame: str, pose_frame: str) -> Optional[str]:
+    """Say why obstacles in ``obstacles_frame`` and poses in ``pose_frame`` do not go together.
+
+    Either '' (not stated, not known yet): they do.
+    """
+    if obstacles_frame and pose_frame and obstacles_frame != pose_frame:
+        return (f'obstacles in frame {obstacles_frame!r} (obstacles_frame), poses in '
+                f'{pose_frame!r}: no transform is applied')
+    return None
+
+
 def stale(pose: Optional[ReceivedPose], now: float, now_wall: float, timeout: float) -> bool:
     """Tell whether the watchdog must stop the robot: a pose older than ``timeout``.
 
@@ -89,31 +115,45 @@ class PoseIntake:
     def __init__(self, parse: Parse) -> None:
         self._parse = parse
         self.latest: Optional[ReceivedPose] = None
+        self.frame_id = ''   # the frame of ``latest``
         self.refused = 0
+        #: (steady time, reason) of the last refused pose (None: none refused)
+        self.last_refusal: Optional[Tuple[float, str]] = None
         #: steady time of the watchdog's first zero since the last pose (None: not stale)
         self.stale_since: Optional[float] = None
 
-    def take(self, msg: Any, arrived: float, expected_frame: str,
-             reference_frame: str) -> ReceivedPose:
+    def take(self, msg: Any, arrived: float, expected_frame: str, reference_frame: str,
+             expected_child_frame: str = '', obstacles_frame: str = '') -> ReceivedPose:
         """Check a pose message that arrived at steady time ``arrived``; return its pose.
 
-        Raises InvalidMessageError (counted in ``refused``): ``latest`` is kept then.
+        The frames: frame_problem, child_frame_problem (an Odometry) and
+        obstacles_frame_problem (never a pose and obstacles in two frames). Raises
+        InvalidMessageError (counted in ``refused``, kept in ``last_refusal``): ``latest``
+        is kept then.
         """
+        frame = msg.header.frame_id
         try:
             t, x, y, theta = self._parse(msg)
-            problem = frame_problem(msg.header.frame_id, expected_frame, reference_frame)
+            problem = (frame_problem(frame, expected_frame, reference_frame)
+                       or child_frame_problem(getattr(msg, 'child_frame_id', None),
+                                              expected_child_frame)
+                       or obstacles_frame_problem(obstacles_frame, frame))
             if problem:
                 raise InvalidMessageError(problem)
-        except InvalidMessageError:
+        except InvalidMessageError as err:
             self.refused += 1
+            self.last_refusal = (arrived, str(err))
             raise
         self.latest = ReceivedPose(t, x, y, theta, arrived)
+        self.frame_id = frame
         self.stale_since = None
         return self.latest
 
     def take_all(self, messages: Iterable[Tuple[Any, float]], expected_frame: str,
                  reference_frame: str,
-                 refused: Callable[[Any, InvalidMessageError], None]) -> List[ReceivedPose]:
+                 refused: Callable[[Any, InvalidMessageError], None],
+                 expected_child_frame: str = '',
+                 obstacles_frame: str = '') -> List[ReceivedPose]:
         """Take (message, arrival) pairs, oldest first; return the good poses, in order.
 
         ``refused`` is called for each refused message. The newest good pose is
@@ -122,10 +162,25 @@ class PoseIntake:
         taken = []
         for msg, arrived in messages:
             try:
-                taken.append(self.take(msg, arrived, expected_frame, reference_frame))
+                taken.append(self.take(msg, arrived, expected_frame, reference_frame,
+                                       expected_child_frame, obstacles_frame))
             except InvalidMessageError as err:
                 refused(msg, err)
         return taken
+
+    def refusing(self, now_wall: float, within: float) -> Optional[str]:
+        """Return why poses are refused if one was within ``within`` s of ``now_wall``.
+
+        None: no pose refused that recently (poses do not arrive, or they are taken).
+        """
+        if self.last_refusal is None:
+            return None
+        at, reason = self.last_refusal
+        return reason if now_wall - at <= within else None
+
+    def pose_frame(self, expected_frame: str, reference_frame: str) -> str:
+        """Return the frame the poses are in: expected, the Path's, or the latest's ('')."""
+        return expected_frame or reference_frame or self.frame_id
 
     def note_stale(self, now_wall: float) -> None:
         """Note that the watchdog stopped the robot at steady time ``now_wall``."""

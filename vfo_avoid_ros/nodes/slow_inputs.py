@@ -134,6 +134,10 @@ class SlowInputs:
         """
         return item[0], self._process.call(kind, *item)
 
+    def refuse(self, kind: str, reason: str) -> None:
+        """Refuse an input before it is prepared (the node's own checks: its frame)."""
+        self._refuse(kind, InvalidMessageError(reason))
+
     def _refuse(self, kind: str, err: BaseException) -> None:
         self.refused[kind] += 1
         log = self._node.get_logger()
