@@ -68,6 +68,10 @@ class ControllerNodeParams:
         3.0, 'no pose accepted this long after start (after configure for '
         'controller_lifecycle): one warning naming the pose topic and its publisher count, '
         'or why the poses that arrive are refused [s]', 0.1, 3600.0, read_only=True)
+    log_period: float = param(
+        5.0, 'each cause of a log line (a stop reason, a refused pose) is logged at most once '
+        'per this period, the next line saying how many were held back [s]', 0.01, 3600.0,
+        read_only=True)
     command_output: str = param(
         'wheels', "'wheels': std_msgs/Float64MultiArray [omega_R, omega_L] on "
         'wheel_velocities (ros2_control JointGroupVelocityController, joints [right, '

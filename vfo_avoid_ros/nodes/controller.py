@@ -86,7 +86,7 @@ from vfo_avoid_ros.nodes.controller_status import (
     severity_of,
     state_name,
 )
-from vfo_avoid_ros.nodes.log_throttle import ThrottledLog
+from vfo_avoid_ros.nodes.log_throttle import ReasonThrottle, ThrottledLog
 from vfo_avoid_ros.nodes.loop_stats import LoopStatistics
 from vfo_avoid_ros.nodes.params import ParameterSet
 from vfo_avoid_ros.nodes.polled import monotonic_of, PolledGroup, take_all
@@ -141,8 +141,8 @@ class ControllerNode(Node):
         self.stats = LoopStatistics()
         self.outputs = CommandOutputs(self, n.command_output,
                                       lambda: self._clock_now().nanoseconds)
-        self._stop_log = StopLog(self.get_logger())
-        self._log = ThrottledLog(self.get_logger())   # each reason once per LOG_PERIOD
+        self._stop_log = StopLog(self.get_logger(), ReasonThrottle(n.log_period))
+        self._log = ThrottledLog(self.get_logger(), ReasonThrottle(n.log_period))
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics',
                                                       qos.RELIABLE,
                                                       event_callbacks=qos.no_events())

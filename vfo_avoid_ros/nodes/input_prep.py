@@ -76,6 +76,8 @@ class Situation:
     #: clock time the input arrived [ns]: the start of a Path timed here whose stamps
     #: and header stamp are all zero (None: such a Path is refused)
     now_ns: Optional[int] = None
+    #: the frame of the Path in force ('': none): a Path in another frame is a new mission
+    reference_frame: str = ''
 
 
 @dataclass(frozen=True)
@@ -147,7 +149,9 @@ class InputPreparer:
         msg = deserialize_message(data, Path)
         samples = self.path_samples(msg, situation)
         reference, start = reference_from_samples(samples)
-        new_mission = self.reference is None or not continues(
+        in_force = situation.reference_frame
+        moved = bool(in_force) and msg.header.frame_id != in_force
+        new_mission = moved or self.reference is None or not continues(
             self.reference, self.reference_start, reference, start)
         if not new_mission and situation.schedule_now is not None:
             keep_from = int(round((situation.schedule_now - MERGE_MARGIN) * 1e9))

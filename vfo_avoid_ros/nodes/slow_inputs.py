@@ -120,7 +120,8 @@ class SlowInputs:
         schedule = self._controller.schedule
         return Situation(self._params(), self._position(), self.mission_running,
                          None if schedule is None else schedule.reached_time,
-                         now_ns=self._node.get_clock().now().nanoseconds)
+                         now_ns=self._node.get_clock().now().nanoseconds,
+                         reference_frame=self.reference_frame)
 
     def _in_force(self) -> InForce:
         return InForce(self._controller.obstacles, self.reference, self._reference_start,
