@@ -131,4 +131,3 @@ def test_a_path_in_a_new_frame_starts_a_new_mission_on_the_node(h):
     rig.ref_pub.publish(path)
     h.spin_until(lambda: rig.node.inputs.reference_frame == 'odom', what='the new Path')
     assert rig.node.inputs.new_missions == missions + 1
-

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from controller_rig import lissajous_path, OBSTACLE, SEC
+from controller_rig import lissajous_path, OBSTACLE
 from geometry_msgs.msg import PoseStamped
 from lifecycle_msgs.msg import State, Transition
 from lifecycle_msgs.srv import ChangeState, GetState

@@ -45,9 +45,10 @@ class NoPoseWarning:
         """``topic``: the resolved name of the pose subscription."""
         self._node, self._intake, self._topic, self._after = node, intake, topic, after
         self.said: Optional[str] = None   # the warning, once given
-        self._timer = node.create_timer(after, self._check, clock=steady)
+        self._timer = node.create_timer(after, self.check, clock=steady)
 
-    def _check(self) -> None:
+    def check(self) -> None:
+        """Warn now if no pose was taken yet (the timer calls it once, ``after`` s on)."""
         self._timer.cancel()
         if self._intake.latest is not None:
             return
