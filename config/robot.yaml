@@ -16,7 +16,7 @@
     wheel_radius: 0.033       # [m], example value
     wheel_base: 0.160         # [m], example value
     omega_wheel_max: 6.6      # [rad/s], example value
-    pose_rate: 20.0           # odometry rate [Hz]: a pose older than 3 periods stops the robot
+    pose_rate: 50.0           # odometry rate [Hz], diff_drive_controller publish_rate: 3 periods old stops
     control_rate: 20.0        # watchdog rate [Hz]: zeros while the odometry is stale
     frame_id: odom            # frame of obstacle_markers: the odometry's frame
     cmd_vel_frame_id: base_link

@@ -29,6 +29,12 @@ Launch arguments (``name:=value``):
     real time). ``paced`` and ``lockstep`` make the emulator own ``/clock``; the other
     nodes then use simulated time and, in ``lockstep``, the controller runs one step per
     pose (``trigger: pose``).
+``lifecycle``
+    ``true`` starts the managed controller (``controller_lifecycle``, a launch_ros
+    LifecycleNode) in place of ``controller``.
+``autostart``
+    With ``lifecycle``: ``true`` (default) configures and then activates it through its
+    lifecycle services; ``false`` leaves it unconfigured for a lifecycle manager.
 
 The nodes run until Ctrl-C; on SIGINT the controller sends a last zero command and the
 recorder closes its bag.
@@ -44,6 +50,7 @@ from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
 from launch_ros.substitutions import FindPackageShare
 from launch_ros.utilities import make_namespace_absolute, prefix_namespace
+from vfo_avoid_ros.app.launch_actions import controller_actions
 from vfo_avoid_ros.config.nodes import (
     CLOCK_MODES,
     CONTROLLER_NODE,
@@ -63,6 +70,9 @@ ARGUMENTS = {
     'bag': ('', "recorder bag folder; '': rosbag2_<date>-<time> in the working directory"),
     'namespace': ('', 'namespace of every node (the topics are relative)'),
     'use_sim_time': ('false', "run on someone else's /clock (clock_mode system)"),
+    'lifecycle': ('false', 'true: the managed controller (controller_lifecycle), configured '
+                  'and activated at launch unless autostart is false'),
+    'autostart': ('true', 'with lifecycle: configure and activate the controller at launch'),
     'clock_mode': ('system', "emulator clock: 'system' (real time), 'paced' or 'lockstep' "
                    '(the emulator owns /clock; the other nodes use simulated time)'),
 }
@@ -99,7 +109,9 @@ def _nodes(context):
         node('scenario', SCENARIO_NODE, use_sim_time=sim),
         node('drive_emulator', EMULATOR_NODE, use_sim_time=use_sim_time and not own_clock,
              clock_mode=ParameterValue(clock_mode, value_type=str)),
-        node('controller', CONTROLLER_NODE, **controller),
+        *controller_actions(_flag('lifecycle', context), _flag('autostart', context),
+                            name=CONTROLLER_NODE, namespace=namespace,
+                            parameters=[params, controller], output='screen'),
     ]
     if _flag('record', context):
         recorder = {'use_sim_time': sim}

@@ -5,6 +5,7 @@ Usage::
     ros2 launch vfo_avoid_ros robot.launch.py
     ros2 launch vfo_avoid_ros robot.launch.py params_file:=/path/to/my_robot.yaml
     ros2 launch vfo_avoid_ros robot.launch.py odom_topic:=/odometry/filtered
+    ros2 launch vfo_avoid_ros robot.launch.py lifecycle:=true autostart:=false  # Nav2
 
 The default ``params_file`` is the installed ``config/robot.yaml``: ``pose_source:
 odometry``, ``command_output: twist`` and ``trigger: pose`` (one step per odometry
@@ -17,7 +18,10 @@ the node starts. The reference (nav_msgs/Path, time-stamped) and the obstacles
 Arguments (topic remaps; a relative name resolves in ``namespace``):
 
 ``params_file``             controller parameters (section ``vfo_controller``)
-``odom_topic``              odom:=..., nav_msgs/Odometry (default ``/odom``)
+``odom_topic``              odom:=..., nav_msgs/Odometry (default
+                            ``/diff_drive_controller/odom``, ros2_controllers'
+                            diff_drive_controller; a TurtleBot 4 or Create 3: ``/odom``,
+                            robot_localization: ``/odometry/filtered``)
 ``cmd_vel_topic``           cmd_vel:=..., geometry_msgs/TwistStamped (default
                             ``/diff_drive_controller/cmd_vel``, ros2_controllers'
                             diff_drive_controller)
@@ -28,6 +32,15 @@ Arguments (topic remaps; a relative name resolves in ``namespace``):
 ``obstacles_topic``         obstacles:=... (std_msgs/Float64MultiArray)
 ``namespace``               the node's namespace
 ``use_sim_time``            run on /clock
+``lifecycle``               true: the managed node (``controller_lifecycle``), a launch_ros
+                            LifecycleNode (default false: ``controller``)
+``autostart``               with ``lifecycle``: configure and activate it through its
+                            lifecycle services (default true); false leaves it
+                            unconfigured for Nav2's lifecycle_manager
+
+The odometry's ``child_frame_id`` must be ``expected_child_frame`` (``base_link``), and
+the Path and the obstacles must be in the odometry's frame (``odom``): no transform is
+applied (docs/interfaces.md, "Frames").
 
 Wheel velocities straight to ros2_control: ``config/ros2_control_wheels.yaml`` sets up a
 ``velocity_controllers/JointGroupVelocityController`` with joints
@@ -44,9 +57,9 @@ from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.conditions import IfCondition
 from launch.substitutions import LaunchConfiguration, PathJoinSubstitution
-from launch_ros.actions import Node
 from launch_ros.substitutions import FindPackageShare
 from launch_ros.utilities import make_namespace_absolute, prefix_namespace
+from vfo_avoid_ros.app.launch_actions import controller_actions
 from vfo_avoid_ros.config.nodes import CONTROLLER_NODE
 from vfo_avoid_ros.config.params_file import namespaced_params_file, node_values
 import yaml
@@ -54,7 +67,7 @@ import yaml
 PACKAGE = 'vfo_avoid_ros'
 #: the controller's topic -> the launch argument that remaps it, and its default
 REMAPS = {
-    'odom': ('odom_topic', '/odom'),
+    'odom': ('odom_topic', '/diff_drive_controller/odom'),
     'cmd_vel': ('cmd_vel_topic', '/diff_drive_controller/cmd_vel'),
     'pose': ('pose_topic', 'pose'),
     'wheel_velocities': ('wheel_velocities_topic', 'wheel_velocities'),
@@ -68,6 +81,9 @@ ARGUMENTS = {
     **{arg: (default, f'remap {topic}:=...') for topic, (arg, default) in REMAPS.items()},
     'namespace': ('', 'namespace of the controller'),
     'use_sim_time': ('false', 'run on /clock'),
+    'lifecycle': ('false', 'true: the managed controller (controller_lifecycle)'),
+    'autostart': ('true', 'with lifecycle: configure and activate it at launch (false: '
+                  'leave it to a lifecycle manager)'),
 }
 
 
@@ -79,13 +95,15 @@ def _nodes(context):
     namespace = LaunchConfiguration('namespace').perform(context)
     full_namespace = make_namespace_absolute(prefix_namespace(
         context.launch_configurations.get('ros_namespace'), namespace or None))
-    use_sim_time = IfCondition(LaunchConfiguration('use_sim_time')).evaluate(context)
-    return [Node(
-        package=PACKAGE, executable='controller', name=CONTROLLER_NODE, namespace=namespace,
+    use_sim_time, lifecycle, autostart = (
+        IfCondition(LaunchConfiguration(flag)).evaluate(context)
+        for flag in ('use_sim_time', 'lifecycle', 'autostart'))
+    return controller_actions(
+        lifecycle, autostart, name=CONTROLLER_NODE, namespace=namespace,
         parameters=[namespaced_params_file(params_file, (CONTROLLER_NODE,), full_namespace),
                     {'use_sim_time': use_sim_time}],
         remappings=[(topic, LaunchConfiguration(arg)) for topic, (arg, _) in REMAPS.items()],
-        output='screen')]
+        output='screen')
 
 
 def generate_launch_description():

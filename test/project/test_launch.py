@@ -53,10 +53,11 @@ import yaml
 
 LAUNCH = {name: ROOT / 'launch' / f'{name}.launch.py' for name in ('experiment', 'robot')}
 ARGUMENTS = {
-    'experiment': {'config', 'record', 'bag', 'namespace', 'use_sim_time', 'clock_mode'},
+    'experiment': {'config', 'record', 'bag', 'namespace', 'use_sim_time', 'clock_mode',
+                   'lifecycle', 'autostart'},
     'robot': {'params_file', 'odom_topic', 'cmd_vel_topic', 'pose_topic',
               'wheel_velocities_topic', 'reference_topic', 'obstacles_topic', 'namespace',
-              'use_sim_time'},
+              'use_sim_time', 'lifecycle', 'autostart'},
 }
 CONFIG = ROOT / 'config'
 EXPERIMENT1 = CONFIG / 'experiment1.yaml'
@@ -110,7 +111,7 @@ def test_package_xml_declares_launch_dependencies():
 
 def test_robot_yaml_is_a_valid_odometry_to_twist_controller():
     doc = _yaml(CONFIG / 'robot.yaml')
-    controller, node = node_values(doc, CONTROLLER_NODE)   # every key known, every value valid
+    controller, node = node_values(doc, CONTROLLER_NODE)[:2]   # every key known and valid
     assert (node.pose_source, node.command_output, node.trigger) == ('odometry', 'twist',
                                                                      'pose')
     assert 0.02 < controller.wheel_radius < 0.1 and 0.1 < controller.wheel_base < 0.5
@@ -355,7 +356,7 @@ def test_robot_defaults_remap_odom_and_cmd_vel(launch_api):
     assert controller.files[0] == str(launch_api / 'config' / 'robot.yaml')
     assert controller.params['use_sim_time'] is False
     assert controller.params['pose_source'] == 'odometry'
-    assert controller.remaps['odom'] == '/odom'
+    assert controller.remaps['odom'] == '/diff_drive_controller/odom'
     assert controller.remaps['cmd_vel'] == '/diff_drive_controller/cmd_vel'
     assert controller.remaps['reference'] == 'reference'
     assert controller.remaps['obstacles'] == 'obstacles'
@@ -375,6 +376,45 @@ def test_robot_arguments_set_remaps_namespace_and_sim_time(launch_api):
         'wheel_velocities': '/wheel_velocity_controller/commands'}
     robot = section(_yaml(CONFIG / 'robot.yaml'), CONTROLLER_NODE)
     assert controller.params == dict(robot, use_sim_time=True)
+
+
+def _actions(name, **arguments):
+    """Visit the LaunchDescription as _nodes does; return every action it yields.
+
+    Nodes are not visited (that would start them); nor are events emitted.
+    """
+    from launch import LaunchContext
+    from launch.actions import EmitEvent
+    from launch_ros.actions import Node
+
+    context = LaunchContext()
+    context.launch_configurations.update(arguments)
+    seen, pending = [], [_load(name).generate_launch_description()]
+    while pending:
+        entity = pending.pop(0)
+        seen.append(entity)
+        if not isinstance(entity, (Node, EmitEvent)):
+            pending[:0] = entity.visit(context) or []
+    return seen
+
+
+@pytest.mark.parametrize('name', ['robot', 'experiment'])
+@pytest.mark.parametrize('autostart', ['true', 'false'])
+def test_lifecycle_starts_the_managed_controller_and_autostart_configures_and_activates(
+        launch_api, name, autostart):
+    from launch.actions import EmitEvent, RegisterEventHandler
+    from launch_ros.actions import LifecycleNode
+    from lifecycle_msgs.msg import Transition
+
+    actions = _actions(name, lifecycle='true', autostart=autostart)
+    (managed,) = [a for a in actions if isinstance(a, LifecycleNode)]
+    assert managed.node_executable == 'controller_lifecycle'
+    emitted = [a.event.transition_id for a in actions if isinstance(a, EmitEvent)]
+    for action in actions:   # the activation waits for configure to succeed
+        if isinstance(action, RegisterEventHandler):
+            emitted += [e.event.transition_id for e in action.event_handler.entities]
+    assert emitted == ([Transition.TRANSITION_CONFIGURE, Transition.TRANSITION_ACTIVATE]
+                       if autostart == 'true' else [])
 
 
 def test_robot_under_an_including_files_namespace_keeps_its_parameters(launch_api):
