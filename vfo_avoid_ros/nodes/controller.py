@@ -4,12 +4,14 @@ Inputs (QoS in ``nodes.qos``):
   pose source (``pose_source``, read-only): ``pose`` geometry_msgs/PoseStamped (mocap,
       vision), ``odom`` nav_msgs/Odometry (diff_drive_controller, robot_localization) or
       ``pose`` geometry_msgs/PoseWithCovarianceStamped (AMCL); best effort, so it matches
-      any publisher. Its frame must be ``expected_frame`` (default: the Path's frame).
+      any publisher. Its frame must be ``expected_frame`` (default: the Path's frame), an
+      Odometry's child frame ``expected_child_frame`` (docs/interfaces.md, "Frames").
   ``reference`` nav_msgs/Path, time-parameterised: each pose's stamp is when the robot
       must be there. A Path that agrees with the current one where their times overlap
       continues the mission (the freezing's schedule carries over); any other is a new
       mission (control.missions).
-  ``obstacles`` std_msgs/Float64MultiArray, rows [x, y, r, R].
+  ``obstacles`` std_msgs/Float64MultiArray, rows [x, y, r, R], in ``obstacles_frame``
+      (default: the Path's); a list in a frame the poses are not in is refused.
 Outputs (``command_output``, read-only): ``wheel_velocities`` Float64MultiArray
   [omega_R, omega_L] rad/s, scaled by eq. (38-39) (ros2_control's
   JointGroupVelocityController with joints [right, left] takes it), and/or ``cmd_vel``
