@@ -15,21 +15,33 @@ from __future__ import annotations
 
 import array
 from collections.abc import Collection, Iterator
+from contextlib import contextmanager
 import dataclasses
+import io
 import logging
+import mmap
 from pathlib import Path
+import struct
 from typing import Any, NamedTuple
 
+from mcap.exceptions import McapError
 from mcap.reader import make_reader
+from mcap.stream_reader import StreamReader
 from mcap_ros2.decoder import DecoderFactory
 import numpy as np
-from rosbags.highlevel import AnyReader
+from rosbags.highlevel import AnyReader, AnyReaderError
+from rosbags.rosbag2 import ReaderError
 from rosbags.serde import SerdeError
 from rosbags.typesys import get_typestore, Stores
 from rosbags.typesys.store import Typestore
 import yaml
+import zstandard
 
 LOG = logging.getLogger(__name__)
+
+
+class BagError(ValueError):
+    """A path that holds no readable bag, or a bag whose bytes fail their checks."""
 
 
 class BagMessage(NamedTuple):
@@ -59,11 +71,76 @@ def mcap_files(bag_path: Path | str) -> list[Path]:
     path = Path(bag_path)
     if path.is_file():
         return [path]
+    if not path.exists():
+        raise BagError(f'{path} does not exist')
     meta = path / 'metadata.yaml'
     if meta.exists():
-        info = yaml.safe_load(meta.read_text())['rosbag2_bagfile_information']
-        return [path / Path(name).name for name in info['relative_file_paths']]
-    return sorted(path.glob('*.mcap'))
+        try:
+            info = yaml.safe_load(meta.read_text())['rosbag2_bagfile_information']
+            names = [str(name) for name in info['relative_file_paths']]
+        except (yaml.YAMLError, KeyError, TypeError, UnicodeDecodeError) as err:
+            raise BagError(f'{meta}: not a rosbag2 metadata file ({one_line(err)})') from None
+        return [path / Path(name).name for name in names]
+    found = sorted(path.glob('*.mcap'))
+    if not found:
+        raise BagError(f'{path} holds no bag (no metadata.yaml, no .mcap file)')
+    return found
+
+
+#: what the readers raise on damaged, cut or foreign bytes
+READ_ERRORS = (McapError, AnyReaderError, ReaderError, EOFError, struct.error, ValueError,
+               zstandard.ZstdError, UnicodeDecodeError, OSError, KeyError, TypeError)
+
+
+def damaged(path: Path, err: BaseException) -> BagError:
+    """Return the BagError that refuses a bag whose bytes fail a check (``err``)."""
+    return BagError(f'{path}: {one_line(err)}: the bag is damaged, cut or not a bag; refused '
+                    '(vfo_avoid recover keeps its intact chunks)')
+
+
+class _Mapped(mmap.mmap):
+    """A read-only file mapping with the file API the mcap readers use.
+
+    ``read(n)`` never returns (nor allocates) more than what is left of the file, so a
+    damaged length field cannot make a reader allocate gigabytes.
+    """
+
+    def seekable(self) -> bool:
+        return True
+
+
+@contextmanager
+def bounded(path: Path) -> Iterator[Any]:
+    """Open ``path`` for the mcap readers as a mapping (BytesIO for an empty file)."""
+    with path.open('rb') as f:
+        if f.seek(0, 2) == 0:
+            yield io.BytesIO(b'')
+            return
+        mapped = _Mapped(f.fileno(), 0, access=mmap.ACCESS_READ)
+    try:
+        yield mapped
+    finally:
+        mapped.close()
+
+
+def verify_checksums(bag_path: Path | str) -> None:
+    """Read every record of the bag's files, checking each chunk's and the data CRC.
+
+    BagError names the first file that fails: a truncated file (no footer), a chunk
+    whose CRC does not match, a record that does not parse.
+    """
+    for path in mcap_files(bag_path):
+        try:
+            with bounded(path) as stream:
+                for _ in StreamReader(stream, validate_crcs=True).records:
+                    pass
+        except READ_ERRORS as err:
+            raise damaged(path, err) from None
+
+
+def one_line(err: BaseException) -> str:
+    """Return an exception's text on one line."""
+    return ' '.join(str(err).split()) or type(err).__name__
 
 
 def decode_cdr(
@@ -94,16 +171,25 @@ def read_messages(
     *,
     stats: ReadStats | None = None,
 ) -> Iterator[BagMessage]:
-    """Decode a bag (folder or .mcap) with rosbags' AnyReader and the Jazzy typestore."""
+    """Decode a bag (folder or .mcap) with rosbags' AnyReader and the Jazzy typestore.
+
+    The checksums are verified first (:func:`verify_checksums`): a damaged bag is
+    refused with a BagError before anything is decoded.
+    """
+    verify_checksums(bag_path)
     default = get_typestore(Stores.ROS2_JAZZY)
-    with AnyReader([Path(bag_path)], default_typestore=default) as reader:
-        connections = [c for c in reader.connections if topics is None or c.topic in topics]
-        if not connections:
-            return
-        for conn, log_time, raw in reader.messages(connections=connections):
-            msg = decode_cdr(reader.typestore, raw, conn.msgtype, stats)
-            if msg is not None:
-                yield BagMessage(conn.topic, conn.msgtype, log_time, msg)
+    try:
+        with AnyReader([Path(bag_path)], default_typestore=default) as reader:
+            connections = [c for c in reader.connections
+                           if topics is None or c.topic in topics]
+            if not connections:
+                return
+            for conn, log_time, raw in reader.messages(connections=connections):
+                msg = decode_cdr(reader.typestore, raw, conn.msgtype, stats)
+                if msg is not None:
+                    yield BagMessage(conn.topic, conn.msgtype, log_time, msg)
+    except READ_ERRORS as err:
+        raise damaged(Path(bag_path), err) from None
 
 
 def read_messages_mcap(
@@ -111,7 +197,7 @@ def read_messages_mcap(
 ) -> Iterator[BagMessage]:
     """Decode a bag (folder or .mcap) with the mcap reader and mcap-ros2-support."""
     for path in mcap_files(bag_path):
-        with path.open('rb') as stream:
+        with bounded(path) as stream:
             reader = make_reader(stream, decoder_factories=[DecoderFactory()])
             wanted = None if topics is None else list(topics)
             for schema, channel, message, decoded in reader.iter_decoded_messages(

@@ -29,9 +29,9 @@ from typing import Any
 import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import Executor, ExternalShutdownException
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosbags.interfaces import (
     Qos,
     QosDurability,
@@ -43,10 +43,15 @@ from rosbags.interfaces import (
 from vfo_avoid_ros.bag.writer import BagWriter
 from vfo_avoid_ros.config.nodes import RECORDER_NODE, RecorderParams
 from vfo_avoid_ros.config.topics import BEST_EFFORT_TOPICS, LATCHED_TOPICS, PACKAGE_TOPICS
-from vfo_avoid_ros.conversion.messages import message_class
+from vfo_avoid_ros.conversion.message_types import message_class
 from vfo_avoid_ros.nodes.params import ParameterSet
 
-DEPTH = 100
+#: the recorder's subscriptions keep every message DDS received until the recorder took
+#: it (KEEP_ALL, reliable where the publisher offers it): a recorder that lags by seconds
+#: (a slow disk, a busy machine) loses nothing, its queue grows meanwhile. The DDS threads
+#: receive and acknowledge while the executor is busy, so the publishers' own histories
+#: (nodes.qos.RELIABLE, depth 100) are freed at once.
+HISTORY = HistoryPolicy.KEEP_ALL
 DISCOVERY_PERIOD = 0.5
 
 
@@ -81,7 +86,7 @@ def adapted_qos(default: QoSProfile, offered: Sequence[QoSProfile]) -> QoSProfil
     reliable = all(p.reliability == ReliabilityPolicy.RELIABLE for p in offered)
     latched = all(p.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in offered)
     return QoSProfile(
-        depth=DEPTH,
+        history=HISTORY,
         reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
         durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
     )
@@ -144,7 +149,7 @@ class Recorder(Node):
     def _default_qos(self, topic: str) -> QoSProfile:
         if topic in self._latched:
             return QoSProfile(
-                depth=DEPTH,
+                history=HISTORY,
                 reliability=ReliabilityPolicy.RELIABLE,
                 durability=DurabilityPolicy.TRANSIENT_LOCAL,
             )
@@ -152,7 +157,7 @@ class Recorder(Node):
         if topic in self._best_effort:
             reliability = ReliabilityPolicy.BEST_EFFORT
         return QoSProfile(
-            depth=DEPTH, reliability=reliability, durability=DurabilityPolicy.VOLATILE
+            history=HISTORY, reliability=reliability, durability=DurabilityPolicy.VOLATILE
         )
 
     def _offered(self, topic: str) -> list[QoSProfile]:
@@ -222,22 +227,38 @@ def _sigint_after_rclpy(signum: int, frame: object) -> None:
     """Python-level SIGINT handler; rclpy's own handler has already shut the context down."""
 
 
+def spin_until_shutdown(node: Node, executor: Executor | None = None) -> None:
+    """Spin ``node`` (on ``executor``, default rclpy's) until its context is shut down.
+
+    The shutdown can land while a callback talks to rcl (the discovery timer asking for
+    a topic's publishers): that call then fails with "context is invalid". Such an error,
+    raised once the context is no longer ok, is the shutdown and ends the spin like
+    ExternalShutdownException; any error while the context is ok is raised.
+    """
+    try:
+        rclpy.spin(node, executor)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except Exception:  # noqa: B902 - re-raised unless it is the shutdown racing a callback
+        if node.context.ok():
+            raise
+
+
 def main(args: list[str] | None = None) -> None:
     """Console entry point.
 
     SIGINT gets a no-op Python handler *before* ``rclpy.init`` so that rclpy's handler
     (which chains to it) only shuts the context down: the default KeyboardInterrupt
     could fire in the middle of an MCAP write and corrupt the chunk being built.
-    Both SIGINT and SIGTERM therefore end ``spin`` with ExternalShutdownException.
+    Both SIGINT and SIGTERM therefore end the spin (:func:`spin_until_shutdown`), and
+    the bag is closed.
     """
     signal.signal(signal.SIGINT, _sigint_after_rclpy)
     rclpy.init(args=args)
     node = None
     try:
         node = Recorder()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+        spin_until_shutdown(node)
     finally:
         if node is not None:
             node.destroy_node()
