@@ -605,12 +605,16 @@ def test_ros2_launch_experiment_drives_the_wheels_and_records(install, harness_o
 
 
 @needs_ros2_launch
-def test_ros2_launch_robot_answers_remapped_odometry_with_twist(install, harness_on, tmp_path):
+@pytest.mark.parametrize('executable', ['controller', 'controller_lifecycle'])
+def test_ros2_launch_robot_answers_remapped_odometry_with_twist(install, harness_on, tmp_path,
+                                                                 executable):
+    """Also the managed node (lifecycle:=true): configured and activated by the launch."""
     ns = unique_namespace()
     # relative remaps resolve in the namespace, absolute ones do not
     launched = Launched(install, [
         'robot.launch.py', f'namespace:={ns}', 'odom_topic:=base/odometry',
-        f'cmd_vel_topic:={ns}/diff_drive/cmd_vel', 'reference_topic:=plan'], cwd=tmp_path)
+        f'cmd_vel_topic:={ns}/diff_drive/cmd_vel', 'reference_topic:=plan',
+        f'lifecycle:={str(executable == "controller_lifecycle").lower()}'], cwd=tmp_path)
     try:
         h = harness_on(launched.domain)
         twists = h.collect(TwistStamped, f'{ns}/diff_drive/cmd_vel')
@@ -634,7 +638,7 @@ def test_ros2_launch_robot_answers_remapped_odometry_with_twist(install, harness
             t.twist.linear.x != 0.0 or t.twist.angular.z != 0.0 for t in twists),
             'non-zero TwistStamped on the remapped cmd_vel', step=publish_odometry)
         assert all(np.isfinite([t.twist.linear.x, t.twist.angular.z]).all() for t in twists)
-        code = _stopped_cleanly(launched, ('controller',))
+        code = _stopped_cleanly(launched, (executable,))
     finally:
         launched.kill()
     assert code == 0, launched.output
