@@ -606,8 +606,8 @@ def test_ros2_launch_experiment_drives_the_wheels_and_records(install, harness_o
 
 @needs_ros2_launch
 @pytest.mark.parametrize('executable', ['controller', 'controller_lifecycle'])
-def test_ros2_launch_robot_answers_remapped_odometry_with_twist(install, harness_on, tmp_path,
-                                                                 executable):
+def test_ros2_launch_robot_answers_remapped_odometry_with_twist(
+        install, harness_on, tmp_path, executable):
     """Also the managed node (lifecycle:=true): configured and activated by the launch."""
     ns = unique_namespace()
     # relative remaps resolve in the namespace, absolute ones do not
