@@ -12,7 +12,7 @@ from vfo_avoid_ros.control.state_row import STATE_FIELDS
 from vfo_avoid_ros.control.stop_reason import StopReason
 from vfo_avoid_ros.conversion.messages import obstacles_msg, pose_msg
 from vfo_avoid_ros.nodes.controller import ControllerNode
-from vfo_avoid_ros.nodes.log_throttle import ReasonThrottle, ThrottledLog
+from vfo_avoid_ros.nodes.log_throttle import reason_of, ReasonThrottle, ThrottledLog
 from vfo_avoid_ros.nodes.pose_watch import no_pose_text
 from vfo_avoid_ros.nodes.stop_log import StopLog
 
@@ -75,6 +75,14 @@ def test_a_throttled_log_says_how_many_lines_it_held_back():
     log.error('frame', 'pose refused: frame')
     assert logger.lines == [('error', 'pose refused: frame'),
                             ('error', 'pose refused: frame (159 more since the last such line)')]
+
+
+def test_a_reason_is_its_text_without_the_numbers():
+    assert (reason_of('orientation quaternion is not unit (norm 1.2)')
+            == reason_of('orientation quaternion is not unit (norm 1.31)'))
+    assert reason_of("pose in frame 'odom'") != reason_of("pose in frame 'map'")
+    assert reason_of('path pose 3: position contains NaN or inf') == reason_of(
+        'path pose 12: position contains NaN or inf')
 
 
 def test_two_stop_reasons_taking_turns_are_a_line_each_per_period():

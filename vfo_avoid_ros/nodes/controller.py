@@ -88,7 +88,7 @@ from vfo_avoid_ros.nodes.controller_status import (
     severity_of,
     state_name,
 )
-from vfo_avoid_ros.nodes.log_throttle import ReasonThrottle, ThrottledLog
+from vfo_avoid_ros.nodes.log_throttle import reason_of, ReasonThrottle, ThrottledLog
 from vfo_avoid_ros.nodes.loop_stats import LoopStatistics
 from vfo_avoid_ros.nodes.params import ParameterSet
 from vfo_avoid_ros.nodes.polled import monotonic_of, PolledGroup, take_all
@@ -151,7 +151,8 @@ class ControllerNode(Node):
         self.intake = PoseIntake(POSE_TOPICS[n.pose_source][2])
         self.inputs = SlowInputs(self, self.controller, steady, lambda: self.params.value,
                                  lambda: self.node_params.value.markers_rate,
-                                 lambda: self.node_params.value.frame_id, self._position)
+                                 lambda: self.node_params.value.frame_id, self._position,
+                                 n.log_period)
         self.pose_topic, msg_type, _ = POSE_TOPICS[n.pose_source]
         # 'timer': the tick takes the poses (no executor wake per pose, nodes.polled)
         self._pose_sub = self.create_subscription(
@@ -242,7 +243,7 @@ class ControllerNode(Node):
             self._send(self.controller.zero(stamp_seconds(msg.header.stamp), NO_POSE,
                                             StopReason.POSE_REFUSED), str(err))
         else:
-            self._log.error(str(err), f'{self.pose_topic} refused: {err}')
+            self._log.error(reason_of(str(err)), f'{self.pose_topic} refused: {err}')
 
     def _on_pose(self, msg: Any) -> None:
         """'pose' trigger: step on each pose that passes the intake."""

@@ -8,11 +8,22 @@ line let through after others were held back says how many.
 
 from __future__ import annotations
 
+import re
 import time
 from typing import Any, Callable, Dict, Hashable, Optional
 
 #: the period of a reason's lines in the controller's log [s]
 LOG_PERIOD = 5.0
+#: a number inside a text (a norm, an index, an age): not part of the reason
+NUMBER = re.compile(r'[-+]?\d+(\.\d*)?([eE][-+]?\d+)?')
+
+
+def reason_of(text: str) -> str:
+    """Return the reason of a message text: the text with its numbers left out.
+
+    'orientation quaternion is not unit (norm 1.2)' and '... (norm 1.3)' are one reason.
+    """
+    return NUMBER.sub('#', text)
 
 
 class ReasonThrottle:

@@ -30,6 +30,7 @@ from vfo_avoid_ros.control.scene import SceneIssue
 from vfo_avoid_ros.conversion.messages import InvalidMessageError
 from vfo_avoid_ros.nodes.input_prep import InForce, PreparerProcess, Situation
 from vfo_avoid_ros.nodes.input_worker import InputWorker
+from vfo_avoid_ros.nodes.log_throttle import LOG_PERIOD, reason_of, ReasonThrottle, ThrottledLog
 from vfo_avoid_ros.nodes.markers import ObstacleMarkers
 from vfo_avoid_ros.nodes.runtime import SceneLog
 from vfo_avoid_ros.nodes.timers import arm_once
@@ -49,13 +50,16 @@ class SlowInputs:
     def __init__(self, node: Node, controller: VfoController, steady: Clock,
                  params: Callable[[], ControllerParams], markers_rate: Callable[[], float],
                  frame_id: Callable[[], str],
-                 position: Callable[[], Optional[Tuple[float, float]]]) -> None:
+                 position: Callable[[], Optional[Tuple[float, float]]],
+                 log_period: float = LOG_PERIOD) -> None:
         """Wire the inputs to the law ``controller`` of ``node``.
 
         ``params``: the controller parameters in force; ``markers_rate`` [1/s] and
-        ``frame_id`` (of the markers): the node's; ``position``: the robot's latest.
+        ``frame_id`` (of the markers): the node's; ``position``: the robot's latest;
+        ``log_period``: each reason of a refusal is logged once per period [s].
         """
         self._node, self._controller = node, controller
+        self._log = ThrottledLog(node.get_logger(), ReasonThrottle(log_period))
         self._params, self._position = params, position
         self._scene = SceneLog(node)
         self.reference: Optional[SampledReference] = None
@@ -146,7 +150,7 @@ class SlowInputs:
             log.error(f'{kind} could not be prepared ({err!r}): ignored',
                       throttle_duration_sec=THROTTLE)
             return
-        log.warning(f'{kind} refused: {err}', throttle_duration_sec=THROTTLE)
+        self._log.warning((kind, reason_of(str(err))), f'{kind} refused: {err}')
 
     # -- the swap -----------------------------------------------------------------------
     def _take_prepared(self, kind: str, prepared: Tuple[Any, Any]) -> None:
