@@ -113,8 +113,9 @@ def test_commands_only_while_active_zeros_on_deactivate_then_silence(h):
 
 def test_cleanup_releases_topics_timers_and_the_input_process_and_configure_works_again(h):
     m = Managed(h)
-    before = (topics_of(m.node), len(list(m.node.timers)))
+    before = (topics_of(m.node), len(list(m.node.timers)), len(list(m.node.waitables)))
     m.configured_to_active()
+    assert len(list(m.node.waitables)) > before[2]
     m.inputs()
     pid = m.node.inputs.process_pid
     assert pid is not None and psutil.pid_exists(pid)
@@ -123,7 +124,8 @@ def test_cleanup_releases_topics_timers_and_the_input_process_and_configure_work
     assert m.state() == 'unconfigured'
     assert not psutil.pid_exists(pid)
     assert not m.node.inputs.worker._thread.is_alive()
-    assert (topics_of(m.node), len(list(m.node.timers))) == before
+    # topics, timers and waitables (the FollowPath action server where nav2_msgs is)
+    assert (topics_of(m.node), len(list(m.node.timers)), len(list(m.node.waitables))) == before
     assert h.node.count_subscribers(f'{h.namespace}/pose') == 0
 
     m.configured_to_active()                   # the parameters stay declared, with values
