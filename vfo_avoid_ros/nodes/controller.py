@@ -4,12 +4,15 @@ Inputs (QoS in ``nodes.qos``):
   pose source (``pose_source``, read-only): ``pose`` geometry_msgs/PoseStamped (mocap,
       vision), ``odom`` nav_msgs/Odometry (diff_drive_controller, robot_localization) or
       ``pose`` geometry_msgs/PoseWithCovarianceStamped (AMCL); best effort, so it matches
-      any publisher. Its frame must be ``expected_frame`` (default: the Path's frame).
+      any publisher. Its frame must be ``expected_frame`` (default: the Path's frame), an
+      Odometry's child frame ``expected_child_frame`` (docs/interfaces.md, "Frames").
   ``reference`` nav_msgs/Path, time-parameterised: each pose's stamp is when the robot
       must be there. A Path that agrees with the current one where their times overlap
       continues the mission (the freezing's schedule carries over); any other is a new
       mission (control.missions).
-  ``obstacles`` std_msgs/Float64MultiArray, rows [x, y, r, R] or [x, y, r, R, vx, vy].
+  ``obstacles`` std_msgs/Float64MultiArray, rows [x, y, r, R] or [x, y, r, R, vx, vy], in
+      ``obstacles_frame`` (default: the Path's); a list in a frame the poses are not in is
+      refused.
 Outputs (``command_output``, read-only): ``wheel_velocities`` Float64MultiArray
   [omega_R, omega_L] rad/s, scaled by eq. (38-39) (ros2_control's
   JointGroupVelocityController with joints [right, left] takes it), and/or ``cmd_vel``
@@ -87,10 +90,18 @@ from vfo_avoid_ros.nodes.controller_status import (
     state_name,
 )
 from vfo_avoid_ros.nodes.follow_path import follow_path_server
+from vfo_avoid_ros.nodes.log_throttle import reason_of, ReasonThrottle, ThrottledLog
 from vfo_avoid_ros.nodes.loop_stats import LoopStatistics
 from vfo_avoid_ros.nodes.params import ParameterSet
 from vfo_avoid_ros.nodes.polled import monotonic_of, PolledGroup, take_all
-from vfo_avoid_ros.nodes.pose_intake import POSE_TOPICS, PoseIntake, ReceivedPose, stale
+from vfo_avoid_ros.nodes.pose_intake import (
+    obstacles_frame_problem,
+    POSE_TOPICS,
+    PoseIntake,
+    ReceivedPose,
+    stale,
+)
+from vfo_avoid_ros.nodes.pose_watch import NoPoseWarning, pose_problem
 from vfo_avoid_ros.nodes.runtime import run_node, take_realtime_priority
 from vfo_avoid_ros.nodes.slow_inputs import SlowInputs
 from vfo_avoid_ros.nodes.stop_log import StopLog
@@ -115,6 +126,13 @@ class ControllerNode(Node):
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(NODE_NAME, **kwargs)
+        self.wire()
+
+    def wire(self) -> None:
+        """Declare the parameters; create the collaborators, topics and timers.
+
+        The constructor calls it; a lifecycle variant (nodes.lifecycle) in on_configure.
+        """
         self.params = ParameterSet(self, ControllerParams, on_change=self._on_params)
         self.node_params = ParameterSet(self, ControllerNodeParams,
                                         on_change=self._on_node_params)
@@ -127,14 +145,16 @@ class ControllerNode(Node):
         self.stats = LoopStatistics()
         self.outputs = CommandOutputs(self, n.command_output,
                                       lambda: self._clock_now().nanoseconds)
-        self._stop_log = StopLog(self.get_logger())
+        self._stop_log = StopLog(self.get_logger(), ReasonThrottle(n.log_period))
+        self._log = ThrottledLog(self.get_logger(), ReasonThrottle(n.log_period))
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics',
                                                       qos.RELIABLE,
                                                       event_callbacks=qos.no_events())
         self.intake = PoseIntake(POSE_TOPICS[n.pose_source][2])
         self.inputs = SlowInputs(self, self.controller, steady, lambda: self.params.value,
                                  lambda: self.node_params.value.markers_rate,
-                                 lambda: self.node_params.value.frame_id, self._position)
+                                 lambda: self.node_params.value.frame_id, self._position,
+                                 n.log_period)
         self.pose_topic, msg_type, _ = POSE_TOPICS[n.pose_source]
         # 'timer': the tick takes the poses (no executor wake per pose, nodes.polled)
         self._pose_sub = self.create_subscription(
@@ -144,8 +164,10 @@ class ControllerNode(Node):
             event_callbacks=qos.no_events(subscription=True))
         for kind, msg_type in (('reference', Path), ('obstacles', Float64MultiArray)):
             qos.LatchedSubscription(self, msg_type, kind,
-                                    lambda data, kind=kind: self.inputs.submit(kind, data),
+                                    lambda data, kind=kind: self._submit(kind, data),
                                     raw=True)
+        self.no_pose_warning = NoPoseWarning(self, self.intake, self._pose_sub.topic_name,
+                                             n.no_pose_warning, steady)
         self.control_timer = ControlTimer(
             self, self._on_each_pose, steady,
             self._watchdog if self._on_each_pose else self._on_tick,
@@ -209,9 +231,10 @@ class ControllerNode(Node):
 
     def _take(self, msg: Any, arrived: float) -> Optional[ReceivedPose]:
         """Check a pose that arrived at steady time ``arrived`` (None: refused)."""
+        n = self.node_params.value
         try:
-            pose = self.intake.take(msg, arrived, self.node_params.value.expected_frame,
-                                    self.inputs.reference_frame)
+            pose = self.intake.take(msg, arrived, n.expected_frame, self.inputs.reference_frame,
+                                    n.expected_child_frame, n.obstacles_frame)
         except InvalidMessageError as err:
             self._refused_pose(msg, err)
             return None
@@ -219,11 +242,11 @@ class ControllerNode(Node):
         return pose
 
     def _refused_pose(self, msg: Any, err: InvalidMessageError) -> None:
-        self.get_logger().error(f'{self.pose_topic} refused: {err}',
-                                throttle_duration_sec=THROTTLE)
-        if self._on_each_pose:  # still answer, with zeros
+        if self._on_each_pose:  # still answer, with zeros; the stop log says why
             self._send(self.controller.zero(stamp_seconds(msg.header.stamp), NO_POSE,
                                             StopReason.POSE_REFUSED), str(err))
+        else:
+            self._log.error(reason_of(str(err)), f'{self.pose_topic} refused: {err}')
 
     def _on_pose(self, msg: Any) -> None:
         """'pose' trigger: step on each pose that passes the intake."""
@@ -239,7 +262,8 @@ class ControllerNode(Node):
         n = self.node_params.value
         messages = ((msg, monotonic_of(ns)) for msg, ns in take_all(self._pose_sub))
         for pose in self.intake.take_all(messages, n.expected_frame,
-                                         self.inputs.reference_frame, self._refused_pose):
+                                         self.inputs.reference_frame, self._refused_pose,
+                                         n.expected_child_frame, n.obstacles_frame):
             self.stats.pose_arrived(pose.arrived)
         self._control(self.intake.latest)
 
@@ -251,6 +275,18 @@ class ControllerNode(Node):
             self.intake.note_stale(now_wall)
             self.stats.watchdog_step()
             self._control(pose)
+
+    # -- the slow inputs ----------------------------------------------------------------
+    def _submit(self, kind: str, data: bytes) -> None:
+        """Hand an input to the slow inputs; an obstacle list in another frame is refused."""
+        n = self.node_params.value
+        problem = kind == 'obstacles' and obstacles_frame_problem(
+            n.obstacles_frame, self.intake.pose_frame(n.expected_frame,
+                                                      self.inputs.reference_frame))
+        if problem:
+            self.inputs.refuse(kind, problem)
+        else:
+            self.inputs.submit(kind, data)
 
     # -- the control step ---------------------------------------------------------------
     def _now(self) -> float:
@@ -266,7 +302,8 @@ class ControllerNode(Node):
         now = self._now()
         timeout = self._pose_timeout
         if pose is None:
-            self._send(self.controller.zero(now, NO_POSE, StopReason.NO_POSE))
+            self._send(self.controller.zero(now, NO_POSE, StopReason.NO_POSE),
+                       self._pose_problem(timeout))
             return
         if not self.inputs.obstacles_received:  # never drive blind: an empty list is a list
             self._send(self.controller.zero(now, pose.xytheta, StopReason.NO_OBSTACLES))
@@ -274,8 +311,8 @@ class ControllerNode(Node):
         age = pose.age(now)
         if age > timeout:
             self._send(self.controller.zero(now, pose.xytheta, StopReason.STALE_POSE),
-                       f'the pose is {age:.3f} s old (pose timeout {timeout:g} s; check '
-                       'use_sim_time if this persists)')
+                       self._pose_problem(timeout) or f'the pose is {age:.3f} s old (pose '
+                       f'timeout {timeout:g} s; check use_sim_time if this persists)')
         elif age < -timeout:
             self._send(self.controller.zero(now, pose.xytheta, StopReason.FUTURE_POSE),
                        f'the pose stamp is {-age:.3f} s ahead of the node clock (check '
@@ -287,6 +324,10 @@ class ControllerNode(Node):
             if law_ran(out.reason):
                 self.stats.fresh_step(time.monotonic())
                 self.inputs.mission_running = True
+
+    def _pose_problem(self, timeout: float) -> str:
+        """Say that poses arrive but are refused ('': none refused within ``timeout``)."""
+        return pose_problem(self.intake, time.monotonic(), timeout) or ''
 
     def _step(self, pose: ReceivedPose, now: float) -> ControlOutput:
         """Run the controller's step; should it ever raise, the robot stops, not the node."""

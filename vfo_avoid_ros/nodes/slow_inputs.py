@@ -37,6 +37,7 @@ from vfo_avoid_ros.nodes.input_prep import (
     Situation,
 )
 from vfo_avoid_ros.nodes.input_worker import InputWorker
+from vfo_avoid_ros.nodes.log_throttle import LOG_PERIOD, reason_of, ReasonThrottle, ThrottledLog
 from vfo_avoid_ros.nodes.markers import ObstacleMarkers
 from vfo_avoid_ros.nodes.runtime import SceneLog
 from vfo_avoid_ros.nodes.timers import arm_once
@@ -56,13 +57,16 @@ class SlowInputs:
     def __init__(self, node: Node, controller: VfoController, steady: Clock,
                  params: Callable[[], ControllerParams], markers_rate: Callable[[], float],
                  frame_id: Callable[[], str],
-                 position: Callable[[], Optional[Tuple[float, float]]]) -> None:
+                 position: Callable[[], Optional[Tuple[float, float]]],
+                 log_period: float = LOG_PERIOD) -> None:
         """Wire the inputs to the law ``controller`` of ``node``.
 
         ``params``: the controller parameters in force; ``markers_rate`` [1/s] and
-        ``frame_id`` (of the markers): the node's; ``position``: the robot's latest.
+        ``frame_id`` (of the markers): the node's; ``position``: the robot's latest;
+        ``log_period``: each reason of a refusal is logged once per period [s].
         """
         self._node, self._controller = node, controller
+        self._log = ThrottledLog(node.get_logger(), ReasonThrottle(log_period))
         self._params, self._position = params, position
         self._scene = SceneLog(node)
         self.reference: Optional[SampledReference] = None
@@ -130,7 +134,8 @@ class SlowInputs:
         schedule = self._controller.schedule
         return Situation(self._params(), self._position(), self.mission_running,
                          None if schedule is None else schedule.reached_time,
-                         now_ns=self._node.get_clock().now().nanoseconds)
+                         now_ns=self._node.get_clock().now().nanoseconds,
+                         reference_frame=self.reference_frame)
 
     def _in_force(self) -> InForce:
         return InForce(self._controller.obstacles, self.reference, self._reference_start,
@@ -166,6 +171,10 @@ class SlowInputs:
         self.mission_running = False
         self.submit('restore', self._in_force())   # the child's mirror too
 
+    def refuse(self, kind: str, reason: str) -> None:
+        """Refuse an input before it is prepared (the node's own checks: its frame)."""
+        self._refuse(kind, InvalidMessageError(reason))
+
     def _refuse(self, kind: str, err: BaseException) -> None:
         self.refused[kind] += 1
         log = self._node.get_logger()
@@ -173,7 +182,7 @@ class SlowInputs:
             log.error(f'{kind} could not be prepared ({err!r}): ignored',
                       throttle_duration_sec=THROTTLE)
             return
-        log.warning(f'{kind} refused: {err}', throttle_duration_sec=THROTTLE)
+        self._log.warning((kind, reason_of(str(err))), f'{kind} refused: {err}')
 
     # -- the swap -----------------------------------------------------------------------
     def _take_prepared(self, kind: str, prepared: Tuple[Any, Any]) -> None:
