@@ -58,6 +58,16 @@ class ControllerParams:
     goal_tolerance: float = param(
         0.005, 'at the end of a finite reference the robot stops within this distance [m]',
         1e-5, 1.0)
+    rest_hold: bool = param(
+        False, 'beyond the paper: wherever the reference is at rest (before its start, at '
+        'its end, held by the freezing) and the robot within goal_tolerance_xy and '
+        'goal_tolerance_yaw of it, send exact zeros; within goal_tolerance_xy only, turn on '
+        'the spot to its heading; twice a tolerance releases it (control.rest); off: only '
+        'the rest at the end of a finite reference, by goal_tolerance')
+    goal_tolerance_xy: float = param(
+        0.01, 'rest hold: position tolerance [m]; [measured] docs/robot.md', 1e-5, 1.0)
+    goal_tolerance_yaw: float = param(
+        0.1, 'rest hold: heading tolerance [rad]; [measured] docs/robot.md', 1e-4, 3.2)
     h_epsilon: float = param(
         1e-9, 'below this ||h*|| theta_a keeps its previous value, Remark 4.2 [m/s]',
         0.0, 1.0)
@@ -69,6 +79,12 @@ class ControllerParams:
         0.5, 'saddle detection: condition held for this long [s]', 0.0, 60.0)
     saddle_offset: float = param(
         0.05, 'saddle escape: sideways shift of the held reference [m]', 0.0, 10.0)
+    saddle_preempt: bool = param(
+        False, 'beyond the paper, against pose noise: apply the saddle escape as soon as the '
+        'robot is in Gamma within saddle_offset of the line from the held reference through '
+        'the obstacle centre, past the obstacle (a head-on approach), instead of waiting '
+        'for ||h*|| < saddle_speed, which the APF stiffness at the rim makes pose noise '
+        'defeat (control.saddle)')
     advance_out_of_d: bool = param(
         True, 'deadlock-free freezing: a held reference inside a zone D, or within 5 cm of '
         'one, moves forward to the first trajectory point 5 cm outside every D (beyond the '

@@ -36,6 +36,7 @@ from vfo_avoid_ros.control.freeze import ReferenceSchedule, ScheduledSample
 from vfo_avoid_ros.control.pose_filter import PoseFilter
 from vfo_avoid_ros.control.predictor import DelayCompensation
 from vfo_avoid_ros.control.reference_types import Reference, ReferenceSample
+from vfo_avoid_ros.control.rest import at_rest, Rest, RestHold
 from vfo_avoid_ros.control.saddle import SaddleEscape, SaddleEvent
 from vfo_avoid_ros.control.sampled import SampledApfLimit, SampledThetaARate
 from vfo_avoid_ros.control.state_row import STATE_FIELDS
@@ -104,7 +105,7 @@ class VfoController:
         self.theta_a_rate = SampledThetaARate()
         self._theta_a: Optional[float] = None
         self._theta: Optional[float] = None
-        self._at_goal = False
+        self.rest = RestHold(params.goal_tolerance)
         self._screened_at: Optional[Tuple[float, float]] = None   # p of the last screening
         self.set_params(params)
 
@@ -116,6 +117,11 @@ class VfoController:
         self.saddle.hold_time = params.saddle_time
         self.saddle.offset = params.saddle_offset
         self.saddle.enabled = params.saddle_escape
+        self.saddle.preempt = params.saddle_preempt
+        if params.rest_hold:
+            self.rest.configure(params.goal_tolerance_xy, params.goal_tolerance_yaw)
+        else:
+            self.rest.configure(params.goal_tolerance)
         self._configure_schedule()
         # keep every command that can still act on the oldest pose the law accepts
         delay = max(params.expected_delay,
@@ -146,7 +152,7 @@ class VfoController:
             self.schedule = ReferenceSchedule(reference, start_time, self.params.freeze_mode)
         else:
             self.schedule.retarget(reference, start_time)
-        self._at_goal = False
+        self.rest.reset()
         self._configure_schedule()
 
     def _configure_schedule(self) -> None:
@@ -278,15 +284,21 @@ class VfoController:
 
     def _goal_stop(self, law: VfoOutput,
                    scheduled: ScheduledSample) -> Tuple[float, float, Optional[StopReason]]:
-        """Return (u1, u2, reason).
+        """Return (u1, u2, reason): the law's command, or the rest hold's (control.rest).
 
         At the end of a finite reference, rest at its final point (hysteresis 2x on
-        goal_tolerance).
+        goal_tolerance). With ``rest_hold`` the same wherever the reference is at rest
+        (before its start, at its end, held), with goal_tolerance_xy and
+        goal_tolerance_yaw, turning on the spot to the heading when only that is off.
         """
-        if scheduled.finished and not scheduled.frozen:
-            e_norm = math.hypot(law.ex, law.ey)
-            limit = self.params.goal_tolerance * (2.0 if self._at_goal else 1.0)
-            self._at_goal = e_norm < limit
-            if self._at_goal:
-                return 0.0, 0.0, StopReason.GOAL_REACHED
+        goal = scheduled.finished and not scheduled.frozen
+        if self.params.rest_hold:
+            resting = at_rest(scheduled.sample) and not self.saddle.active
+        else:
+            resting = goal
+        decision = self.rest.update(resting, math.hypot(law.ex, law.ey), law.e_theta)
+        if decision is Rest.HOLD:
+            return 0.0, 0.0, StopReason.GOAL_REACHED if goal else StopReason.AT_REST
+        if decision is Rest.ALIGN:
+            return self.params.k1 * law.e_theta, 0.0, None
         return law.u1, law.u2, None

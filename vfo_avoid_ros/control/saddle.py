@@ -5,6 +5,16 @@ centre, lies one saddle point of the closed loop where E = e - w = 0 and so h* =
 non-attracting equilibrium at which the robot can still get stuck. When the robot has
 stayed in Gamma with ||h*|| below a threshold for long enough, the reference is shifted
 sideways (perpendicular to the line robot-obstacle) until the robot leaves Gamma.
+
+Beyond the paper, against pose noise (``saddle_preempt``): the line from the held
+reference through the obstacle centre is the saddle's stable manifold, and near the rim of
+Gamma the APF's radial stiffness (its Hessian, ~100 / s at the rim of a 0.1 / 0.3 m
+obstacle) turns millimetres of pose noise into ||h*|| of tenths of m/s, so the paper's
+test ||h*|| < ``speed`` never holds there while the direction of h*, hence theta_a,
+flips between towards and away from the obstacle: the robot turns on the spot. With
+``preempt`` the shift is applied as soon as the robot is in Gamma within ``offset`` of
+that line on the far side of the obstacle from the reference: a head-on approach is
+turned aside before it reaches the saddle.
 """
 
 from __future__ import annotations
@@ -34,6 +44,7 @@ class SaddleEscape:
     hold_time: float = 0.5
     offset: float = 0.05
     enabled: bool = True
+    preempt: bool = False
     events: List[SaddleEvent] = field(default_factory=list)
     _since: Optional[float] = None
     _shift: Optional[Tuple[float, float]] = None
@@ -81,6 +92,9 @@ class SaddleEscape:
         self._centre = obstacle[1:]
         if self._shift is not None:
             return self._shift
+        if self.preempt and on_saddle_line(x, y, obstacle[1], obstacle[2], xd, yd,
+                                           self.offset):
+            return self._shift_aside(t, x, y, obstacle, xd, yd)
         if h_norm >= self.speed:
             self._since = None
             return 0.0, 0.0
@@ -88,6 +102,11 @@ class SaddleEscape:
             self._since = t
         if t - self._since < self.hold_time:
             return 0.0, 0.0
+        return self._shift_aside(t, x, y, obstacle, xd, yd)
+
+    def _shift_aside(self, t: float, x: float, y: float, obstacle: Tuple[int, float, float],
+                     xd: float, yd: float) -> Tuple[float, float]:
+        """Start the shift: ``offset`` perpendicular to the line robot-obstacle."""
         index, xo, yo = obstacle
         nx, ny = x - xo, y - yo
         norm = math.hypot(nx, ny) or 1.0
@@ -97,3 +116,20 @@ class SaddleEscape:
         self._shift = (side * self.offset * px, side * self.offset * py)
         self.events.append(SaddleEvent(t, x, y, index))
         return self._shift
+
+
+def on_saddle_line(x: float, y: float, xo: float, yo: float, xd: float, yd: float,
+                   band: float) -> bool:
+    """Tell whether p = (x, y) lies within ``band`` of the saddle's line, past the obstacle.
+
+    The line runs from the reference (xd, yd) through the obstacle centre (xo, yo); p is
+    on it past the obstacle when it lies on the far side of the centre from the reference
+    and its distance from the line is below ``band``.
+    """
+    ux, uy = xo - xd, yo - yd
+    norm = math.hypot(ux, uy)
+    if norm == 0.0:
+        return False
+    along = (ux * (x - xo) + uy * (y - yo)) / norm
+    across = abs(ux * (y - yo) - uy * (x - xo)) / norm
+    return along > 0.0 and across < band

@@ -30,6 +30,7 @@ class StopReason(Enum):
     IN_DELTA = ('robot inside an obstacle collision area Delta', Severity.ERROR)
     NON_FINITE_CONTROL = ('non-finite control', Severity.ERROR)
     GOAL_REACHED = ('reference finished: at the final point', Severity.OK)
+    AT_REST = ('reference at rest: the robot within the goal tolerance', Severity.OK)
     # the node (nodes.controller)
     NO_POSE = ('no pose yet', Severity.WARN)
     NO_OBSTACLES = ('no obstacle list yet', Severity.WARN)

@@ -1,0 +1,81 @@
+"""A robot at rest stays at rest (beyond the paper): the goal tolerance with hysteresis.
+
+When the reference is at rest (before its start, at its end, or held by the freezing of
+A2) and the robot is on it, e = p_d - p is pose noise, and so is the direction of
+h* = kp e (eq. 8): theta_a (eq. 11) follows the noise round the circle and the robot
+turns on the spot. ``RestHold`` decides, per step, from the error the law sees:
+
+- ``Rest.HOLD``: within ``tolerance_xy`` of the point and ``tolerance_yaw`` of its
+  heading: the command is exact zeros;
+- ``Rest.ALIGN``: within ``tolerance_xy`` but not the heading: turn on the spot towards
+  the reference's heading, u1 = k1 (theta_d - theta), u2 = 0 (the law would steer by the
+  direction of the noise; theta_d is noise-free);
+- ``Rest.RUN``: the law.
+
+Once inside, the robot stays inside until the error exceeds ``release`` times the
+tolerance (hysteresis), so noise round a tolerance cannot toggle the decision. With
+``tolerance_yaw`` infinite there is no heading test (the rule the law has always applied
+at the end of a finite reference, ``goal_tolerance``).
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+
+from vfo_avoid_ros.control.reference_types import ReferenceSample
+
+
+class Rest(enum.Enum):
+    """What the rest hold decides for a step."""
+
+    RUN = 'run'       # the law's command
+    ALIGN = 'align'   # turn on the spot to the reference's heading
+    HOLD = 'hold'     # exact zeros
+
+
+def at_rest(sample: ReferenceSample) -> bool:
+    """Tell whether a reference sample is at rest (zero velocity and acceleration)."""
+    return sample.dx == 0.0 and sample.dy == 0.0 and sample.ddx == 0.0 and sample.ddy == 0.0
+
+
+class RestHold:
+    """The goal tolerance: position and heading, each with hysteresis."""
+
+    def __init__(self, tolerance_xy: float, tolerance_yaw: float = math.inf,
+                 release: float = 2.0) -> None:
+        self.configure(tolerance_xy, tolerance_yaw, release)
+        self.reset()
+
+    def configure(self, tolerance_xy: float, tolerance_yaw: float = math.inf,
+                  release: float = 2.0) -> None:
+        """Set the tolerances [m], [rad] and the release factor (>= 1); the state is kept."""
+        if not (tolerance_xy > 0.0 and tolerance_yaw > 0.0 and release >= 1.0):
+            raise ValueError('tolerances must be > 0 and release >= 1')
+        self.tolerance_xy = tolerance_xy
+        self.tolerance_yaw = tolerance_yaw
+        self.release = release
+
+    def reset(self) -> None:
+        """Forget the state: the robot is not inside either tolerance."""
+        self._near = False      # inside the position tolerance
+        self._aligned = False   # inside the heading tolerance (while near)
+
+    def update(self, resting: bool, e_norm: float, e_theta: float) -> Rest:
+        """Return the decision for a step.
+
+        ``resting``: whether the reference is at rest (and the rule applies); ``e_norm``:
+        ||p_d - p|| [m]; ``e_theta``: the wrapped theta_d - theta [rad].
+        """
+        if not resting:
+            self.reset()
+            return Rest.RUN
+        self._near = e_norm < self.tolerance_xy * (self.release if self._near else 1.0)
+        if not self._near:
+            self._aligned = False
+            return Rest.RUN
+        if math.isinf(self.tolerance_yaw):
+            return Rest.HOLD
+        limit = self.tolerance_yaw * (self.release if self._aligned else 1.0)
+        self._aligned = abs(e_theta) < limit
+        return Rest.HOLD if self._aligned else Rest.ALIGN
