@@ -75,6 +75,25 @@ class ControllerNodeParams:
         'out when the period is over, those of the newest list (as the publish_frequency of '
         "Nav2's costmaps: drawing 10,000 obstacles costs the input process 0.1 s of CPU)",
         0.01, 100.0)
+    progress_monitor: bool = param(
+        True, 'watch progress towards the reference as held (control.progress): the '
+        "'progress' status on /diagnostics goes WARN, then ERROR with the reason, and the "
+        'log says each change once')
+    progress_distance: float = param(
+        0.5, 'progress monitor: ||p - q_d|| must shrink by this much ... [m] (Nav2: 0.5 m)',
+        1e-3, 100.0)
+    progress_timeout: float = param(
+        10.0, '... within this time, else no progress: WARN at half of it, ERROR at it [s] '
+        '(Nav2: 10 s)', 0.01, 3600.0)
+    progress_tracking_tolerance: float = param(
+        0.05, 'progress monitor: closer than this to q_d the robot is on its reference and '
+        'needs no progress [m]', 1e-4, 10.0)
+    max_turn_in_place: float = param(
+        6.283185307179586, 'progress monitor: a net turn on the spot (within 5 cm) beyond '
+        'this is an ERROR, beyond half of it a WARN [rad]', 1e-3, 1000.0)
+    stop_when_stuck: bool = param(
+        False, 'progress monitor: send exact zeros while it reports ERROR (stop reason '
+        "'stuck'), until a new reference (a new mission)")
     diagnostics_period: float = param(
         1.0, 'period of the DiagnosticArray on /diagnostics [s]', 0.05, 60.0,
         read_only=True)

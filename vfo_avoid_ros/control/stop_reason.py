@@ -38,6 +38,7 @@ class StopReason(Enum):
     FUTURE_POSE = ('pose from the future', Severity.WARN)
     POSE_REFUSED = ('pose refused', Severity.WARN)
     STEP_FAILED = ('control step failed', Severity.ERROR)
+    STUCK = ('stuck: no progress towards the reference (stop_when_stuck)', Severity.ERROR)
 
     def __init__(self, text: str, severity: Severity) -> None:
         self.text = text

@@ -90,6 +90,7 @@ from vfo_avoid_ros.nodes.loop_stats import LoopStatistics
 from vfo_avoid_ros.nodes.params import ParameterSet
 from vfo_avoid_ros.nodes.polled import monotonic_of, PolledGroup, take_all
 from vfo_avoid_ros.nodes.pose_intake import POSE_TOPICS, PoseIntake, ReceivedPose, stale
+from vfo_avoid_ros.nodes.progress_watch import ProgressWatch
 from vfo_avoid_ros.nodes.runtime import run_node, take_realtime_priority
 from vfo_avoid_ros.nodes.slow_inputs import SlowInputs
 from vfo_avoid_ros.nodes.stop_log import StopLog
@@ -127,6 +128,7 @@ class ControllerNode(Node):
         self.outputs = CommandOutputs(self, n.command_output,
                                       lambda: self._clock_now().nanoseconds)
         self._stop_log = StopLog(self.get_logger())
+        self.progress = ProgressWatch(self.get_logger())
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics',
                                                       qos.RELIABLE,
                                                       event_callbacks=qos.no_events())
@@ -279,7 +281,8 @@ class ControllerNode(Node):
                        f'the pose stamp is {-age:.3f} s ahead of the node clock (check '
                        'use_sim_time)')
         else:
-            out = self._step(pose, now)
+            out = self.progress.watch(self._step(pose, now), self.inputs.reference,
+                                      self.node_params.value)
             self._send(out)
             self.controller.between_steps()
             if law_ran(out.reason):
@@ -322,6 +325,7 @@ class ControllerNode(Node):
             'refused': dict(self.refused),
             'guard_interventions': self.outputs.guard_interventions,
             'scene_issues': len(self.inputs.scene_issues),
+            **self.progress.values(),
         }
 
     def _publish_diagnostics(self) -> None:

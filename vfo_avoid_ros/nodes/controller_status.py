@@ -13,6 +13,8 @@ concern, each with its level:
 ``<node>: loop``     rate of commands from fresh poses and the largest gap between two
 ``<node>: inputs``   obstacles and reference in force, the scene checks' findings and the
                      refused messages per topic; warn while a scene issue stands
+``<node>: progress`` the progress monitor's verdict (nodes.progress_watch): ok, warn,
+                     then error with the reason; absent while the monitor is off
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence
 
 from diagnostic_msgs.msg import DiagnosticStatus
 from vfo_avoid_ros.control.controller import ControlOutput
+from vfo_avoid_ros.control.progress import ProgressLevel
 from vfo_avoid_ros.control.scene import SceneIssue
 from vfo_avoid_ros.control.state_row import FIELD_INDEX
 from vfo_avoid_ros.control.stop_reason import Severity
@@ -29,6 +32,10 @@ from vfo_avoid_ros.conversion.messages import diagnostic_status
 
 #: the level of diagnostic_status for each severity of the control layer
 LEVELS = {Severity.OK: 'ok', Severity.WARN: 'warn', Severity.ERROR: 'error'}
+
+#: the level of diagnostic_status for each level of the progress monitor
+PROGRESS_LEVELS = {ProgressLevel.OK: 'ok', ProgressLevel.WARN: 'warn',
+                   ProgressLevel.ERROR: 'error'}
 
 #: the state row's flags the control status reports: key there -> state_row field
 FLAGS = {'in_gamma': 'in_gamma', 'frozen': 'frozen', 'saddle_escape': 'saddle'}
@@ -99,4 +106,15 @@ def controller_statuses(name: str, status: Mapping[str, Any], pose_topic: str,
         {'obstacles': s['obstacles'], 'reference_s': s['reference_s'],
          'scene_issues': '; '.join(str(i) for i in scene_issues) or 'none',
          **{f'refused_{k}': v for k, v in s['refused'].items()}})
-    return [control, pose, loop, inputs]
+    progress = progress_status(name, s)
+    return [control, pose, loop, inputs] + ([] if progress is None else [progress])
+
+
+def progress_status(name: str, status: Mapping[str, Any]) -> Optional[DiagnosticStatus]:
+    """Return the ``<node>: progress`` status (None while the monitor is off)."""
+    if 'progress_level' not in status:
+        return None
+    return diagnostic_status(
+        f'{name}: progress', name, PROGRESS_LEVELS[status['progress_level']],
+        status['progress_message'],
+        {k: status[k] for k in ('progress_reason', 'stalled_s', 'turned_rad')})
