@@ -23,7 +23,7 @@ GOAL = (1.0, 0.0)
 
 
 def path_from(start, start_ns):
-    """A Path over 0.5 s at 0.1 m/s from ``start``, time 0 at ``start_ns``."""
+    """Return a Path over 0.5 s at 0.1 m/s from ``start``, time 0 at ``start_ns``."""
     return reference_path_msg(Line(start, 0.0, 0.1, 0.5), start_ns, 0.5, 0.1, 'map')
 
 
