@@ -62,12 +62,19 @@ class ControllerParams:
         False, 'beyond the paper: wherever the reference is at rest (before its start, at '
         'its end, held by the freezing) and the robot within goal_tolerance_xy and '
         'goal_tolerance_yaw of it, send exact zeros; within goal_tolerance_xy only, turn on '
-        'the spot to its heading; twice a tolerance releases it (control.rest); off: only '
-        'the rest at the end of a finite reference, by goal_tolerance')
+        'the spot to its heading; goal_release times a tolerance releases it (control.rest); '
+        'off: only the rest at the end of a finite reference, by goal_tolerance')
     goal_tolerance_xy: float = param(
-        0.01, 'rest hold: position tolerance [m]; [measured] docs/robot.md', 1e-5, 1.0)
+        0.005, 'rest hold: position tolerance [m]; [measured] on the diff-drive plant at 5 mm '
+        'of noise with goal_release 4 the robot ends within 1 cm and turns < 0.5 turn '
+        '(docs/robot.md)', 1e-5, 1.0)
     goal_tolerance_yaw: float = param(
-        0.1, 'rest hold: heading tolerance [rad]; [measured] docs/robot.md', 1e-4, 3.2)
+        0.05, 'rest hold: heading tolerance [rad]; [chosen] 5 times 0.01 rad of heading noise',
+        1e-4, 3.2)
+    goal_release: float = param(
+        4.0, 'rest hold: the robot at rest is released when its error exceeds this many '
+        'times a tolerance [1]; [measured] 2 released the robot on 5 mm noise every few '
+        'steps (1.0-2.5 turns in place at the goal), 4 does not (docs/robot.md)', 1.0, 100.0)
     h_epsilon: float = param(
         1e-9, 'below this ||h*|| theta_a keeps its previous value, Remark 4.2 [m/s]',
         0.0, 1.0)

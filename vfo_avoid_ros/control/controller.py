@@ -119,7 +119,8 @@ class VfoController:
         self.saddle.enabled = params.saddle_escape
         self.saddle.preempt = params.saddle_preempt
         if params.rest_hold:
-            self.rest.configure(params.goal_tolerance_xy, params.goal_tolerance_yaw)
+            self.rest.configure(params.goal_tolerance_xy, params.goal_tolerance_yaw,
+                                params.goal_release)
         else:
             self.rest.configure(params.goal_tolerance)
         self._configure_schedule()

@@ -14,6 +14,11 @@ for (``final_error_m``, ``rms_error_outside_m``, ``converged_nominal``), and aga
 reference as scheduled by the freezing (A2), what the controller tracks
 (``final_error_held_m``, ``converged``). A run counts as converged when the error stays
 below ``converge_eps`` from some step after the last exit from Gamma to the end.
+``turns_in_place`` counts the turns made on the spot (the integral of |omega| while the
+centre moves slower than IN_PLACE_SPEED, on the true motion where there is one);
+``progress_level`` is the worst level the progress monitor (control.progress, at its
+defaults) reports over the run on the measured pose, as the controller node would: 0 OK,
+1 WARN, 2 ERROR.
 
 Time integrals use a zero-order hold: sample ``i`` lasts ``t[i+1] - t[i]`` and the
 last sample lasts zero, so the durations add up to ``duration_s = t[-1] - t[0]``.
@@ -26,6 +31,7 @@ import math
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
+from vfo_avoid_ros.control.progress import ProgressLevel, ProgressMonitor, ProgressParams
 from vfo_avoid_ros.control.zones import (
     delta_mask,
     gamma_mask,
@@ -50,11 +56,13 @@ METRIC_KEYS: Tuple[str, ...] = (
     'convergence_time_s', 'converged_nominal',
     'control_effort', 'wheel_effort', 'saturation_fraction', 'max_wheel_speed',
     'wheel_limit_violations', 'u1_sign_changes_per_s', 'wheel_total_variation',
-    'peak_w_norm', 'stopped_steps',
+    'peak_w_norm', 'stopped_steps', 'turns_in_place', 'progress_level',
 )
 
 #: Scaling factors above 1 + this count as saturated steps (eq. 39).
 SATURATION_TOL = 1e-12
+#: below this speed [m/s] of the centre the robot turns "in place" (turns_in_place)
+IN_PLACE_SPEED = 0.01
 
 
 def summary_keys() -> List[str]:
@@ -92,6 +100,45 @@ def convergence_index(err: np.ndarray, eps: float, start: int = 0) -> Optional[i
     bad = np.flatnonzero(~(err[start:] < eps))
     k = start if bad.size == 0 else start + int(bad[-1]) + 1
     return k if k < err.size else None
+
+
+def turns_in_place(t: np.ndarray, x: np.ndarray, y: np.ndarray, theta: np.ndarray,
+                   speed: float = IN_PLACE_SPEED) -> float:
+    """Return the turns on the spot: the integral of |omega| while |v| < ``speed``, / 2 pi.
+
+    v and omega are the centre's speed and the heading's rate over each interval between
+    samples (theta unwrapped); take them on the true motion, since the measured heading's
+    noise adds up to a turn that was never made.
+    """
+    t, x, y = (np.asarray(a, dtype=float) for a in (t, x, y))
+    if t.size < 2:
+        return 0.0
+    dt = np.diff(t)
+    ok = dt > 0.0
+    if not ok.any():
+        return 0.0
+    v = np.hypot(np.diff(x), np.diff(y))[ok] / dt[ok]
+    turn = np.abs(np.diff(np.unwrap(np.asarray(theta, dtype=float))))[ok]
+    return float(np.sum(turn[v < speed]) / (2.0 * math.pi))
+
+
+def worst_progress(trace: Mapping[str, np.ndarray],
+                   params: Optional[ProgressParams] = None) -> Optional[int]:
+    """Return the worst level the progress monitor reports over a run (None: no columns).
+
+    The monitor (control.progress) as the controller node runs it: on the measured pose
+    and the reference as held of each row (rows without a held reference are skipped).
+    """
+    names = ('t', 'x', 'y', 'theta', 'xd_held', 'yd_held')
+    cols = [_col(trace, name) for name in names]
+    if any(c is None for c in cols):
+        return None
+    monitor = ProgressMonitor(ProgressParams() if params is None else params)
+    worst = ProgressLevel.OK
+    for t, x, y, theta, xd, yd in zip(*(c.tolist() for c in cols)):
+        if xd == xd and yd == yd:
+            worst = max(worst, monitor.update(t, x, y, theta, xd, yd).level)
+    return int(worst)
 
 
 def sign_changes(u: np.ndarray, deadband: float) -> int:
@@ -266,6 +313,9 @@ def compute_metrics(trace: Mapping[str, np.ndarray], obstacles: Any,
     out['peak_w_norm'] = None if w_norm is None else _num(np.nanmax(w_norm))
     stopped = _col(trace, 'stopped')
     out['stopped_steps'] = None if stopped is None else int(np.count_nonzero(stopped == 1.0))
+    theta = _col(trace, 'theta') if true_pose is None else true_pose[:, 3]
+    out['turns_in_place'] = None if theta is None else turns_in_place(t, x, y, theta)
+    out['progress_level'] = worst_progress(trace)
     return {key: out[key] for key in METRIC_KEYS}
 
 

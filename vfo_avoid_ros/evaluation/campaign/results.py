@@ -25,8 +25,9 @@ ROW_OUTCOMES = ('converged_in_window', 'ends_in_gamma', 'deadlocked', 'saddle_ev
                 'frames_lost', 'scene_issues')
 ROW_TAIL = ('failed', 'seed_file', 'error', 'wall_s')
 ROW_HEAD = ('run', 'scene', 'point', 'variant', 'varied')
-ROW_SCENE = ('campaign_seed', 'drive_seed', 'controller', 'obstacles')
-_STRING_COLUMNS = frozenset({'run', 'variant', 'varied', 'controller', 'pose_source',
+ROW_SCENE = ('campaign_seed', 'drive_seed', 'controller', 'freeze_mode', 'obstacles')
+_STRING_COLUMNS = frozenset({'run', 'variant', 'varied', 'controller', 'freeze_mode',
+                             'pose_source',
                              'seed_file', 'error'})
 
 

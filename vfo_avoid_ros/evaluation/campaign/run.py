@@ -56,7 +56,8 @@ def run_one(campaign: Campaign, run: Run) -> Dict[str, Any]:
     row.update(campaign.points[run.point])
     try:
         experiment = campaign.experiment(run)
-        row.update(drive_seed=experiment.drive.seed, controller=experiment.law.controller)
+        row.update(drive_seed=experiment.drive.seed, controller=experiment.law.controller,
+                   freeze_mode=experiment.controller.freeze_mode)
         result = simulate(experiment)
         metrics = compute_metrics(result.trace, result.obstacles,
                                   omega_max=experiment.controller.omega_wheel_max,
