@@ -12,6 +12,8 @@ Run every module from the repository root, with the venv's Python
 - ``montecarlo``, ``noise``, ``beyond``, ``controllers``, ``campaign``, ``experiments``:
   the campaigns, the camera-noise options, delay compensation and the sampled-data
   options, the controllers compared, campaign throughput, the paper's five experiments.
+- ``robot``: on the generic diff-drive plant, the options beyond the paper at 0, 2 and
+  5 mm of odometry noise, and the noisy Monte-Carlo with config/robot.yaml's options.
 - ``fuzz``: the controller fuzzer (hypothesis), shared with test/test_fuzz_controller.py.
 - ``nodes``: helper processes the ROS benchmarks start (echo node, load node, tick floor,
   tuned controller).

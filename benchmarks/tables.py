@@ -65,6 +65,8 @@ COMMANDS = {
     'controllers': 'python -m benchmarks.controllers',
     'options': 'python -m benchmarks.controllers --campaign config/campaigns/options.yaml '
                '--out benchmarks/results/options.json',
+    'robot_options': 'python -m benchmarks.robot options',
+    'robot_montecarlo': 'python -m benchmarks.robot montecarlo',
 }
 
 
@@ -326,7 +328,46 @@ def deadlocks() -> str:
                    'drive steps in Delta', 'converged'], rows) + '\n\n' + source('montecarlo'))
 
 
+#: the columns of the robot tables: key of benchmarks.robot.judge -> header
+ROBOT_COLUMNS = (('runs', 'runs'), ('collision_runs', 'runs with a collision'),
+                 ('min_clearance_m', 'min clearance [m]'),
+                 ('arrived_fraction', 'end within 1 cm'),
+                 ('median_end_error_m', 'median end error [m]'),
+                 ('at_most_one_turn_fraction', '<= 1 turn in place'),
+                 ('max_turns_in_place', 'most turns in place'),
+                 ('stuck_runs', 'not within 1 cm'),
+                 ('stuck_flagged_fraction', '... flagged by the progress monitor'))
+
+
+def _robot_rows(groups: Dict[str, Dict[str, Any]], prefix: str = '') -> List[List[Any]]:
+    return [[prefix + name.replace('_', ' ')] + [g.get(k) for k, _ in ROBOT_COLUMNS]
+            for name, g in groups.items()]
+
+
+def robot_options() -> str:
+    data = load('robot_options')
+    if data is None:
+        return missing('robot_options')
+    return (table(['variant (option, noise)'] + [h for _, h in ROBOT_COLUMNS],
+                  _robot_rows(data['variants'])) + '\n\n' + source('robot_options'))
+
+
+def robot_montecarlo() -> str:
+    data = load('robot_montecarlo')
+    if data is None:
+        return missing('robot_montecarlo')
+    rows = []
+    for name, campaign in data['campaigns'].items():
+        rows += _robot_rows(campaign['variants'], f'{name.replace("_", " ")}: ')
+    rows += _robot_rows({'all runs': data['total']})
+    goals = ['goal', '', '0', '> 0', '>= 0.99', '', '>= 0.99', '', '', '1']
+    return (table(['campaign: noise'] + [h for _, h in ROBOT_COLUMNS], rows + [goals])
+            + '\n\n' + source('robot_montecarlo'))
+
+
 TABLES: Dict[str, Callable[[], str]] = {
+    'robot_options': robot_options,
+    'robot_montecarlo': robot_montecarlo,
     'deadlocks': deadlocks,
     'beyond': beyond,
     'options': lambda: controllers('options'),

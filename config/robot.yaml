@@ -28,3 +28,17 @@
     path_speed: 0.1           # [m/s]
     path_accel: 0.2           # [m/s^2]
     path_lateral_accel: 0.2   # [m/s^2]
+    # beyond the paper, on because they measured better on a diff-drive robot with
+    # odometry noise (docs/robot.md; benchmarks/results/robot_options.json):
+    saddle_preempt: true      # a head-on approach is turned aside before the rim's saddle
+    rest_hold: true           # a robot at rest stays at rest: exact zeros within the
+    goal_tolerance_xy: 0.005  #   goal tolerance [m] and [rad] while the reference rests,
+    goal_tolerance_yaw: 0.05  #   released beyond goal_release x the tolerance
+    goal_release: 4.0
+    # progress monitoring (Nav2's progress checker: 0.5 m in 10 s): the 'progress' status
+    # on /diagnostics goes WARN, then ERROR with the reason; stop_when_stuck: true sends
+    # zeros then, until a new Path
+    progress_monitor: true
+    progress_distance: 0.5
+    progress_timeout: 10.0
+    stop_when_stuck: false
