@@ -26,7 +26,7 @@ TURTLE = 'config/robot_scenes.yaml'          # TurtleBot-class: 0.22 m/s
 OPTIONS = {'saddle_preempt': True, 'rest_hold': True}
 #: the MTV3 plant and the paper's wheel geometry and limit
 MTV3 = {'plant': 'mtv3', 'wheel_radius': 0.026, 'wheel_base': 0.066, 'drive_rate': 512.0,
-            'transport_delay': 0.022, 'command_timeout': 0.0}
+        'transport_delay': 0.022, 'command_timeout': 0.0}
 MTV3_CONTROLLER = {'wheel_radius': 0.026, 'wheel_base': 0.066, 'omega_wheel_max': 10.0}
 
 
@@ -96,6 +96,6 @@ def test_head_on_on_the_mtv3_plant():
 
 def test_the_paper_law_turns_on_the_spot_at_the_same_scene():
     """What the options remove (issue 23: 8-14 turns): the paper's law, the same runs."""
-    turns = [_run(TURTLE, seed, 0.005, 0.1, {'saddle_preempt': False,
-                                                  'rest_hold': False})[0] for seed in (1, 2)]
+    paper = {'saddle_preempt': False, 'rest_hold': False}
+    turns = [_run(TURTLE, seed, 0.005, 0.1, paper)[0] for seed in (1, 2)]
     assert max(turns) > 2.0
