@@ -35,6 +35,10 @@
     goal_tolerance_xy: 0.005  #   goal tolerance [m] and [rad] while the reference rests,
     goal_tolerance_yaw: 0.05  #   released beyond goal_release x the tolerance
     goal_release: 4.0
+    goal_settle_time: 0.2
+    bounded_e_a: true         # never unwind turns that noise wound into theta_a
+    pose_filter: true         # the law on a Kalman estimate of the odometry pose
+    pose_filter_delay: 0.05   #   command to motion: the drive's 50 ms lag [s]
     # progress monitoring (Nav2's progress checker: 0.5 m in 10 s): the 'progress' status
     # on /diagnostics goes WARN, then ERROR with the reason; stop_when_stuck: true sends
     # zeros then, until a new Path

@@ -28,6 +28,9 @@ experiment:
     cmd_vel_frame_id: base_link
     saddle_preempt: true
     rest_hold: true
+    bounded_e_a: true
+    pose_filter: true
+    pose_filter_delay: 0.05
 /**/mtv3_emulator:
   ros__parameters:
     plant: diff_drive

@@ -16,6 +16,7 @@ ROOT = Path(__file__).resolve().parents[2]
 #: the law's options beyond the paper and the values they take
 OPTIONS = ('saddle_preempt', 'rest_hold', 'goal_tolerance_xy', 'goal_tolerance_yaw',
            'goal_release', 'zone_hysteresis', 'pose_filter', 'delay_compensation',
+           'goal_settle_time', 'bounded_e_a', 'pose_filter_delay', 'pose_filter_noise_xy',
            'sampled_theta_a_rate', 'sampled_apf_limit', 'advance_out_of_d', 'freeze_mode',
            'wheel_radius', 'wheel_base', 'omega_wheel_max', 'k1', 'kp')
 

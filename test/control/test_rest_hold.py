@@ -31,11 +31,21 @@ def test_hold_only_while_the_reference_rests():
 
 def test_position_tolerance_with_hysteresis():
     hold = RestHold(0.01, 0.1)
-    assert hold.update(True, 0.012, 0.0) is Rest.RUN      # outside: not yet in
+    assert hold.update(True, 0.025, 0.0) is Rest.RUN      # far: the law
+    assert hold.update(True, 0.012, 0.0) is Rest.ALIGN    # close: fine positioning
     assert hold.update(True, 0.009, 0.0) is Rest.HOLD     # in
     assert hold.update(True, 0.019, 0.0) is Rest.HOLD     # noise up to 2x keeps it
     assert hold.update(True, 0.021, 0.0) is Rest.RUN      # released beyond 2x
-    assert hold.update(True, 0.015, 0.0) is Rest.RUN      # and in again only below 1x
+    assert hold.update(True, 0.015, 0.0) is Rest.ALIGN    # and in again only below 1x
+
+
+def test_the_position_counts_as_inside_once_settled():
+    hold = RestHold(0.01, 0.1, settle=0.2)
+    assert hold.update(True, 0.005, 0.0, t=0.0) is Rest.ALIGN
+    assert hold.update(True, 0.005, 0.0, t=0.1) is Rest.ALIGN
+    assert hold.update(True, 0.012, 0.0, t=0.15) is Rest.ALIGN   # out: settling anew
+    assert hold.update(True, 0.005, 0.0, t=0.3) is Rest.ALIGN
+    assert hold.update(True, 0.005, 0.0, t=0.5) is Rest.HOLD
 
 
 def test_heading_off_turns_on_the_spot_then_holds():
@@ -48,6 +58,7 @@ def test_heading_off_turns_on_the_spot_then_holds():
 
 def test_without_a_heading_tolerance_only_the_position_counts():
     hold = RestHold(0.005)
+    assert hold.update(True, 0.008, math.pi) is Rest.RUN   # and no fine positioning
     assert hold.update(True, 0.004, math.pi) is Rest.HOLD
 
 
@@ -55,7 +66,7 @@ def test_a_reference_that_moves_releases_and_forgets():
     hold = RestHold(0.01, 0.1)
     assert hold.update(True, 0.0, 0.0) is Rest.HOLD
     assert hold.update(False, 0.0, 0.0) is Rest.RUN
-    assert hold.update(True, 0.015, 0.0) is Rest.RUN      # the 2x band is gone
+    assert hold.update(True, 0.015, 0.0) is Rest.ALIGN    # not held: the 2x band is gone
 
 
 @pytest.mark.parametrize('bad', [{'tolerance_xy': 0.0}, {'tolerance_yaw': -1.0},
@@ -95,7 +106,7 @@ def test_before_the_start_noise_gives_exact_zeros_with_the_rest_hold():
     c = _waiting_controller(rest_hold=True)
     outs = [c.step(t, x, y, th) for t, x, y, th in _noisy_poses(400, 0.002, 0.005)]
     first = next(k for k, o in enumerate(outs) if o.reason is StopReason.AT_REST)
-    assert first < 10   # within 5 mm, as the noise soon is
+    assert first < 50   # within 5 mm for goal_settle_time (0.2 s), as the noise soon is
     held = outs[first:]   # then it stays held: the noise stays within goal_release x 5 mm
     assert all(o.omega_R == 0.0 and o.omega_L == 0.0 for o in held)
     assert {o.reason for o in held} == {StopReason.AT_REST}
@@ -110,11 +121,13 @@ def test_before_the_start_the_paper_law_turns_on_noise():
 
 
 def test_leaving_the_tolerance_resumes_the_law():
-    c = _waiting_controller(rest_hold=True, goal_tolerance_xy=0.01, goal_release=2.0)
+    c = _waiting_controller(rest_hold=True, goal_tolerance_xy=0.01, goal_release=2.0,
+                            goal_settle_time=0.0)
     assert c.step(0.0, 0.0, 0.0, 0.0).reason is StopReason.AT_REST
     assert c.step(0.02, 0.015, 0.0, 0.0).reason is StopReason.AT_REST   # within 2x
     out = c.step(0.04, 0.03, 0.0, 0.0)                                   # pushed 3 cm
     assert out.reason is None and out.omega_R != 0.0
+    assert out.row[U1] != -2.0 * out.row[FIELD_INDEX['e_theta']]   # the law, not aligning
 
 
 def test_within_position_but_heading_off_turns_to_the_reference_heading():
@@ -129,7 +142,16 @@ def test_the_end_of_a_finite_reference_is_the_goal():
     c = VfoController(ControllerParams(rest_hold=True))
     c.set_obstacles(np.zeros((0, 4)))
     c.set_reference(Line((0.0, 0.0), 0.0, 0.1, 1.0))
-    assert c.step(2.0, 0.1, 0.0, 0.0).reason is StopReason.GOAL_REACHED
+    reasons = [c.step(2.0 + 0.02 * k, 0.1, 0.0, 0.0).reason for k in range(12)]
+    assert reasons[:10] == [None] * 10   # settling: goal_settle_time 0.2 s
+    assert reasons[-1] is StopReason.GOAL_REACHED
+
+
+def test_a_centimetre_past_the_point_the_robot_backs_up_instead_of_turning_round():
+    c = _waiting_controller(rest_hold=True)
+    out = c.step(0.0, 0.01, 0.0, 0.0)   # 1 cm past the point, heading along the path
+    u1, u2 = out.row[U1], out.row[FIELD_INDEX['u2']]
+    assert u1 == 0.0 and u2 == pytest.approx(-0.01)   # kp (e . n): backwards
 
 
 def test_waiting_on_the_diff_drive_plant_turns_no_more_than_noise():

@@ -17,13 +17,14 @@ import numpy as np
 import pytest
 from vfo_avoid_ros.config.params_file import load_experiment
 from vfo_avoid_ros.control.apf import apf_terms, Obstacles
-from vfo_avoid_ros.control.saddle import on_saddle_line, SaddleEscape
+from vfo_avoid_ros.control.saddle import on_saddle_line, PREEMPT_ANGLE, SaddleEscape, STAY_TIME
 from vfo_avoid_ros.evaluation.metrics import turns_in_place
 from vfo_avoid_ros.plant.simulator import simulate
 
 LINE = 'config/robot_line_obstacle.yaml'     # omega_wheel_max 15 rad/s (0.5 m/s)
 TURTLE = 'config/robot_scenes.yaml'          # TurtleBot-class: 0.22 m/s
-OPTIONS = {'saddle_preempt': True, 'rest_hold': True}
+OPTIONS = {'saddle_preempt': True, 'rest_hold': True, 'bounded_e_a': True,
+           'pose_filter': True, 'pose_filter_delay': 0.05}
 #: the MTV3 plant and the paper's wheel geometry and limit
 MTV3 = {'plant': 'mtv3', 'wheel_radius': 0.026, 'wheel_base': 0.066, 'drive_rate': 512.0,
         'transport_delay': 0.022, 'command_timeout': 0.0}
@@ -58,17 +59,34 @@ def test_the_noise_at_the_saddle_swamps_the_paper_detection():
 def test_preempt_shifts_at_once_on_the_line_and_not_off_it():
     escape = SaddleEscape(preempt=True)
     shift = escape.update(0.0, 1.22, 0.001, True, 0.3, (0, 1.5, 0.0), 1.85, 0.0)
-    assert np.hypot(*shift) == pytest.approx(escape.offset) and len(escape.events) == 1
+    # at least PREEMPT_ANGLE x ||e||: 0.63 m from the reference, more than the 5 cm offset
+    assert np.hypot(*shift) == pytest.approx(PREEMPT_ANGLE * np.hypot(1.85 - 1.22, 0.001))
+    assert len(escape.events) == 1
     off = SaddleEscape(preempt=True)
     assert off.update(0.0, 1.22, 0.2, True, 0.3, (0, 1.5, 0.0), 1.85, 0.0) == (0.0, 0.0)
     paper = SaddleEscape()
     assert paper.update(0.0, 1.22, 0.001, True, 0.3, (0, 1.5, 0.0), 1.85, 0.0) == (0.0, 0.0)
 
 
+def test_preempt_takes_a_stay_in_gamma_for_a_saddle_whatever_h_says():
+    escape = SaddleEscape(preempt=True)
+    # off the line (20 cm), ||h*|| large (noise): only the stay within 5 cm counts
+    for k in range(int(STAY_TIME / 0.02)):
+        assert escape.update(0.02 * k, 1.2, 0.2 + 0.001 * (k % 3), True, 0.3,
+                             (0, 1.5, 0.0), 1.85, 0.0) == (0.0, 0.0)
+    shift = escape.update(STAY_TIME + 0.02, 1.2, 0.2, True, 0.3, (0, 1.5, 0.0), 1.85, 0.0)
+    assert np.hypot(*shift) > escape.offset
+    moving = SaddleEscape(preempt=True)   # a robot going round is not staying
+    for k in range(int(2 * STAY_TIME / 0.02)):
+        a = 0.05 * 0.02 * k / 0.3   # 5 cm/s along a 0.3 m circle round the obstacle
+        assert moving.update(0.02 * k, 1.5 - 0.3 * np.cos(a), 0.3 * np.sin(a) + 0.2, True,
+                             0.3, (0, 1.5, 0.0), 1.85, 0.0) == (0.0, 0.0)
+
+
 def _run(path, seed, noise, speed, controller=None, drive=None):
     e = load_experiment(path)
     e = dataclasses.replace(
-        e, duration=3.0 / speed + 8.0,
+        e, duration=3.0 / speed + 15.0,   # the Path, then 15 s to arrive
         controller=dataclasses.replace(e.controller, **(controller or {})),
         drive=dataclasses.replace(e.drive, seed=seed, pose_noise_xy=noise,
                                   pose_noise_theta=2.0 * noise, **(drive or {})),

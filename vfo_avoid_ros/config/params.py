@@ -75,6 +75,12 @@ class ControllerParams:
         4.0, 'rest hold: the robot at rest is released when its error exceeds this many '
         'times a tolerance [1]; [measured] 2 released the robot on 5 mm noise every few '
         'steps (1.0-2.5 turns in place at the goal), 4 does not (docs/robot.md)', 1.0, 100.0)
+    goal_settle_time: float = param(
+        0.2, 'rest hold: the position counts as within goal_tolerance_xy only after the '
+        'error has stayed below it this long [s]: a robot that reaches the point at speed '
+        'coasts on by its drive lag, and the fine positioning brings it back; [measured] 0 '
+        'left the robot up to 1.2 cm past the end of a Path at 0.2 m/s, 0.2 within 6 mm '
+        '(docs/robot.md); 0: at once', 0.0, 10.0)
     h_epsilon: float = param(
         1e-9, 'below this ||h*|| theta_a keeps its previous value, Remark 4.2 [m/s]',
         0.0, 1.0)
@@ -92,6 +98,10 @@ class ControllerParams:
         'the obstacle centre, past the obstacle (a head-on approach), instead of waiting '
         'for ||h*|| < saddle_speed, which the APF stiffness at the rim makes pose noise '
         'defeat (control.saddle)')
+    bounded_e_a: bool = param(
+        False, 'beyond the paper, against pose noise: whenever |e_a| = |theta_a - theta| '
+        'exceeds pi + 0.5 rad, take whole turns off theta_a, so the robot never unwinds '
+        'turns that a noisy h* wound into theta_a (control.heading)')
     advance_out_of_d: bool = param(
         True, 'deadlock-free freezing: a held reference inside a zone D, or within 5 cm of '
         'one, moves forward to the first trajectory point 5 cm outside every D (beyond the '

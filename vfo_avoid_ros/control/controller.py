@@ -33,6 +33,7 @@ from vfo_avoid_ros.config.params import ControllerParams, effective_pose_timeout
 from vfo_avoid_ros.control.angles import unwrap_towards
 from vfo_avoid_ros.control.apf import apf_terms, ApfTerms, Obstacles
 from vfo_avoid_ros.control.freeze import ReferenceSchedule, ScheduledSample
+from vfo_avoid_ros.control.heading import HeadingBound
 from vfo_avoid_ros.control.pose_filter import PoseFilter
 from vfo_avoid_ros.control.predictor import DelayCompensation
 from vfo_avoid_ros.control.reference_types import Reference, ReferenceSample
@@ -103,6 +104,7 @@ class VfoController:
         self.gamma = GammaLatch()
         self.apf_limit = SampledApfLimit()
         self.theta_a_rate = SampledThetaARate()
+        self.heading = HeadingBound()
         self._theta_a: Optional[float] = None
         self._theta: Optional[float] = None
         self.rest = RestHold(params.goal_tolerance)
@@ -120,7 +122,7 @@ class VfoController:
         self.saddle.preempt = params.saddle_preempt
         if params.rest_hold:
             self.rest.configure(params.goal_tolerance_xy, params.goal_tolerance_yaw,
-                                params.goal_release)
+                                params.goal_release, params.goal_settle_time)
         else:
             self.rest.configure(params.goal_tolerance)
         self._configure_schedule()
@@ -140,6 +142,7 @@ class VfoController:
         self.gamma.band = params.zone_hysteresis
         self.apf_limit.enabled = params.sampled_apf_limit
         self.theta_a_rate.enabled = params.sampled_theta_a_rate
+        self.heading.enabled = params.bounded_e_a
 
     def set_reference(self, reference: Reference, start_time: float = 0.0,
                       new_mission: bool = False) -> None:
@@ -242,7 +245,8 @@ class VfoController:
         ref, law = self._saddle_escape(t_law, x, y, theta_c, ref, apf, law, factor)
         law = self.theta_a_rate.refine(law, x, y, theta_c, self._look_ahead(scheduled, ref),
                                        apf, self.obstacles, p, factor)         # hook
-        u1, u2, reason = self._goal_stop(law, scheduled)
+        law = self.heading.bound(law, p.k1)                                    # hook
+        u1, u2, reason = self._goal_stop(t_law, theta_c, law, scheduled)
         wR, wL = unicycle_to_wheels(u1, u2, p.wheel_radius, p.wheel_base)       # eq. (37)
         cR, cL, s = scale_wheels(wR, wL, p.omega_wheel_max)                     # eq. (38-39)
         if not (math.isfinite(cR) and math.isfinite(cL)):
@@ -283,23 +287,25 @@ class VfoController:
             return later.shifted(ref.x - scheduled.sample.x, ref.y - scheduled.sample.y)
         return ahead
 
-    def _goal_stop(self, law: VfoOutput,
+    def _goal_stop(self, t: float, theta: float, law: VfoOutput,
                    scheduled: ScheduledSample) -> Tuple[float, float, Optional[StopReason]]:
         """Return (u1, u2, reason): the law's command, or the rest hold's (control.rest).
 
         At the end of a finite reference, rest at its final point (hysteresis 2x on
         goal_tolerance). With ``rest_hold`` the same wherever the reference is at rest
         (before its start, at its end, held), with goal_tolerance_xy and
-        goal_tolerance_yaw, turning on the spot to the heading when only that is off.
+        goal_tolerance_yaw, positioning along the heading near it (control.rest).
         """
         goal = scheduled.finished and not scheduled.frozen
         if self.params.rest_hold:
             resting = at_rest(scheduled.sample) and not self.saddle.active
         else:
             resting = goal
-        decision = self.rest.update(resting, math.hypot(law.ex, law.ey), law.e_theta)
+        decision = self.rest.update(resting, math.hypot(law.ex, law.ey), law.e_theta, t)
         if decision is Rest.HOLD:
             return 0.0, 0.0, StopReason.GOAL_REACHED if goal else StopReason.AT_REST
         if decision is Rest.ALIGN:
-            return self.params.k1 * law.e_theta, 0.0, None
+            p = self.params
+            return (p.k1 * law.e_theta,
+                    p.kp * (law.ex * math.cos(theta) + law.ey * math.sin(theta)), None)
         return law.u1, law.u2, None

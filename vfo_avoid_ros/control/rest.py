@@ -7,21 +7,27 @@ turns on the spot. ``RestHold`` decides, per step, from the error the law sees:
 
 - ``Rest.HOLD``: within ``tolerance_xy`` of the point and ``tolerance_yaw`` of its
   heading: the command is exact zeros;
-- ``Rest.ALIGN``: within ``tolerance_xy`` but not the heading: turn on the spot towards
-  the reference's heading, u1 = k1 (theta_d - theta), u2 = 0 (the law would steer by the
-  direction of the noise; theta_d is noise-free);
+- ``Rest.ALIGN``: within ``tolerance_xy`` but not the heading, or not yet within it but
+  within ``release`` times it: fine positioning along the heading, turning towards the
+  reference's heading, u1 = k1 (theta_d - theta), u2 = kp (e . [cos theta, sin theta])
+  (forwards or backwards: the law would turn round to correct a centimetre behind it,
+  and would steer by the direction of the noise; theta_d is noise-free);
 - ``Rest.RUN``: the law.
 
 Once inside, the robot stays inside until the error exceeds ``release`` times the
 tolerance (hysteresis), so noise round a tolerance cannot toggle the decision. With
-``tolerance_yaw`` infinite there is no heading test (the rule the law has always applied
-at the end of a finite reference, ``goal_tolerance``).
+``settle`` > 0 the position counts as inside only once the error has stayed below the
+tolerance for that long: a robot that reaches the point at speed coasts on (its drive's
+lag) and the law, not the hold, brings it back. With
+``tolerance_yaw`` infinite there is no heading test and no fine positioning (the rule
+the law has always applied at the end of a finite reference, ``goal_tolerance``).
 """
 
 from __future__ import annotations
 
 import enum
 import math
+from typing import Optional
 
 from vfo_avoid_ros.control.reference_types import ReferenceSample
 
@@ -43,26 +49,32 @@ class RestHold:
     """The goal tolerance: position and heading, each with hysteresis."""
 
     def __init__(self, tolerance_xy: float, tolerance_yaw: float = math.inf,
-                 release: float = 2.0) -> None:
-        self.configure(tolerance_xy, tolerance_yaw, release)
+                 release: float = 2.0, settle: float = 0.0) -> None:
+        self.configure(tolerance_xy, tolerance_yaw, release, settle)
         self.reset()
 
     def configure(self, tolerance_xy: float, tolerance_yaw: float = math.inf,
-                  release: float = 2.0) -> None:
-        """Set the tolerances [m], [rad] and the release factor (>= 1); the state is kept."""
-        if not (tolerance_xy > 0.0 and tolerance_yaw > 0.0 and release >= 1.0):
-            raise ValueError('tolerances must be > 0 and release >= 1')
+                  release: float = 2.0, settle: float = 0.0) -> None:
+        """Set the tolerances [m], [rad], the release factor (>= 1) and the settle time [s].
+
+        The state is kept.
+        """
+        if not (tolerance_xy > 0.0 and tolerance_yaw > 0.0 and release >= 1.0
+                and settle >= 0.0):
+            raise ValueError('tolerances must be > 0, release >= 1 and settle >= 0')
         self.tolerance_xy = tolerance_xy
         self.tolerance_yaw = tolerance_yaw
         self.release = release
+        self.settle = settle
 
     def reset(self) -> None:
         """Forget the state: the robot is not inside either tolerance."""
         self._near = False      # inside the position tolerance
         self._aligned = False   # inside the heading tolerance (while near)
+        self._within: Optional[float] = None   # since when below the tolerance (settling)
 
-    def update(self, resting: bool, e_norm: float, e_theta: float) -> Rest:
-        """Return the decision for a step.
+    def update(self, resting: bool, e_norm: float, e_theta: float, t: float = 0.0) -> Rest:
+        """Return the decision for the step at time ``t`` [s].
 
         ``resting``: whether the reference is at rest (and the rule applies); ``e_norm``:
         ||p_d - p|| [m]; ``e_theta``: the wrapped theta_d - theta [rad].
@@ -70,12 +82,24 @@ class RestHold:
         if not resting:
             self.reset()
             return Rest.RUN
-        self._near = e_norm < self.tolerance_xy * (self.release if self._near else 1.0)
+        self._near = self._position(e_norm, t)
         if not self._near:
             self._aligned = False
-            return Rest.RUN
+            close = e_norm < self.tolerance_xy * self.release
+            return Rest.ALIGN if close and not math.isinf(self.tolerance_yaw) else Rest.RUN
         if math.isinf(self.tolerance_yaw):
             return Rest.HOLD
         limit = self.tolerance_yaw * (self.release if self._aligned else 1.0)
         self._aligned = abs(e_theta) < limit
         return Rest.HOLD if self._aligned else Rest.ALIGN
+
+    def _position(self, e_norm: float, t: float) -> bool:
+        """Return whether the position is inside: released beyond release x, settled in."""
+        if self._near:
+            return e_norm < self.tolerance_xy * self.release
+        if e_norm >= self.tolerance_xy:
+            self._within = None
+            return False
+        if self._within is None:
+            self._within = t
+        return t - self._within >= self.settle

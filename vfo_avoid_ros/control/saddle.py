@@ -14,7 +14,11 @@ test ||h*|| < ``speed`` never holds there while the direction of h*, hence theta
 flips between towards and away from the obstacle: the robot turns on the spot. With
 ``preempt`` the shift is applied as soon as the robot is in Gamma within ``offset`` of
 that line on the far side of the obstacle from the reference: a head-on approach is
-turned aside before it reaches the saddle.
+turned aside before it reaches the saddle. Two more things change with ``preempt``,
+both for the same noise: a robot that has stayed within ``offset`` of one point for
+STAY_TIME in Gamma is taken to be at a saddle whatever ||h*|| says, and the shift is at
+least PREEMPT_ANGLE x ||e|| (a 5 cm shift of a reference 1.5 m away moves the saddle by
+millimetres).
 """
 
 from __future__ import annotations
@@ -24,6 +28,11 @@ import math
 from typing import List, Optional, Tuple
 
 import numpy as np
+
+#: with ``preempt``: staying this long within ``offset`` of a point in Gamma is a saddle [s]
+STAY_TIME = 2.0
+#: with ``preempt``: the shift is at least this times the distance to the reference [rad]
+PREEMPT_ANGLE = 0.25
 
 
 @dataclass
@@ -49,12 +58,14 @@ class SaddleEscape:
     _since: Optional[float] = None
     _shift: Optional[Tuple[float, float]] = None
     _centre: Optional[Tuple[float, float]] = None   # obstacle the state belongs to
+    _stay: Optional[Tuple[float, float, float]] = None   # (t, x, y) where a stay began
 
     def reset(self) -> None:
         """Forget the detection and the shift."""
         self._since = None
         self._shift = None
         self._centre = None
+        self._stay = None
 
     def keep_only(self, centres_x: np.ndarray, centres_y: np.ndarray) -> None:
         """Drop the state when its obstacle is not among the given centres any more.
@@ -92,8 +103,8 @@ class SaddleEscape:
         self._centre = obstacle[1:]
         if self._shift is not None:
             return self._shift
-        if self.preempt and on_saddle_line(x, y, obstacle[1], obstacle[2], xd, yd,
-                                           self.offset):
+        if self.preempt and (on_saddle_line(x, y, obstacle[1], obstacle[2], xd, yd,
+                                            self.offset) or self._stayed(t, x, y)):
             return self._shift_aside(t, x, y, obstacle, xd, yd)
         if h_norm >= self.speed:
             self._since = None
@@ -104,16 +115,28 @@ class SaddleEscape:
             return 0.0, 0.0
         return self._shift_aside(t, x, y, obstacle, xd, yd)
 
+    def _stayed(self, t: float, x: float, y: float) -> bool:
+        """Tell whether p has stayed within ``offset`` of one point for STAY_TIME."""
+        if self._stay is None or math.hypot(x - self._stay[1], y - self._stay[2]) > self.offset:
+            self._stay = (t, x, y)
+        return t - self._stay[0] >= STAY_TIME
+
     def _shift_aside(self, t: float, x: float, y: float, obstacle: Tuple[int, float, float],
                      xd: float, yd: float) -> Tuple[float, float]:
-        """Start the shift: ``offset`` perpendicular to the line robot-obstacle."""
+        """Start the shift: ``offset`` perpendicular to the line robot-obstacle.
+
+        With ``preempt``: at least PREEMPT_ANGLE x ||e||.
+        """
         index, xo, yo = obstacle
         nx, ny = x - xo, y - yo
         norm = math.hypot(nx, ny) or 1.0
         px, py = -ny / norm, nx / norm
         # Push towards the side the reference already lies on (any side when collinear).
         side = 1.0 if (px * (xd - xo) + py * (yd - yo)) >= 0.0 else -1.0
-        self._shift = (side * self.offset * px, side * self.offset * py)
+        size = self.offset
+        if self.preempt:
+            size = max(size, PREEMPT_ANGLE * math.hypot(xd - x, yd - y))
+        self._shift = (side * size * px, side * size * py)
         self.events.append(SaddleEvent(t, x, y, index))
         return self._shift
 
