@@ -93,7 +93,7 @@ def test_every_stop_reason_has_a_text_and_a_severity():
     assert all(isinstance(reason.severity, Severity) for reason in StopReason)
     assert {r for r in StopReason if r.severity is Severity.ERROR} == {
         StopReason.IN_DELTA, StopReason.NON_FINITE_POSE, StopReason.NON_FINITE_CONTROL,
-        StopReason.STEP_FAILED}
+        StopReason.STEP_FAILED, StopReason.STUCK}
     failed = stop(StopReason.STEP_FAILED, 'division by zero')
     assert failed.reason_text == 'control step failed: division by zero'
     assert stop(StopReason.STALE_POSE).reason_text == 'stale pose'

@@ -156,7 +156,7 @@ def test_diagnostics_report_state_pose_loop_and_inputs(h):
                              for a in arrays for s in a.status), timeout=10.0,
                  what='a tracking status')
     names = {s.name.split(': ')[-1] for s in arrays[-1].status}
-    assert names == {'control', 'pose', 'loop', 'inputs'}
+    assert names == {'control', 'pose', 'loop', 'inputs', 'progress'}
     inputs = next(s for s in arrays[-1].status if s.name.endswith('inputs'))
     assert {kv.key: kv.value for kv in inputs.values}['obstacles'] == '1'
 
