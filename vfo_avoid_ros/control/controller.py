@@ -18,7 +18,9 @@ compensation use, fusing the measured poses with the commands sent), ``delay``
 (``zones.GammaLatch``: the in-Gamma test that decides the freezing, with hysteresis on
 the rim), ``apf_limit`` (``sampled.SampledApfLimit``: a factor on u2), ``theta_a_rate``
 (``sampled.SampledThetaARate``: the feed-forward of theta_a) and the schedule's
-``advance`` (``advance.AdvanceOutOfD``: deadlock-free freezing). The pose filter and the
+``advance`` (``advance.AdvanceOutOfD``: deadlock-free freezing), ``heading``
+(``heading.HeadingBound``: at most half a turn to go) and ``rest`` (``rest.RestHold``: the
+goal tolerance; with ``rest_hold`` wherever the reference rests). The pose filter and the
 delay compensation share one command history (``delay.predictor``).
 """
 
