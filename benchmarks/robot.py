@@ -17,8 +17,9 @@ Every run is judged on the true motion (``judge``): collisions (drive steps in D
 the end within 1 cm (of p_d in the freeze modes none and jump, of the held reference in
 resume, whose time shift is by design), turns in place (``turns_in_place``: the
 integral of |omega| while the centre moves slower than 1 cm/s) and whether the progress
-monitor, run on the measured pose as the node runs it, reached ERROR (``flagged``). A
-run that does not end within 1 cm is "stuck"; the goal is that every stuck run is flagged.
+monitor, run on the measured pose as the node runs it, reached ERROR (``flagged``) or
+WARN (``warned``). A run that does not end within 1 cm is "stuck"; the goal is that every
+stuck run is flagged. Runs that start inside Delta (``never_moved``) are counted apart.
 
 Run: python -m benchmarks.robot options|montecarlo [--scenes N] [--workers N]
      [--campaign-dir runs]
@@ -61,6 +62,22 @@ def flagged(row: Mapping[str, Any]) -> bool:
     return (row.get('progress_level') or 0) >= ProgressLevel.ERROR
 
 
+def warned(row: Mapping[str, Any]) -> bool:
+    """Tell whether the progress monitor reached WARN (or ERROR) in a run."""
+    return (row.get('progress_level') or 0) >= ProgressLevel.WARN
+
+
+def never_moved(row: Mapping[str, Any]) -> bool:
+    """Tell whether a run started inside Delta: every command a stop, drive steps in Delta.
+
+    The crossing generator places its obstacle on the reference after the start was
+    drawn, and now and then over the start: the law stops (inside Delta) from the first
+    pose on, and the robot never moves. Such runs are counted apart.
+    """
+    return ((row.get('collisions') or 0) > 0
+            and row.get('stopped_steps') == row.get('samples'))
+
+
 def _fraction(count: int, total: int) -> Optional[float]:
     return None if total == 0 else round(count / total, 4)
 
@@ -68,6 +85,8 @@ def _fraction(count: int, total: int) -> Optional[float]:
 def judge(rows: Iterable[Mapping[str, Any]]) -> Dict[str, Any]:
     """Return the measures of a group of runs (rows of results.csv without an error)."""
     rows = [r for r in rows if not r.get('error')]
+    started_in_delta = sum(1 for r in rows if never_moved(r))
+    rows = [r for r in rows if not never_moved(r)]
     n = len(rows)
     turns = [r.get('turns_in_place') or 0.0 for r in rows]
     stuck = [r for r in rows if not arrived(r)]
@@ -85,6 +104,9 @@ def judge(rows: Iterable[Mapping[str, Any]]) -> Dict[str, Any]:
         'mean_turns_in_place': round(sum(turns) / n, 3) if n else None,
         'stuck_runs': len(stuck),
         'stuck_flagged_fraction': _fraction(sum(1 for r in stuck if flagged(r)), len(stuck)),
+        'stuck_warned_fraction': _fraction(sum(1 for r in stuck if warned(r)), len(stuck)),
+        'stuck_in_gamma_at_end': sum(1 for r in stuck if r.get('ends_in_gamma')),
+        'started_in_delta': started_in_delta,
         'flagged_arrived_runs': sum(1 for r in rows if flagged(r) and arrived(r)),
         'errors': sum(1 for r in rows if r.get('error')),
     }

@@ -336,7 +336,10 @@ ROBOT_COLUMNS = (('runs', 'runs'), ('collision_runs', 'runs with a collision'),
                  ('at_most_one_turn_fraction', '<= 1 turn in place'),
                  ('max_turns_in_place', 'most turns in place'),
                  ('stuck_runs', 'not within 1 cm'),
-                 ('stuck_flagged_fraction', '... flagged by the progress monitor'))
+                 ('stuck_in_gamma_at_end', '... in Gamma at the end'),
+                 ('stuck_flagged_fraction', '... flagged (ERROR)'),
+                 ('stuck_warned_fraction', '... warned (WARN or ERROR)'),
+                 ('started_in_delta', 'started inside Delta'))
 
 
 def _robot_rows(groups: Dict[str, Dict[str, Any]], prefix: str = '') -> List[List[Any]]:
@@ -360,7 +363,7 @@ def robot_montecarlo() -> str:
     for name, campaign in data['campaigns'].items():
         rows += _robot_rows(campaign['variants'], f'{name.replace("_", " ")}: ')
     rows += _robot_rows({'all runs': data['total']})
-    goals = ['goal', '', '0', '> 0', '>= 0.99', '', '>= 0.99', '', '', '1']
+    goals = ['goal', '', '0', '> 0', '>= 0.99', '', '>= 0.99', '', '', '', '1', '', '']
     return (table(['campaign: noise'] + [h for _, h in ROBOT_COLUMNS], rows + [goals])
             + '\n\n' + source('robot_montecarlo'))
 

@@ -11,10 +11,11 @@ from vfo_avoid_ros.evaluation.metrics import compute_metrics, turns_in_place, wo
 
 
 def _row(variant='v', mode='jump', final=0.001, held=0.001, turns=0.2, level=0,
-         collisions=0, clearance=0.1):
+         collisions=0, clearance=0.1, stopped=0):
     return {'variant': variant, 'freeze_mode': mode, 'final_error_m': final,
             'final_error_held_m': held, 'turns_in_place': turns, 'progress_level': level,
-            'collisions': collisions, 'min_clearance_m': clearance, 'error': ''}
+            'collisions': collisions, 'min_clearance_m': clearance, 'error': '',
+            'stopped_steps': stopped, 'samples': 100, 'ends_in_gamma': (final or 0) > 0.25}
 
 
 def test_turns_in_place_counts_only_turning_on_the_spot():
@@ -54,7 +55,14 @@ def test_judge_counts_the_goals():
     assert g['arrived_fraction'] == 0.6 and g['at_most_one_turn_fraction'] == 0.8
     assert g['max_turns_in_place'] == 1.5
     assert g['stuck_runs'] == 2 and g['stuck_flagged_fraction'] == 0.5
-    assert g['flagged_arrived_runs'] == 1
+    assert g['stuck_warned_fraction'] == 1.0 and g['stuck_in_gamma_at_end'] == 1
+    assert g['flagged_arrived_runs'] == 1 and g['started_in_delta'] == 0
+
+
+def test_a_run_that_never_moved_from_inside_delta_is_counted_apart():
+    g = judge([_row(), _row(collisions=4000, clearance=-0.02, stopped=100, final=0.5)])
+    assert g['started_in_delta'] == 1 and g['runs'] == 1 and g['collision_runs'] == 0
+    assert g['min_clearance_m'] == 0.1
 
 
 def test_groups_by_variant_in_order():
