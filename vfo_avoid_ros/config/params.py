@@ -59,11 +59,30 @@ class ControllerParams:
     goal_tolerance: float = param(
         0.005, 'at the end of a finite reference the robot stops within this distance [m]',
         1e-5, 1.0)
+    rest_hold: bool = param(
+        False, 'beyond the paper: wherever the reference is at rest (before its start, at '
+        'its end, held by the freezing) and the robot within goal_tolerance_xy and '
+        'goal_tolerance_yaw of it, send exact zeros; within goal_tolerance_xy only, turn on '
+        'the spot to its heading; goal_release times a tolerance releases it (control.rest); '
+        'off: only the rest at the end of a finite reference, by goal_tolerance')
     goal_tolerance_xy: float = param(
-        0.01, 'a FollowPath goal succeeds once the reference has ended and the robot is '
-        'this close to its final point [m]', 1e-5, 10.0)
+        0.005, 'position tolerance at rest [m]: the rest hold, and a FollowPath goal succeeds '
+        'once the reference has ended and the robot is this close to its final point; '
+        '[measured] on the diff-drive plant at 5 mm of noise with goal_release 4 the robot '
+        'ends within 1 cm and turns < 0.5 turn (docs/robot.md)', 1e-5, 1.0)
     goal_tolerance_yaw: float = param(
-        0.05, "... and its heading this close to the final pose's [rad]", 1e-5, 3.2)
+        0.05, 'heading tolerance at rest [rad]: the rest hold and a FollowPath goal; '
+        '[chosen] 5 times 0.01 rad of heading noise', 1e-4, 3.2)
+    goal_release: float = param(
+        4.0, 'rest hold: the robot at rest is released when its error exceeds this many '
+        'times a tolerance [1]; [measured] 2 released the robot on 5 mm noise every few '
+        'steps (1.0-2.5 turns in place at the goal), 4 does not (docs/robot.md)', 1.0, 100.0)
+    goal_settle_time: float = param(
+        0.2, 'rest hold: the position counts as within goal_tolerance_xy only after the '
+        'error has stayed below it this long [s]: a robot that reaches the point at speed '
+        'coasts on by its drive lag, and the fine positioning brings it back; [measured] 0 '
+        'left the robot up to 1.2 cm past the end of a Path at 0.2 m/s, 0.2 within 6 mm '
+        '(docs/robot.md); 0: at once', 0.0, 10.0)
     h_epsilon: float = param(
         1e-9, 'below this ||h*|| theta_a keeps its previous value, Remark 4.2 [m/s]',
         0.0, 1.0)
@@ -75,6 +94,16 @@ class ControllerParams:
         0.5, 'saddle detection: condition held for this long [s]', 0.0, 60.0)
     saddle_offset: float = param(
         0.05, 'saddle escape: sideways shift of the held reference [m]', 0.0, 10.0)
+    saddle_preempt: bool = param(
+        False, 'beyond the paper, against pose noise: apply the saddle escape as soon as the '
+        'robot is in Gamma within saddle_offset of the line from the held reference through '
+        'the obstacle centre, past the obstacle (a head-on approach), instead of waiting '
+        'for ||h*|| < saddle_speed, which the APF stiffness at the rim makes pose noise '
+        'defeat (control.saddle)')
+    bounded_e_a: bool = param(
+        False, 'beyond the paper, against pose noise: whenever |e_a| = |theta_a - theta| '
+        'exceeds pi + 0.5 rad, take whole turns off theta_a, so the robot never unwinds '
+        'turns that a noisy h* wound into theta_a (control.heading)')
     advance_out_of_d: bool = param(
         True, 'deadlock-free freezing: a held reference inside a zone D, or within 5 cm of '
         'one, moves forward to the first trajectory point 5 cm outside every D (beyond the '

@@ -18,7 +18,9 @@ compensation use, fusing the measured poses with the commands sent), ``delay``
 (``zones.GammaLatch``: the in-Gamma test that decides the freezing, with hysteresis on
 the rim), ``apf_limit`` (``sampled.SampledApfLimit``: a factor on u2), ``theta_a_rate``
 (``sampled.SampledThetaARate``: the feed-forward of theta_a) and the schedule's
-``advance`` (``advance.AdvanceOutOfD``: deadlock-free freezing). The pose filter and the
+``advance`` (``advance.AdvanceOutOfD``: deadlock-free freezing), ``heading``
+(``heading.HeadingBound``: at most half a turn to go) and ``rest`` (``rest.RestHold``: the
+goal tolerance; with ``rest_hold`` wherever the reference rests). The pose filter and the
 delay compensation share one command history (``delay.predictor``).
 """
 
@@ -33,10 +35,12 @@ from vfo_avoid_ros.config.params import ControllerParams, effective_pose_timeout
 from vfo_avoid_ros.control.angles import unwrap_towards
 from vfo_avoid_ros.control.apf import apf_terms, ApfTerms, Obstacles
 from vfo_avoid_ros.control.freeze import ReferenceSchedule, ScheduledSample
+from vfo_avoid_ros.control.heading import HeadingBound
 from vfo_avoid_ros.control.moving import MovingObstacles
 from vfo_avoid_ros.control.pose_filter import PoseFilter
 from vfo_avoid_ros.control.predictor import DelayCompensation
 from vfo_avoid_ros.control.reference_types import Reference, ReferenceSample
+from vfo_avoid_ros.control.rest import at_rest, Rest, RestHold
 from vfo_avoid_ros.control.saddle import SaddleEscape, SaddleEvent
 from vfo_avoid_ros.control.sampled import SampledApfLimit, SampledThetaARate
 from vfo_avoid_ros.control.state_row import STATE_FIELDS
@@ -104,9 +108,10 @@ class VfoController:
         self.gamma = GammaLatch()
         self.apf_limit = SampledApfLimit()
         self.theta_a_rate = SampledThetaARate()
+        self.heading = HeadingBound()
         self._theta_a: Optional[float] = None
         self._theta: Optional[float] = None
-        self._at_goal = False
+        self.rest = RestHold(params.goal_tolerance)
         self._screened_at: Optional[Tuple[float, float]] = None   # p of the last screening
         self.set_params(params)
 
@@ -118,6 +123,12 @@ class VfoController:
         self.saddle.hold_time = params.saddle_time
         self.saddle.offset = params.saddle_offset
         self.saddle.enabled = params.saddle_escape
+        self.saddle.preempt = params.saddle_preempt
+        if params.rest_hold:
+            self.rest.configure(params.goal_tolerance_xy, params.goal_tolerance_yaw,
+                                params.goal_release, params.goal_settle_time)
+        else:
+            self.rest.configure(params.goal_tolerance)
         self._configure_schedule()
         # keep every command that can still act on the oldest pose the law accepts
         delay = max(params.expected_delay,
@@ -135,6 +146,7 @@ class VfoController:
         self.gamma.band = params.zone_hysteresis
         self.apf_limit.enabled = params.sampled_apf_limit
         self.theta_a_rate.enabled = params.sampled_theta_a_rate
+        self.heading.enabled = params.bounded_e_a
 
     def set_reference(self, reference: Reference, start_time: float = 0.0,
                       new_mission: bool = False) -> None:
@@ -148,7 +160,7 @@ class VfoController:
             self.schedule = ReferenceSchedule(reference, start_time, self.params.freeze_mode)
         else:
             self.schedule.retarget(reference, start_time)
-        self._at_goal = False
+        self.rest.reset()
         self._configure_schedule()
 
     def _configure_schedule(self) -> None:
@@ -250,7 +262,8 @@ class VfoController:
         ref, law = self._saddle_escape(t_law, x, y, theta_c, ref, apf, law, factor)
         law = self.theta_a_rate.refine(law, x, y, theta_c, self._look_ahead(scheduled, ref),
                                        apf, obstacles, p, factor)              # hook
-        u1, u2, reason = self._goal_stop(law, scheduled)
+        law = self.heading.bound(law, p.k1)                                    # hook
+        u1, u2, reason = self._goal_stop(t_law, theta_c, law, scheduled)
         wR, wL = unicycle_to_wheels(u1, u2, p.wheel_radius, p.wheel_base)       # eq. (37)
         cR, cL, s = scale_wheels(wR, wL, p.omega_wheel_max)                     # eq. (38-39)
         if not (math.isfinite(cR) and math.isfinite(cL)):
@@ -308,17 +321,25 @@ class VfoController:
             return later.shifted(ref.x - scheduled.sample.x, ref.y - scheduled.sample.y)
         return ahead
 
-    def _goal_stop(self, law: VfoOutput,
+    def _goal_stop(self, t: float, theta: float, law: VfoOutput,
                    scheduled: ScheduledSample) -> Tuple[float, float, Optional[StopReason]]:
-        """Return (u1, u2, reason).
+        """Return (u1, u2, reason): the law's command, or the rest hold's (control.rest).
 
         At the end of a finite reference, rest at its final point (hysteresis 2x on
-        goal_tolerance).
+        goal_tolerance). With ``rest_hold`` the same wherever the reference is at rest
+        (before its start, at its end, held), with goal_tolerance_xy and
+        goal_tolerance_yaw, positioning along the heading near it (control.rest).
         """
-        if scheduled.finished and not scheduled.frozen:
-            e_norm = math.hypot(law.ex, law.ey)
-            limit = self.params.goal_tolerance * (2.0 if self._at_goal else 1.0)
-            self._at_goal = e_norm < limit
-            if self._at_goal:
-                return 0.0, 0.0, StopReason.GOAL_REACHED
+        goal = scheduled.finished and not scheduled.frozen
+        if self.params.rest_hold:
+            resting = at_rest(scheduled.sample) and not self.saddle.active
+        else:
+            resting = goal
+        decision = self.rest.update(resting, math.hypot(law.ex, law.ey), law.e_theta, t)
+        if decision is Rest.HOLD:
+            return 0.0, 0.0, StopReason.GOAL_REACHED if goal else StopReason.AT_REST
+        if decision is Rest.ALIGN:
+            p = self.params
+            return (p.k1 * law.e_theta,
+                    p.kp * (law.ex * math.cos(theta) + law.ey * math.sin(theta)), None)
         return law.u1, law.u2, None

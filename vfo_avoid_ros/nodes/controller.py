@@ -102,6 +102,7 @@ from vfo_avoid_ros.nodes.pose_intake import (
     stale,
 )
 from vfo_avoid_ros.nodes.pose_watch import NoPoseWarning, pose_problem
+from vfo_avoid_ros.nodes.progress_watch import ProgressWatch
 from vfo_avoid_ros.nodes.runtime import run_node, take_realtime_priority
 from vfo_avoid_ros.nodes.slow_inputs import SlowInputs
 from vfo_avoid_ros.nodes.stop_log import StopLog
@@ -147,6 +148,7 @@ class ControllerNode(Node):
                                       lambda: self._clock_now().nanoseconds)
         self._stop_log = StopLog(self.get_logger(), ReasonThrottle(n.log_period))
         self._log = ThrottledLog(self.get_logger(), ReasonThrottle(n.log_period))
+        self.progress = ProgressWatch(self.get_logger())
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics',
                                                       qos.RELIABLE,
                                                       event_callbacks=qos.no_events())
@@ -318,7 +320,8 @@ class ControllerNode(Node):
                        f'the pose stamp is {-age:.3f} s ahead of the node clock (check '
                        'use_sim_time)')
         else:
-            out = self._step(pose, now)
+            out = self.progress.watch(self._step(pose, now), self.inputs.reference,
+                                      self.node_params.value)
             self._send(out)
             self.controller.between_steps()
             if law_ran(out.reason):
@@ -365,6 +368,7 @@ class ControllerNode(Node):
             'refused': dict(self.refused),
             'guard_interventions': self.outputs.guard_interventions,
             'scene_issues': len(self.inputs.scene_issues),
+            **self.progress.values(),
         }
 
     def _publish_diagnostics(self) -> None:
