@@ -168,6 +168,16 @@ def test_the_repository_campaign_files_are_valid():
 
 
 # -- running -------------------------------------------------------------------------------
+def test_a_campaign_reports_the_clearance_to_the_hull_of_the_robot(tmp_path):
+    """robot_radius inflates the obstacles for the law; the rows carry both clearances."""
+    spec = write_spec(tmp_path / 'hull.yaml', scenes=1,
+                      set={'vfo_controller.robot_radius': 0.04})
+    result = run_file(spec, tmp_path / 'out', workers=1)
+    (row,) = result.rows
+    assert result.complete and not row.get('error')
+    assert row['min_clearance_hull_m'] == pytest.approx(row['min_clearance_m'] - 0.04)
+
+
 def test_campaign_writes_results_summary_figures(tmp_path):
     spec = write_spec(tmp_path / 'sweep.yaml', sweep={'parameters': {
         'mtv3_emulator.transport_delay': [0.0, 0.05]}})

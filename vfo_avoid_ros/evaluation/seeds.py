@@ -69,7 +69,8 @@ def runs_over_seeds(experiment: Experiment, seeds: Iterable[int] = range(1, 11),
         result = simulate(exp)
         metrics = compute_metrics(result.trace, result.obstacles,
                                   omega_max=exp.controller.omega_wheel_max,
-                                  true_pose=result.true_pose, truth=result.truth.as_dict())
+                                  true_pose=result.true_pose, truth=result.truth.as_dict(),
+                                  robot_radius=exp.controller.robot_radius)
         runs.append({k: metrics[k] for k in keys})
     return runs
 

@@ -61,7 +61,8 @@ def run_one(campaign: Campaign, run: Run) -> Dict[str, Any]:
         result = simulate(experiment)
         metrics = compute_metrics(result.trace, result.obstacles,
                                   omega_max=experiment.controller.omega_wheel_max,
-                                  true_pose=result.true_pose, truth=result.truth.as_dict())
+                                  true_pose=result.true_pose, truth=result.truth.as_dict(),
+                                  robot_radius=experiment.controller.robot_radius)
         converged, ends_in_gamma, deadlocked = window_flags(result, metrics)
         row.update({k: metrics[k] for k in ROW_METRICS})
         row.update(obstacles=len(result.obstacles), converged_in_window=converged,
