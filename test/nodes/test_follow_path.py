@@ -30,8 +30,6 @@ FollowPath = action.FollowPath
 
 #: far from every path of these tests [x, y, r, R]
 FAR = [5.0, 5.0, 0.05, 0.3]
-#: goal_tolerance_yaw of these tests [rad] (see Rig)
-YAW_UNCHECKED = 3.2
 #: a goal's Path starts this long after it is sent [ns of simulated time]
 LEAD = 2_000_000_000
 
@@ -42,10 +40,12 @@ class Rig:
     def __init__(self, h: Any, obstacle: List[float] = FAR, **params: Any) -> None:
         self.h = h
         params.setdefault('path_speed', 0.1)
-        # the law on this base turns at the final point: the MTV3 drive's 22 ms delay takes
-        # the robot ~3 mm past it, and the VFO law turns to face the error before it rests
-        # (measured 0.2 to 1.3 rad off at rest): the heading is not what these tests check
-        params.setdefault('goal_tolerance_yaw', YAW_UNCHECKED)
+        # as config/robot.yaml: without the rest hold the paper's law turns at the final
+        # point (the MTV3 drive's 22 ms delay takes the robot ~3 mm past it, and the law
+        # turns to face that error: 0.2 to 1.3 rad off at rest), and a goal ends with
+        # NO_VALID_CONTROL; with it the robot turns on the spot to the final heading and the
+        # goal succeeds within the default goal_tolerance_xy / goal_tolerance_yaw
+        params.setdefault('rest_hold', True)
         self.controller = h.add(ControllerNode, use_sim_time=True, trigger='pose', **params)
         h.node.create_publisher(Float64MultiArray, 'obstacles', qos.LATCHED).publish(
             obstacles_msg(np.array([obstacle])))
@@ -99,6 +99,8 @@ def test_a_short_untimed_path_succeeds_with_feedback(h):
     assert result.error_code == FollowPath.Result.NONE, result.error_msg
     x, y = rig.position()
     assert math.hypot(x - 0.3, y) <= 0.01
+    # the true heading at rest is the path's final heading (0) within goal_tolerance_yaw
+    assert abs(rig.emulator.drive.pose[2]) <= rig.controller.params.value.goal_tolerance_yaw
     # feedback at 10 Hz of simulated time over a run of about 3.5 s: along the path, the
     # distance shrinks from 0.3 m to the goal; the speed (of the commands) rises from rest
     # above path_speed's 0.1 m/s at times (the law catches up with the reference)
@@ -164,7 +166,8 @@ def test_cancel_sends_zeros_at_once_and_stops_tracking(h):
 def test_an_obstacle_on_the_goal_fails_to_make_progress(h):
     """The robot rests at the rim of the obstacle's zone; the reference waits inside it."""
     rig = Rig(h, obstacle=[0.4, 0.0, 0.05, 0.15], progress_timeout=2.0,
-              progress_distance=0.05)
+              progress_distance=0.05,
+              rest_hold=False)   # the paper's law rests at the rim: the deadlock to report
     status, result = rig.result(rig.send([0.0, 0.2, 0.4], [0.0] * 3))
     assert status == GoalStatus.STATUS_ABORTED
     assert result.error_code == FollowPath.Result.FAILED_TO_MAKE_PROGRESS
@@ -212,7 +215,8 @@ def test_no_command_from_the_law_for_the_time_limit_exceeds_patience(h):
 def test_a_goal_not_done_by_the_time_limit_after_the_paths_end_times_out(h):
     """The deadlock of the obstacle on the goal, the progress monitor patient."""
     rig = Rig(h, obstacle=[0.4, 0.0, 0.05, 0.15], progress_timeout=1000.0,
-              follow_path_time_limit=1.0)
+              follow_path_time_limit=1.0,
+              rest_hold=False)   # the paper's law rests at the rim: the deadlock to report
     status, result = rig.result(rig.send([0.0, 0.2, 0.4], [0.0] * 3))
     assert status == GoalStatus.STATUS_ABORTED
     assert result.error_code == FollowPath.Result.CONTROLLER_TIMED_OUT
