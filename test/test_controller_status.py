@@ -34,7 +34,9 @@ def status(**changes) -> dict:
               'pose_age_s': 0.01, 'pose_rate_hz': 45.0,
               'control_rate_hz': 45.0, 'largest_gap_s': 0.023, 'pose_timeout_s': 0.067,
               'obstacles': 3, 'reference_s': 20.0, 'refused': {}, 'guard_interventions': 0,
-              'scene_issues': 0}
+              'scene_issues': 0, 'largest_gap_minute_s': 0.031, 'dropped_poses_minute': 9,
+              'commands_deferred': 1, 'reference_in_force_s': 0.012,
+              'obstacles_in_force_s': 0.008}
     values.update(changes)
     return values
 
@@ -113,10 +115,14 @@ def test_four_statuses_with_their_values_and_levels():
     assert got['control'].message == 'tracking'
     assert got['pose'].level == DiagnosticStatus.OK
     assert got['pose'].message.startswith('odom: 45.0 Hz')
-    assert values(got['loop'])['largest_gap_s'] == '0.023'
+    loop = values(got['loop'])
+    assert loop['largest_gap_s'] == '0.023' and loop['largest_gap_minute_s'] == '0.031'
+    assert loop['dropped_poses_minute'] == '9' and loop['commands_deferred'] == '1'
     assert got['inputs'].level == DiagnosticStatus.WARN     # a scene issue stands
     inputs = values(got['inputs'])
     assert inputs['obstacles'] == '3' and inputs['refused_pose'] == '2'
+    assert (inputs['reference_in_force_s'], inputs['obstacles_in_force_s']) == ('0.012',
+                                                                                 '0.008')
     assert inputs['scene_issues'] == str(issue)
     clean = by_concern(controller_statuses(NAME, status(), 'pose', []))['inputs']
     assert clean.level == DiagnosticStatus.OK and values(clean)['scene_issues'] == 'none'

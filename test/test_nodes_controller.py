@@ -228,7 +228,9 @@ def test_pose_watchdog_waits_one_pose_timeout_then_sends_zeros_at_control_rate(h
     assert intake.stale_since is not None
     assert intake.stale_since - last_pose >= 0.3            # never before the timeout
     rig.pose_pub.publish(pose_msg(rig.now_ns(), 0.0, 0.1, 0.0, 'map'))  # a pose re-arms it
-    h.spin_until(lambda: intake.stale_since is None, what='the answer to a fresh pose')
+    # (the step may wait for the command spacing after the last zero)
+    h.spin_until(lambda: intake.stale_since is None and not rig.node.spacing.pending,
+                 what='the answer to a fresh pose')
     assert timer.period_ns == round(0.3e9)
 
 

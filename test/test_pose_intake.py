@@ -65,18 +65,21 @@ def test_a_refused_pose_is_counted_and_keeps_the_latest():
     assert intake.refused == 2 and intake.latest is good
 
 
-def test_take_all_returns_the_good_poses_the_newest_latest_and_reports_refused_ones():
+def test_take_newest_steps_on_the_newest_good_pose_and_drops_the_older_ones_unparsed():
     intake = PoseIntake(pose_from_msg)
     refused = []
-    messages = [(pose_msg(SEC, 0.1, 0.0, 0.0, 'map'), 1.0),
-                (pose_msg(2 * SEC, 0.2, 0.0, 0.0, 'map'), 2.0),
-                (_bad(3 * SEC), 3.0)]
-    taken = intake.take_all(messages, '', '', lambda msg, err: refused.append(msg))
-    assert [(p.t, p.x, p.arrived) for p in taken] == [(1.0, 0.1, 1.0), (2.0, 0.2, 2.0)]
-    assert intake.latest is taken[-1]
-    assert refused == [messages[2][0]] and intake.refused == 1
-    assert intake.take_all([], '', '', refused.append) == []
-    assert intake.latest is taken[-1]   # nothing new: the tick steps on the one before
+    messages = [(_bad(SEC), 1.0)] + [(pose_msg(int(k) * SEC, 0.1 * k, 0.0, 0.0, 'map'), k)
+                                     for k in (2.0, 3.0)] + [(_bad(4 * SEC), 4.0)]
+    note = lambda msg, err: refused.append(msg)  # noqa: E731
+    pose, dropped = intake.take_newest(messages, '', '', note)
+    assert (pose.t, pose.x, pose.arrived) == (3.0, pytest.approx(0.3), 3.0)
+    assert intake.latest is pose
+    # the newest (bad) is checked and refused; the two older than the pose are not parsed
+    assert refused == [messages[3][0]] and intake.refused == 1 and dropped == 2
+    assert intake.take_newest([], '', '', note) == (None, 0)
+    assert intake.latest is pose   # nothing new: the tick steps on the one before
+    assert intake.take_newest([(_bad(5 * SEC), 5.0)], '', '', note) == (None, 0)
+    assert intake.latest is pose and intake.refused == 2
 
 
 def test_stale_needs_both_clocks_past_the_timeout():

@@ -34,6 +34,13 @@ REALTIME_PRIORITY = 50
 #: command_phase's default [s]: above the 99.9th percentile of tick lateness plus step
 #: (2.3 ms at most) measured in the jitter's graph with 10,000 obstacles under SCHED_FIFO
 COMMAND_PHASE = 0.0025
+#: max_path_poses' default: a Nav2 plan across a 1 km route on a 5 cm grid has 20,000
+#: poses, 100 s sampled at 45 Hz 4,500; the child process prepares 100,000 poses in about
+#: a second (benchmarks: the largest input), and its bytes (7 MB) pass the executor thread
+#: in well under a period
+MAX_PATH_POSES = 100_000
+#: max_obstacles' default: the benchmark's perception list (10,000 rows at 10 Hz)
+MAX_OBSTACLES = 10_000
 #: parameters rclpy declares on every node itself
 ROS_BUILTIN_PARAMETERS = frozenset({'use_sim_time', 'qos_overrides',
                                     'start_type_description_service'})
@@ -78,6 +85,14 @@ class ControllerNodeParams:
     diagnostics_period: float = param(
         1.0, 'period of the DiagnosticArray on /diagnostics [s]', 0.05, 60.0,
         read_only=True)
+    max_path_poses: int = param(
+        MAX_PATH_POSES, 'most poses of a reference Path: a longer one is refused with an '
+        'error before it is parsed (its pose count is read from the serialized header)',
+        2, 10_000_000)
+    max_obstacles: int = param(
+        MAX_OBSTACLES, 'most rows of an obstacle list: a longer one is refused with an '
+        'error before it is parsed (its length is read from the serialized header)',
+        1, 10_000_000)
     realtime_priority: int = param(
         REALTIME_PRIORITY, 'SCHED_FIFO priority (1-99) of the thread that runs the control '
         'steps in the `controller` executable (50: as thread_priority of ros2_control_node); '

@@ -61,7 +61,7 @@ from collections import Counter
 import math
 import sys
 import time
-from typing import Any, Dict, List, Optional
+from typing import Any, Dict, List, Optional, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Path
@@ -78,7 +78,9 @@ from vfo_avoid_ros.conversion.messages import (
     stamp_seconds,
 )
 from vfo_avoid_ros.nodes import qos
+from vfo_avoid_ros.nodes.activity import Activity, ActivityLog
 from vfo_avoid_ros.nodes.command_outputs import CommandOutputs
+from vfo_avoid_ros.nodes.command_spacing import CommandSpacing
 from vfo_avoid_ros.nodes.control_timer import ControlTimer
 from vfo_avoid_ros.nodes.controller_status import (
     controller_statuses,
@@ -86,6 +88,7 @@ from vfo_avoid_ros.nodes.controller_status import (
     severity_of,
     state_name,
 )
+from vfo_avoid_ros.nodes.input_caps import InputCaps
 from vfo_avoid_ros.nodes.loop_stats import LoopStatistics
 from vfo_avoid_ros.nodes.params import ParameterSet
 from vfo_avoid_ros.nodes.polled import monotonic_of, PolledGroup, take_all
@@ -99,6 +102,10 @@ NODE_NAME = CONTROLLER_NODE
 THROTTLE = 1.0
 NAN = float('nan')
 NO_POSE = (NAN, NAN, NAN)
+#: a gap between fresh commands longer than this many control periods is logged
+STALL_PERIODS = 2
+#: throttle period of that log line [s]
+STALL_THROTTLE = 10.0
 
 
 class ControllerNode(Node):
@@ -109,7 +116,7 @@ class ControllerNode(Node):
     (LoopStatistics); the law is ``controller``. A lifecycle variant switches
     ``outputs.enabled``; an action server or a progress monitor reads ``inputs.reference``,
     ``controller.schedule``, ``outputs.last`` and ``stats``; the pose policy of the 'timer'
-    tick is ``intake.take_all``.
+    tick and of the 'pose' callback is ``intake.take_newest``.
     """
 
     def __init__(self, **kwargs: Any) -> None:
@@ -124,6 +131,9 @@ class ControllerNode(Node):
         n = self.node_params.value
         self._on_each_pose = n.trigger == 'pose'   # read-only
         self.stats = LoopStatistics()
+        self.activity = ActivityLog()   # what the node did between two commands
+        self.activity.watch_gc()
+        self.spacing = CommandSpacing(self, steady, self._deferred_step)
         self.outputs = CommandOutputs(self, n.command_output,
                                       lambda: self._clock_now().nanoseconds)
         self._stop_log = StopLog(self.get_logger())
@@ -133,7 +143,8 @@ class ControllerNode(Node):
         self.intake = PoseIntake(POSE_TOPICS[n.pose_source][2])
         self.inputs = SlowInputs(self, self.controller, steady, lambda: self.params.value,
                                  lambda: self.node_params.value.markers_rate,
-                                 lambda: self.node_params.value.frame_id, self._position)
+                                 lambda: self.node_params.value.frame_id, self._position,
+                                 caps=self._input_caps, activity=self.activity)
         self.pose_topic, msg_type, _ = POSE_TOPICS[n.pose_source]
         # 'timer': the tick takes the poses (no executor wake per pose, nodes.polled)
         self._pose_sub = self.create_subscription(
@@ -182,6 +193,10 @@ class ControllerNode(Node):
             refused['pose'] = self.intake.refused
         return refused
 
+    def _input_caps(self) -> InputCaps:
+        n = self.node_params.value
+        return InputCaps(n.max_path_poses, n.max_obstacles)
+
     # -- parameters ---------------------------------------------------------------------
     def _on_params(self, old: ControllerParams, new: ControllerParams) -> None:
         self.controller.set_params(new)
@@ -205,40 +220,56 @@ class ControllerNode(Node):
         pose = self.intake.latest
         return None if pose is None else (pose.x, pose.y)
 
-    def _take(self, msg: Any, arrived: float) -> Optional[ReceivedPose]:
-        """Check a pose that arrived at steady time ``arrived`` (None: refused)."""
-        try:
-            pose = self.intake.take(msg, arrived, self.node_params.value.expected_frame,
-                                    self.inputs.reference_frame)
-        except InvalidMessageError as err:
-            self._refused_pose(msg, err)
-            return None
-        self.stats.pose_arrived(arrived)
-        return pose
-
     def _refused_pose(self, msg: Any, err: InvalidMessageError) -> None:
         self.get_logger().error(f'{self.pose_topic} refused: {err}',
                                 throttle_duration_sec=THROTTLE)
-        if self._on_each_pose:  # still answer, with zeros
-            self._send(self.controller.zero(stamp_seconds(msg.header.stamp), NO_POSE,
-                                            StopReason.POSE_REFUSED), str(err))
 
-    def _on_pose(self, msg: Any) -> None:
-        """'pose' trigger: step on each pose that passes the intake."""
-        pose = self._take(msg, time.monotonic())
-        if pose is not None:
-            self._control(pose)
-            # after the command: nothing to wait for before it
-            self.control_timer.arm(self._pose_timeout)
+    def _take_newest(self, first: List[Tuple[Any, float]]) -> Optional[ReceivedPose]:
+        """Take ``first`` and every pose waiting on the subscription; return the newest good.
+
+        The older ones are dropped and counted (newest pose only: never stepped one after
+        another); None: no good pose among them.
+        """
+        messages = first + [(msg, monotonic_of(ns)) for msg, ns in take_all(self._pose_sub)]
+        n = self.node_params.value
+        pose, dropped = self.intake.take_newest(messages, n.expected_frame,
+                                                self.inputs.reference_frame, self._refused_pose)
+        for _, arrived in messages:
+            self.stats.pose_arrived(arrived)
+        self.stats.poses_dropped(time.monotonic(), dropped)
+        return pose
+
+    def _on_pose(self, msg: Any, info: Any) -> None:
+        """'pose' trigger: take this pose and those queued behind it; step on the newest."""
+        arrived = monotonic_of(int(info.get('received_timestamp', 0)))
+        pose = self._take_newest([(msg, arrived)])
+        if pose is None:   # refused: still answer, with zeros
+            self._send(self.controller.zero(stamp_seconds(msg.header.stamp), NO_POSE,
+                                            StopReason.POSE_REFUSED), 'pose refused')
+            return
+        wait = self.spacing.wait(self._now(), self.params.value.control_rate)
+        if wait > 0.0:   # too soon after the last command: the newest pose then
+            self.spacing.defer(wait)
+            return
+        self._pose_step(pose)
+
+    def _deferred_step(self) -> None:
+        """'pose' trigger: the step put off by the spacing, on the newest pose."""
+        pose = self._take_newest([]) or self.intake.latest
+        self._pose_step(pose)
+
+    def _pose_step(self, pose: ReceivedPose) -> None:
+        self._control(pose)
+        # after the command: nothing to wait for before it
+        self.control_timer.arm(self._pose_timeout)
 
     def _on_tick(self) -> None:
         """'timer' trigger: take the poses that came since the last tick; step on the newest."""
         self.control_timer.tick(self.get_clock().ros_time_is_active)
-        n = self.node_params.value
-        messages = ((msg, monotonic_of(ns)) for msg, ns in take_all(self._pose_sub))
-        for pose in self.intake.take_all(messages, n.expected_frame,
-                                         self.inputs.reference_frame, self._refused_pose):
-            self.stats.pose_arrived(pose.arrived)
+        self._take_newest([])
+        if self.spacing.wait(self._now(), self.params.value.control_rate) > 0.0:
+            self.spacing.deferred += 1   # a late tick's command was just sent: skip this one
+            return
         self._control(self.intake.latest)
 
     def _watchdog(self) -> None:
@@ -279,12 +310,24 @@ class ControllerNode(Node):
                        f'the pose stamp is {-age:.3f} s ahead of the node clock (check '
                        'use_sim_time)')
         else:
+            start = time.monotonic()
             out = self._step(pose, now)
+            self.activity.add(Activity.STEP, time.monotonic() - start)
             self._send(out)
             self.controller.between_steps()
             if law_ran(out.reason):
-                self.stats.fresh_step(time.monotonic())
+                self._fresh_step(time.monotonic())
                 self.inputs.mission_running = True
+
+    def _fresh_step(self, at: float) -> None:
+        """Note a fresh command; log a gap over two periods once, with what the node did."""
+        gap = self.stats.fresh_step(at)
+        if gap is not None and gap > STALL_PERIODS / self.params.value.control_rate:
+            self.get_logger().warning(
+                f'no fresh command for {gap * 1e3:.0f} ms (more than {STALL_PERIODS} '
+                f'periods); meanwhile: {self.activity.describe(gap)}',
+                throttle_duration_sec=STALL_THROTTLE)
+        self.activity.reset()
 
     def _step(self, pose: ReceivedPose, now: float) -> ControlOutput:
         """Run the controller's step; should it ever raise, the robot stops, not the node."""
@@ -301,6 +344,7 @@ class ControllerNode(Node):
         command = self.outputs.guard(out, p.omega_wheel_max)
         self.control_timer.wait_phase()
         self.outputs.send(command, out, p, self.node_params.value.cmd_vel_frame_id)
+        self.spacing.sent(self._now())
         self.stats.command_sent()
         self._stop_log.report(out, detail)
 
@@ -322,9 +366,16 @@ class ControllerNode(Node):
             'refused': dict(self.refused),
             'guard_interventions': self.outputs.guard_interventions,
             'scene_issues': len(self.inputs.scene_issues),
+            'commands_deferred': self.spacing.deferred,
+            **{f'{kind}_in_force_s': self.inputs.in_force_s.get(kind, math.nan)
+               for kind in ('reference', 'obstacles')},
         }
 
     def _publish_diagnostics(self) -> None:
+        with self.activity.doing(Activity.DIAGNOSTICS):
+            self._diagnostics()
+
+    def _diagnostics(self) -> None:
         statuses = controller_statuses(self.get_fully_qualified_name(), self.status(),
                                        self.pose_topic, self.inputs.scene_issues)
         self._diagnostics_pub.publish(diagnostic_array(self.get_clock().now().nanoseconds,
@@ -355,6 +406,7 @@ class ControllerNode(Node):
     def destroy_node(self) -> None:
         """Stop the input thread and process, then destroy the node."""
         self.inputs.stop()
+        self.activity.unwatch_gc()
         super().destroy_node()
 
 

@@ -10,9 +10,12 @@ concern, each with its level:
                      goal, warn else); warn when waiting or when the last guard ever had
                      to change a command
 ``<node>: pose``     rate and age of the pose; warn once it is older than the pose timeout
-``<node>: loop``     rate of commands from fresh poses and the largest gap between two
+``<node>: loop``     rate of commands from fresh poses and the largest gap between two;
+                     over the last minute the largest gap and the stale poses dropped;
+                     the steps put off by the command spacing
 ``<node>: inputs``   obstacles and reference in force, the scene checks' findings and the
-                     refused messages per topic; warn while a scene issue stands
+                     refused messages per topic; the time from arrival to in force of
+                     the last of each; warn while a scene issue stands
 """
 
 from __future__ import annotations
@@ -91,12 +94,15 @@ def controller_statuses(name: str, status: Mapping[str, Any], pose_topic: str,
         {k: s[k] for k in ('pose_age_s', 'pose_rate_hz', 'pose_timeout_s')})
     loop = diagnostic_status(
         f'{name}: loop', name, 'ok', f'{s["control_rate_hz"]:.1f} Hz of commands from fresh '
-        'poses', {k: s[k] for k in ('control_rate_hz', 'largest_gap_s')})
+        'poses', {k: s[k] for k in ('control_rate_hz', 'largest_gap_s', 'largest_gap_minute_s',
+                                    'dropped_poses_minute', 'commands_deferred')})
     inputs = diagnostic_status(
         f'{name}: inputs', name, 'warn' if scene_issues else 'ok',
         f'{s["obstacles"]} obstacles, reference {s["reference_s"]:.1f} s, '
         f'{len(scene_issues)} scene issue(s)',
         {'obstacles': s['obstacles'], 'reference_s': s['reference_s'],
+         'reference_in_force_s': s['reference_in_force_s'],
+         'obstacles_in_force_s': s['obstacles_in_force_s'],
          'scene_issues': '; '.join(str(i) for i in scene_issues) or 'none',
          **{f'refused_{k}': v for k, v in s['refused'].items()}})
     return [control, pose, loop, inputs]

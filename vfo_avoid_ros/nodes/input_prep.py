@@ -16,6 +16,11 @@ needs of the controller's own state (parameters, the robot's position, where the
 freezing's schedule is) travels with each job as a ``Situation``. Should the child die,
 the next job starts a new one and first restores the mirror from the controller.
 
+The child is started and warmed at the controller's start-up (``PreparerProcess.warm``: a
+dummy obstacle list, Path and markers prepared on a scratch preparer, so the imports and
+first-call costs are paid before the node spins): the first inputs then come into force
+as fast as later ones (issue 25: they took 1-4 s when the first input started the child).
+
 The child runs at a lower priority (``NICE``), ignores SIGINT (a Ctrl-C in a terminal
 reaches the whole process group; the controller decides when it stops) and ends when the
 controller's end of the pipe closes, also when the controller is killed.
@@ -31,21 +36,29 @@ import signal
 from typing import Any, Callable, List, Optional, Tuple
 
 from nav_msgs.msg import Path
+import numpy as np
 from rclpy.serialization import deserialize_message, serialize_message
 from std_msgs.msg import Float64MultiArray
-from vfo_avoid_ros.config.params import ControllerParams, effective_pose_timeout, PathTiming
+from vfo_avoid_ros.config.params import (
+    ControllerParams,
+    effective_pose_timeout,
+    PathTiming,
+    ScenarioParams,
+)
 from vfo_avoid_ros.control.apf import Obstacles
 from vfo_avoid_ros.control.footprint import inflate
 from vfo_avoid_ros.control.missions import continues, merge_windows
 from vfo_avoid_ros.control.path_timing import robot_limits, times_here
-from vfo_avoid_ros.control.references import SampledReference
+from vfo_avoid_ros.control.references import make_reference, SampledReference
 from vfo_avoid_ros.control.scene import check_scene, SceneIssue
 from vfo_avoid_ros.conversion.messages import (
     increasing,
     obstacle_markers,
     obstacles_from_msg,
+    obstacles_msg,
     path_poses,
     reference_from_samples,
+    reference_path_msg,
     stamp_ns,
     timed_samples,
     untimed_start_ns,
@@ -124,6 +137,8 @@ class InputPreparer:
             return self.check(self.obstacles, self.reference, situation, not situation.running)
         if kind == 'markers':
             return serialize_message(obstacle_markers(self.obstacles.as_array(), data))
+        if kind == 'warm':
+            return warm_up()
         if kind == 'restore':
             self.obstacles, self.reference = data.obstacles, data.reference
             self.reference_start, self.samples = data.reference_start, data.samples
@@ -186,6 +201,23 @@ class InputPreparer:
         return check_scene(obstacles, reference, start, p.omega_wheel_max,
                            p.wheel_radius, p.control_rate, p.expected_delay, horizon,
                            effective_pose_timeout(p))
+
+
+def warm_up() -> int:
+    """Prepare a dummy obstacle list, Path and markers; return the Path's pose count.
+
+    On a scratch preparer: the mirror of what is in force is not touched.
+    """
+    scratch = InputPreparer()
+    situation = Situation(ControllerParams(), position=(0.0, 0.0))
+    obstacles = serialize_message(obstacles_msg(np.array([[1.0, 1.0, 0.05, 0.2]])))
+    path = serialize_message(reference_path_msg(make_reference(ScenarioParams()), 0, 2.0,
+                                                0.02, 'map'))
+    scratch.prepare('obstacles', obstacles, situation)
+    result = scratch.prepare('reference', path, situation)
+    scratch.prepare('markers', 'map', situation)
+    scratch.prepare('check', None, situation)
+    return result.poses
 
 
 def serve(conn: Connection) -> None:
@@ -267,6 +299,10 @@ class PreparerProcess:
                 if attempt or self._stopped:
                     raise
         raise AssertionError('unreachable')
+
+    def warm(self) -> int:
+        """Start the child and have it prepare dummy inputs (see ``warm_up``)."""
+        return self.call('warm', None)
 
     def _exchange(self, kind: str, data: Any, situation: Optional[Situation]) -> Any:
         try:

@@ -8,16 +8,17 @@ stale-pose rule (``stale``) judges together with the node clock. The intake keep
 newest pose taken (``latest``): the 'timer' trigger's tick and the watchdog step on it
 when no new one came.
 
-'timer' trigger: the tick takes the poses that came since the last one (nodes.polled,
-``take_all``); each is checked in order and the newest good one counts. Issue 25
-(newest pose only, stale poses dropped and counted) lands in ``take_all``.
+Newest pose only (both triggers): the poses waiting when a step runs (the 'timer' tick, or
+a pose callback that drains its subscription, nodes.polled ``take_all``) go to
+``take_newest``: the newest good one is stepped on, the older ones are dropped unparsed
+and counted (a stall never turns into a burst of commands from stale poses).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 import math
-from typing import Any, Callable, Iterable, List, Optional, Tuple
+from typing import Any, Callable, Optional, Sequence, Tuple
 
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from nav_msgs.msg import Odometry
@@ -111,21 +112,23 @@ class PoseIntake:
         self.stale_since = None
         return self.latest
 
-    def take_all(self, messages: Iterable[Tuple[Any, float]], expected_frame: str,
-                 reference_frame: str,
-                 refused: Callable[[Any, InvalidMessageError], None]) -> List[ReceivedPose]:
-        """Take (message, arrival) pairs, oldest first; return the good poses, in order.
+    def take_newest(self, messages: Sequence[Tuple[Any, float]], expected_frame: str,
+                    reference_frame: str,
+                    refused: Callable[[Any, InvalidMessageError], None],
+                    ) -> Tuple[Optional[ReceivedPose], int]:
+        """Take the newest good pose of (message, arrival) pairs given oldest first.
 
-        ``refused`` is called for each refused message. The newest good pose is
-        ``latest`` afterwards (none good: the one before stays).
+        Messages are checked newest first; ``refused`` is called for each refused one
+        checked, and the ones older than the pose taken are dropped unchecked. Return the
+        pose (None: none good; ``latest`` stays) and the number dropped.
         """
-        taken = []
-        for msg, arrived in messages:
+        for i in range(len(messages) - 1, -1, -1):
+            msg, arrived = messages[i]
             try:
-                taken.append(self.take(msg, arrived, expected_frame, reference_frame))
+                return self.take(msg, arrived, expected_frame, reference_frame), i
             except InvalidMessageError as err:
                 refused(msg, err)
-        return taken
+        return None, 0
 
     def note_stale(self, now_wall: float) -> None:
         """Note that the watchdog stopped the robot at steady time ``now_wall``."""

@@ -9,6 +9,12 @@ before a tick. While no step runs (none for STEP_WAIT control periods) they go i
 once; a one-shot timer puts them in should the next step not come. A message byte for
 byte the one in force is not prepared again; a refused one changes nothing.
 
+Issue 25: the child is started and warmed before the node spins (nodes.input_prep,
+``warm``), so the first inputs come into force as fast as later ones; the time from an
+input's arrival to its being in force is kept per kind (``in_force_s``, reported in
+/diagnostics). A Path or obstacle list above its cap (nodes.input_caps) is refused with
+an error from its serialized header, before anything proportional to its size runs.
+
 What is in force is public: ``reference`` (with its frame), ``obstacles_received``, the
 counts ``applied``, ``refused``, ``unchanged``, ``new_missions``, and the scene checks'
 ``scene_issues``.
@@ -28,6 +34,8 @@ from vfo_avoid_ros.control.controller import VfoController
 from vfo_avoid_ros.control.references import SampledReference
 from vfo_avoid_ros.control.scene import SceneIssue
 from vfo_avoid_ros.conversion.messages import InvalidMessageError
+from vfo_avoid_ros.nodes.activity import Activity, ActivityLog
+from vfo_avoid_ros.nodes.input_caps import InputCaps, too_large
 from vfo_avoid_ros.nodes.input_prep import InForce, PreparerProcess, Situation
 from vfo_avoid_ros.nodes.input_worker import InputWorker
 from vfo_avoid_ros.nodes.markers import ObstacleMarkers
@@ -39,8 +47,10 @@ THROTTLE = 1.0
 #: prepared inputs and markers wait for the end of the next control step unless none has
 #: run for this many control periods (no pose yet, poses stopped): then they go at once
 STEP_WAIT = 1.5
-#: (kind, (serialized message, prepared result)) waiting for the end of a step
-Prepared = Tuple[str, Tuple[Any, Any]]
+#: (kind, (serialized message, prepared result, arrival [s, steady])) waiting for a step
+Prepared = Tuple[str, Tuple[Any, Any, float]]
+#: no caps (a SlowInputs built without them)
+UNCAPPED = InputCaps(path_poses=2 ** 62, obstacles=2 ** 62)
 
 
 class SlowInputs:
@@ -49,14 +59,21 @@ class SlowInputs:
     def __init__(self, node: Node, controller: VfoController, steady: Clock,
                  params: Callable[[], ControllerParams], markers_rate: Callable[[], float],
                  frame_id: Callable[[], str],
-                 position: Callable[[], Optional[Tuple[float, float]]]) -> None:
+                 position: Callable[[], Optional[Tuple[float, float]]],
+                 caps: Callable[[], InputCaps] = lambda: UNCAPPED,
+                 activity: Optional[ActivityLog] = None) -> None:
         """Wire the inputs to the law ``controller`` of ``node``.
 
         ``params``: the controller parameters in force; ``markers_rate`` [1/s] and
-        ``frame_id`` (of the markers): the node's; ``position``: the robot's latest.
+        ``frame_id`` (of the markers): the node's; ``position``: the robot's latest;
+        ``caps``: the most poses and rows (max_path_poses, max_obstacles); ``activity``:
+        where the swaps and markers count their time.
         """
         self._node, self._controller = node, controller
-        self._params, self._position = params, position
+        self._params, self._position, self._caps = params, position, caps
+        self._activity = ActivityLog() if activity is None else activity
+        #: seconds from arrival to in force of the last input of each kind
+        self.in_force_s: Dict[str, float] = {}
         self._scene = SceneLog(node)
         self.reference: Optional[SampledReference] = None
         self.reference_frame = ''
@@ -79,6 +96,7 @@ class SlowInputs:
         self._overdue_timer = node.create_timer(1.0, self._overdue, clock=steady,
                                                 autostart=False)
         self._process = PreparerProcess(f'{node.get_name()}-inputs', self._in_force)
+        self._warm()
         self._worker = InputWorker(node, lambda kind, item: self.prepare(kind, item),
                                    self._take_prepared, self._refuse,
                                    interrupt=self._process.stop)
@@ -104,6 +122,13 @@ class SlowInputs:
         """Return the pid of the child process that prepares the inputs (None: none yet)."""
         return self._process.pid
 
+    def _warm(self) -> None:
+        """Start the child and warm it, before the node spins (one thread calls it yet)."""
+        try:
+            self._process.warm()
+        except Exception as err:  # the first input will try to start it again
+            self._node.get_logger().warning(f'the input process did not warm up ({err!r})')
+
     # -- in -----------------------------------------------------------------------------
     def submit(self, kind: str, data: Any) -> None:
         """Hand an input (serialized) to the input thread, with the situation it meets.
@@ -111,10 +136,18 @@ class SlowInputs:
         ``kind``: 'reference', 'obstacles' (serialized messages), 'check' (the scene
         checks again, data None) or 'markers' (data: their frame).
         """
+        arrived = time.monotonic()
+        if kind in ('reference', 'obstacles'):
+            problem = too_large(kind, data, self._caps())
+            if problem:
+                self.refused[kind] += 1
+                self._node.get_logger().error(f'{kind} refused: {problem}',
+                                              throttle_duration_sec=THROTTLE)
+                return
         if data is not None and data == self._in_force_bytes.get(kind):
             self.unchanged[kind] += 1
             return
-        self._worker.submit(kind, (data, self._situation()))
+        self._worker.submit(kind, (data, self._situation(), arrived))
 
     def _situation(self) -> Situation:
         schedule = self._controller.schedule
@@ -129,10 +162,11 @@ class SlowInputs:
     def prepare(self, kind: str, item: Tuple[Any, Situation]) -> Tuple[Any, Any]:
         """Prepare one input in the child (input thread; raises to refuse it).
 
-        ``item``: (the serialized message, its Situation); returns (the message, the
-        prepared result).
+        ``item``: (the serialized message, its Situation, its arrival); returns (the
+        message, the prepared result, the arrival).
         """
-        return item[0], self._process.call(kind, *item)
+        data, situation, arrived = item
+        return data, self._process.call(kind, data, situation), arrived
 
     def _refuse(self, kind: str, err: BaseException) -> None:
         self.refused[kind] += 1
@@ -176,18 +210,22 @@ class SlowInputs:
         last = self._last_step
         return last is None or time.monotonic() - last > self._step_wait()
 
-    def _put_in_force(self, kind: str, prepared: Tuple[Any, Any]) -> None:
-        data, result = prepared
+    def _put_in_force(self, kind: str, prepared: Tuple[Any, Any, float]) -> None:
+        data, result, arrived = prepared
+        with self._activity.doing(Activity.MARKERS if kind == 'markers'
+                                  else Activity.INPUT_SWAP):
+            if kind in ('obstacles', 'reference'):
+                self._in_force_bytes[kind] = data
+            if kind == 'obstacles':
+                self._put_obstacles(result)
+            elif kind == 'reference':
+                self._put_reference(result)
+            elif kind == 'check':
+                self._report_scene(result)
+            elif kind == 'markers':
+                self.markers.publish(result)
         if kind in ('obstacles', 'reference'):
-            self._in_force_bytes[kind] = data
-        if kind == 'obstacles':
-            self._put_obstacles(result)
-        elif kind == 'reference':
-            self._put_reference(result)
-        elif kind == 'check':
-            self._report_scene(result)
-        elif kind == 'markers':
-            self.markers.publish(result)
+            self.in_force_s[kind] = time.monotonic() - arrived
 
     def _put_obstacles(self, result: Any) -> None:
         changed = len(result.obstacles) != len(self._controller.obstacles)

@@ -1,0 +1,56 @@
+"""No two commands closer together than half a control period.
+
+After a stall, a subscriber used to get a burst of commands a few milliseconds apart
+(each computed from a pose that had queued up). The newest-pose rule (nodes.pose_intake)
+removes the queued poses; this guard removes what is left: a step due less than
+``MIN_SPACING`` control periods after the last command is put off ('pose' trigger: it
+runs on the newest pose once the spacing is over, from a one-shot timer) or skipped
+('timer' trigger: the next tick comes a period later). Each is counted (``deferred``).
+A zero command that stops the robot is never held back.
+"""
+
+from __future__ import annotations
+
+from typing import Callable, Optional
+
+from rclpy.clock import Clock
+from rclpy.node import Node
+from vfo_avoid_ros.nodes.timers import arm_once
+
+#: the least time between two commands [control periods]
+MIN_SPACING = 0.5
+
+
+class CommandSpacing:
+    """The steady time of the last command and the one-shot timer of a step put off."""
+
+    def __init__(self, node: Node, steady: Clock, run: Callable[[], None]) -> None:
+        """``run``: the step put off, run once the spacing is over ('pose' trigger)."""
+        self._run = run
+        self.last_sent: Optional[float] = None   # steady time of the last command [s]
+        self.deferred = 0                         # steps put off or skipped
+        self._timer = node.create_timer(1.0, self._due, clock=steady, autostart=False)
+        self.pending = False
+
+    def wait(self, now: float, control_rate: float) -> float:
+        """Return how long a command must wait at steady time ``now`` (0: none) [s]."""
+        if self.last_sent is None:
+            return 0.0
+        return max(0.0, self.last_sent + MIN_SPACING / control_rate - now)
+
+    def defer(self, seconds: float) -> None:
+        """Put the step off by ``seconds`` (a step already put off keeps its time)."""
+        self.deferred += 1
+        if not self.pending:
+            self.pending = True
+            arm_once(self._timer, seconds)
+
+    def sent(self, at: float) -> None:
+        """Note a command sent at steady time ``at`` [s]."""
+        self.last_sent = at
+
+    def _due(self) -> None:
+        self._timer.cancel()
+        if self.pending:
+            self.pending = False
+            self._run()
