@@ -60,7 +60,7 @@ class ActivityLog:
         busy = sum(self._spent.values())
         parts = [f'{a.value} {s * 1e3:.1f} ms' for a, s in
                  sorted(self._spent.items(), key=lambda kv: -kv[1])]
-        parts.append(f'outside the node\'s code {max(0.0, gap - busy) * 1e3:.1f} ms')
+        parts.append(f'outside the node code {max(0.0, gap - busy) * 1e3:.1f} ms')
         return ', '.join(parts)
 
     # -- garbage collections ------------------------------------------------------------

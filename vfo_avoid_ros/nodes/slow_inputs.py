@@ -75,6 +75,8 @@ class SlowInputs:
         #: seconds from arrival to in force of the last input of each kind
         self.in_force_s: Dict[str, float] = {}
         self._scene = SceneLog(node)
+        self._loggers = {kind: node.get_logger().get_child(kind)
+                         for kind in ('reference', 'obstacles')}
         self.reference: Optional[SampledReference] = None
         self.reference_frame = ''
         self._reference_start = 0.0
@@ -141,8 +143,9 @@ class SlowInputs:
             problem = too_large(kind, data, self._caps())
             if problem:
                 self.refused[kind] += 1
-                self._node.get_logger().error(f'{kind} refused: {problem}',
-                                              throttle_duration_sec=THROTTLE)
+                # a logger per kind: rclpy throttles per call site and logger
+                self._loggers[kind].error(f'{kind} refused: {problem}',
+                                          throttle_duration_sec=THROTTLE)
                 return
         if data is not None and data == self._in_force_bytes.get(kind):
             self.unchanged[kind] += 1
