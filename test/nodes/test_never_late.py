@@ -1,5 +1,8 @@
-"""Issue 25 in the controller node: newest pose only, command spacing, inputs in force at
-once, large inputs refused from their header, the stall's log line (behaviour, not time)."""
+"""Issue 25 in the controller node: never late on a busy computer (behaviour, not time).
+
+Newest pose only, command spacing, inputs in force at once, large inputs refused from
+their header, the stall's log line.
+"""
 
 from __future__ import annotations
 
