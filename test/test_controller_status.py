@@ -121,8 +121,8 @@ def test_four_statuses_with_their_values_and_levels():
     assert got['inputs'].level == DiagnosticStatus.WARN     # a scene issue stands
     inputs = values(got['inputs'])
     assert inputs['obstacles'] == '3' and inputs['refused_pose'] == '2'
-    assert (inputs['reference_in_force_s'], inputs['obstacles_in_force_s']) == ('0.012',
-                                                                                 '0.008')
+    assert inputs['reference_in_force_s'] == '0.012'
+    assert inputs['obstacles_in_force_s'] == '0.008'
     assert inputs['scene_issues'] == str(issue)
     clean = by_concern(controller_statuses(NAME, status(), 'pose', []))['inputs']
     assert clean.level == DiagnosticStatus.OK and values(clean)['scene_issues'] == 'none'

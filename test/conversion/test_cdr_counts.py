@@ -2,18 +2,13 @@
 
 from __future__ import annotations
 
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Path
 import pytest
-
-serialization = pytest.importorskip('rclpy.serialization')
-
-from geometry_msgs.msg import PoseStamped  # noqa: E402
-from nav_msgs.msg import Path  # noqa: E402
-from std_msgs.msg import Float64MultiArray, MultiArrayDimension  # noqa: E402
-from vfo_avoid_ros.conversion.cdr_counts import (  # noqa: E402
-    float64_array_length,
-    path_pose_count,
-)
-from vfo_avoid_ros.conversion.messages import InvalidMessageError  # noqa: E402
+from rclpy import serialization
+from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+from vfo_avoid_ros.conversion.cdr_counts import float64_array_length, path_pose_count
+from vfo_avoid_ros.conversion.messages import InvalidMessageError
 
 
 @pytest.mark.parametrize('frame', ['', 'm', 'map', 'odom_long_frame_name'])
