@@ -551,7 +551,7 @@ def _scheduling_policies(pid: int) -> dict:
                          ids=['SIGINT, realtime_priority 0', 'SIGTERM, realtime_priority 1',
                               'SIGINT, realtime_priority default'])
 def test_signal_publishes_a_last_zero_command(h, sig, priority):
-    """Also: realtime_priority puts the spinning thread (only it) under SCHED_FIFO.
+    """Also: realtime_priority puts the spinning and the input thread under SCHED_FIFO.
 
     None: the parameter is not given, the executable asks for its default.
     """
@@ -599,7 +599,8 @@ def test_signal_publishes_a_last_zero_command(h, sig, priority):
     asked = REALTIME_PRIORITY if priority is None else priority
     if f'control steps under SCHED_FIFO, priority {asked}' in stderr:
         fifo = [tid for tid, policy in policies.items() if policy == os.SCHED_FIFO]
-        assert fifo == [proc.pid] if policies else True, policies   # the input thread: not
+        # the spinning thread and the input thread (one level below; it takes the GIL)
+        assert (proc.pid in fifo and len(fifo) == 2) if policies else True, policies
     else:   # no CAP_SYS_NICE here: refused with a warning, and the node runs on
         assert f'realtime_priority {asked} refused' in stderr, stderr
 

@@ -120,3 +120,17 @@ def test_a_gap_over_two_periods_is_logged_with_what_the_node_did(h, capfd):
     assert 'no fresh command for' in err and '(more than 2 periods); meanwhile: ' in err
     assert 'outside the node code' in err
     assert rig.node.status()['largest_gap_minute_s'] >= 0.1
+
+
+def test_the_input_thread_runs_one_level_below_the_control_thread(h, monkeypatch):
+    """It takes the interpreter lock: under normal scheduling it could hold it off-CPU."""
+    from vfo_avoid_ros.nodes import runtime
+
+    calls = []
+    monkeypatch.setattr(runtime.os, 'sched_setscheduler',
+                        lambda tid, policy, param: calls.append((tid, param.sched_priority)))
+    node = Rig(h, realtime_priority=30).node
+    assert node.take_realtime_priority() is True
+    assert calls == [(0, 30), (node.inputs.worker.thread_id, 29)]
+    calls.clear()
+    assert Rig(h, realtime_priority=0).node.take_realtime_priority() is False and not calls

@@ -385,11 +385,13 @@ class ControllerNode(Node):
     def take_realtime_priority(self) -> bool:
         """Run the calling thread (the one that spins this node) at realtime_priority.
 
-        Called by main() once the input thread and process run (they keep normal
-        scheduling). Return whether the thread now runs under SCHED_FIFO.
+        Called by main() once the input thread and process run; the input thread (it
+        takes the interpreter lock) runs one level below, the input process keeps normal
+        scheduling. Return whether the thread now runs under SCHED_FIFO.
         """
         return take_realtime_priority(self.get_logger(),
-                                      self.node_params.value.realtime_priority)
+                                      self.node_params.value.realtime_priority,
+                                      gil_threads=[self.inputs.worker.thread_id])
 
     # -- shutdown -----------------------------------------------------------------------
     def stop(self) -> None:

@@ -57,6 +57,11 @@ class InputWorker:
             self._cond.notify()
 
     @property
+    def thread_id(self) -> int:
+        """Return the native id of the thread (its scheduling can be set by it)."""
+        return self._thread.native_id
+
+    @property
     def waiting(self) -> bool:
         """Tell whether a message waits to be begun."""
         with self._cond:

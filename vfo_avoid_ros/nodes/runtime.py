@@ -32,26 +32,32 @@ class _StopRequest:
         self.signal = signum
 
 
-def realtime_priority(priority: int) -> Optional[str]:
-    """Put the calling thread under SCHED_FIFO at ``priority`` (0: leave it as it is).
+def realtime_priority(priority: int, thread_id: int = 0) -> Optional[str]:
+    """Put a thread under SCHED_FIFO at ``priority`` (0: leave it as it is).
 
-    Threads and processes started before keep their scheduling, and so do processes
-    forked from the thread later (SCHED_RESET_ON_FORK). Return why it was refused (no
-    CAP_SYS_NICE, no rtprio limit, not Linux), or None.
+    ``thread_id``: the thread's native id (threading.get_native_id; 0: the calling
+    thread). Threads and processes started before keep their scheduling, and so do
+    processes forked from the thread later (SCHED_RESET_ON_FORK). Return why it was
+    refused (no CAP_SYS_NICE, no rtprio limit, not Linux), or None.
     """
     if priority <= 0:
         return None
     try:
         policy = os.SCHED_FIFO | getattr(os, 'SCHED_RESET_ON_FORK', 0)
-        os.sched_setscheduler(0, policy, os.sched_param(priority))
+        os.sched_setscheduler(thread_id, policy, os.sched_param(priority))
     except (AttributeError, OSError) as err:   # AttributeError: no sched_* on this OS
         return str(err)
     return None
 
 
-def take_realtime_priority(logger: Any, priority: int) -> bool:
+def take_realtime_priority(logger: Any, priority: int,
+                           gil_threads: Iterable[int] = ()) -> bool:
     """Run the calling thread at ``priority`` (realtime_priority); log the outcome.
 
+    ``gil_threads``: the native ids of the process's other threads that take the
+    interpreter lock (the input thread); they run under SCHED_FIFO one level below
+    (issue 25: at normal scheduling such a thread, kept off the CPU by other processes
+    while it holds the lock, kept the control thread waiting for hundreds of ms).
     Return whether the thread now runs under SCHED_FIFO (0: not asked, False).
     """
     if priority == 0:
@@ -62,7 +68,13 @@ def take_realtime_priority(logger: Any, priority: int) -> bool:
             f'realtime_priority {priority} refused ({refused}): normal scheduling. Grant '
             'CAP_SYS_NICE or an rtprio limit (limits.conf), or set realtime_priority 0')
         return False
-    logger.info(f'control steps under SCHED_FIFO, priority {priority}')
+    below = max(1, priority - 1)
+    for thread_id in gil_threads:
+        refused = realtime_priority(below, thread_id)
+        if refused:
+            logger.warning(f'thread {thread_id} stays at normal scheduling ({refused})')
+    logger.info(f'control steps under SCHED_FIFO, priority {priority}'
+                + (f', the input thread at {below}' if gil_threads else ''))
     return True
 
 
