@@ -176,6 +176,26 @@ def ros_scheduling() -> str:
     return table(header, rows) + '\n\n' + source('ros')
 
 
+def ros_contention() -> str:
+    """Return the contention part's runs: each target and scheduling beside the echo floor."""
+    data = load('ros')
+    if data is None:
+        return missing('ros')
+    runs = data.get('contention', {})
+    if not runs:
+        return ('Not measured in the stamped file yet: `python -m benchmarks.ros --parts '
+                'contention`.')
+    rows = []
+    for run in runs.values():
+        s, d = run.get('stream', {}), run.get('diagnostics', {})
+        rows.append([run.get('target'), run.get('scheduling'), s.get('largest_gap_ms'),
+                     s.get('fresh_rate_hz'), d.get('dropped_poses_minute', '-'),
+                     d.get('reference_in_force_s', '-'), d.get('obstacles_in_force_s', '-')])
+    header = ['target', 'scheduling', 'largest gap [ms]', 'fresh commands [Hz]',
+              'stale poses dropped (minute)', 'Path in force [s]', 'obstacles in force [s]']
+    return table(header, rows) + '\n\n' + source('ros')
+
+
 def _times(value: Any, ref: Any) -> str:
     """Format ``value`` with its ratio to ``ref`` ('2.09 (1.01x)')."""
     if value is None or not ref:
@@ -337,6 +357,7 @@ TABLES: Dict[str, Callable[[], str]] = {
     'robustness': robustness,
     'ros_latency': ros_latency,
     'ros_scheduling': ros_scheduling,
+    'ros_contention': ros_contention,
     'experiments_ros': lambda: experiments('ros'),
     'experiments_offline': lambda: experiments('offline'),
     'noise_goals': noise_goals,

@@ -26,6 +26,15 @@ load      the measured problem: the controller (each trigger), poses at 45 Hz fo
           ``--republish-hz`` (10) by benchmarks.nodes.load (another process), which also
           listens to obstacle_markers: rate of fresh commands, largest gap, jitter p99
           (|inter-arrival - 1/45|), fraction of non-zero commands, latency.
+contention the load part's problem (``--seconds`` of 45 Hz poses, ``--obstacles`` republished)
+          beside benchmarks.nodes.contention at normal priority: two CPU-bound processes,
+          a short Python process (numpy and matplotlib start-up, a figure written) every
+          0.5 s, a node joining the graph every 3 s for 1.5 s (commands, /diagnostics,
+          the latched markers); for the echo node (the floor under the same contention)
+          and both triggers, with the default realtime_priority and under normal
+          scheduling: largest gap between fresh commands at the subscriber, and from the
+          controller's /diagnostics the stale poses dropped, the minute's largest gap and
+          the arrival-to-in-force time of the Path and the obstacle list (issue 25).
 jitter    three times ``--jitter-seconds`` (60) of the scenario, controller (trigger
           'timer'), drive emulator (system clock) and recorder processes, plus load_node
           (the obstacles at 10 Hz, a markers listener): control period jitter p99
@@ -65,7 +74,7 @@ goal, met (the computed pass flag; None: not measured), derived (this script's r
 of "never late", not an issue's number)), ``controller_variant``,
 ``part_wall_s`` and ``provenance``.
 
-Run: python -m benchmarks.ros [--parts latency,load,...] [--seconds 10]
+Run: python -m benchmarks.ros [--parts latency,load,contention,...] [--seconds 10]
      [--jitter-seconds 60] [--samples 800] [--obstacles 10000] [--republish-hz 10]
      [--fuzz-inputs 10000] [--tuned-controller]
      [--out benchmarks/results/ros.json]; benchmarks.run runs it with the others.

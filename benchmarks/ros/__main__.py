@@ -12,6 +12,7 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Tuple
 from benchmarks.ros.experiment import field_summary
 from benchmarks.ros.goals import goals_of
 from benchmarks.ros.parts import (
+    contention_part,
     cpu_part,
     fuzz_controller,
     jitter_part,
@@ -55,7 +56,7 @@ def print_table(results: Mapping[str, Any]) -> None:
         print(f'{row[0]:<{width}}  {row[1]}  {row[2]}')
 
 
-PARTS = ('lockstep', 'fuzz', 'latency', 'load', 'jitter', 'cpu', 'recorder')
+PARTS = ('lockstep', 'fuzz', 'latency', 'load', 'contention', 'jitter', 'cpu', 'recorder')
 
 
 def main(argv: Optional[List[str]] = None) -> None:
@@ -93,13 +94,15 @@ def main(argv: Optional[List[str]] = None) -> None:
                                                     tuned=tuned)},
         'load': lambda: {'load': load_part(args.seconds, args.obstacles, args.republish_hz,
                                            tuned=tuned)},
+        'contention': lambda: {'contention': contention_part(
+            args.seconds, args.obstacles, args.republish_hz, tuned=tuned)},
         'jitter': lambda: {'jitter': jitter_part(args.jitter_seconds, args.obstacles,
                                                  args.republish_hz, tuned=tuned)},
         'cpu': lambda: {'cpu': cpu_part(args.seconds, tuned=tuned)},
         'recorder': recorder_loss,
     }
     results: Dict[str, Any] = {}
-    if {'latency', 'load', 'jitter'} & set(parts):
+    if {'latency', 'load', 'contention', 'jitter'} & set(parts):
         results['obstacle_field'] = field_summary(args.obstacles)
     wall: Dict[str, float] = {}
     for part in parts:

@@ -14,6 +14,7 @@ LATENCY_P99_GOAL_MS = 5.0        # trigger 'pose'
 JITTER_P99_GOAL_MS = 1.0
 CPU_GOAL = 0.10                  # of one core, controller with 1 obstacle
 RATE_TOLERANCE_HZ = 0.5         # issue 12: 45 +- 0.5 Hz of commands from fresh poses
+IN_FORCE_GOAL_S = 0.1            # issue 25: the first inputs in force within 100 ms
 
 
 def goal(name: str, measured: Optional[float], op: str, limit: float, unit: str,
@@ -80,4 +81,31 @@ def goals_of(results: Mapping[str, Any], big: int) -> List[Dict[str, Any]]:
             f'load_largest_gap_{key}', s['largest_gap_ms'], '<=', round(2e3 * PERIOD, 1),
             ' ms', f'largest gap between fresh commands [ms], {run["target"]}, same load: '
             'at most two periods'))
+    out.extend(contention_goals(results.get('contention', {}), big))
+    return out
+
+
+def contention_goals(contention: Mapping[str, Any], big: int) -> List[Dict[str, Any]]:
+    """Issue 25's goals under contention: gaps, bursts (stale poses), inputs in force."""
+    out: List[Dict[str, Any]] = []
+    for key, run in contention.items():
+        if run['target'] == 'echo node':
+            continue
+        floor = contention.get(f'echo_{big}_obstacles'
+                               + (NORMAL_SUFFIX if key.endswith(NORMAL_SUFFIX) else ''), {})
+        floor_gap = floor.get('stream', {}).get('largest_gap_ms')
+        d = run.get('diagnostics', {})
+        out.append(goal(
+            f'contention_largest_gap_{key}', run['stream']['largest_gap_ms'], '<=',
+            round(2e3 * PERIOD, 1), ' ms', f'largest gap between fresh commands at the '
+            f'subscriber [ms], {run["target"]}, {run["scheduling"]}, busy processes, a churn '
+            f'of short ones and nodes joining the graph; the echo node under the same '
+            f'contention: {floor_gap} ms; stale poses dropped in the minute: '
+            f'{d.get("dropped_poses_minute")}'))
+        in_force = [v for v in (d.get('reference_in_force_s'), d.get('obstacles_in_force_s'))
+                    if v is not None]
+        out.append(goal(
+            f'contention_in_force_{key}', rounded(max(in_force)) if in_force else None, '<=',
+            IN_FORCE_GOAL_S, ' s', f'arrival to in force of the last Path and obstacle list '
+            f'[s], {run["target"]}, {run["scheduling"]}, same contention'))
     return out

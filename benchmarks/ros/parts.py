@@ -1,6 +1,6 @@
 """The parts of the ROS benchmark, built from probe and graph runs.
 
-latency, load, jitter and cpu (``*_part``), recorder (``recorder_loss``), lockstep
+latency, load, contention, jitter and cpu (``*_part``), recorder (``recorder_loss``), lockstep
 (``lockstep_rtf``) and fuzz (``fuzz_controller``); the docstring of benchmarks.ros says
 what each one measures and how.
 """
@@ -104,6 +104,29 @@ def load_part(seconds: float, big: int, republish_hz: float,
                             republish_hz=republish_hz, vary=vary, tuned=tuned)
             run.pop(RAW_LATENCIES)
             out[f'{target}_{big}_obstacles' + (VARIED_SUFFIX if vary else '')] = run
+    return out
+
+
+def contention_part(seconds: float, big: int, republish_hz: float,
+                    tuned: bool = False) -> Dict[str, Any]:
+    """Run the load part's problem beside a mixed load (benchmarks.nodes.contention).
+
+    Busy processes, a churn of short Python processes and nodes joining the graph, at
+    normal priority; for the echo node (the floor under the same contention) and both
+    triggers, with the default realtime_priority and under normal scheduling (key suffix
+    NORMAL_SUFFIX). Each controller run also reports its diagnostics (the stale poses
+    dropped, the largest gap of the minute, the arrival-to-in-force times).
+    """
+    out: Dict[str, Any] = {}
+    for priority, suffix in ((REALTIME_PRIORITY, ''), (NORMAL_SCHEDULING, NORMAL_SUFFIX)):
+        for target in ('echo', 'pose', 'timer'):
+            print(f'... contention: {target}, {scheduling(priority, True)}', file=sys.stderr,
+                  flush=True)
+            run = probe_run(target, big, PERIOD, int(round(seconds * RATE)),
+                            republish_hz=republish_hz, tuned=tuned, priority=priority,
+                            contention=True)
+            run.pop(RAW_LATENCIES)
+            out[f'{target}_{big}_obstacles{suffix}'] = run
     return out
 
 

@@ -10,6 +10,7 @@ obstacles.
 from __future__ import annotations
 
 import contextlib
+import json
 from pathlib import Path
 import tempfile
 import time
@@ -112,15 +113,28 @@ class Probe:
         rclpy.try_shutdown(context=self.context)
 
 
+#: the controller's diagnostics a contention run reports (issue 25), as numbers
+DIAGNOSED = ('largest_gap_minute_s', 'dropped_poses_minute', 'commands_deferred',
+             'reference_in_force_s', 'obstacles_in_force_s')
+
+
+def diagnosed(values: Dict[str, str]) -> Dict[str, Optional[float]]:
+    """Return the DIAGNOSED values of the controller's last diagnostics (None: missing)."""
+    return {key: float(values[key]) if key in values else None for key in DIAGNOSED}
+
+
 def probe_run(target: str, count: int, period: float, poses: int,
               republish_hz: float = 0.0, vary: bool = False,
-              tuned: bool = False) -> Dict[str, Any]:
+              tuned: bool = False, priority: int = REALTIME_PRIORITY,
+              contention: bool = False) -> Dict[str, Any]:
     """Run ``target`` ('echo', or a controller trigger) against the probe.
 
     The probe publishes a latched Path and, unless ``republish_hz``, the obstacle table
     latched; with ``republish_hz`` the load node republishes it (``vary``: a new list each
     time) and listens to the markers. ``tuned``: benchmarks.nodes.tuned_controller runs
-    instead of the package's controller.
+    instead of the package's controller. ``priority``: the target's realtime_priority;
+    ``contention``: benchmarks.nodes.contention runs beside it (busy processes, a churn
+    of short ones, nodes joining the graph).
     Once the target answers (and the controller has the table in force), a warm-up of
     poses (1 s; GRAPH_WARM_UP with the load node, a third process to discover), then
     ``poses`` poses every ``period`` s: the latency of each and the stream of commands
@@ -133,12 +147,17 @@ def probe_run(target: str, count: int, period: float, poses: int,
         work = Path(tmp)
         procs = stack.enter_context(Processes(child_env(domain), work))
         if echo:   # with the scheduling the controller asks for by default
-            node = procs.start('echo', helper_argv('echo', '--priority', REALTIME_PRIORITY,
+            node = procs.start('echo', helper_argv('echo', '--priority', priority,
                                                    namespace=namespace))
         else:
             params = namespaced_params(work / 'params.yaml', namespace)
             node = procs.start('controller', node_argv(
-                'controller', params, namespace, '-p', f'trigger:={target}', tuned=tuned))
+                'controller', params, namespace, '-p', f'trigger:={target}', '-p',
+                f'realtime_priority:={priority}', tuned=tuned))
+        if contention:
+            procs.start('contention', helper_argv('contention', '--out',
+                                                  work / 'contention.json', '--namespace',
+                                                  namespace))
         if republish_hz:
             procs.start('load', load_argv(work, table, republish_hz, vary, namespace))
         probe = Probe(domain, namespace)
@@ -174,8 +193,7 @@ def probe_run(target: str, count: int, period: float, poses: int,
         t0 = probe.sent[first][1]
         t1 = t0 + poses * period
         probe.spin_for(0.5)
-        # the controller runs its default realtime_priority, the echo node takes the same
-        priority, granted = REALTIME_PRIORITY, granted_fifo(node)
+        granted = granted_fifo(node)
         stack.close()   # stops the processes: the load node writes its report
         commands, unpaired = listen.commands(echo)
         window = [(t, x, y) for _k, t, x, y in probe.sent[first:]]
@@ -195,5 +213,9 @@ def probe_run(target: str, count: int, period: float, poses: int,
         if republish_hz:
             out['load'] = load_report(work / 'load.json', t0, t1)
             out['lists'] = lists(vary)
+        if not echo:
+            out['diagnostics'] = diagnosed(listen.diagnostics)
+        if contention:
+            out['contention'] = json.loads((work / 'contention.json').read_text())
         out['exit_codes'] = procs.exit_codes()
         return out

@@ -49,7 +49,10 @@ class Listener:
         self.wheels: List[Tuple[float, int, Tuple[float, ...]]] = []
         self.states: List[Tuple[float, int, Float64MultiArray]] = []
         self.obstacles_in_force: Optional[int] = None
-        self._status = f'{namespace}/vfo_controller: inputs'
+        #: the newest value of each key of the controller's statuses (strings)
+        self.diagnostics: Dict[str, str] = {}
+        self._node_name = f'{namespace}/vfo_controller'
+        self._status = f'{self._node_name}: inputs'
         node.create_subscription(Float64MultiArray, 'wheel_velocities', self._on_wheels,
                                  qos.RELIABLE)
         node.create_subscription(Float64MultiArray, 'controller_state', self._on_state,
@@ -66,6 +69,8 @@ class Listener:
 
     def _on_diagnostics(self, msg: DiagnosticArray) -> None:
         for status in msg.status:
+            if status.name.startswith(self._node_name + ':'):
+                self.diagnostics.update((kv.key, kv.value) for kv in status.values)
             if status.name == self._status:
                 for kv in status.values:
                     if kv.key == 'obstacles':
