@@ -1,0 +1,43 @@
+"""benchmarks.ros.goals: issue 25's contention goals, computed from a part's runs."""
+
+from __future__ import annotations
+
+from benchmarks.ros.goals import contention_goals
+from benchmarks.ros.parts import NORMAL_SUFFIX
+
+
+def _run(target: str, gap_ms: float, in_force=(0.02, 0.03), dropped=4.0) -> dict:
+    run = {'target': target, 'scheduling': 'realtime_priority 50',
+           'stream': {'largest_gap_ms': gap_ms}}
+    if target != 'echo node':
+        run['diagnostics'] = {'dropped_poses_minute': dropped,
+                              'reference_in_force_s': in_force[0],
+                              'obstacles_in_force_s': in_force[1]}
+    return run
+
+
+def test_each_controller_run_has_a_gap_and_an_in_force_goal_beside_its_echo_floor():
+    runs = {'echo_100_obstacles': _run('echo node', 30.0),
+            'pose_100_obstacles': _run('controller, trigger pose', 40.0),
+            'timer_100_obstacles' + NORMAL_SUFFIX: _run('controller, trigger timer', 60.0,
+                                                        in_force=(0.02, 0.4)),
+            'echo_100_obstacles' + NORMAL_SUFFIX: _run('echo node', 50.0)}
+    goals = {g['name']: g for g in contention_goals(runs, 100)}
+    assert set(goals) == {'contention_largest_gap_pose_100_obstacles',
+                          'contention_in_force_pose_100_obstacles',
+                          f'contention_largest_gap_timer_100_obstacles{NORMAL_SUFFIX}',
+                          f'contention_in_force_timer_100_obstacles{NORMAL_SUFFIX}'}
+    pose_gap = goals['contention_largest_gap_pose_100_obstacles']
+    assert pose_gap['met'] and 'echo node under the same contention: 30.0 ms' in pose_gap['what']
+    assert 'stale poses dropped in the minute: 4.0' in pose_gap['what']
+    timer_gap = goals[f'contention_largest_gap_timer_100_obstacles{NORMAL_SUFFIX}']
+    assert not timer_gap['met'] and '50.0 ms' in timer_gap['what']   # its own floor
+    assert goals['contention_in_force_pose_100_obstacles']['measured'] == 0.03
+    assert not goals[f'contention_in_force_timer_100_obstacles{NORMAL_SUFFIX}']['met']
+
+
+def test_a_run_without_diagnostics_is_not_judged_on_its_inputs():
+    runs = {'pose_100_obstacles': dict(_run('controller, trigger pose', 40.0),
+                                       diagnostics={})}
+    goals = {g['name']: g for g in contention_goals(runs, 100)}
+    assert goals['contention_in_force_pose_100_obstacles']['met'] is None
