@@ -42,7 +42,15 @@ pose travels as an argument from its message to the command:
   nodes.command_outputs the last guard and the command and state publishers
   nodes.control_timer   the control tick ('timer') or the stale-pose watchdog ('pose')
   nodes.loop_stats      counts, rates and gaps for the diagnostics (nodes.controller_status)
+  nodes.command_spacing no two commands closer than half a period
+  nodes.activity        what the node did between two commands (a stall's log line)
   nodes.stop_log        one log line per stop episode (control.stop_reason)
+
+Never late (issue 25): a step uses the newest pose waiting (the 'pose' callback takes
+every pose queued behind its own, the tick takes all since the last one; the older are
+dropped and counted), the input process is warm before the node spins, a Path or list
+above its cap is refused from its header, and the input thread runs one SCHED_FIFO level
+below the control thread.
 
 Safety: no pose yet, a pose older than the pose timeout (``pose_timeout``, or 3 periods
 of ``pose_rate``; also a stamp that far ahead of the node clock), a pose in the wrong
