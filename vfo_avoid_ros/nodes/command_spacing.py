@@ -6,7 +6,9 @@ removes the queued poses; this guard removes what is left: a step due less than
 ``MIN_SPACING`` control periods after the last command is put off ('pose' trigger: it
 runs on the newest pose once the spacing is over, from a one-shot timer) or skipped
 ('timer' trigger: the next tick comes a period later). Each is counted (``deferred``).
-A zero command that stops the robot is never held back.
+Time is the node clock's: a simulation in lockstep, its poses a period apart in its own
+time, is never slowed down. A zero command that stops the robot (a refused pose, the
+stale-pose watchdog) is never held back.
 """
 
 from __future__ import annotations
@@ -22,18 +24,18 @@ MIN_SPACING = 0.5
 
 
 class CommandSpacing:
-    """The steady time of the last command and the one-shot timer of a step put off."""
+    """The node-clock time of the last command and the one-shot timer of a step put off."""
 
     def __init__(self, node: Node, steady: Clock, run: Callable[[], None]) -> None:
         """``run``: the step put off, run once the spacing is over ('pose' trigger)."""
         self._run = run
-        self.last_sent: Optional[float] = None   # steady time of the last command [s]
+        self.last_sent: Optional[float] = None   # node-clock time of the last command [s]
         self.deferred = 0                         # steps put off or skipped
         self._timer = node.create_timer(1.0, self._due, clock=steady, autostart=False)
         self.pending = False
 
     def wait(self, now: float, control_rate: float) -> float:
-        """Return how long a command must wait at steady time ``now`` (0: none) [s]."""
+        """Return how long a command must wait at node-clock time ``now`` (0: none) [s]."""
         if self.last_sent is None:
             return 0.0
         return max(0.0, self.last_sent + MIN_SPACING / control_rate - now)
@@ -45,8 +47,12 @@ class CommandSpacing:
             self.pending = True
             arm_once(self._timer, seconds)
 
+    def skip(self) -> None:
+        """Count a step skipped ('timer' trigger: the next tick is a period away)."""
+        self.deferred += 1
+
     def sent(self, at: float) -> None:
-        """Note a command sent at steady time ``at`` [s]."""
+        """Note a command sent at node-clock time ``at`` [s]."""
         self.last_sent = at
 
     def _due(self) -> None:

@@ -276,7 +276,7 @@ class ControllerNode(Node):
         self.control_timer.tick(self.get_clock().ros_time_is_active)
         self._take_newest([])
         if self.spacing.wait(self._now(), self.params.value.control_rate) > 0.0:
-            self.spacing.deferred += 1   # a late tick's command was just sent: skip this one
+            self.spacing.skip()   # a late tick's command was just sent: skip this one
             return
         self._control(self.intake.latest)
 
