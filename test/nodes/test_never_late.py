@@ -123,14 +123,23 @@ def test_a_gap_over_two_periods_is_logged_with_what_the_node_did(h, capfd):
 
 
 def test_the_input_thread_runs_one_level_below_the_control_thread(h, monkeypatch):
-    """It takes the interpreter lock: under normal scheduling it could hold it off-CPU."""
+    """It takes the interpreter lock: under normal scheduling it could hold it off-CPU.
+
+    And the input process, niced while the control thread has normal scheduling, is not
+    once that runs under SCHED_FIFO.
+    """
     from vfo_avoid_ros.nodes import runtime
 
-    calls = []
+    calls, niced = [], []
     monkeypatch.setattr(runtime.os, 'sched_setscheduler',
                         lambda tid, policy, param: calls.append((tid, param.sched_priority)))
+    monkeypatch.setattr(runtime.os, 'setpriority', lambda *args: niced.append(args))
     node = Rig(h, realtime_priority=30).node
     assert node.take_realtime_priority() is True
     assert calls == [(0, 30), (node.inputs.worker.thread_id, 29)]
+    # the input process is no longer niced: the steps come first anyway
+    assert niced == [(runtime.os.PRIO_PROCESS, node.inputs.process_pid, 0)]
     calls.clear()
-    assert Rig(h, realtime_priority=0).node.take_realtime_priority() is False and not calls
+    niced.clear()
+    assert Rig(h, realtime_priority=0).node.take_realtime_priority() is False
+    assert not calls and not niced

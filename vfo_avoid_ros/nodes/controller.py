@@ -394,12 +394,16 @@ class ControllerNode(Node):
         """Run the calling thread (the one that spins this node) at realtime_priority.
 
         Called by main() once the input thread and process run; the input thread (it
-        takes the interpreter lock) runs one level below, the input process keeps normal
-        scheduling. Return whether the thread now runs under SCHED_FIFO.
+        takes the interpreter lock) runs one level below, the input process at normal
+        priority (no longer niced). Return whether the thread now runs under SCHED_FIFO.
         """
-        return take_realtime_priority(self.get_logger(),
-                                      self.node_params.value.realtime_priority,
-                                      gil_threads=[self.inputs.worker.thread_id])
+        granted = take_realtime_priority(self.get_logger(),
+                                         self.node_params.value.realtime_priority,
+                                         gil_threads=[self.inputs.worker.thread_id])
+        refused = self.inputs.process_at_normal_priority() if granted else None
+        if refused:
+            self.get_logger().warning(f'the input process stays niced ({refused})')
+        return granted
 
     # -- shutdown -----------------------------------------------------------------------
     def stop(self) -> None:

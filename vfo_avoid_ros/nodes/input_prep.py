@@ -21,7 +21,11 @@ dummy obstacle list, Path and markers prepared on a scratch preparer, so the imp
 first-call costs are paid before the node spins): the first inputs then come into force
 as fast as later ones (issue 25: they took 1-4 s when the first input started the child).
 
-The child runs at a lower priority (``NICE``), ignores SIGINT (a Ctrl-C in a terminal
+The child runs at a lower priority (``NICE``) while the control thread runs under normal
+scheduling; once it runs under SCHED_FIFO the child goes back to normal priority
+(``PreparerProcess.renice``): the control steps come first anyway, and a niced child
+beside CPU-bound programs took seconds to prepare the first Path (issue 25: measured
+1.9-11 s under the benchmark's contention). It ignores SIGINT (a Ctrl-C in a terminal
 reaches the whole process group; the controller decides when it stops) and ends when the
 controller's end of the pipe closes, also when the controller is killed.
 """
@@ -220,11 +224,11 @@ def warm_up() -> int:
     return result.poses
 
 
-def serve(conn: Connection) -> None:
+def serve(conn: Connection, nice: int = NICE) -> None:
     """Run in the child: answer each (kind, data, situation) with (ok, result or error)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
-        os.nice(NICE)
+        os.nice(nice)
     except OSError:
         pass
     preparer = InputPreparer()
@@ -273,6 +277,7 @@ class PreparerProcess:
         self._process: Any = None
         self._stopped = False
         self.starts = 0
+        self.nice = NICE   # the niceness of the children started from now on
 
     @property
     def pid(self) -> Optional[int]:
@@ -300,6 +305,21 @@ class PreparerProcess:
                     raise
         raise AssertionError('unreachable')
 
+    def renice(self, nice: int) -> Optional[str]:
+        """Run the child (and the ones started later) at ``nice``; return why not, or None.
+
+        Going below the niceness it has needs CAP_SYS_NICE (as SCHED_FIFO does).
+        """
+        self.nice = nice
+        pid = self.pid
+        if pid is None:
+            return None
+        try:
+            os.setpriority(os.PRIO_PROCESS, pid, nice)
+        except OSError as err:
+            return str(err)
+        return None
+
     def warm(self) -> int:
         """Start the child and have it prepare dummy inputs (see ``warm_up``)."""
         return self.call('warm', None)
@@ -321,7 +341,7 @@ class PreparerProcess:
             raise InputProcessError('the input process is stopped')
         ctx = _context()
         ours, theirs = ctx.Pipe()
-        self._process = ctx.Process(target=serve, args=(theirs,), name=self._name,
+        self._process = ctx.Process(target=serve, args=(theirs, self.nice), name=self._name,
                                     daemon=True)
         self._process.start()
         theirs.close()

@@ -131,6 +131,13 @@ class SlowInputs:
         except Exception as err:  # the first input will try to start it again
             self._node.get_logger().warning(f'the input process did not warm up ({err!r})')
 
+    def process_at_normal_priority(self) -> Optional[str]:
+        """Run the input process at normal priority (the control thread is SCHED_FIFO).
+
+        Return why it was refused, or None.
+        """
+        return self._process.renice(0)
+
     # -- in -----------------------------------------------------------------------------
     def submit(self, kind: str, data: Any) -> None:
         """Hand an input (serialized) to the input thread, with the situation it meets.
