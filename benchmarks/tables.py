@@ -183,8 +183,8 @@ def ros_contention() -> str:
         return missing('ros')
     runs = data.get('contention', {})
     if not runs:
-        return ('Not measured in the stamped file yet: `python -m benchmarks.ros --parts '
-                'contention`.')
+        return ('_Not measured yet in benchmarks/results/ros.json: run `python -m '
+                'benchmarks.ros` (its contention part)._')
     rows = []
     for run in runs.values():
         s, d = run.get('stream', {}), run.get('diagnostics', {})
