@@ -54,6 +54,8 @@ rclpy.shutdown()
 
 
 class _Stop:
+    """Set by SIGINT or SIGTERM."""
+
     def __init__(self) -> None:
         self.asked = False
 
