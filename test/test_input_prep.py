@@ -15,6 +15,7 @@ from vfo_avoid_ros.control.references import Line
 from vfo_avoid_ros.conversion.messages import (
     InvalidMessageError,
     obstacles_msg,
+    path_arrays_of,
     path_from_msg,
     path_msg,
     reference_path_msg,
@@ -176,14 +177,14 @@ def test_zero_stamps_start_at_the_header_stamp_else_at_arrival_else_are_refused(
 
 def test_timed_paths_keep_their_stamps_and_stamps_mode_refuses_untimed_ones():
     msg = reference_path_msg(Line((0.0, 0.0), 0.0, 0.1), 100 * SEC, 2.0, 0.02, 'map')
-    samples = InputPreparer.path_samples(msg, AT_REST)
+    samples = InputPreparer.path_samples(path_arrays_of(msg), AT_REST)
     for got, want in zip(samples, path_from_msg(msg), strict=True):
         np.testing.assert_array_equal(got, want)   # bit for bit, as before path_timing
     stamps = Situation(ControllerParams(path_timing='stamps'))
     with pytest.raises(InvalidMessageError, match='stamps must increase strictly'):
-        InputPreparer.path_samples(planner_path(5 * SEC), stamps)
+        InputPreparer.path_samples(path_arrays_of(planner_path(5 * SEC)), stamps)
     speed = Situation(ControllerParams(path_timing='speed', path_speed=0.05))
-    timed = InputPreparer.path_samples(msg, speed)     # 0.2 m retimed at 0.05 m/s
+    timed = InputPreparer.path_samples(path_arrays_of(msg), speed)     # 0.2 m retimed at 0.05 m/s
     assert timed[0][0] == 100 * SEC and (timed[0][-1] - timed[0][0]) * 1e-9 > 4.0
 
 

@@ -4,11 +4,16 @@ from __future__ import annotations
 
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path
+import numpy as np
 import pytest
 from rclpy import serialization
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
-from vfo_avoid_ros.conversion.cdr_counts import float64_array_length, path_pose_count
-from vfo_avoid_ros.conversion.messages import InvalidMessageError
+from vfo_avoid_ros.conversion.cdr_counts import (
+    float64_array_length,
+    path_arrays,
+    path_pose_count,
+)
+from vfo_avoid_ros.conversion.messages import InvalidMessageError, path_arrays_of
 
 
 @pytest.mark.parametrize('frame', ['', 'm', 'map', 'odom_long_frame_name'])
@@ -37,3 +42,39 @@ def test_a_truncated_header_is_refused():
         float64_array_length(data[:6])
     with pytest.raises(InvalidMessageError):
         path_pose_count(b'\x00\x01')
+
+
+def _random_path(frame: str, poses: int, seed: int) -> Path:
+    rng = np.random.default_rng(seed)
+    msg = Path()
+    msg.header.frame_id = frame
+    msg.header.stamp.sec, msg.header.stamp.nanosec = 5, 7
+    for _ in range(poses):
+        pose = PoseStamped()
+        pose.header.frame_id = frame * 2
+        pose.header.stamp.sec = int(rng.integers(-5, 1000))
+        pose.header.stamp.nanosec = int(rng.integers(0, 10 ** 9))
+        v = [float(a) for a in rng.normal(size=7)]
+        p, q = pose.pose.position, pose.pose.orientation
+        p.x, p.y, p.z, q.x, q.y, q.z, q.w = v
+        msg.poses.append(pose)
+    return msg
+
+
+@pytest.mark.parametrize('frame', ['', 'm', 'map', 'abcdefg', 'odom_x'])
+@pytest.mark.parametrize('poses', [0, 1, 2, 3, 17])
+def test_path_arrays_read_from_the_bytes_are_those_of_the_message(frame, poses):
+    msg = _random_path(frame, poses, seed=poses)
+    got, want = path_arrays(serialization.serialize_message(msg)), path_arrays_of(msg)
+    assert (got.header_ns, got.frame_id) == (want.header_ns, want.frame_id) == (
+        5_000_000_007, frame)
+    np.testing.assert_array_equal(got.stamps, want.stamps)
+    np.testing.assert_array_equal(got.values, want.values)   # bit for bit
+
+
+def test_path_arrays_leave_irregular_or_truncated_paths_to_the_deserializer():
+    msg = _random_path('map', 3, seed=1)
+    msg.poses[2].header.frame_id = 'other'   # another stride
+    assert path_arrays(serialization.serialize_message(msg)) is None
+    data = serialization.serialize_message(_random_path('map', 3, seed=1))
+    assert path_arrays(data[:-8]) is None

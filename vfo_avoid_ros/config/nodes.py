@@ -35,11 +35,11 @@ REALTIME_PRIORITY = 50
 #: (2.3 ms at most) measured in the jitter's graph with 10,000 obstacles under SCHED_FIFO
 COMMAND_PHASE = 0.0025
 #: max_path_poses' default: a Nav2 plan across a 1 km route on a 5 cm grid has 20,000
-#: poses, 100 s sampled at 45 Hz 4,500. The input process prepares about 11,000 poses a
-#: second (measured: 3,401 in 0.2 s, 111,101 in 10 s; 80 % of it rclpy's deserialization
-#: into message objects), so 50,000 come into force within about 5 s and the 1,000,000
-#: of issue 25 would have taken 90 s; the bytes (72 per pose) only pass the executor's
-#: thread as one copy and one compare
+#: poses, 100 s sampled at 45 Hz 4,500. The input process prepares about 50,000 poses a
+#: second with 100 obstacles (measured: 3,401 in 0.06 s, 50,001 in 0.9 s, 111,101 in 2 s;
+#: the poses are read from the bytes, conversion.cdr_counts.path_arrays: through rclpy's
+#: deserialization they took 10 s), so 50,000 come into force within about a second;
+#: the bytes (72 per pose) only pass the executor's thread as one copy and one compare
 MAX_PATH_POSES = 50_000
 #: max_obstacles' default: the benchmark's perception list (10,000 rows at 10 Hz)
 MAX_OBSTACLES = 10_000

@@ -5,13 +5,19 @@ The controller refuses a Path or an obstacle list above its cap (``max_path_pose
 are a few integers at the start of the serialized bytes (XCDR1, as rmw_fastrtps and
 rmw_cyclonedds write them: a 4-byte encapsulation header, then each field aligned to its
 size counted from the end of that header).
+
+``path_arrays`` reads a whole Path's stamps and poses the same way, as numpy views of its
+bytes: rclpy's deserialization makes four message objects per pose, most of the time a
+Path took to come into force.
 """
 
 from __future__ import annotations
 
 import struct
+from typing import Optional, Tuple
 
-from vfo_avoid_ros.conversion.messages import InvalidMessageError
+import numpy as np
+from vfo_avoid_ros.conversion.messages import InvalidMessageError, PathArrays
 
 #: the encapsulation header's size [bytes]
 ENCAPSULATION = 4
@@ -58,3 +64,58 @@ def float64_array_length(data: bytes) -> int:
         reader.uint32()                # stride
     reader.uint32()                    # layout.data_offset
     return reader.uint32()
+
+
+def _align(offset: int, size: int) -> int:
+    return offset + (-offset % size)
+
+
+def path_arrays(data: bytes) -> Optional[PathArrays]:
+    """Read the arrays of a serialized nav_msgs/Path without making message objects.
+
+    Its poses' frame ids must all have one length (every pose then has one stride) and
+    the encoding be little-endian; None otherwise (deserialize it then). 100,000 poses
+    take milliseconds here, about 8 s through rclpy's deserialization.
+    """
+    if len(data) < ENCAPSULATION + 16 or not data[1] & 1:
+        return None
+    buf = memoryview(data)[ENCAPSULATION:]
+    size = len(buf)
+    sec, nsec, length = struct.unpack_from('<iII', buf, 0)
+    at = 12 + length
+    if at > size:
+        return None
+    frame_id = bytes(buf[12:at - 1]).decode('utf-8', 'replace') if length else ''
+    at = _align(at, 4)
+    if at + 4 > size:
+        return None
+    (n,) = struct.unpack_from('<I', buf, at)
+    at += 4
+    stamps = np.empty(n, dtype=np.int64)
+    values = np.empty((n, 7))
+    if n == 0:
+        return PathArrays(sec * 1_000_000_000 + nsec, frame_id, stamps, values)
+    # the first pose: its doubles' padding depends on where it starts
+    if at + 12 > size:
+        return None
+    s0, ns0, l0 = struct.unpack_from('<iII', buf, at)
+    d0 = _align(at + 12 + l0, 8)
+    if d0 + 56 > size:
+        return None
+    stamps[0] = s0 * 1_000_000_000 + ns0
+    values[0] = struct.unpack_from('<7d', buf, d0)
+    start = d0 + 56   # 8-aligned: every later pose has one stride
+    stride = _align(12 + l0, 8) + 56
+    rest = n - 1
+    if start + rest * stride > size:
+        return None
+    if rest:
+        def field(dtype: str, offset: int, shape: Tuple[int, ...] = (rest,),
+                  strides: Tuple[int, ...] = (stride,)) -> np.ndarray:
+            return np.ndarray(shape, dtype=dtype, buffer=data,
+                              offset=ENCAPSULATION + start + offset, strides=strides)
+        if np.any(field('<u4', 8) != l0):
+            return None
+        stamps[1:] = field('<i4', 0).astype(np.int64) * 1_000_000_000 + field('<u4', 4)
+        values[1:] = field('<f8', _align(12 + l0, 8), (rest, 7), (stride, 8))
+    return PathArrays(sec * 1_000_000_000 + nsec, frame_id, stamps, values)

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import importlib
 import math
-from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
+from typing import Any, Dict, Mapping, NamedTuple, Optional, Sequence, Tuple
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -152,20 +152,43 @@ def reference_path_msg(reference: Reference, start_ns: int, horizon: float,
                     header_ns=start_ns)
 
 
-def path_poses(msg: Path) -> Samples:
+class PathArrays(NamedTuple):
+    """A Path as arrays: what its poses are checked and sampled from.
+
+    ``values``: one row (x, y, z, qx, qy, qz, qw) per pose; ``stamps``: int64 ns.
+    """
+
+    header_ns: int
+    frame_id: str
+    stamps: np.ndarray
+    values: np.ndarray
+
+
+def path_arrays_of(msg: Path) -> PathArrays:
+    """Return the arrays of a Path message (conversion.cdr_counts reads them from bytes)."""
+    values = np.array([_pose_values(ps.pose) for ps in msg.poses], dtype=float)
+    stamps = np.array([stamp_ns(ps.header.stamp) for ps in msg.poses], dtype=np.int64)
+    return PathArrays(stamp_ns(msg.header.stamp), msg.header.frame_id, stamps,
+                      values.reshape(-1, 7))
+
+
+def checked_path_poses(path: PathArrays) -> Samples:
     """(stamps [int64 ns], x, y, yaw) of a Path's poses, checked; the stamps as they are."""
-    n = len(msg.poses)
+    n = len(path.stamps)
     if n < 2:
         raise InvalidMessageError(f'path needs at least 2 poses, got {n}')
-    stamps = np.empty(n, dtype=np.int64)
-    table = np.empty((n, 3))
-    for k, ps in enumerate(msg.poses):
-        try:
-            table[k] = _planar(ps.pose)
-        except InvalidMessageError as err:
-            raise InvalidMessageError(f'path pose {k}: {err}') from None
-        stamps[k] = stamp_ns(ps.header.stamp)
-    return stamps, table[:, 0].copy(), table[:, 1].copy(), table[:, 2].copy()
+    yaw = np.empty(n)
+    for k, row in enumerate(path.values.tolist()):
+        reason = _pose_problem(*row)
+        if reason:
+            raise InvalidMessageError(f'path pose {k}: {reason}')
+        yaw[k] = angles.yaw_from_quaternion(row[6], row[3], row[4], row[5])
+    return path.stamps.copy(), path.values[:, 0].copy(), path.values[:, 1].copy(), yaw
+
+
+def path_poses(msg: Path) -> Samples:
+    """(stamps [int64 ns], x, y, yaw) of a Path's poses, checked; the stamps as they are."""
+    return checked_path_poses(path_arrays_of(msg))
 
 
 def increasing(samples: Samples) -> Samples:

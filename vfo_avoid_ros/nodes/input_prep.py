@@ -55,15 +55,17 @@ from vfo_avoid_ros.control.missions import continues, merge_windows
 from vfo_avoid_ros.control.path_timing import robot_limits, times_here
 from vfo_avoid_ros.control.references import make_reference, SampledReference
 from vfo_avoid_ros.control.scene import check_scene, SceneIssue
+from vfo_avoid_ros.conversion.cdr_counts import path_arrays
 from vfo_avoid_ros.conversion.messages import (
+    checked_path_poses,
     increasing,
     obstacle_markers,
     obstacles_from_msg,
     obstacles_msg,
-    path_poses,
+    path_arrays_of,
+    PathArrays,
     reference_from_samples,
     reference_path_msg,
-    stamp_ns,
     timed_samples,
     untimed_start_ns,
 )
@@ -163,8 +165,8 @@ class InputPreparer:
 
     def prepare_reference(self, data: bytes, situation: Situation) -> ReferenceResult:
         """Parse a serialized Path; a continuation keeps the old samples still needed."""
-        msg = deserialize_message(data, Path)
-        samples = self.path_samples(msg, situation)
+        path = path_arrays(data) or path_arrays_of(deserialize_message(data, Path))
+        samples = self.path_samples(path, situation)
         reference, start = reference_from_samples(samples)
         new_mission = self.reference is None or not continues(
             self.reference, self.reference_start, reference, start)
@@ -176,19 +178,19 @@ class InputPreparer:
         issues = self.check(self.obstacles, reference, situation,
                             new_mission or not situation.running)
         self.reference, self.reference_start, self.samples = reference, start, samples
-        return ReferenceResult(reference, start, samples, msg.header.frame_id, new_mission,
-                               issues, len(msg.poses))
+        return ReferenceResult(reference, start, samples, path.frame_id, new_mission,
+                               issues, len(path.stamps))
 
     @staticmethod
-    def path_samples(msg: Path, situation: Situation) -> Samples:
+    def path_samples(path: PathArrays, situation: Situation) -> Samples:
         """Return a Path's samples: its stamps, or timed here (the path_timing parameter)."""
         p = situation.params
-        poses = path_poses(msg)
+        poses = checked_path_poses(path)
         if not times_here(PathTiming(p.path_timing), poses[0]):
             return increasing(poses)
         limits = robot_limits(p.path_speed, p.path_accel, p.path_lateral_accel,
                               p.omega_wheel_max, p.wheel_radius, p.wheel_base)
-        start = untimed_start_ns(poses[0], stamp_ns(msg.header.stamp), situation.now_ns)
+        start = untimed_start_ns(poses[0], path.header_ns, situation.now_ns)
         return timed_samples(poses, limits, start)
 
     @staticmethod
