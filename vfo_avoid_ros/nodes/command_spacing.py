@@ -6,9 +6,9 @@ removes the queued poses; this guard removes what is left: a step due less than
 ``MIN_SPACING`` control periods after the last command is put off ('pose' trigger: it
 runs on the newest pose once the spacing is over, from a one-shot timer) or skipped
 ('timer' trigger: the next tick comes a period later). Each is counted (``deferred``).
-Time is the node clock's: a simulation in lockstep, its poses a period apart in its own
-time, is never slowed down. A zero command that stops the robot (a refused pose, the
-stale-pose watchdog) is never held back.
+Not under simulated time (use_sim_time): a simulation paces the commands itself, and in
+lockstep a step put off would only slow it down. A zero command that stops the robot (a
+refused pose, the stale-pose watchdog) is never held back.
 """
 
 from __future__ import annotations

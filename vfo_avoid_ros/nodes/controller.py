@@ -255,11 +255,21 @@ class ControllerNode(Node):
             self._send(self.controller.zero(stamp_seconds(msg.header.stamp), NO_POSE,
                                             StopReason.POSE_REFUSED), 'pose refused')
             return
-        wait = self.spacing.wait(self._now(), self.params.value.control_rate)
+        wait = self._spacing_wait()
         if wait > 0.0:   # too soon after the last command: the newest pose then
             self.spacing.defer(wait)
             return
         self._pose_step(pose)
+
+    def _spacing_wait(self) -> float:
+        """Return how long the next command must wait for the command spacing.
+
+        Never under simulated time: a simulation (in lockstep above all) paces the
+        commands itself.
+        """
+        if self.get_clock().ros_time_is_active:
+            return 0.0
+        return self.spacing.wait(self._now(), self.params.value.control_rate)
 
     def _deferred_step(self) -> None:
         """'pose' trigger: the step put off by the spacing, on the newest pose."""
@@ -275,7 +285,7 @@ class ControllerNode(Node):
         """'timer' trigger: take the poses that came since the last tick; step on the newest."""
         self.control_timer.tick(self.get_clock().ros_time_is_active)
         self._take_newest([])
-        if self.spacing.wait(self._now(), self.params.value.control_rate) > 0.0:
+        if self._spacing_wait() > 0.0:
             self.spacing.skip()   # a late tick's command was just sent: skip this one
             return
         self._control(self.intake.latest)
@@ -330,7 +340,8 @@ class ControllerNode(Node):
     def _fresh_step(self, at: float) -> None:
         """Note a fresh command; log a gap over two periods once, with what the node did."""
         gap = self.stats.fresh_step(at)
-        if gap is not None and gap > STALL_PERIODS / self.params.value.control_rate:
+        if (gap is not None and gap > STALL_PERIODS / self.params.value.control_rate
+                and not self.get_clock().ros_time_is_active):   # wall gaps: real time only
             self.get_logger().warning(
                 f'no fresh command for {gap * 1e3:.0f} ms (more than {STALL_PERIODS} '
                 f'periods); meanwhile: {self.activity.describe(gap)}',
