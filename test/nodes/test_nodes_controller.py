@@ -228,7 +228,9 @@ def test_pose_watchdog_waits_one_pose_timeout_then_sends_zeros_at_control_rate(h
     assert intake.stale_since is not None
     assert intake.stale_since - last_pose >= 0.3            # never before the timeout
     rig.pose_pub.publish(pose_msg(rig.now_ns(), 0.0, 0.1, 0.0, 'map'))  # a pose re-arms it
-    h.spin_until(lambda: intake.stale_since is None, what='the answer to a fresh pose')
+    # (the step may wait for the command spacing after the last zero)
+    h.spin_until(lambda: intake.stale_since is None and not rig.node.spacing.pending,
+                 what='the answer to a fresh pose')
     assert timer.period_ns == round(0.3e9)
 
 
@@ -549,7 +551,7 @@ def _scheduling_policies(pid: int) -> dict:
                          ids=['SIGINT, realtime_priority 0', 'SIGTERM, realtime_priority 1',
                               'SIGINT, realtime_priority default'])
 def test_signal_publishes_a_last_zero_command(h, sig, priority):
-    """Also: realtime_priority puts the spinning thread (only it) under SCHED_FIFO.
+    """Also: realtime_priority puts the spinning and the input thread under SCHED_FIFO.
 
     None: the parameter is not given, the executable asks for its default.
     """
@@ -597,7 +599,8 @@ def test_signal_publishes_a_last_zero_command(h, sig, priority):
     asked = REALTIME_PRIORITY if priority is None else priority
     if f'control steps under SCHED_FIFO, priority {asked}' in stderr:
         fifo = [tid for tid, policy in policies.items() if policy == os.SCHED_FIFO]
-        assert fifo == [proc.pid] if policies else True, policies   # the input thread: not
+        # the spinning thread and the input thread (one level below; it takes the GIL)
+        assert (proc.pid in fifo and len(fifo) == 2) if policies else True, policies
     else:   # no CAP_SYS_NICE here: refused with a warning, and the node runs on
         assert f'realtime_priority {asked} refused' in stderr, stderr
 

@@ -34,6 +34,15 @@ REALTIME_PRIORITY = 50
 #: command_phase's default [s]: above the 99.9th percentile of tick lateness plus step
 #: (2.3 ms at most) measured in the jitter's graph with 10,000 obstacles under SCHED_FIFO
 COMMAND_PHASE = 0.0025
+#: max_path_poses' default: a Nav2 plan across a 1 km route on a 5 cm grid has 20,000
+#: poses, 100 s sampled at 45 Hz 4,500. The input process prepares about 50,000 poses a
+#: second with 100 obstacles (measured: 3,401 in 0.06 s, 50,001 in 0.9 s, 111,101 in 2 s;
+#: the poses are read from the bytes, conversion.cdr_counts.path_arrays: through rclpy's
+#: deserialization they took 10 s), so 50,000 come into force within about a second;
+#: the bytes (72 per pose) only pass the executor's thread as one copy and one compare
+MAX_PATH_POSES = 50_000
+#: max_obstacles' default: the benchmark's perception list (10,000 rows at 10 Hz)
+MAX_OBSTACLES = 10_000
 #: parameters rclpy declares on every node itself
 ROS_BUILTIN_PARAMETERS = frozenset({'use_sim_time', 'qos_overrides',
                                     'start_type_description_service'})
@@ -113,6 +122,14 @@ class ControllerNodeParams:
     diagnostics_period: float = param(
         1.0, 'period of the DiagnosticArray on /diagnostics [s]', 0.05, 60.0,
         read_only=True)
+    max_path_poses: int = param(
+        MAX_PATH_POSES, 'most poses of a reference Path: a longer one is refused with an '
+        'error before it is parsed (its pose count is read from the serialized header)',
+        2, 10_000_000)
+    max_obstacles: int = param(
+        MAX_OBSTACLES, 'most rows of an obstacle list: a longer one is refused with an '
+        'error before it is parsed (its length is read from the serialized header)',
+        1, 10_000_000)
     realtime_priority: int = param(
         REALTIME_PRIORITY, 'SCHED_FIFO priority (1-99) of the thread that runs the control '
         'steps in the `controller` executable (50: as thread_priority of ros2_control_node); '

@@ -45,7 +45,15 @@ pose travels as an argument from its message to the command:
   nodes.command_outputs the last guard and the command and state publishers
   nodes.control_timer   the control tick ('timer') or the stale-pose watchdog ('pose')
   nodes.loop_stats      counts, rates and gaps for the diagnostics (nodes.controller_status)
+  nodes.command_spacing no two commands closer than half a period
+  nodes.activity        what the node did between two commands (a stall's log line)
   nodes.stop_log        one log line per stop episode (control.stop_reason)
+
+Never late (issue 25): a step uses the newest pose waiting (the 'pose' callback takes
+every pose queued behind its own, the tick takes all since the last one; the older are
+dropped and counted), the input process is warm before the node spins, a Path or list
+above its cap is refused from its header, and the input thread runs one SCHED_FIFO level
+below the control thread.
 
 Safety: no pose yet, a pose older than the pose timeout (``pose_timeout``, or 3 periods
 of ``pose_rate``; also a stamp that far ahead of the node clock), a pose in the wrong
@@ -64,7 +72,7 @@ from collections import Counter
 import math
 import sys
 import time
-from typing import Any, Dict, List, Optional
+from typing import Any, Dict, List, Optional, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Path
@@ -81,7 +89,9 @@ from vfo_avoid_ros.conversion.messages import (
     stamp_seconds,
 )
 from vfo_avoid_ros.nodes import qos
+from vfo_avoid_ros.nodes.activity import Activity, ActivityLog
 from vfo_avoid_ros.nodes.command_outputs import CommandOutputs
+from vfo_avoid_ros.nodes.command_spacing import CommandSpacing
 from vfo_avoid_ros.nodes.control_timer import ControlTimer
 from vfo_avoid_ros.nodes.controller_status import (
     controller_statuses,
@@ -90,6 +100,7 @@ from vfo_avoid_ros.nodes.controller_status import (
     state_name,
 )
 from vfo_avoid_ros.nodes.follow_path import follow_path_server
+from vfo_avoid_ros.nodes.input_caps import InputCaps
 from vfo_avoid_ros.nodes.log_throttle import reason_of, ReasonThrottle, ThrottledLog
 from vfo_avoid_ros.nodes.loop_stats import LoopStatistics
 from vfo_avoid_ros.nodes.params import ParameterSet
@@ -112,6 +123,10 @@ NODE_NAME = CONTROLLER_NODE
 THROTTLE = 1.0
 NAN = float('nan')
 NO_POSE = (NAN, NAN, NAN)
+#: a gap between fresh commands longer than this many control periods is logged
+STALL_PERIODS = 2
+#: throttle period of that log line [s]
+STALL_THROTTLE = 10.0
 
 
 class ControllerNode(Node):
@@ -122,7 +137,7 @@ class ControllerNode(Node):
     (LoopStatistics); the law is ``controller``. A lifecycle variant switches
     ``outputs.enabled``; an action server or a progress monitor reads ``inputs.reference``,
     ``controller.schedule``, ``outputs.last`` and ``stats``; the pose policy of the 'timer'
-    tick is ``intake.take_all``.
+    tick and of the 'pose' callback is ``intake.take_newest``.
     """
 
     def __init__(self, **kwargs: Any) -> None:
@@ -144,6 +159,9 @@ class ControllerNode(Node):
         n = self.node_params.value
         self._on_each_pose = n.trigger == 'pose'   # read-only
         self.stats = LoopStatistics()
+        self.activity = ActivityLog()   # what the node did between two commands
+        self.activity.watch_gc()
+        self.spacing = CommandSpacing(self, steady, self._deferred_step)
         self.outputs = CommandOutputs(self, n.command_output,
                                       lambda: self._clock_now().nanoseconds)
         self._stop_log = StopLog(self.get_logger(), ReasonThrottle(n.log_period))
@@ -156,7 +174,8 @@ class ControllerNode(Node):
         self.inputs = SlowInputs(self, self.controller, steady, lambda: self.params.value,
                                  lambda: self.node_params.value.markers_rate,
                                  lambda: self.node_params.value.frame_id, self._position,
-                                 n.log_period)
+                                 n.log_period, caps=self._input_caps,
+                                 activity=self.activity)
         self.pose_topic, msg_type, _ = POSE_TOPICS[n.pose_source]
         # 'timer': the tick takes the poses (no executor wake per pose, nodes.polled)
         self._pose_sub = self.create_subscription(
@@ -208,6 +227,10 @@ class ControllerNode(Node):
             refused['pose'] = self.intake.refused
         return refused
 
+    def _input_caps(self) -> InputCaps:
+        n = self.node_params.value
+        return InputCaps(n.max_path_poses, n.max_obstacles)
+
     # -- parameters ---------------------------------------------------------------------
     def _on_params(self, old: ControllerParams, new: ControllerParams) -> None:
         self.controller.set_params(new)
@@ -231,42 +254,69 @@ class ControllerNode(Node):
         pose = self.intake.latest
         return None if pose is None else (pose.x, pose.y)
 
-    def _take(self, msg: Any, arrived: float) -> Optional[ReceivedPose]:
-        """Check a pose that arrived at steady time ``arrived`` (None: refused)."""
-        n = self.node_params.value
-        try:
-            pose = self.intake.take(msg, arrived, n.expected_frame, self.inputs.reference_frame,
-                                    n.expected_child_frame, n.obstacles_frame)
-        except InvalidMessageError as err:
-            self._refused_pose(msg, err)
-            return None
-        self.stats.pose_arrived(arrived)
-        return pose
-
     def _refused_pose(self, msg: Any, err: InvalidMessageError) -> None:
-        if self._on_each_pose:  # still answer, with zeros; the stop log says why
-            self._send(self.controller.zero(stamp_seconds(msg.header.stamp), NO_POSE,
-                                            StopReason.POSE_REFUSED), str(err))
-        else:
+        if not self._on_each_pose:   # 'pose': its zeros and the stop log say why
             self._log.error(reason_of(str(err)), f'{self.pose_topic} refused: {err}')
 
-    def _on_pose(self, msg: Any) -> None:
-        """'pose' trigger: step on each pose that passes the intake."""
-        pose = self._take(msg, time.monotonic())
-        if pose is not None:
-            self._control(pose)
-            # after the command: nothing to wait for before it
-            self.control_timer.arm(self._pose_timeout)
+    def _take_newest(self, first: List[Tuple[Any, float]]) -> Optional[ReceivedPose]:
+        """Take ``first`` and every pose waiting on the subscription; return the newest good.
+
+        The older ones are dropped and counted (newest pose only: never stepped one after
+        another); None: no good pose among them.
+        """
+        messages = first + [(msg, monotonic_of(ns)) for msg, ns in take_all(self._pose_sub)]
+        n = self.node_params.value
+        pose, dropped = self.intake.take_newest(messages, n.expected_frame,
+                                                self.inputs.reference_frame, self._refused_pose,
+                                                n.expected_child_frame, n.obstacles_frame)
+        for _, arrived in messages:
+            self.stats.pose_arrived(arrived)
+        self.stats.poses_dropped(time.monotonic(), dropped)
+        return pose
+
+    def _on_pose(self, msg: Any, info: Any) -> None:
+        """'pose' trigger: take this pose and those queued behind it; step on the newest."""
+        arrived = monotonic_of(int(info.get('received_timestamp', 0)))
+        pose = self._take_newest([(msg, arrived)])
+        if pose is None:   # refused: still answer, with zeros; the stop log says why
+            refusal = self.intake.last_refusal
+            self._send(self.controller.zero(stamp_seconds(msg.header.stamp), NO_POSE,
+                                            StopReason.POSE_REFUSED),
+                       'pose refused' if refusal is None else refusal[1])
+            return
+        wait = self._spacing_wait()
+        if wait > 0.0:   # too soon after the last command: the newest pose then
+            self.spacing.defer(wait)
+            return
+        self._pose_step(pose)
+
+    def _spacing_wait(self) -> float:
+        """Return how long the next command must wait for the command spacing.
+
+        Never under simulated time: a simulation (in lockstep above all) paces the
+        commands itself.
+        """
+        if self.get_clock().ros_time_is_active:
+            return 0.0
+        return self.spacing.wait(self._now(), self.params.value.control_rate)
+
+    def _deferred_step(self) -> None:
+        """'pose' trigger: the step put off by the spacing, on the newest pose."""
+        pose = self._take_newest([]) or self.intake.latest
+        self._pose_step(pose)
+
+    def _pose_step(self, pose: ReceivedPose) -> None:
+        self._control(pose)
+        # after the command: nothing to wait for before it
+        self.control_timer.arm(self._pose_timeout)
 
     def _on_tick(self) -> None:
         """'timer' trigger: take the poses that came since the last tick; step on the newest."""
         self.control_timer.tick(self.get_clock().ros_time_is_active)
-        n = self.node_params.value
-        messages = ((msg, monotonic_of(ns)) for msg, ns in take_all(self._pose_sub))
-        for pose in self.intake.take_all(messages, n.expected_frame,
-                                         self.inputs.reference_frame, self._refused_pose,
-                                         n.expected_child_frame, n.obstacles_frame):
-            self.stats.pose_arrived(pose.arrived)
+        self._take_newest([])
+        if self._spacing_wait() > 0.0:
+            self.spacing.skip()   # a late tick's command was just sent: skip this one
+            return
         self._control(self.intake.latest)
 
     def _watchdog(self) -> None:
@@ -320,17 +370,30 @@ class ControllerNode(Node):
                        f'the pose stamp is {-age:.3f} s ahead of the node clock (check '
                        'use_sim_time)')
         else:
+            start = time.monotonic()
             out = self.progress.watch(self._step(pose, now), self.inputs.reference,
                                       self.node_params.value)
+            self.activity.add(Activity.STEP, time.monotonic() - start)
             self._send(out)
             self.controller.between_steps()
             if law_ran(out.reason):
-                self.stats.fresh_step(time.monotonic())
+                self._fresh_step(time.monotonic())
                 self.inputs.mission_running = True
 
     def _pose_problem(self, timeout: float) -> str:
         """Say that poses arrive but are refused ('': none refused within ``timeout``)."""
         return pose_problem(self.intake, time.monotonic(), timeout) or ''
+
+    def _fresh_step(self, at: float) -> None:
+        """Note a fresh command; log a gap over two periods once, with what the node did."""
+        gap = self.stats.fresh_step(at)
+        if (gap is not None and gap > STALL_PERIODS / self.params.value.control_rate
+                and not self.get_clock().ros_time_is_active):   # wall gaps: real time only
+            self.get_logger().warning(
+                f'no fresh command for {gap * 1e3:.0f} ms (more than {STALL_PERIODS} '
+                f'periods); meanwhile: {self.activity.describe(gap)}',
+                throttle_duration_sec=STALL_THROTTLE)
+        self.activity.reset()
 
     def _step(self, pose: ReceivedPose, now: float) -> ControlOutput:
         """Run the controller's step; should it ever raise, the robot stops, not the node."""
@@ -347,6 +410,7 @@ class ControllerNode(Node):
         command = self.outputs.guard(out, p.omega_wheel_max)
         self.control_timer.wait_phase()
         self.outputs.send(command, out, p, self.node_params.value.cmd_vel_frame_id)
+        self.spacing.sent(self._now())
         self.stats.command_sent()
         self._stop_log.report(out, detail)
 
@@ -369,9 +433,16 @@ class ControllerNode(Node):
             'guard_interventions': self.outputs.guard_interventions,
             'scene_issues': len(self.inputs.scene_issues),
             **self.progress.values(),
+            'commands_deferred': self.spacing.deferred,
+            **{f'{kind}_in_force_s': self.inputs.in_force_s.get(kind, math.nan)
+               for kind in ('reference', 'obstacles')},
         }
 
     def _publish_diagnostics(self) -> None:
+        with self.activity.doing(Activity.DIAGNOSTICS):
+            self._diagnostics()
+
+    def _diagnostics(self) -> None:
         statuses = controller_statuses(self.get_fully_qualified_name(), self.status(),
                                        self.pose_topic, self.inputs.scene_issues)
         self._diagnostics_pub.publish(diagnostic_array(self.get_clock().now().nanoseconds,
@@ -381,11 +452,17 @@ class ControllerNode(Node):
     def take_realtime_priority(self) -> bool:
         """Run the calling thread (the one that spins this node) at realtime_priority.
 
-        Called by main() once the input thread and process run (they keep normal
-        scheduling). Return whether the thread now runs under SCHED_FIFO.
+        Called by main() once the input thread and process run; the input thread (it
+        takes the interpreter lock) runs one level below, the input process at normal
+        priority (no longer niced). Return whether the thread now runs under SCHED_FIFO.
         """
-        return take_realtime_priority(self.get_logger(),
-                                      self.node_params.value.realtime_priority)
+        granted = take_realtime_priority(self.get_logger(),
+                                         self.node_params.value.realtime_priority,
+                                         gil_threads=[self.inputs.worker.thread_id])
+        refused = self.inputs.process_at_normal_priority() if granted else None
+        if refused:
+            self.get_logger().warning(f'the input process stays niced ({refused})')
+        return granted
 
     # -- shutdown -----------------------------------------------------------------------
     def stop(self) -> None:
@@ -404,6 +481,7 @@ class ControllerNode(Node):
         self.inputs.stop()
         if self.follow_path is not None:
             self.follow_path.destroy()
+        self.activity.unwatch_gc()
         super().destroy_node()
 
 

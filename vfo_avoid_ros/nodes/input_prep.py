@@ -16,7 +16,16 @@ needs of the controller's own state (parameters, the robot's position, where the
 freezing's schedule is) travels with each job as a ``Situation``. Should the child die,
 the next job starts a new one and first restores the mirror from the controller.
 
-The child runs at a lower priority (``NICE``), ignores SIGINT (a Ctrl-C in a terminal
+The child is started and warmed at the controller's start-up (``PreparerProcess.warm``: a
+dummy obstacle list, Path and markers prepared on a scratch preparer, so the imports and
+first-call costs are paid before the node spins): the first inputs then come into force
+as fast as later ones (issue 25: they took 1-4 s when the first input started the child).
+
+The child runs at a lower priority (``NICE``) while the control thread runs under normal
+scheduling; once it runs under SCHED_FIFO the child goes back to normal priority
+(``PreparerProcess.renice``): the control steps come first anyway, and a niced child
+beside CPU-bound programs took seconds to prepare the first Path (issue 25: measured
+1.9-11 s under the benchmark's contention). It ignores SIGINT (a Ctrl-C in a terminal
 reaches the whole process group; the controller decides when it stops) and ends when the
 controller's end of the pipe closes, also when the controller is killed.
 """
@@ -34,21 +43,30 @@ from nav_msgs.msg import Path
 import numpy as np
 from rclpy.serialization import deserialize_message, serialize_message
 from std_msgs.msg import Float64MultiArray
-from vfo_avoid_ros.config.params import ControllerParams, effective_pose_timeout, PathTiming
+from vfo_avoid_ros.config.params import (
+    ControllerParams,
+    effective_pose_timeout,
+    PathTiming,
+    ScenarioParams,
+)
 from vfo_avoid_ros.control.apf import Obstacles
 from vfo_avoid_ros.control.footprint import inflate
 from vfo_avoid_ros.control.missions import continues, merge_windows
 from vfo_avoid_ros.control.moving import MovingObstacles
 from vfo_avoid_ros.control.path_timing import robot_limits, times_here
-from vfo_avoid_ros.control.references import SampledReference
+from vfo_avoid_ros.control.references import make_reference, SampledReference
 from vfo_avoid_ros.control.scene import check_moving, check_scene, SceneIssue
+from vfo_avoid_ros.conversion.cdr_counts import path_arrays
 from vfo_avoid_ros.conversion.messages import (
+    checked_path_poses,
     increasing,
     obstacle_markers,
     obstacle_rows_from_msg,
-    path_poses,
+    obstacles_msg,
+    path_arrays_of,
+    PathArrays,
     reference_from_samples,
-    stamp_ns,
+    reference_path_msg,
     timed_samples,
     untimed_start_ns,
 )
@@ -143,6 +161,8 @@ class InputPreparer:
             return self.check(self.obstacles, self.reference, situation, not situation.running)
         if kind == 'markers':
             return serialize_message(obstacle_markers(self.obstacles.as_array(), data))
+        if kind == 'warm':
+            return warm_up()
         if kind == 'restore':
             self.obstacles, self.reference = data.obstacles, data.reference
             self.reference_start, self.samples = data.reference_start, data.samples
@@ -175,11 +195,11 @@ class InputPreparer:
 
     def prepare_reference(self, data: bytes, situation: Situation) -> ReferenceResult:
         """Parse a serialized Path; a continuation keeps the old samples still needed."""
-        msg = deserialize_message(data, Path)
-        samples = self.path_samples(msg, situation)
+        path = path_arrays(data) or path_arrays_of(deserialize_message(data, Path))
+        samples = self.path_samples(path, situation)
         reference, start = reference_from_samples(samples)
         in_force = situation.reference_frame
-        moved = bool(in_force) and msg.header.frame_id != in_force
+        moved = bool(in_force) and path.frame_id != in_force
         new_mission = moved or self.reference is None or not continues(
             self.reference, self.reference_start, reference, start)
         if not new_mission and situation.schedule_now is not None:
@@ -190,19 +210,19 @@ class InputPreparer:
         issues = self.check(self.obstacles, reference, situation,
                             new_mission or not situation.running)
         self.reference, self.reference_start, self.samples = reference, start, samples
-        return ReferenceResult(reference, start, samples, msg.header.frame_id, new_mission,
-                               issues, len(msg.poses))
+        return ReferenceResult(reference, start, samples, path.frame_id, new_mission,
+                               issues, len(path.stamps))
 
     @staticmethod
-    def path_samples(msg: Path, situation: Situation) -> Samples:
+    def path_samples(path: PathArrays, situation: Situation) -> Samples:
         """Return a Path's samples: its stamps, or timed here (the path_timing parameter)."""
         p = situation.params
-        poses = path_poses(msg)
+        poses = checked_path_poses(path)
         if not times_here(PathTiming(p.path_timing), poses[0]):
             return increasing(poses)
         limits = robot_limits(p.path_speed, p.path_accel, p.path_lateral_accel,
                               p.omega_wheel_max, p.wheel_radius, p.wheel_base)
-        start = untimed_start_ns(poses[0], stamp_ns(msg.header.stamp), situation.now_ns)
+        start = untimed_start_ns(poses[0], path.header_ns, situation.now_ns)
         return timed_samples(poses, limits, start)
 
     @staticmethod
@@ -221,11 +241,28 @@ class InputPreparer:
                            effective_pose_timeout(p))
 
 
-def serve(conn: Connection) -> None:
+def warm_up() -> int:
+    """Prepare a dummy obstacle list, Path and markers; return the Path's pose count.
+
+    On a scratch preparer: the mirror of what is in force is not touched.
+    """
+    scratch = InputPreparer()
+    situation = Situation(ControllerParams(), position=(0.0, 0.0))
+    obstacles = serialize_message(obstacles_msg(np.array([[1.0, 1.0, 0.05, 0.2]])))
+    path = serialize_message(reference_path_msg(make_reference(ScenarioParams()), 0, 2.0,
+                                                0.02, 'map'))
+    scratch.prepare('obstacles', obstacles, situation)
+    result = scratch.prepare('reference', path, situation)
+    scratch.prepare('markers', 'map', situation)
+    scratch.prepare('check', None, situation)
+    return result.poses
+
+
+def serve(conn: Connection, nice: int = NICE) -> None:
     """Run in the child: answer each (kind, data, situation) with (ok, result or error)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
-        os.nice(NICE)
+        os.nice(nice)
     except OSError:
         pass
     preparer = InputPreparer()
@@ -274,6 +311,7 @@ class PreparerProcess:
         self._process: Any = None
         self._stopped = False
         self.starts = 0
+        self.nice = NICE   # the niceness of the children started from now on
 
     @property
     def pid(self) -> Optional[int]:
@@ -301,6 +339,25 @@ class PreparerProcess:
                     raise
         raise AssertionError('unreachable')
 
+    def renice(self, nice: int) -> Optional[str]:
+        """Run the child (and the ones started later) at ``nice``; return why not, or None.
+
+        Going below the niceness it has needs CAP_SYS_NICE (as SCHED_FIFO does).
+        """
+        self.nice = nice
+        pid = self.pid
+        if pid is None:
+            return None
+        try:
+            os.setpriority(os.PRIO_PROCESS, pid, nice)
+        except OSError as err:
+            return str(err)
+        return None
+
+    def warm(self) -> int:
+        """Start the child and have it prepare dummy inputs (see ``warm_up``)."""
+        return self.call('warm', None)
+
     def _exchange(self, kind: str, data: Any, situation: Optional[Situation]) -> Any:
         try:
             self._conn.send((kind, data, situation))
@@ -318,7 +375,7 @@ class PreparerProcess:
             raise InputProcessError('the input process is stopped')
         ctx = _context()
         ours, theirs = ctx.Pipe()
-        self._process = ctx.Process(target=serve, args=(theirs,), name=self._name,
+        self._process = ctx.Process(target=serve, args=(theirs, self.nice), name=self._name,
                                     daemon=True)
         self._process.start()
         theirs.close()
