@@ -2,6 +2,7 @@
 
 import math
 
+from law_rig import closed_loop
 import numpy as np
 import pytest
 from vfo_avoid_ros.config.params import ControllerParams
@@ -31,19 +32,7 @@ class Ramp:
 
 
 def _run(controller, pose, steps, dt, sub=4):
-    x, y, th = pose
-    rows = []
-    for k in range(steps):
-        row = controller.step(k * dt, x, y, th).row
-        rows.append(row)
-        u1, u2 = row[FIELD_INDEX['u1']], row[FIELD_INDEX['u2']]
-        h = dt / sub
-        for _ in range(sub):  # midpoint integration of the kinematics (1)
-            mid = th + 0.5 * u1 * h
-            x += u2 * math.cos(mid) * h
-            y += u2 * math.sin(mid) * h
-            th += u1 * h
-    return np.array(rows)
+    return closed_loop(controller, pose, steps, dt, sub)
 
 
 def test_rows_of_4_or_6_columns_and_the_zones_at_t():

@@ -4,6 +4,7 @@ import math
 
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from law_rig import closed_loop
 import numpy as np
 import pytest
 from vfo_avoid_ros.config.params import ControllerParams
@@ -80,19 +81,7 @@ def test_backward_reference_points_theta_a_backwards():
 
 
 def _simulate(controller, pose, steps, dt=1 / 200, sub=10):
-    x, y, th = pose
-    rows = []
-    for k in range(steps):
-        row = controller.step(k * dt, x, y, th).row
-        rows.append(row)
-        u1, u2 = row[FIELD_INDEX['u1']], row[FIELD_INDEX['u2']]
-        h = dt / sub
-        for _ in range(sub):  # midpoint integration of the kinematics (1)
-            mid = th + 0.5 * u1 * h
-            x += u2 * math.cos(mid) * h
-            y += u2 * math.sin(mid) * h
-            th += u1 * h
-    return np.array(rows)
+    return closed_loop(controller, pose, steps, dt, sub)
 
 
 def test_exact_dtheta_a_matches_finite_difference_along_a_run():
