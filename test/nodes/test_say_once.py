@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-from typing import List, Tuple
+from typing import List
 
 from controller_rig import lissajous_path, OBSTACLE, Rig
 from geometry_msgs.msg import PoseStamped
+from log_rig import Logger, RUNNING, stop
 import numpy as np
-from vfo_avoid_ros.control.controller import ControlOutput, zero_output
-from vfo_avoid_ros.control.state_row import STATE_FIELDS
 from vfo_avoid_ros.control.stop_reason import StopReason
 from vfo_avoid_ros.conversion.messages import obstacles_msg, pose_msg
 from vfo_avoid_ros.nodes.controller import ControllerNode
@@ -25,29 +24,6 @@ class FakeClock:
 
     def __call__(self) -> float:
         return self.t
-
-
-class Logger:
-    """Records (level, text) as an rclpy logger would log them."""
-
-    def __init__(self) -> None:
-        self.lines: List[Tuple[str, str]] = []
-
-    def info(self, text: str) -> None:
-        self.lines.append(('info', text))
-
-    def warning(self, text: str) -> None:
-        self.lines.append(('warning', text))
-
-    def error(self, text: str) -> None:
-        self.lines.append(('error', text))
-
-
-RUNNING = ControlOutput(1.0, 1.0, (0.0,) * len(STATE_FIELDS))
-
-
-def stop(reason: StopReason, detail: str = '') -> ControlOutput:
-    return zero_output(0.0, (0.0, 0.0, 0.0), reason, detail)
 
 
 # -- the helper, on a fake clock ------------------------------------------------------------

@@ -2,35 +2,9 @@
 
 from __future__ import annotations
 
-from typing import List, Tuple
-
-from vfo_avoid_ros.control.controller import ControlOutput, zero_output
-from vfo_avoid_ros.control.state_row import STATE_FIELDS
+from log_rig import Logger, RUNNING, stop
 from vfo_avoid_ros.control.stop_reason import StopReason
 from vfo_avoid_ros.nodes.stop_log import StopLog
-
-
-class Logger:
-    """Records (level, text) as an rclpy logger would log them."""
-
-    def __init__(self) -> None:
-        self.lines: List[Tuple[str, str]] = []
-
-    def info(self, text: str) -> None:
-        self.lines.append(('info', text))
-
-    def warning(self, text: str) -> None:
-        self.lines.append(('warning', text))
-
-    def error(self, text: str) -> None:
-        self.lines.append(('error', text))
-
-
-RUNNING = ControlOutput(1.0, 1.0, (0.0,) * len(STATE_FIELDS))
-
-
-def stop(reason: StopReason, detail: str = '') -> ControlOutput:
-    return zero_output(0.0, (0.0, 0.0, 0.0), reason, detail)
 
 
 def test_each_episode_is_logged_once_at_its_severity():
