@@ -25,11 +25,11 @@ import math
 from typing import Optional, Sequence, Tuple
 
 from vfo_avoid_ros.config.drive import DriveParams
-from vfo_avoid_ros.control.angles import wrap as wrap_angle
 from vfo_avoid_ros.control.kinematics import arc_step
 from vfo_avoid_ros.control.wheels import unicycle_to_wheels, wheels_to_unicycle
 from vfo_avoid_ros.plant.drive import CommandLink, LINK_STREAM, random_stream, TIME_EPS
 from vfo_avoid_ros.plant.ground_truth import ClearanceMonitor
+from vfo_avoid_ros.plant.planar_body import PlanarBody
 
 
 def lag_step(value: float, target: float, tau: float, dt: float) -> Tuple[float, float]:
@@ -50,7 +50,7 @@ def ramp(value: float, target: float, max_step: float) -> float:
     return value + min(max(target - value, -max_step), max_step)
 
 
-class DiffDrive:
+class DiffDrive(PlanarBody):
     """The body-level robot: link, update loop with timeout and limits, lag, pose.
 
     The same interface as ``drive.Mtv3Drive`` (``advance_to``, ``pose``, ``link``,
@@ -108,21 +108,7 @@ class DiffDrive:
         self._move_to(t)
 
     # -- state ----------------------------------------------------------------------
-    @property
-    def time(self) -> float:
-        """Time the robot has been advanced to [s]."""
-        return self._time
-
-    @property
-    def pose(self) -> Tuple[float, float, float]:
-        """True pose: (x, y, theta) with theta wrapped to (-pi, pi]."""
-        return self._x, self._y, wrap_angle(self._theta)
-
-    @property
-    def heading(self) -> float:
-        """Unwrapped orientation theta [rad]."""
-        return self._theta
-
+    # time, pose and heading: plant.planar_body.PlanarBody
     @property
     def velocity(self) -> Tuple[float, float]:
         """Return the body velocity now: v [m/s] and w [rad/s]."""

@@ -17,9 +17,9 @@ from typing import Deque, List, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 from vfo_avoid_ros.config.drive import DriveParams
-from vfo_avoid_ros.control.angles import wrap as wrap_angle
 from vfo_avoid_ros.control.kinematics import arc_step
 from vfo_avoid_ros.plant.ground_truth import ClearanceMonitor
+from vfo_avoid_ros.plant.planar_body import PlanarBody
 
 LINK_STREAM = 0
 VISION_STREAM = 1
@@ -180,7 +180,7 @@ class DcMotorWheel:
         return d
 
 
-class Mtv3Drive:
+class Mtv3Drive(PlanarBody):
     """Both wheels, the command link and the unicycle pose, stepped at the drive rate.
 
     The PI loops sample at t0 + k Ts and use the last setpoint delivered by then; a
@@ -259,21 +259,7 @@ class Mtv3Drive:
             self._mid_step = True
 
     # -- state ----------------------------------------------------------------------
-    @property
-    def time(self) -> float:
-        """Time the drive has been advanced to [s]."""
-        return self._time
-
-    @property
-    def pose(self) -> Tuple[float, float, float]:
-        """True pose: (x, y, theta) with theta wrapped to (-pi, pi]."""
-        return self._x, self._y, wrap_angle(self._theta)
-
-    @property
-    def heading(self) -> float:
-        """Unwrapped orientation theta [rad]."""
-        return self._theta
-
+    # time, pose and heading: plant.planar_body.PlanarBody
     @property
     def wheel_positions(self) -> Tuple[float, float]:
         """Wheel angles (right, left) [rad]."""
