@@ -6,6 +6,7 @@ import math
 from typing import Any, Tuple
 
 import numpy as np
+from vfo_avoid_ros.control.reference_types import ReferenceSample
 from vfo_avoid_ros.control.state_row import FIELD_INDEX
 
 
@@ -29,3 +30,19 @@ def closed_loop(controller: Any, pose: Tuple[float, float, float], steps: int, d
             y += u2 * math.sin(mid) * h
             th += u1 * h
     return np.array(rows)
+
+
+class Ramp:
+    """x_d = v t along the x axis (a minimal analytic reference for unit tests)."""
+
+    duration = math.inf
+
+    def __init__(self, v: float = 0.1) -> None:
+        self.v = v
+
+    def sample(self, t: float) -> ReferenceSample:
+        return ReferenceSample(self.v * t, 0.0, self.v, 0.0, 0.0, 0.0, 0.0, 1.0)
+
+    def positions(self, t: Any) -> np.ndarray:
+        t = np.asarray(t, dtype=float)
+        return np.column_stack([self.v * t, np.zeros_like(t)])

@@ -2,7 +2,7 @@
 
 import math
 
-from law_rig import closed_loop
+from law_rig import closed_loop, Ramp
 import numpy as np
 import pytest
 from vfo_avoid_ros.config.params import ControllerParams
@@ -10,25 +10,8 @@ from vfo_avoid_ros.control.apf import apf_terms, Obstacles
 from vfo_avoid_ros.control.controller import VfoController
 from vfo_avoid_ros.control.freeze import ReferenceSchedule
 from vfo_avoid_ros.control.moving import MovingObstacles, split_rows
-from vfo_avoid_ros.control.reference_types import ReferenceSample
 from vfo_avoid_ros.control.state_row import FIELD_INDEX
 from vfo_avoid_ros.control.vfo import vfo_law
-
-
-class Ramp:
-    """x_d = v t along the x axis."""
-
-    duration = math.inf
-
-    def __init__(self, v=0.1):
-        self.v = v
-
-    def sample(self, t):
-        return ReferenceSample(self.v * t, 0.0, self.v, 0.0, 0.0, 0.0, 0.0, 1.0)
-
-    def positions(self, t):
-        t = np.asarray(t, dtype=float)
-        return np.column_stack([self.v * t, np.zeros_like(t)])
 
 
 def _run(controller, pose, steps, dt, sub=4):

@@ -4,7 +4,7 @@ import math
 
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from law_rig import closed_loop
+from law_rig import closed_loop, Ramp
 import numpy as np
 import pytest
 from vfo_avoid_ros.config.params import ControllerParams
@@ -17,22 +17,6 @@ from vfo_avoid_ros.control.state_row import FIELD_INDEX
 from vfo_avoid_ros.control.stop_reason import StopReason
 from vfo_avoid_ros.control.vfo import vfo_law
 from vfo_avoid_ros.control.wheels import scale_wheels, unicycle_to_wheels
-
-
-class Ramp:
-    """x_d = v t along the x axis (a minimal analytic reference for unit tests)."""
-
-    duration = math.inf
-
-    def __init__(self, v=0.1):
-        self.v = v
-
-    def sample(self, t):
-        return ReferenceSample(self.v * t, 0.0, self.v, 0.0, 0.0, 0.0, 0.0, 1.0)
-
-    def positions(self, t):
-        t = np.asarray(t, dtype=float)
-        return np.column_stack([self.v * t, np.zeros_like(t)])
 
 
 @settings(max_examples=300, deadline=None)
