@@ -17,9 +17,8 @@ Run: python -m benchmarks.nodes.echo [--priority 50] [--ros-args -r __ns:=/ns]
 from __future__ import annotations
 
 import argparse
-import signal
 import sys
-from typing import Any, List, Optional
+from typing import List, Optional
 
 from geometry_msgs.msg import PoseStamped
 import rclpy
@@ -28,7 +27,7 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 from std_msgs.msg import Float64MultiArray
 from vfo_avoid_ros.nodes.qos import RELIABLE, SENSOR
-from vfo_avoid_ros.nodes.runtime import realtime_priority
+from vfo_avoid_ros.nodes.runtime import realtime_priority, stop_on_signals
 
 
 def main(args: Optional[List[str]] = None) -> int:
@@ -39,13 +38,7 @@ def main(args: Optional[List[str]] = None) -> int:
                         help='SCHED_FIFO priority of the spinning thread (0: normal scheduling)')
     priority = parser.parse_args(remove_ros_args(argv)[1:]).priority
     rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
-    stop: List[int] = []
-
-    def on_signal(signum: int, _frame: Any) -> None:
-        stop.append(signum)
-
-    for signum in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(signum, on_signal)
+    stop = stop_on_signals()
     node = rclpy.create_node('echo')
     publisher = node.create_publisher(Float64MultiArray, 'wheel_velocities', RELIABLE)
 
@@ -61,7 +54,7 @@ def main(args: Optional[List[str]] = None) -> int:
     if refused:
         print(f'priority {priority} refused: {refused}', file=sys.stderr)
     try:
-        while rclpy.ok() and not stop:
+        while rclpy.ok() and not stop.requested:
             executor.spin_once(timeout_sec=0.1)
     finally:
         node.destroy_node()

@@ -21,10 +21,9 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
-import signal
 import sys
 import time
-from typing import Any, List, Optional
+from typing import List, Optional
 
 import numpy as np
 import rclpy
@@ -35,6 +34,7 @@ from rclpy.utilities import remove_ros_args
 from std_msgs.msg import Float64MultiArray
 from vfo_avoid_ros.conversion.messages import obstacles_msg
 from vfo_avoid_ros.nodes import qos
+from vfo_avoid_ros.nodes.runtime import stop_on_signals
 from visualization_msgs.msg import MarkerArray
 
 #: --vary: number of distinct tables and the shift between two of them [m]
@@ -56,13 +56,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     args = parser.parse_args(remove_ros_args(argv)[1:])
     table = np.load(args.obstacles)
     rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
-    stop: List[int] = []
-
-    def on_signal(signum: int, _frame: Any) -> None:
-        stop.append(signum)
-
-    for signum in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(signum, on_signal)
+    stop = stop_on_signals()
     node = rclpy.create_node('obstacle_load')
     publisher = node.create_publisher(Float64MultiArray, 'obstacles', qos.LATCHED)
     variants = []
@@ -89,7 +83,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     try:
-        while rclpy.ok() and not stop:
+        while rclpy.ok() and not stop.requested:
             executor.spin_once(timeout_sec=0.1)
     finally:
         report = {'obstacles': int(table.shape[0]), 'rate_hz': args.rate, 'vary': args.vary,

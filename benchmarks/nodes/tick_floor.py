@@ -17,12 +17,11 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
-import signal
 import sys
 import time
-from typing import Any, List, Optional
+from typing import List, Optional
 
-from vfo_avoid_ros.nodes.runtime import realtime_priority
+from vfo_avoid_ros.nodes.runtime import realtime_priority, stop_on_signals
 
 
 def main(argv: Optional[List[str]] = None) -> int:
@@ -37,17 +36,11 @@ def main(argv: Optional[List[str]] = None) -> int:
     if refused:
         print(f'priority {args.priority} refused: {refused}', file=sys.stderr)
     granted = bool(args.priority) and refused is None
-    stop: List[int] = []
-
-    def on_signal(signum: int, _frame: Any) -> None:
-        stop.append(signum)
-
-    for signum in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(signum, on_signal)
+    stop = stop_on_signals()
     period = 1.0 / args.rate
     ticks: List[float] = []
     due = time.perf_counter() + period
-    while not stop:
+    while not stop.requested:
         wait = due - time.perf_counter()
         if wait > 0.0:
             time.sleep(wait)    # a signal wakes it: the loop ends at the next test

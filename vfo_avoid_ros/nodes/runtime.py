@@ -18,7 +18,7 @@ from vfo_avoid_ros.control.scene import SceneIssue
 SPIN_PERIOD = 0.1
 
 
-class _StopRequest:
+class StopRequest:
     """Set by SIGINT/SIGTERM.
 
     A flag, not an exception: an exception raised by a signal handler can land inside an
@@ -30,6 +30,19 @@ class _StopRequest:
 
     def __call__(self, signum: int, _frame: Any) -> None:
         self.signal = signum
+
+    @property
+    def requested(self) -> bool:
+        """Tell whether SIGINT or SIGTERM came."""
+        return self.signal is not None
+
+
+def stop_on_signals() -> StopRequest:
+    """Return a StopRequest that SIGINT and SIGTERM set from now on."""
+    stop = StopRequest()
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, stop)
+    return stop
 
 
 def realtime_priority(priority: int, thread_id: int = 0) -> Optional[str]:
@@ -87,9 +100,7 @@ def run_node(factory: Callable[[], Node], args: Optional[List[str]] = None,
     ``before_spin`` is called with the node on the thread that will spin it.
     """
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    stop = _StopRequest()
-    for signum in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(signum, stop)
+    stop = stop_on_signals()
     node: Optional[Node] = None
     status = 0
     try:
@@ -102,7 +113,7 @@ def run_node(factory: Callable[[], Node], args: Optional[List[str]] = None,
             before_spin(node)
         executor = SingleThreadedExecutor()
         executor.add_node(node)
-        while rclpy.ok() and stop.signal is None:
+        while rclpy.ok() and not stop.requested:
             executor.spin_once(timeout_sec=SPIN_PERIOD)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass

@@ -27,7 +27,7 @@ from typing import Optional, Sequence, Tuple
 from vfo_avoid_ros.config.drive import DriveParams
 from vfo_avoid_ros.control.kinematics import arc_step
 from vfo_avoid_ros.control.wheels import unicycle_to_wheels, wheels_to_unicycle
-from vfo_avoid_ros.plant.drive import CommandLink, LINK_STREAM, random_stream, TIME_EPS
+from vfo_avoid_ros.plant.drive import command_link, TIME_EPS
 from vfo_avoid_ros.plant.ground_truth import ClearanceMonitor
 from vfo_avoid_ros.plant.planar_body import PlanarBody
 
@@ -68,10 +68,8 @@ class DiffDrive(PlanarBody):
     def reset(self, pose: Optional[Sequence[float]] = None, t: float = 0.0) -> None:
         """Restart at time t and pose (default ``initial_pose``), at rest."""
         p = self.params
-        x, y, theta = p.initial_pose if pose is None else pose
-        self._x, self._y, self._theta = float(x), float(y), float(theta)
-        self.link = CommandLink(p.transport_delay, p.delay_jitter, p.frame_loss,
-                                random_stream(p.seed, LINK_STREAM))
+        self._place(p.initial_pose if pose is None else pose)
+        self.link = command_link(p)
         self._t0 = float(t)
         self._k = 0                  # index of the next update
         self._time = float(t)

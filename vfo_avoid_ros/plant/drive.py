@@ -98,6 +98,12 @@ class CommandLink:
         return len(self._queue)
 
 
+def command_link(params: DriveParams) -> CommandLink:
+    """Return a new radio link of a plant's parameters (delay, jitter, loss, its seed)."""
+    return CommandLink(params.transport_delay, params.delay_jitter, params.frame_loss,
+                       random_stream(params.seed, LINK_STREAM))
+
+
 class DcMotorWheel:
     """One wheel: discrete PI speed loop with back-calculation anti-windup, DC motor.
 
@@ -204,10 +210,8 @@ class Mtv3Drive(PlanarBody):
     def reset(self, pose: Optional[Sequence[float]] = None, t: float = 0.0) -> None:
         """Restart at time t and pose (default ``initial_pose``), wheels at rest."""
         p = self.params
-        x, y, theta = p.initial_pose if pose is None else pose
-        self._x, self._y, self._theta = float(x), float(y), float(theta)
-        self.link = CommandLink(p.transport_delay, p.delay_jitter, p.frame_loss,
-                                random_stream(p.seed, LINK_STREAM))
+        self._place(p.initial_pose if pose is None else pose)
+        self.link = command_link(p)
         self.right.reset()
         self.left.reset()
         self._t0 = float(t)

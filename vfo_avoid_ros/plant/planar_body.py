@@ -7,7 +7,7 @@ plant keeps its time in ``_time`` and its pose in ``_x``, ``_y`` and the unwrapp
 
 from __future__ import annotations
 
-from typing import Tuple
+from typing import Sequence, Tuple
 
 from vfo_avoid_ros.control.angles import wrap as wrap_angle
 
@@ -34,3 +34,8 @@ class PlanarBody:
     def heading(self) -> float:
         """Unwrapped orientation theta [rad]."""
         return self._theta
+
+    def _place(self, pose: Sequence[float]) -> None:
+        """Put the body at ``pose`` (x, y, theta)."""
+        x, y, theta = pose
+        self._x, self._y, self._theta = float(x), float(y), float(theta)
