@@ -14,7 +14,7 @@ import json
 from pathlib import Path
 import tempfile
 import time
-from typing import Any, Callable, Dict, List, Optional, Tuple
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 from benchmarks.ros.experiment import (
     GRAPH_WARM_UP,
@@ -126,7 +126,8 @@ def diagnosed(values: Dict[str, str]) -> Dict[str, Optional[float]]:
 def probe_run(target: str, count: int, period: float, poses: int,
               republish_hz: float = 0.0, vary: bool = False,
               tuned: bool = False, priority: int = REALTIME_PRIORITY,
-              contention: bool = False) -> Dict[str, Any]:
+              contention: bool = False,
+              contention_args: Sequence[str] = ()) -> Dict[str, Any]:
     """Run ``target`` ('echo', or a controller trigger) against the probe.
 
     The probe publishes a latched Path and, unless ``republish_hz``, the obstacle table
@@ -134,7 +135,8 @@ def probe_run(target: str, count: int, period: float, poses: int,
     time) and listens to the markers. ``tuned``: benchmarks.nodes.tuned_controller runs
     instead of the package's controller. ``priority``: the target's realtime_priority;
     ``contention``: benchmarks.nodes.contention runs beside it (busy processes, a churn
-    of short ones, nodes joining the graph).
+    of short ones, nodes joining the graph; ``contention_args``: its options, e.g. the
+    issue's mixed load of experiment and simulate loops).
     Once the target answers (and the controller has the table in force), a warm-up of
     poses (1 s; GRAPH_WARM_UP with the load node, a third process to discover), then
     ``poses`` poses every ``period`` s: the latency of each and the stream of commands
@@ -157,7 +159,7 @@ def probe_run(target: str, count: int, period: float, poses: int,
         if contention:
             procs.start('contention', helper_argv('contention', '--out',
                                                   work / 'contention.json', '--namespace',
-                                                  namespace))
+                                                  namespace, *contention_args))
         if republish_hz:
             procs.start('load', load_argv(work, table, republish_hz, vary, namespace))
         probe = Probe(domain, namespace)
