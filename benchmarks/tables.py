@@ -191,11 +191,19 @@ def ros_contention() -> str:
     rows = []
     for run in runs.values():
         s, d = run.get('stream', {}), run.get('diagnostics', {})
-        rows.append([run.get('target'), run.get('scheduling'), s.get('largest_gap_ms'),
+        rows.append([run.get('target'), run.get('scheduling'),
+                     run.get('probe_scheduling', 'normal scheduling'),
+                     run.get('load_kind', 'busy'),
+                     s.get('largest_gap_ms'),
+                     s.get('largest_gap_at_controller_ms', '-'),
+                     s.get('source_largest_gap_ms', '-'),
                      s.get('fresh_rate_hz'), d.get('dropped_poses_minute', '-'),
                      d.get('reference_in_force_s', '-'), d.get('obstacles_in_force_s', '-')])
-    header = ['target', 'scheduling', 'largest gap [ms]', 'fresh commands [Hz]',
-              'stale poses dropped (minute)', 'Path in force [s]', 'obstacles in force [s]']
+    header = ['target', 'scheduling', 'probe (pose source, subscriber)', 'load',
+              'largest gap at the subscriber [ms]',
+              'largest gap at the controller [ms]', "pose source's largest pause [ms]",
+              'fresh commands [Hz]', 'stale poses dropped (minute)', 'Path in force [s]',
+              'obstacles in force [s]']
     return table(header, rows) + '\n\n' + source('ros')
 
 

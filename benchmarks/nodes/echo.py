@@ -27,7 +27,11 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 from std_msgs.msg import Float64MultiArray
 from vfo_avoid_ros.nodes.qos import RELIABLE, SENSOR
-from vfo_avoid_ros.nodes.runtime import realtime_priority, stop_on_signals
+from vfo_avoid_ros.nodes.runtime import (
+    middleware_threads,
+    realtime_priority,
+    stop_on_signals,
+)
 
 
 def main(args: Optional[List[str]] = None) -> int:
@@ -50,9 +54,14 @@ def main(args: Optional[List[str]] = None) -> int:
     node.create_subscription(PoseStamped, 'pose', on_pose, SENSOR)
     executor = SingleThreadedExecutor()
     executor.add_node(node)
-    refused = realtime_priority(priority)
-    if refused:
-        print(f'priority {priority} refused: {refused}', file=sys.stderr)
+    # as the controller does (nodes.runtime.take_realtime_priority): its DDS threads too
+    levels = [(0, priority)] + [(tid, max(1, priority - 1)) for tid in middleware_threads()
+                                if priority > 0]
+    for thread_id, level in levels:
+        refused = realtime_priority(level, thread_id)
+        if refused:
+            print(f'priority {priority} refused for thread {thread_id}: {refused}',
+                  file=sys.stderr)
     try:
         while rclpy.ok() and not stop.requested:
             executor.spin_once(timeout_sec=0.1)

@@ -32,9 +32,13 @@ contention the load part's problem (``--seconds`` of 45 Hz poses, ``--obstacles`
           0.5 s, a node joining the graph every 3 s for 1.5 s (commands, /diagnostics,
           the latched markers); for the echo node (the floor under the same contention)
           and both triggers, with the default realtime_priority and under normal
-          scheduling: largest gap between fresh commands at the subscriber, and from the
-          controller's /diagnostics the stale poses dropped, the minute's largest gap and
-          the arrival-to-in-force time of the Path and the obstacle list (issue 25).
+          scheduling; then with the default realtime_priority beside issue 25's mixed
+          load instead (a loop of ``vfo_avoid experiment`` on another domain id, a loop
+          of ``vfo_avoid simulate``, the nodes joining): largest gap between fresh
+          commands at the subscriber and at the controller (their source timestamps),
+          the probe's own largest pause in sending poses, and from the controller's
+          /diagnostics the stale poses dropped, the minute's largest gap and the
+          arrival-to-in-force time of the Path and the obstacle list (issue 25).
 jitter    three times ``--jitter-seconds`` (60) of the scenario, controller (trigger
           'timer'), drive emulator (system clock) and recorder processes, plus load_node
           (the obstacles at 10 Hz, a markers listener): control period jitter p99

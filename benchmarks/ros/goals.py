@@ -6,7 +6,7 @@ import math
 from typing import Any, Dict, List, Mapping, Optional
 
 from benchmarks.ros.experiment import PERIOD, RATE, rounded
-from benchmarks.ros.parts import NORMAL_SUFFIX
+from benchmarks.ros.parts import MIXED_SUFFIX, NORMAL_SUFFIX
 
 #: the issues' goals (and derived ones, marked so)
 LATENCY_RATIO_GOAL = 1.25        # controller p50 / echo p50, trigger 'pose'
@@ -91,17 +91,21 @@ def contention_goals(contention: Mapping[str, Any], big: int) -> List[Dict[str, 
     for key, run in contention.items():
         if run['target'] == 'echo node':
             continue
-        floor = contention.get(f'echo_{big}_obstacles'
-                               + (NORMAL_SUFFIX if key.endswith(NORMAL_SUFFIX) else ''), {})
+        suffix = next((s for s in (NORMAL_SUFFIX, MIXED_SUFFIX) if key.endswith(s)), '')
+        floor = contention.get(f'echo_{big}_obstacles{suffix}', {})
         floor_gap = floor.get('stream', {}).get('largest_gap_ms')
-        d = run.get('diagnostics', {})
+        d, stream = run.get('diagnostics', {}), run['stream']
+        load = ('the mixed load (vfo_avoid experiment and simulate loops, nodes joining)'
+                if suffix == MIXED_SUFFIX else 'busy processes, a churn of short ones and '
+                'nodes joining the graph')
         out.append(goal(
-            f'contention_largest_gap_{key}', run['stream']['largest_gap_ms'], '<=',
+            f'contention_largest_gap_{key}', stream['largest_gap_ms'], '<=',
             round(2e3 * PERIOD, 1), ' ms', f'largest gap between fresh commands at the '
-            f'subscriber [ms], {run["target"]}, {run["scheduling"]}, busy processes, a churn '
-            f'of short ones and nodes joining the graph; the echo node under the same '
-            f'contention: {floor_gap} ms; stale poses dropped in the minute: '
-            f'{d.get("dropped_poses_minute")}'))
+            f'subscriber [ms], {run["target"]}, {run["scheduling"]}, {load}; at the '
+            f'controller (source stamps): {stream.get("largest_gap_at_controller_ms")} ms; '
+            f'the pose source paused up to {stream.get("source_largest_gap_ms")} ms; the '
+            f'echo node under the same contention: {floor_gap} ms; stale poses dropped in '
+            f'the minute: {d.get("dropped_poses_minute")}'))
         in_force = [v for v in (d.get('reference_in_force_s'), d.get('obstacles_in_force_s'))
                     if v is not None]
         out.append(goal(

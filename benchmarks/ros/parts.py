@@ -59,6 +59,13 @@ NORMAL_SUFFIX = '_normal_scheduling'
 #: the key suffix of the load and jitter runs whose obstacle lists change at every
 #: republication (the load node's --vary)
 VARIED_SUFFIX = '_varied'
+#: the key suffix of the contention runs beside issue 25's mixed load (a loop of
+#: ``vfo_avoid experiment`` on another domain id, a loop of ``vfo_avoid simulate``, nodes
+#: joining), under which its 340 ms stalls came back
+MIXED_SUFFIX = '_mixed_load'
+#: benchmarks.nodes.contention's options for that load
+MIXED_LOAD = ('--busy', '0', '--churn-period', '0', '--experiment-period', '0.1',
+              '--simulate-period', '0.1')
 
 
 # -- (a) the probe: pose-to-command latency and the loop under input load -------------------
@@ -114,17 +121,26 @@ def contention_part(seconds: float, big: int, republish_hz: float,
     Busy processes, a churn of short Python processes and nodes joining the graph, at
     normal priority; for the echo node (the floor under the same contention) and both
     triggers, with the default realtime_priority and under normal scheduling (key suffix
-    NORMAL_SUFFIX). Each controller run also reports its diagnostics (the stale poses
-    dropped, the largest gap of the minute, the arrival-to-in-force times).
+    NORMAL_SUFFIX); then, with the default realtime_priority, beside issue 25's mixed
+    load instead (MIXED_LOAD, key suffix MIXED_SUFFIX), the probe (pose source and
+    subscriber) under SCHED_FIFO as a robot's drive loop (ros2_control's controller
+    manager) would run: at normal scheduling it is the probe that the load keeps off the
+    CPU (docs/robustness.md). Each controller run also reports
+    its diagnostics (the stale poses dropped, the largest gap of the minute, the
+    arrival-to-in-force times).
     """
     out: Dict[str, Any] = {}
-    for priority, suffix in ((REALTIME_PRIORITY, ''), (NORMAL_SCHEDULING, NORMAL_SUFFIX)):
+    for priority, suffix, load in ((REALTIME_PRIORITY, '', ()),
+                                   (NORMAL_SCHEDULING, NORMAL_SUFFIX, ()),
+                                   (REALTIME_PRIORITY, MIXED_SUFFIX, MIXED_LOAD)):
         for target in ('echo', 'pose', 'timer'):
-            print(f'... contention: {target}, {scheduling(priority, True)}', file=sys.stderr,
-                  flush=True)
+            print(f'... contention: {target}, {scheduling(priority, True)}'
+                  + (', mixed load' if load else ''), file=sys.stderr, flush=True)
             run = probe_run(target, big, PERIOD, int(round(seconds * RATE)),
                             republish_hz=republish_hz, tuned=tuned, priority=priority,
-                            contention=True)
+                            contention=True, contention_args=load,
+                            probe_priority=priority if load else 0)
+            run['load_kind'] = 'mixed' if load else 'busy'
             run.pop(RAW_LATENCIES)
             out[f'{target}_{big}_obstacles{suffix}'] = run
     return out

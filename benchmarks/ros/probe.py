@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import os
 from pathlib import Path
 import tempfile
 import time
@@ -42,6 +43,7 @@ from benchmarks.ros.processes import (
 from benchmarks.ros.streams import latency_stats, Listener, load_report, stream_stats
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path as PathMsg
+import numpy as np
 import rclpy
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
@@ -49,6 +51,7 @@ from std_msgs.msg import Float64MultiArray
 from vfo_avoid_ros.config.nodes import REALTIME_PRIORITY
 from vfo_avoid_ros.conversion.messages import obstacles_msg, pose_msg, reference_path_msg
 from vfo_avoid_ros.nodes import qos
+from vfo_avoid_ros.nodes.runtime import middleware_threads, realtime_priority
 
 
 class Probe:
@@ -68,6 +71,25 @@ class Probe:
         self.sent: List[Tuple[int, float, float, float]] = []   # (k, perf_counter, x, y)
         self._k = 0
         self._due: Optional[float] = None
+
+    def take_realtime_priority(self, priority: int) -> bool:
+        """Send and listen under SCHED_FIFO at ``priority``, as a robot's drive loop does.
+
+        ros2_control's controller manager runs its loop under SCHED_FIFO where it may:
+        this thread and the DDS threads of this process (one level below) then wait for
+        no busy process. ``release_priority`` undoes it for this thread. Return whether
+        it was granted (0: not asked, False).
+        """
+        if priority <= 0 or realtime_priority(priority):
+            return False
+        for thread_id in middleware_threads():
+            realtime_priority(max(1, priority - 1), thread_id)
+        return True
+
+    @staticmethod
+    def release_priority() -> None:
+        """Return this thread to normal scheduling (its DDS threads end with the probe)."""
+        os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
 
     def now_ns(self) -> int:
         """Return the node clock (system time) [ns]."""
@@ -127,7 +149,8 @@ def probe_run(target: str, count: int, period: float, poses: int,
               republish_hz: float = 0.0, vary: bool = False,
               tuned: bool = False, priority: int = REALTIME_PRIORITY,
               contention: bool = False,
-              contention_args: Sequence[str] = ()) -> Dict[str, Any]:
+              contention_args: Sequence[str] = (),
+              probe_priority: int = 0) -> Dict[str, Any]:
     """Run ``target`` ('echo', or a controller trigger) against the probe.
 
     The probe publishes a latched Path and, unless ``republish_hz``, the obstacle table
@@ -136,7 +159,9 @@ def probe_run(target: str, count: int, period: float, poses: int,
     instead of the package's controller. ``priority``: the target's realtime_priority;
     ``contention``: benchmarks.nodes.contention runs beside it (busy processes, a churn
     of short ones, nodes joining the graph; ``contention_args``: its options, e.g. the
-    issue's mixed load of experiment and simulate loops).
+    issue's mixed load of experiment and simulate loops). ``probe_priority``: the probe
+    (the pose source and the subscriber) sends and listens under SCHED_FIFO at it, as a
+    robot's drive loop would (0: normal scheduling).
     Once the target answers (and the controller has the table in force), a warm-up of
     poses (1 s; GRAPH_WARM_UP with the load node, a third process to discover), then
     ``poses`` poses every ``period`` s: the latency of each and the stream of commands
@@ -164,6 +189,9 @@ def probe_run(target: str, count: int, period: float, poses: int,
             procs.start('load', load_argv(work, table, republish_hz, vary, namespace))
         probe = Probe(domain, namespace)
         stack.callback(probe.close)
+        probe_fifo = probe.take_realtime_priority(probe_priority)
+        if probe_fifo:
+            stack.callback(probe.release_priority)
         listen = probe.listener
         horizon = max(60.0, 2.0 * (WARM_UP + poses * period) + 30.0)
         probe.ref_pub.publish(reference_path_msg(REFERENCE, probe.now_ns(), horizon, 0.02,
@@ -204,7 +232,8 @@ def probe_run(target: str, count: int, period: float, poses: int,
                                'setup_s': rounded(setup, 2),
                                'pose_period_ms': rounded(period * 1e3, 4),
                                'realtime_priority': priority, 'realtime_granted': granted,
-                               'scheduling': scheduling(priority, granted)}
+                               'scheduling': scheduling(priority, granted),
+                               'probe_scheduling': scheduling(probe_priority, probe_fifo)}
         out.update(latency_stats(window, commands))
         if cpu0 is not None and cpu1 is not None:   # the target's CPU work, load or not
             out['target_cpu_share'] = rounded((cpu1 - cpu0) / (wall1 - wall0), 4)
@@ -212,6 +241,11 @@ def probe_run(target: str, count: int, period: float, poses: int,
         # the timer steps at the control period, the rest answer each pose
         out['stream'] = stream_stats(commands, t0, t1, PERIOD if target == 'timer' else period)
         out['stream'].update(unpaired)
+        # the pose source's own pauses (this process, kept off the CPU by the load): a gap
+        # in the commands that follows one of these is not the controller's
+        sends = np.array([t for _k, t, _x, _y in probe.sent[first:]])
+        out['stream']['source_largest_gap_ms'] = (rounded(np.diff(sends).max() * 1e3)
+                                                  if sends.size > 1 else None)
         if republish_hz:
             out['load'] = load_report(work / 'load.json', t0, t1)
             out['lists'] = lists(vary)

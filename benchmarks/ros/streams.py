@@ -142,7 +142,9 @@ def stream_stats(commands: Sequence[Command], t0: float, t1: float,
 
     Jitter is |inter-arrival - ``period``| (the control period, or the pose period for
     commands that answer poses) between consecutive fresh commands, at the listener
-    (arrival times) and at the controller (DDS source timestamps of the commands).
+    (arrival times) and at the controller (DDS source timestamps of the commands); the
+    largest gap too, at both: a listener kept off the CPU by other processes receives
+    commands that the controller published on time all at once when it runs again.
     """
     inside = [c for c in commands if t0 <= c.arrival <= t1]
     good = [c for c in inside if fresh(c)]
@@ -157,6 +159,8 @@ def stream_stats(commands: Sequence[Command], t0: float, t1: float,
         'commands': len(inside), 'fresh_commands': len(good),
         'fresh_rate_hz': rounded(len(good) / span), 'all_rate_hz': rounded(len(inside) / span),
         'largest_gap_ms': rounded(edges.max() * 1e3),
+        'largest_gap_at_controller_ms': rounded(np.diff(sources).max() * 1e-6)
+        if sources.size > 1 else None,
         'nonzero_fraction': rounded(sum(1 for c in inside if any(c.data)) / len(inside), 4)
         if inside else None,
         'fresh_from_a_repeated_pose': same_pose,

@@ -122,11 +122,12 @@ def test_a_gap_over_two_periods_is_logged_with_what_the_node_did(h, capfd):
     assert rig.node.status()['largest_gap_minute_s'] >= 0.1
 
 
-def test_the_input_thread_runs_one_level_below_the_control_thread(h, monkeypatch):
-    """It takes the interpreter lock: under normal scheduling it could hold it off-CPU.
+def test_the_input_and_middleware_threads_run_one_level_below_the_control_thread(h, monkeypatch):
+    """Neither the input thread (the interpreter lock) nor DDS (the poses) waits off-CPU.
 
-    And the input process, niced while the control thread has normal scheduling, is not
-    once that runs under SCHED_FIFO.
+    At normal scheduling either could keep the control thread waiting while other
+    processes run. And the input process, niced while the control thread has normal
+    scheduling, is not once that runs under SCHED_FIFO.
     """
     from vfo_avoid_ros.nodes import runtime
 
@@ -136,10 +137,25 @@ def test_the_input_thread_runs_one_level_below_the_control_thread(h, monkeypatch
     monkeypatch.setattr(runtime.os, 'setpriority', lambda *args: niced.append(args))
     node = Rig(h, realtime_priority=30).node
     assert node.take_realtime_priority() is True
-    assert calls == [(0, 30), (node.inputs.worker.thread_id, 29)]
+    dds = runtime.middleware_threads()
+    assert dds, 'the rmw (Fast DDS) names its threads dds.*'
+    assert calls == [(0, 30), (node.inputs.worker.thread_id, 29)] + [(t, 29) for t in dds]
     # the input process is no longer niced: the steps come first anyway
     assert niced == [(runtime.os.PRIO_PROCESS, node.inputs.process_pid, 0)]
     calls.clear()
     niced.clear()
     assert Rig(h, realtime_priority=0).node.take_realtime_priority() is False
     assert not calls and not niced
+
+
+def test_the_middleware_threads_are_found_by_name(tmp_path):
+    """Fast DDS names its threads dds.*; the others (Python's, numpy's) are left alone."""
+    from vfo_avoid_ros.nodes.runtime import middleware_threads
+
+    for tid, name in ((11, 'python'), (12, 'dds.udp.7400'), (13, 'dds.shm.wdog'),
+                      (14, 'dds.ev.0'), (15, 'python3')):
+        (tmp_path / str(tid)).mkdir()
+        (tmp_path / str(tid) / 'comm').write_text(name + '\n')
+    (tmp_path / '16').mkdir()   # a thread that ended while the list was read: no comm
+    assert middleware_threads(tmp_path) == [12, 13, 14]
+    assert middleware_threads(tmp_path / 'missing') == []

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import gc
 import os
+from pathlib import Path
 import signal
 import sys
 from typing import Any, Callable, Dict, Iterable, List, Optional
@@ -63,6 +64,32 @@ def realtime_priority(priority: int, thread_id: int = 0) -> Optional[str]:
     return None
 
 
+#: name prefix of the middleware's threads (Fast DDS, rmw_fastrtps_cpp: the receive
+#: threads dds.udp.* and dds.shm.*, events dds.ev.*, asynchronous writes dds.asyn.*)
+MIDDLEWARE_THREAD_PREFIX = 'dds.'
+
+
+def middleware_threads(task_dir: Path = Path('/proc/self/task')) -> List[int]:
+    """Return the native ids of this process's middleware threads ([]: none, not Linux).
+
+    They are created with the DDS participant, at normal scheduling whatever the thread
+    that creates them runs at (SCHED_RESET_ON_FORK applies to threads too).
+    """
+    found = []
+    try:
+        tasks = list(task_dir.iterdir())
+    except OSError:
+        return []
+    for task in tasks:
+        try:
+            name = (task / 'comm').read_text().strip()
+        except OSError:   # the thread ended meanwhile
+            continue
+        if name.startswith(MIDDLEWARE_THREAD_PREFIX) and task.name.isdigit():
+            found.append(int(task.name))
+    return sorted(found)
+
+
 def take_realtime_priority(logger: Any, priority: int,
                            gil_threads: Iterable[int] = ()) -> bool:
     """Run the calling thread at ``priority`` (realtime_priority); log the outcome.
@@ -70,7 +97,10 @@ def take_realtime_priority(logger: Any, priority: int,
     ``gil_threads``: the native ids of the process's other threads that take the
     interpreter lock (the input thread); they run under SCHED_FIFO one level below
     (issue 25: at normal scheduling such a thread, kept off the CPU by other processes
-    while it holds the lock, kept the control thread waiting for hundreds of ms).
+    while it holds the lock, kept the control thread waiting for hundreds of ms). The
+    middleware's threads (``middleware_threads``) run one level below too: a pose reaches
+    the executor only through a DDS receive thread, and one at normal scheduling waits
+    behind every busy process for the CPU while the control thread waits for the pose.
     Return whether the thread now runs under SCHED_FIFO (0: not asked, False).
     """
     if priority == 0:
@@ -82,12 +112,15 @@ def take_realtime_priority(logger: Any, priority: int,
             'CAP_SYS_NICE or an rtprio limit (limits.conf), or set realtime_priority 0')
         return False
     below = max(1, priority - 1)
-    for thread_id in gil_threads:
+    gil_threads = list(gil_threads)
+    dds = middleware_threads()
+    for thread_id in gil_threads + dds:
         refused = realtime_priority(below, thread_id)
         if refused:
             logger.warning(f'thread {thread_id} stays at normal scheduling ({refused})')
     logger.info(f'control steps under SCHED_FIFO, priority {priority}'
-                + (f', the input thread at {below}' if gil_threads else ''))
+                + (', the input thread' if gil_threads else '')
+                + f' and {len(dds)} middleware thread(s) at {below}')
     return True
 
 
