@@ -10,16 +10,15 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from bag_rig import chunked_bag
 from conftest import next_domain_id
 import pytest
 from rclpy.node import Node
 from vfo_avoid_ros.app import experiment_run
 from vfo_avoid_ros.app.cli import main
 from vfo_avoid_ros.bag.reader import read_messages
-from vfo_avoid_ros.bag.writer import BagWriter
 
 CONFIG = Path(__file__).resolve().parents[2] / 'config'
-FLOATS = bytes([0, 1, 0, 0]) + bytes(8) + bytes([1, 0, 0, 0]) + bytes(4) + bytes(8)
 
 BAD_FILES = {
     'syntax': ('experiment: [\n  bad', 'YAML syntax error at line'),
@@ -94,13 +93,7 @@ def test_out_of_range_flags_are_one_line_and_exit_2(capsys, argv):
 
 
 def _good_bag(path: Path) -> Path:
-    with BagWriter(path) as writer:
-        writer.add_topic('/controller_state', 'std_msgs/msg/Float64MultiArray')
-        for i in range(30):
-            writer.write('/controller_state', FLOATS, 1000 + i)
-            if i % 10 == 9:
-                writer.flush()
-    return path
+    return chunked_bag(path, '/controller_state')
 
 
 def _broken_bags(root: Path) -> dict:

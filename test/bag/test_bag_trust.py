@@ -10,25 +10,18 @@ from __future__ import annotations
 from pathlib import Path
 import sys
 
+from bag_rig import chunked_bag, FLOATS
 from mcap.writer import Writer
 import pytest
 from vfo_avoid_ros.app.cli import main
 from vfo_avoid_ros.bag.reader import BagError, read_messages
-from vfo_avoid_ros.bag.writer import BagWriter
 from vfo_avoid_ros.conversion.message_types import message_class, UnknownMessageTypeError
 from vfo_avoid_ros.nodes.replay import play, raw_messages
-
-FLOATS = bytes([0, 1, 0, 0]) + bytes(8) + bytes([1, 0, 0, 0]) + bytes(4) + bytes(8)
 
 
 def corrupt_bag(path: Path) -> Path:
     """Write a closed bag of 3 chunks, then flip one byte inside the second's records."""
-    with BagWriter(path) as writer:
-        writer.add_topic('/reference', 'std_msgs/msg/Float64MultiArray')
-        for i in range(30):
-            writer.write('/reference', FLOATS, 1000 + i)
-            if i % 10 == 9:
-                writer.flush()
+    chunked_bag(path, '/reference')
     mcap = path / f'{path.name}_0.mcap'
     data = bytearray(mcap.read_bytes())
     second = [i for i in range(len(data)) if data[i:i + len(FLOATS)] == FLOATS][12]
