@@ -40,14 +40,21 @@ previous inputs, and a refused input changes nothing.
 The node composes its collaborators and keeps the wiring, the parameters and the step; a
 pose travels as an argument from its message to the command:
   nodes.pose_intake     the pose source, the frame check, the stale-pose rule
+  nodes.pose_trigger    the pose subscription and what starts a step: a pose or the tick,
+                        on the newest pose waiting (nodes.control_timer: the control tick
+                        ('timer') or the stale-pose watchdog ('pose'))
+  nodes.safety_gate     whether the law may run on a pose, else the stop reason and why
   nodes.slow_inputs     references and obstacle lists prepared in a child and swapped in
                         after a step (nodes.markers: the obstacle markers)
   nodes.command_outputs the last guard and the command and state publishers
-  nodes.control_timer   the control tick ('timer') or the stale-pose watchdog ('pose')
-  nodes.loop_stats      counts, rates and gaps for the diagnostics (nodes.controller_status)
+  nodes.loop_stats      counts, rates and gaps for the diagnostics
+  nodes.controller_diagnostics  the diagnostics' values and /diagnostics
+                        (nodes.controller_status: the statuses)
   nodes.command_spacing no two commands closer than half a period
-  nodes.activity        what the node did between two commands (a stall's log line)
+  nodes.stall_report    a gap between fresh commands logged with what the node did
+                        meanwhile (nodes.activity)
   nodes.stop_log        one log line per stop episode (control.stop_reason)
+  nodes.follow_path     the FollowPath action server (where nav2_msgs is installed)
 
 Never late (issue 25): a step uses the newest pose waiting (the 'pose' callback takes
 every pose queued behind its own, the tick takes all since the last one; the older are
@@ -69,12 +76,10 @@ SIGTERM a last zero command is published.
 from __future__ import annotations
 
 from collections import Counter
-import math
 import sys
 import time
-from typing import Any, Dict, List, Optional, Tuple
+from typing import Any, Dict, List, Optional
 
-from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Path
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -83,58 +88,49 @@ from vfo_avoid_ros.config.nodes import CONTROLLER_NODE, ControllerNodeParams
 from vfo_avoid_ros.config.params import ControllerParams, effective_pose_timeout
 from vfo_avoid_ros.control.controller import ControlOutput, VfoController
 from vfo_avoid_ros.control.stop_reason import law_ran, StopReason
-from vfo_avoid_ros.conversion.messages import (
-    diagnostic_array,
-    InvalidMessageError,
-    stamp_seconds,
-)
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.activity import Activity, ActivityLog
 from vfo_avoid_ros.nodes.command_outputs import CommandOutputs
 from vfo_avoid_ros.nodes.command_spacing import CommandSpacing
-from vfo_avoid_ros.nodes.control_timer import ControlTimer
-from vfo_avoid_ros.nodes.controller_status import (
-    controller_statuses,
-    flags,
-    severity_of,
-    state_name,
+from vfo_avoid_ros.nodes.controller_diagnostics import (
+    ControllerDiagnostics,
+    refused_counts,
+    status_values,
 )
 from vfo_avoid_ros.nodes.follow_path import follow_path_server
 from vfo_avoid_ros.nodes.input_caps import InputCaps
-from vfo_avoid_ros.nodes.log_throttle import reason_of, ReasonThrottle, ThrottledLog
+from vfo_avoid_ros.nodes.log_throttle import ReasonThrottle
 from vfo_avoid_ros.nodes.loop_stats import LoopStatistics
-from vfo_avoid_ros.nodes.params import ParameterSet
-from vfo_avoid_ros.nodes.polled import monotonic_of, PolledGroup, take_all
+from vfo_avoid_ros.nodes.params import changes, ParameterSet
 from vfo_avoid_ros.nodes.pose_intake import (
     obstacles_frame_problem,
     POSE_TOPICS,
     PoseIntake,
     ReceivedPose,
-    stale,
 )
+from vfo_avoid_ros.nodes.pose_trigger import PoseTrigger
 from vfo_avoid_ros.nodes.pose_watch import NoPoseWarning, pose_problem
 from vfo_avoid_ros.nodes.progress_watch import ProgressWatch
 from vfo_avoid_ros.nodes.runtime import run_node, take_realtime_priority
+from vfo_avoid_ros.nodes.safety_gate import safety_gate
 from vfo_avoid_ros.nodes.slow_inputs import SlowInputs
+from vfo_avoid_ros.nodes.stall_report import StallReport
 from vfo_avoid_ros.nodes.stop_log import StopLog
 
 NODE_NAME = CONTROLLER_NODE
-#: throttle period of refused-pose errors [s]
+#: throttle period of failed-step errors [s]
 THROTTLE = 1.0
 NAN = float('nan')
 NO_POSE = (NAN, NAN, NAN)
-#: a gap between fresh commands longer than this many control periods is logged
-STALL_PERIODS = 2
-#: throttle period of that log line [s]
-STALL_THROTTLE = 10.0
 
 
 class ControllerNode(Node):
     """Runs control.controller.VfoController on the pose, reference and obstacle topics.
 
     Collaborators (public): ``intake`` (PoseIntake), ``inputs`` (SlowInputs),
-    ``outputs`` (CommandOutputs), ``control_timer`` (ControlTimer), ``stats``
-    (LoopStatistics); the law is ``controller``. A lifecycle variant switches
+    ``outputs`` (CommandOutputs), ``pose_trigger`` (PoseTrigger) with its
+    ``control_timer`` (ControlTimer), ``stats`` (LoopStatistics), ``diagnostics``
+    (ControllerDiagnostics); the law is ``controller``. A lifecycle variant switches
     ``outputs.enabled``; an action server or a progress monitor reads ``inputs.reference``,
     ``controller.schedule``, ``outputs.last`` and ``stats``; the pose policy of the 'timer'
     tick and of the 'pose' callback is ``intake.take_newest``.
@@ -157,19 +153,16 @@ class ControllerNode(Node):
         self._clock_now = self.get_clock().handle.get_now   # the node clock, read at once
         self._pose_timeout = effective_pose_timeout(self.params.value)
         n = self.node_params.value
-        self._on_each_pose = n.trigger == 'pose'   # read-only
+        on_each_pose = n.trigger == 'pose'   # read-only
         self.stats = LoopStatistics()
         self.activity = ActivityLog()   # what the node did between two commands
         self.activity.watch_gc()
-        self.spacing = CommandSpacing(self, steady, self._deferred_step)
-        self.outputs = CommandOutputs(self, n.command_output,
-                                      lambda: self._clock_now().nanoseconds)
+        self._stall = StallReport(self.get_logger(), self.stats, self.activity,
+                                  lambda: self.get_clock().ros_time_is_active)
+        self.spacing = CommandSpacing(self, steady, lambda: self.pose_trigger.deferred_step())
+        self.outputs = CommandOutputs(self, n.command_output, self._now_ns)
         self._stop_log = StopLog(self.get_logger(), ReasonThrottle(n.log_period))
-        self._log = ThrottledLog(self.get_logger(), ReasonThrottle(n.log_period))
         self.progress = ProgressWatch(self.get_logger())
-        self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics',
-                                                      qos.RELIABLE,
-                                                      event_callbacks=qos.no_events())
         self.intake = PoseIntake(POSE_TOPICS[n.pose_source][2])
         self.inputs = SlowInputs(self, self.controller, steady, lambda: self.params.value,
                                  lambda: self.node_params.value.markers_rate,
@@ -177,24 +170,24 @@ class ControllerNode(Node):
                                  n.log_period, caps=self._input_caps,
                                  activity=self.activity)
         self.pose_topic, msg_type, _ = POSE_TOPICS[n.pose_source]
-        # 'timer': the tick takes the poses (no executor wake per pose, nodes.polled)
-        self._pose_sub = self.create_subscription(
-            msg_type, self.pose_topic, self._on_pose, qos.SENSOR,
-            callback_group=None if self._on_each_pose else PolledGroup(),
-            qos_overriding_options=qos.overridable(),
-            event_callbacks=qos.no_events(subscription=True))
+        self.pose_trigger = PoseTrigger(
+            self, on_each_pose, self.pose_topic, msg_type, steady, self.intake, self.stats,
+            self.spacing, self._control, self._pose_refused, params=lambda: self.params.value,
+            node_params=lambda: self.node_params.value,
+            reference_frame=lambda: self.inputs.reference_frame,
+            pose_timeout=lambda: self._pose_timeout, now_ns=self._now_ns)
         for kind, msg_type in (('reference', Path), ('obstacles', Float64MultiArray)):
             qos.LatchedSubscription(self, msg_type, kind,
                                     lambda data, kind=kind: self._submit(kind, data),
                                     raw=True)
-        self.no_pose_warning = NoPoseWarning(self, self.intake, self._pose_sub.topic_name,
-                                             n.no_pose_warning, steady)
-        self.control_timer = ControlTimer(
-            self, self._on_each_pose, steady,
-            self._watchdog if self._on_each_pose else self._on_tick,
-            lambda: self._clock_now().nanoseconds)
+        self.no_pose_warning = NoPoseWarning(
+            self, self.intake, self.pose_trigger.subscription.topic_name, n.no_pose_warning,
+            steady)
+        self.control_timer = self.pose_trigger.control_timer
         self.control_timer.start(self.params.value.control_rate, n.command_phase)
-        self.create_timer(n.diagnostics_period, self._publish_diagnostics, clock=steady)
+        self.diagnostics = ControllerDiagnostics(
+            self, n.diagnostics_period, steady, self.activity, self.status, self.pose_topic,
+            lambda: self.inputs.scene_issues)
         self.follow_path = follow_path_server(self)   # None: no nav2_msgs, or disabled
         p = self.params.value
         self.get_logger().info(
@@ -222,10 +215,7 @@ class ControllerNode(Node):
     @property
     def refused(self) -> Counter:
         """Return the refused messages per input topic ('pose', 'reference', 'obstacles')."""
-        refused = Counter(self.inputs.refused)
-        if self.intake.refused:
-            refused['pose'] = self.intake.refused
-        return refused
+        return refused_counts(self.inputs, self.intake)
 
     def _input_caps(self) -> InputCaps:
         n = self.node_params.value
@@ -235,9 +225,7 @@ class ControllerNode(Node):
     def _on_params(self, old: ControllerParams, new: ControllerParams) -> None:
         self.controller.set_params(new)
         self._pose_timeout = effective_pose_timeout(new)
-        changed = [f'{k} {getattr(old, k)!r} -> {getattr(new, k)!r}'
-                   for k in vars(new) if getattr(old, k) != getattr(new, k)]
-        self.get_logger().info('parameters changed: ' + ', '.join(changed))
+        self.get_logger().info('parameters changed: ' + ', '.join(changes(old, new)))
         if new.control_rate != old.control_rate:
             self.control_timer.start(new.control_rate, self.node_params.value.command_phase)
         self.inputs.submit('check', None)   # the scene checks depend on the parameters
@@ -248,87 +236,16 @@ class ControllerNode(Node):
         if self.inputs.obstacles_received:
             self.inputs.markers.request()
 
-    # -- the pose -----------------------------------------------------------------------
+    # -- the inputs ---------------------------------------------------------------------
     def _position(self) -> Optional[tuple]:
         """Return the latest pose's (x, y) (None: no pose yet); what inputs are checked at."""
         pose = self.intake.latest
         return None if pose is None else (pose.x, pose.y)
 
-    def _refused_pose(self, msg: Any, err: InvalidMessageError) -> None:
-        if not self._on_each_pose:   # 'pose': its zeros and the stop log say why
-            self._log.error(reason_of(str(err)), f'{self.pose_topic} refused: {err}')
+    def _pose_refused(self, stamp: float, detail: str) -> None:
+        """Answer a refused pose stamped ``stamp`` [s] with zeros (``detail``: why)."""
+        self._send(self.controller.zero(stamp, NO_POSE, StopReason.POSE_REFUSED), detail)
 
-    def _take_newest(self, first: List[Tuple[Any, float]]) -> Optional[ReceivedPose]:
-        """Take ``first`` and every pose waiting on the subscription; return the newest good.
-
-        The older ones are dropped and counted (newest pose only: never stepped one after
-        another); None: no good pose among them.
-        """
-        messages = first + [(msg, monotonic_of(ns)) for msg, ns in take_all(self._pose_sub)]
-        n = self.node_params.value
-        pose, dropped = self.intake.take_newest(messages, n.expected_frame,
-                                                self.inputs.reference_frame, self._refused_pose,
-                                                n.expected_child_frame, n.obstacles_frame)
-        for _, arrived in messages:
-            self.stats.pose_arrived(arrived)
-        self.stats.poses_dropped(time.monotonic(), dropped)
-        return pose
-
-    def _on_pose(self, msg: Any, info: Any) -> None:
-        """'pose' trigger: take this pose and those queued behind it; step on the newest."""
-        arrived = monotonic_of(int(info.get('received_timestamp', 0)))
-        pose = self._take_newest([(msg, arrived)])
-        if pose is None:   # refused: still answer, with zeros; the stop log says why
-            refusal = self.intake.last_refusal
-            self._send(self.controller.zero(stamp_seconds(msg.header.stamp), NO_POSE,
-                                            StopReason.POSE_REFUSED),
-                       'pose refused' if refusal is None else refusal[1])
-            return
-        wait = self._spacing_wait()
-        if wait > 0.0:   # too soon after the last command: the newest pose then
-            self.spacing.defer(wait)
-            return
-        self._pose_step(pose)
-
-    def _spacing_wait(self) -> float:
-        """Return how long the next command must wait for the command spacing.
-
-        Never under simulated time: a simulation (in lockstep above all) paces the
-        commands itself.
-        """
-        if self.get_clock().ros_time_is_active:
-            return 0.0
-        return self.spacing.wait(self._now(), self.params.value.control_rate)
-
-    def _deferred_step(self) -> None:
-        """'pose' trigger: the step put off by the spacing, on the newest pose."""
-        pose = self._take_newest([]) or self.intake.latest
-        self._pose_step(pose)
-
-    def _pose_step(self, pose: ReceivedPose) -> None:
-        self._control(pose)
-        # after the command: nothing to wait for before it
-        self.control_timer.arm(self._pose_timeout)
-
-    def _on_tick(self) -> None:
-        """'timer' trigger: take the poses that came since the last tick; step on the newest."""
-        self.control_timer.tick(self.get_clock().ros_time_is_active)
-        self._take_newest([])
-        if self._spacing_wait() > 0.0:
-            self.spacing.skip()   # a late tick's command was just sent: skip this one
-            return
-        self._control(self.intake.latest)
-
-    def _watchdog(self) -> None:
-        """Send zeros at control_rate while the pose is stale ('pose' trigger; steady clock)."""
-        self.control_timer.at_rate()
-        pose, now_wall = self.intake.latest, time.monotonic()
-        if stale(pose, self._now(), now_wall, self._pose_timeout):
-            self.intake.note_stale(now_wall)
-            self.stats.watchdog_step()
-            self._control(pose)
-
-    # -- the slow inputs ----------------------------------------------------------------
     def _submit(self, kind: str, data: bytes) -> None:
         """Hand an input to the slow inputs; an obstacle list in another frame is refused."""
         n = self.node_params.value
@@ -341,6 +258,9 @@ class ControllerNode(Node):
             self.inputs.submit(kind, data)
 
     # -- the control step ---------------------------------------------------------------
+    def _now_ns(self) -> int:
+        return self._clock_now().nanoseconds
+
     def _now(self) -> float:
         return self._clock_now().nanoseconds * 1e-9
 
@@ -353,47 +273,22 @@ class ControllerNode(Node):
         """Send the command of ``pose`` (or a zero command saying why)."""
         now = self._now()
         timeout = self._pose_timeout
-        if pose is None:
-            self._send(self.controller.zero(now, NO_POSE, StopReason.NO_POSE),
-                       self._pose_problem(timeout))
+        refusal = safety_gate(pose, now, timeout, self.inputs.obstacles_received,
+                              lambda: pose_problem(self.intake, time.monotonic(), timeout)
+                              or '')
+        if refusal is not None:
+            self._send(self.controller.zero(now, NO_POSE if pose is None else pose.xytheta,
+                                            refusal.reason), refusal.detail)
             return
-        if not self.inputs.obstacles_received:  # never drive blind: an empty list is a list
-            self._send(self.controller.zero(now, pose.xytheta, StopReason.NO_OBSTACLES))
-            return
-        age = pose.age(now)
-        if age > timeout:
-            self._send(self.controller.zero(now, pose.xytheta, StopReason.STALE_POSE),
-                       self._pose_problem(timeout) or f'the pose is {age:.3f} s old (pose '
-                       f'timeout {timeout:g} s; check use_sim_time if this persists)')
-        elif age < -timeout:
-            self._send(self.controller.zero(now, pose.xytheta, StopReason.FUTURE_POSE),
-                       f'the pose stamp is {-age:.3f} s ahead of the node clock (check '
-                       'use_sim_time)')
-        else:
-            start = time.monotonic()
-            out = self.progress.watch(self._step(pose, now), self.inputs.reference,
-                                      self.node_params.value)
-            self.activity.add(Activity.STEP, time.monotonic() - start)
-            self._send(out)
-            self.controller.between_steps()
-            if law_ran(out.reason):
-                self._fresh_step(time.monotonic())
-                self.inputs.mission_running = True
-
-    def _pose_problem(self, timeout: float) -> str:
-        """Say that poses arrive but are refused ('': none refused within ``timeout``)."""
-        return pose_problem(self.intake, time.monotonic(), timeout) or ''
-
-    def _fresh_step(self, at: float) -> None:
-        """Note a fresh command; log a gap over two periods once, with what the node did."""
-        gap = self.stats.fresh_step(at)
-        if (gap is not None and gap > STALL_PERIODS / self.params.value.control_rate
-                and not self.get_clock().ros_time_is_active):   # wall gaps: real time only
-            self.get_logger().warning(
-                f'no fresh command for {gap * 1e3:.0f} ms (more than {STALL_PERIODS} '
-                f'periods); meanwhile: {self.activity.describe(gap)}',
-                throttle_duration_sec=STALL_THROTTLE)
-        self.activity.reset()
+        start = time.monotonic()
+        out = self.progress.watch(self._step(pose, now), self.inputs.reference,
+                                  self.node_params.value)
+        self.activity.add(Activity.STEP, time.monotonic() - start)
+        self._send(out)
+        self.controller.between_steps()
+        if law_ran(out.reason):
+            self._stall.fresh_step(time.monotonic(), self.params.value.control_rate)
+            self.inputs.mission_running = True
 
     def _step(self, pose: ReceivedPose, now: float) -> ControlOutput:
         """Run the controller's step; should it ever raise, the robot stops, not the node."""
@@ -417,36 +312,11 @@ class ControllerNode(Node):
     # -- diagnostics --------------------------------------------------------------------
     def status(self) -> Dict[str, Any]:
         """Return the node's state as the diagnostics report it (plain values)."""
-        last = self.outputs.last
-        reference = self.inputs.reference
-        return {
-            'state': state_name(last),
-            'stop_reason': '' if last is None else last.reason_text,
-            'severity': severity_of(last),
-            **flags(last),
-            'pose_age_s': self.intake.age(self._now()),
-            **self.stats.rates(time.monotonic(), self.node_params.value.diagnostics_period),
-            'pose_timeout_s': self._pose_timeout,
-            'obstacles': len(self.controller.obstacles),
-            'reference_s': math.nan if reference is None else reference.duration,
-            'refused': dict(self.refused),
-            'guard_interventions': self.outputs.guard_interventions,
-            'scene_issues': len(self.inputs.scene_issues),
-            **self.progress.values(),
-            'commands_deferred': self.spacing.deferred,
-            **{f'{kind}_in_force_s': self.inputs.in_force_s.get(kind, math.nan)
-               for kind in ('reference', 'obstacles')},
-        }
-
-    def _publish_diagnostics(self) -> None:
-        with self.activity.doing(Activity.DIAGNOSTICS):
-            self._diagnostics()
-
-    def _diagnostics(self) -> None:
-        statuses = controller_statuses(self.get_fully_qualified_name(), self.status(),
-                                       self.pose_topic, self.inputs.scene_issues)
-        self._diagnostics_pub.publish(diagnostic_array(self.get_clock().now().nanoseconds,
-                                                       statuses))
+        return status_values(self._now(), self._pose_timeout,
+                             self.node_params.value.diagnostics_period, outputs=self.outputs,
+                             inputs=self.inputs, intake=self.intake, stats=self.stats,
+                             controller=self.controller, progress=self.progress,
+                             spacing=self.spacing)
 
     # -- scheduling ---------------------------------------------------------------------
     def take_realtime_priority(self) -> bool:

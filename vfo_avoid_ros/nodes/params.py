@@ -139,6 +139,12 @@ def from_ros_value(f: dataclasses.Field, value: Any) -> Any:
     return out
 
 
+def changes(old: Any, new: Any) -> List[str]:
+    """Return 'name old -> new' for each field of two parameter dataclasses that differs."""
+    return [f'{k} {getattr(old, k)!r} -> {getattr(new, k)!r}'
+            for k in vars(new) if getattr(old, k) != getattr(new, k)]
+
+
 class ParameterSet(Generic[T]):
     """The ROS parameters of one core parameter dataclass on a node.
 
