@@ -25,7 +25,7 @@ from vfo_avoid_ros.conversion.messages import (
     wheels_from_msg,
     wheels_msg,
 )
-from vfo_avoid_ros.nodes.params import descriptor, flatten_parameters, from_ros_value
+from vfo_avoid_ros.nodes.params import changes, descriptor, flatten_parameters, from_ros_value
 
 SEC = 1_000_000_000
 
@@ -140,3 +140,11 @@ def test_nested_yaml_keys_become_dotted_parameter_names():
     values = {'k1': 2, 'qos_overrides': {'/pose': {'subscription': {'reliability': 'reliable'}}}}
     assert flatten_parameters(values) == {
         'k1': 2, 'qos_overrides./pose.subscription.reliability': 'reliable'}
+
+
+def test_changes_name_each_field_that_differs_with_both_values():
+    old = ControllerParams()
+    new = dataclasses.replace(old, k1=old.k1 + 1.0, control_rate=20.0)
+    assert changes(old, new) == [f'k1 {old.k1!r} -> {new.k1!r}',
+                                 f'control_rate {old.control_rate!r} -> 20.0']
+    assert changes(old, old) == []
