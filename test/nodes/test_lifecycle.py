@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from action_msgs.msg import GoalStatus
 from controller_rig import lissajous_path, OBSTACLE
 from geometry_msgs.msg import PoseStamped
 from lifecycle_msgs.msg import State, Transition
@@ -10,9 +11,11 @@ from nav_msgs.msg import Path
 import numpy as np
 import psutil
 import pytest
+from rclpy.action import ActionClient
 from std_msgs.msg import Float64MultiArray
-from vfo_avoid_ros.conversion.messages import obstacles_msg, pose_msg
+from vfo_avoid_ros.conversion.messages import obstacles_msg, path_msg, pose_msg
 from vfo_avoid_ros.nodes import qos
+from vfo_avoid_ros.nodes.follow_path import Ending
 from vfo_avoid_ros.nodes.lifecycle import LifecycleControllerNode
 
 #: the transition that shuts the node down from each primary state
@@ -109,6 +112,48 @@ def test_commands_only_while_active_zeros_on_deactivate_then_silence(h):
     assert m.transition(Transition.TRANSITION_ACTIVATE)   # and back
     m.poses(3)
     h.spin_until(lambda: len(m.wheels) > sent + 1, what='commands after re-activation')
+
+
+def test_deactivate_aborts_the_followpath_goal_and_goals_are_rejected_while_inactive(h):
+    """As Nav2's controller_server: an inactive controller follows no goal."""
+    FollowPath = pytest.importorskip(
+        'nav2_msgs.action', reason='nav2_msgs is not installed: no FollowPath server').FollowPath
+    m = Managed(h)
+    m.configured_to_active()
+    m.obs_pub.publish(obstacles_msg(np.array([[5.0, 5.0, 0.05, 0.3]])))   # far away
+    client = ActionClient(h.node, FollowPath, 'follow_path')
+    h.spin_until(client.server_is_ready, what='the FollowPath server')
+    feedback = []
+
+    def send():
+        path = path_msg([0] * 3, [0.0, 0.5, 1.0], [0.0] * 3, [0.0] * 3, 'map',
+                        header_ns=m.now_ns())   # untimed: timed here, from now
+        sent = client.send_goal_async(FollowPath.Goal(path=path),
+                                      feedback_callback=feedback.append)
+        h.spin_until(sent.done, what='the goal response')
+        return sent.result()
+
+    handle = send()
+    assert handle.accepted
+    h.spin_until(lambda: m.poses(1) or feedback, what='feedback: the goal is followed')
+    assert m.transition(Transition.TRANSITION_DEACTIVATE)
+    done = handle.get_result_async()
+    h.spin_until(done.done, what='the result of the goal')
+    assert done.result().status == GoalStatus.STATUS_ABORTED
+    result = done.result().result
+    assert result.error_code == FollowPath.Result.UNKNOWN
+    assert 'deactivated' in result.error_msg
+    assert m.node.inputs.reference is None   # its path withdrawn: no tracking on activate
+    assert list(m.wheels[-1].data) == [0.0, 0.0]
+    sent = len(m.wheels)
+    m.poses(5)
+    assert len(m.wheels) == sent             # silent
+
+    assert not send().accepted                # inactive: rejected
+    assert m.node.follow_path.finished == {Ending.DEACTIVATED: 1}
+
+    assert m.transition(Transition.TRANSITION_ACTIVATE)
+    assert send().accepted                    # active again: goals are followed
 
 
 def test_cleanup_releases_topics_timers_and_the_input_process_and_configure_works_again(h):

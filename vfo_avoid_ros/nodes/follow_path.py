@@ -20,6 +20,10 @@ the executor's thread: the execute callback is a coroutine that awaits the goal'
   ``reference``;
 - a new goal preempts the one being followed (aborted); a cancel sends zeros at once and
   withdraws the reference (the law then sends zeros), as does every failure;
+- a managed node (nodes.lifecycle) that is deactivated aborts the goal being followed
+  (UNKNOWN: nav2_msgs has no code for an inactive controller; error_msg says so) and
+  withdraws its path, as Nav2's controller_server does; while inactive, goals are
+  rejected;
 - the goal's controller_id, goal_checker_id and progress_checker_id are logged, and
   ignored.
 """
@@ -64,6 +68,7 @@ class Ending(enum.Enum):
     INVALID_PATH = ('INVALID_PATH', 'abort', 'path refused')
     PREEMPTED = ('UNKNOWN', 'abort', 'preempted by a new goal')
     REPLACED = ('UNKNOWN', 'abort', "a Path on reference replaced the goal's path")
+    DEACTIVATED = ('UNKNOWN', 'abort', 'the controller was deactivated (inactive)')
     HEADING_OFF = ('NO_VALID_CONTROL', 'abort', Outcome.HEADING_OFF.value)
     NO_PROGRESS = ('FAILED_TO_MAKE_PROGRESS', 'abort', Outcome.NO_PROGRESS.value)
     PATIENCE_EXCEEDED = ('PATIENCE_EXCEEDED', 'abort', Outcome.PATIENCE_EXCEEDED.value)
@@ -130,14 +135,17 @@ class FollowPathServer:
                  controller: VfoController, pose: Callable[[], Optional[ReceivedPose]],
                  last_output: Callable[[], Optional[ControlOutput]],
                  stop: Callable[[], None], params: Callable[[], ControllerParams],
-                 node_params: Callable[[], ControllerNodeParams]) -> None:
+                 node_params: Callable[[], ControllerNodeParams],
+                 active: Callable[[], bool]) -> None:
         """Serve ``name``; check goals ``rate`` times a second.
 
         ``pose``: the latest pose; ``last_output``: the last command sent; ``stop``: send
-        zeros at once; ``params`` / ``node_params``: the parameters in force.
+        zeros at once; ``params`` / ``node_params``: the parameters in force; ``active``:
+        whether the node commands the robot (goals are rejected while it does not).
         """
         self._node, self._inputs, self._controller = node, inputs, controller
         self._pose, self._last_output, self._stop = pose, last_output, stop
+        self._active = active
         self._params, self._node_params = params, node_params
         self._goal: Optional[ActiveGoal] = None
         self._results: Dict[bytes, Future] = {}   # goal id -> its Result, until it is sent
@@ -151,6 +159,10 @@ class FollowPathServer:
 
     # -- goals in -----------------------------------------------------------------------
     def _on_goal(self, goal: Any) -> GoalResponse:
+        if not self._active():
+            self._node.get_logger().warning('FollowPath goal rejected: the controller is '
+                                            'inactive')
+            return GoalResponse.REJECT
         names = ('controller_id', 'goal_checker_id', 'progress_checker_id')
         ids = {k: getattr(goal, k) for k in names if getattr(goal, k)}
         if ids:
@@ -273,6 +285,12 @@ class FollowPathServer:
         goal.done.set_result(FollowPath.Result(error_code=ending.error_code,
                                                error_msg=message))
 
+    def deactivate(self) -> None:
+        """Abort the goal being followed (the node no longer commands the robot)."""
+        goal = self._goal
+        if goal is not None:
+            self._end(goal, Ending.CANCELED if goal.canceled else Ending.DEACTIVATED, '')
+
     @property
     def active(self) -> bool:
         """Tell whether a goal is being followed."""
@@ -294,4 +312,5 @@ def follow_path_server(node: Any) -> Optional[FollowPathServer]:
     return FollowPathServer(
         node, n.follow_path_action, n.follow_path_feedback_rate, node.inputs,
         node.controller, lambda: node.intake.latest, lambda: node.outputs.last, node.stop,
-        lambda: node.params.value, lambda: node.node_params.value)
+        lambda: node.params.value, lambda: node.node_params.value,
+        lambda: node.outputs.enabled)

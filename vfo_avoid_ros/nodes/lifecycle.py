@@ -8,7 +8,9 @@ the same step), under rclpy.lifecycle's state machine, as Nav2's servers are:
                 input thread (the input process starts with the first input); the
                 outputs are silent and no control step runs
 ``activate``    commands go out: a control step per pose or tick, as ``controller``
-``deactivate``  one exact zero command (waited for, as at Ctrl-C), then silence
+``deactivate``  one exact zero command (waited for, as at Ctrl-C), then silence; a
+                FollowPath goal being followed is aborted (nodes.follow_path) and new
+                goals are rejected until activate
 ``cleanup``     destroys what configure created and stops the input thread and process;
                 the parameters stay declared with their values
 ``shutdown``    from every state: a zero command if active, then as cleanup
@@ -104,9 +106,11 @@ class LifecycleControllerNode(ControllerNode, LifecycleNode):
 
     # -- what the transitions share -----------------------------------------------------
     def _silence(self) -> None:
-        """Send one zero command (if active), then keep the outputs silent."""
+        """Send one zero command (if active), keep the outputs silent, abort FollowPath."""
         ControllerNode.on_exit(self)
         self.outputs.enabled = False
+        if self.follow_path is not None:
+            self.follow_path.deactivate()
 
     def _release(self, entities: NodeEntities) -> None:
         """Stop the inputs, drop the parameter callbacks, destroy what configure created."""
