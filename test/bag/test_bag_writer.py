@@ -37,7 +37,7 @@ from vfo_avoid_ros.bag.reader import (
     to_plain,
 )
 from vfo_avoid_ros.bag.recover import recover_bag
-from vfo_avoid_ros.bag.writer import BagWriter, BagWriterError
+from vfo_avoid_ros.bag.writer import bag_metadata, BagWriter, BagWriterError, TopicRecord
 from visualization_msgs.msg import Marker, MarkerArray
 import yaml
 
@@ -413,3 +413,14 @@ def test_recover_complete_bag_is_lossless(tmp_path: Path) -> None:
     with Reader(tmp_path / 'out') as reader:
         assert [(c.topic, t, bytes(d)) for c, t, d in reader.messages()] == written
     assert {c.compression for c in chunks_of(tmp_path / 'out' / 'out_0.mcap')} == {'zstd'}
+
+
+def test_bag_metadata_counts_the_topics_and_has_no_span_without_messages():
+    record = TopicRecord('/a', 'std_msgs/msg/String', 1, 'RIHS01_x', (), message_count=0)
+    info = bag_metadata([record], 0, 5, 9, 'b_0.mcap')['rosbag2_bagfile_information']
+    assert info['duration'] == {'nanoseconds': 0}
+    assert info['starting_time'] == {'nanoseconds_since_epoch': 0}
+    assert info['relative_file_paths'] == ['b_0.mcap']
+    assert [t['topic_metadata']['name'] for t in info['topics_with_message_count']] == ['/a']
+    info = bag_metadata([record], 3, 5, 9, 'b_0.mcap')['rosbag2_bagfile_information']
+    assert info['duration'] == {'nanoseconds': 4} and info['files'][0]['message_count'] == 3

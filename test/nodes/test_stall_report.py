@@ -11,6 +11,8 @@ RATE = 10.0   # control rate [Hz]: a stall is a gap above 0.2 s
 
 
 class Logger:
+    """Keeps the warnings."""
+
     def __init__(self) -> None:
         self.warnings = []
 

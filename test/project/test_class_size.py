@@ -14,11 +14,7 @@ PACKAGE = pathlib.Path(__file__).resolve().parents[2] / 'vfo_avoid_ros'
 #: the most lines a class may span (``class`` line to its last line, inclusive)
 CLASS_LINES = 250
 #: classes above CLASS_LINES, not yet split: 'module path:class' -> lines when listed
-KNOWN_EXCEPTIONS: Dict[str, int] = {
-    'bag/writer.py:BagWriter': 270,
-    'control/controller.py:VfoController': 251,
-    'nodes/slow_inputs.py:SlowInputs': 251,
-}
+KNOWN_EXCEPTIONS: Dict[str, int] = {}
 
 
 def class_lengths() -> Dict[str, int]:

@@ -20,7 +20,7 @@ that sees an exception.  This writer drives ``mcap.writer.Writer`` directly:
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 import os
 from pathlib import Path
@@ -86,6 +86,51 @@ def write_atomic(path: Path, text: str) -> None:
         os.fsync(stream.fileno())
     tmp.replace(path)
     fsync_directory(path.parent)
+
+
+def bag_metadata(topics: Iterable[TopicRecord], message_count: int, start: int, end: int,
+                 mcap_name: str) -> dict:
+    """Return a rosbag2 (version 9) metadata.yaml content: one MCAP file, these topics.
+
+    ``start`` / ``end``: the first and last message stamps [ns] (ignored without messages).
+    """
+    duration = end - start if message_count else 0
+    start = start if message_count else 0
+    return {
+        'rosbag2_bagfile_information': {
+            'version': ROSBAG2_VERSION,
+            'storage_identifier': 'mcap',
+            'duration': {'nanoseconds': duration},
+            'starting_time': {'nanoseconds_since_epoch': start},
+            'message_count': message_count,
+            'topics_with_message_count': [
+                {
+                    'topic_metadata': {
+                        'name': rec.name,
+                        'type': rec.msgtype,
+                        'serialization_format': rec.serialization_format,
+                        'offered_qos_profiles': dump_qos_v9(list(rec.offered_qos)),
+                        'type_description_hash': rec.type_hash,
+                    },
+                    'message_count': rec.message_count,
+                }
+                for rec in topics
+            ],
+            'compression_format': '',
+            'compression_mode': '',
+            'relative_file_paths': [mcap_name],
+            'files': [
+                {
+                    'path': mcap_name,
+                    'starting_time': {'nanoseconds_since_epoch': start},
+                    'duration': {'nanoseconds': duration},
+                    'message_count': message_count,
+                }
+            ],
+            'custom_data': None,
+            'ros_distro': ROS_DISTRO,
+        }
+    }
 
 
 class BagWriter:
@@ -306,43 +351,8 @@ class BagWriter:
     def metadata(self) -> dict:
         """Return the metadata.yaml content for the current state."""
         with self._lock:
-            duration = self._end - self._start if self.message_count else 0
-            start = self._start if self.message_count else 0
-            return {
-                'rosbag2_bagfile_information': {
-                    'version': ROSBAG2_VERSION,
-                    'storage_identifier': 'mcap',
-                    'duration': {'nanoseconds': duration},
-                    'starting_time': {'nanoseconds_since_epoch': start},
-                    'message_count': self.message_count,
-                    'topics_with_message_count': [
-                        {
-                            'topic_metadata': {
-                                'name': rec.name,
-                                'type': rec.msgtype,
-                                'serialization_format': rec.serialization_format,
-                                'offered_qos_profiles': dump_qos_v9(list(rec.offered_qos)),
-                                'type_description_hash': rec.type_hash,
-                            },
-                            'message_count': rec.message_count,
-                        }
-                        for rec in self._topics.values()
-                    ],
-                    'compression_format': '',
-                    'compression_mode': '',
-                    'relative_file_paths': [self.mcap_path.name],
-                    'files': [
-                        {
-                            'path': self.mcap_path.name,
-                            'starting_time': {'nanoseconds_since_epoch': start},
-                            'duration': {'nanoseconds': duration},
-                            'message_count': self.message_count,
-                        }
-                    ],
-                    'custom_data': None,
-                    'ros_distro': ROS_DISTRO,
-                }
-            }
+            return bag_metadata(self._topics.values(), self.message_count, self._start,
+                                self._end, self.mcap_path.name)
 
     def metadata_yaml(self) -> str:
         """:meth:`metadata` as YAML text."""

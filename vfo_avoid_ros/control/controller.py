@@ -92,6 +92,21 @@ def zero_output(t: float, pose: Tuple[float, float, float], reason: StopReason,
     return ControlOutput(0.0, 0.0, tuple(row), reason, detail)
 
 
+def look_ahead(reference: Reference, scheduled: ScheduledSample,
+               ref: ReferenceSample) -> Callable[[float], ReferenceSample]:
+    """Return the reference ``dt`` ahead of ``ref`` (held: ``ref``; shifted like ``ref``).
+
+    ``scheduled``: the schedule's sample of ``reference`` at this step; ``ref``: the
+    sample the law tracks (shifted by the saddle escape).
+    """
+    def ahead(dt: float) -> ReferenceSample:
+        if scheduled.frozen:
+            return ref
+        later = reference.sample(scheduled.tau + dt)
+        return later.shifted(ref.x - scheduled.sample.x, ref.y - scheduled.sample.y)
+    return ahead
+
+
 class VfoController:
     """The VFO tracking controller with APF obstacle avoidance (paper Sec. 3 and 5)."""
 
@@ -260,8 +275,9 @@ class VfoController:
         law = vfo_law(x, y, theta_c, ref, apf, p.k1, p.kp, self._theta_a,      # eq. (8-12)
                       p.h_epsilon, factor)
         ref, law = self._saddle_escape(t_law, x, y, theta_c, ref, apf, law, factor)
-        law = self.theta_a_rate.refine(law, x, y, theta_c, self._look_ahead(scheduled, ref),
-                                       apf, obstacles, p, factor)              # hook
+        ahead = look_ahead(self.schedule.reference, scheduled, ref)
+        law = self.theta_a_rate.refine(law, x, y, theta_c, ahead, apf, obstacles, p,
+                                       factor)                                 # hook
         law = self.heading.bound(law, p.k1)                                    # hook
         u1, u2, reason = self._goal_stop(t_law, theta_c, law, scheduled)
         wR, wL = unicycle_to_wheels(u1, u2, p.wheel_radius, p.wheel_base)       # eq. (37)
@@ -310,16 +326,6 @@ class VfoController:
             law = vfo_law(x, y, theta, ref, apf, p.k1, p.kp, self._theta_a, p.h_epsilon,
                           factor)
         return ref, law
-
-    def _look_ahead(self, scheduled: ScheduledSample,
-                    ref: ReferenceSample) -> Callable[[float], ReferenceSample]:
-        """Return the reference ``dt`` ahead of ``ref`` (held: ``ref``; shifted like ``ref``)."""
-        def ahead(dt: float) -> ReferenceSample:
-            if scheduled.frozen:
-                return ref
-            later = self.schedule.reference.sample(scheduled.tau + dt)
-            return later.shifted(ref.x - scheduled.sample.x, ref.y - scheduled.sample.y)
-        return ahead
 
     def _goal_stop(self, t: float, theta: float, law: VfoOutput,
                    scheduled: ScheduledSample) -> Tuple[float, float, Optional[StopReason]]:

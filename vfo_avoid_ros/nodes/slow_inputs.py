@@ -3,11 +3,12 @@
 Obstacle lists and Paths are taken serialized (``submit``), handed to one input thread
 (nodes.input_worker: latest wins) that has them parsed, checked (A1, A3, margins) and
 turned into markers in a child process (nodes.input_prep), and put in force right after
-a control step (``end_of_step``): the swap, the rebuild of the screening's short list and
-the publication of a large message then use the slack after a command, not the moments
-before a tick. While no step runs (none for STEP_WAIT control periods) they go in at
-once; a one-shot timer puts them in should the next step not come. A message byte for
-byte the one in force is not prepared again; a refused one changes nothing.
+a control step (``end_of_step``; nodes.after_step holds them): the swap, the rebuild of
+the screening's short list and the publication of a large message then use the slack
+after a command, not the moments before a tick. While no step runs (none for STEP_WAIT
+control periods) they go in at once; a one-shot timer puts them in should the next step
+not come. A message byte for byte the one in force is not prepared again; a refused one
+changes nothing.
 
 Issue 25: the child is started and warmed before the node spins (nodes.input_prep,
 ``warm``), so the first inputs come into force as fast as later ones; the time from an
@@ -37,6 +38,7 @@ from vfo_avoid_ros.control.references import SampledReference
 from vfo_avoid_ros.control.scene import SceneIssue
 from vfo_avoid_ros.conversion.messages import InvalidMessageError
 from vfo_avoid_ros.nodes.activity import Activity, ActivityLog
+from vfo_avoid_ros.nodes.after_step import AfterStep
 from vfo_avoid_ros.nodes.input_caps import InputCaps, too_large
 from vfo_avoid_ros.nodes.input_prep import (
     InForce,
@@ -48,15 +50,12 @@ from vfo_avoid_ros.nodes.input_worker import InputWorker
 from vfo_avoid_ros.nodes.log_throttle import LOG_PERIOD, reason_of, ReasonThrottle, ThrottledLog
 from vfo_avoid_ros.nodes.markers import ObstacleMarkers
 from vfo_avoid_ros.nodes.runtime import SceneLog
-from vfo_avoid_ros.nodes.timers import arm_once
 
 #: throttle period of refused-input warnings [s]
 THROTTLE = 1.0
 #: prepared inputs and markers wait for the end of the next control step unless none has
 #: run for this many control periods (no pose yet, poses stopped): then they go at once
 STEP_WAIT = 1.5
-#: (kind, (serialized message, prepared result, arrival [s, steady])) waiting for a step
-Prepared = Tuple[str, Tuple[Any, Any, float]]
 #: no caps (a SlowInputs built without them)
 UNCAPPED = InputCaps(path_poses=2 ** 62, obstacles=2 ** 62)
 
@@ -104,17 +103,13 @@ class SlowInputs:
         #: the last refused message of each kind (serialized) and why
         self.last_refused: Dict[str, Tuple[Any, BaseException]] = {}
         self._withdrawn: Optional[bytes] = None   # a reference not to put in force
-        self._after_step: List[Prepared] = []
-        self._last_step: Optional[float] = None   # steady time of the last step's end
         self.markers = ObstacleMarkers(node, steady, markers_rate,
                                        lambda: self.submit('markers', frame_id()))
-        # fires once, STEP_WAIT periods after an input was prepared while steps ran
-        self._overdue_timer = node.create_timer(1.0, self._overdue, clock=steady,
-                                                autostart=False)
+        self._after_step = AfterStep(node, steady, self._step_wait, self._put_in_force)
         self._process = PreparerProcess(f'{node.get_name()}-inputs', self._in_force)
         self._warm()
         self._worker = InputWorker(node, lambda kind, item: self.prepare(kind, item),
-                                   self._take_prepared, self._refuse,
+                                   self._after_step.take, self._refuse,
                                    interrupt=self._process.stop)
 
     # -- public state -------------------------------------------------------------------
@@ -126,7 +121,7 @@ class SlowInputs:
     @property
     def idle(self) -> bool:
         """Tell whether every received reference and obstacle list has been handled."""
-        return self._worker.idle and not self._after_step
+        return self._worker.idle and not self._after_step.waiting
 
     @property
     def worker(self) -> InputWorker:
@@ -209,7 +204,7 @@ class SlowInputs:
         """
         in_force = self._in_force_bytes.pop('reference', None)
         self._withdrawn = in_force if pending is None else pending
-        self._after_step = [item for item in self._after_step if item[0] != 'reference']
+        self._after_step.drop('reference')
         self._controller.schedule = None
         self.reference, self.reference_frame, self._reference_samples = None, '', None
         self.mission_running = False
@@ -229,37 +224,13 @@ class SlowInputs:
         self._log.warning((kind, reason_of(str(err))), f'{kind} refused: {err}')
 
     # -- the swap -----------------------------------------------------------------------
-    def _take_prepared(self, kind: str, prepared: Tuple[Any, Any]) -> None:
-        """Take a prepared input (executor's thread): in force at the end of the next step."""
-        self._after_step.append((kind, prepared))
-        if self._steps_stopped():
-            self._put_waiting()   # no step to wait for
-            return
-        arm_once(self._overdue_timer, self._step_wait())   # should no step come
-
     def end_of_step(self) -> None:
         """Put the prepared inputs in force, in order: a step's command is out."""
-        self._put_waiting()
-        self._last_step = time.monotonic()
-
-    def _overdue(self) -> None:
-        self._overdue_timer.cancel()
-        if self._after_step:   # no step came since
-            self._put_waiting()
-
-    def _put_waiting(self) -> None:
-        waiting, self._after_step = self._after_step, []
-        for kind, prepared in waiting:
-            self._put_in_force(kind, prepared)
+        self._after_step.end_of_step()
 
     def _step_wait(self) -> float:
         """Return STEP_WAIT control periods [s]."""
         return STEP_WAIT / self._params().control_rate
-
-    def _steps_stopped(self) -> bool:
-        """Tell whether no control step ran for STEP_WAIT control periods."""
-        last = self._last_step
-        return last is None or time.monotonic() - last > self._step_wait()
 
     def _put_in_force(self, kind: str, prepared: Tuple[Any, Any, float]) -> None:
         data, result, arrived = prepared
