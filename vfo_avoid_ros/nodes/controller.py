@@ -159,6 +159,7 @@ class ControllerNode(Node):
         self.activity.watch_gc()
         self._stall = StallReport(self.get_logger(), self.stats, self.activity,
                                   lambda: self.get_clock().ros_time_is_active)
+        # its one-shot timer first, as ever; the step it puts off is the trigger's (below)
         self.spacing = CommandSpacing(self, steady, lambda: self.pose_trigger.deferred_step())
         self.outputs = CommandOutputs(self, n.command_output, self._now_ns)
         self._stop_log = StopLog(self.get_logger(), ReasonThrottle(n.log_period))
