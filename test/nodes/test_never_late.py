@@ -18,6 +18,8 @@ from vfo_avoid_ros.conversion.messages import obstacles_msg, pose_msg, state_fro
 from vfo_avoid_ros.nodes.command_spacing import MIN_SPACING
 
 QUEUED = 10   # the pose subscription's depth (nodes.qos.SENSOR)
+#: poses sent right after an answer until one is put off by the spacing
+ATTEMPTS = 20
 
 
 def _queue_poses(rig: Rig, h) -> list:
@@ -66,11 +68,16 @@ def test_no_two_commands_closer_than_half_a_period(h):
     rig = Rig(h)
     rig.setup(rig.now_ns())
     rig.step(rig.now_ns(), 0.0, 0.1, 0.0)
-    first = rig.node.spacing.last_sent
-    rig.step(rig.now_ns(), 0.0, 0.1, 0.0)   # sent at once after the answer
-    second = rig.node.spacing.last_sent
+    sent = [rig.node.spacing.last_sent]
+    # each pose sent at once after the answer; on a loaded machine one may still come
+    # after the spacing (the answer's way back and the next pose's way in), so up to a few
+    for _ in range(ATTEMPTS):
+        rig.step(rig.now_ns(), 0.0, 0.1, 0.0)
+        sent.append(rig.node.spacing.last_sent)
+        if rig.node.spacing.deferred:
+            break
     half = MIN_SPACING / rig.node.params.value.control_rate
-    assert second - first >= half
+    assert all(b - a >= half for a, b in zip(sent, sent[1:]))
     assert rig.node.spacing.deferred >= 1
     assert rig.node.status()['commands_deferred'] == rig.node.spacing.deferred
 

@@ -9,7 +9,7 @@ from geometry_msgs.msg import PoseStamped
 from rclpy.clock import Clock, ClockType
 from vfo_avoid_ros.config.nodes import ControllerNodeParams
 from vfo_avoid_ros.config.params import ControllerParams
-from vfo_avoid_ros.conversion.messages import pose_from_msg, pose_msg
+from vfo_avoid_ros.conversion.messages import pose_from_msg, pose_msg, stamp_seconds
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.command_spacing import CommandSpacing
 from vfo_avoid_ros.nodes.loop_stats import LoopStatistics
@@ -63,7 +63,7 @@ def test_a_refused_pose_is_answered_with_its_stamp_and_the_reason(h):
     rig.pub.publish(msg)
     h.spin_until(lambda: rig.refusals, what='a refusal')
     (stamp, detail), = rig.refusals
-    assert stamp == msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+    assert stamp == stamp_seconds(msg.header.stamp)
     assert "'odom'" in detail and rig.steps == [] and rig.intake.refused == 1
 
 
