@@ -59,8 +59,8 @@ pose travels as an argument from its message to the command:
 Never late (issue 25): a step uses the newest pose waiting (the 'pose' callback takes
 every pose queued behind its own, the tick takes all since the last one; the older are
 dropped and counted), the input process is warm before the node spins, a Path or list
-above its cap is refused from its header, and the input thread runs one SCHED_FIFO level
-below the control thread.
+above its cap is refused from its header, and the input thread and the middleware's (DDS)
+threads run one SCHED_FIFO level below the control thread.
 
 Safety: no pose yet, a pose older than the pose timeout (``pose_timeout``, or 3 periods
 of ``pose_rate``; also a stamp that far ahead of the node clock), a pose in the wrong
@@ -324,8 +324,9 @@ class ControllerNode(Node):
         """Run the calling thread (the one that spins this node) at realtime_priority.
 
         Called by main() once the input thread and process run; the input thread (it
-        takes the interpreter lock) runs one level below, the input process at normal
-        priority (no longer niced). Return whether the thread now runs under SCHED_FIFO.
+        takes the interpreter lock) and the DDS threads (they deliver the poses) run one
+        level below, the input process at normal priority (no longer niced). Return
+        whether the thread now runs under SCHED_FIFO.
         """
         granted = take_realtime_priority(self.get_logger(),
                                          self.node_params.value.realtime_priority,
