@@ -538,11 +538,12 @@ def test_volatile_publishers_are_accepted(h):
 
 # -- shutdown -------------------------------------------------------------------------------
 def _scheduling_policies(pid: int) -> dict:
-    """Return {thread id: SCHED_* policy} of a process (proc(5): stat field 41)."""
+    """Return {thread id: (name, SCHED_* policy)} of a process (proc(5): stat 2 and 41)."""
     out = {}
     for task in os.listdir(f'/proc/{pid}/task'):
         with open(f'/proc/{pid}/task/{task}/stat') as f:
-            out[int(task)] = int(f.read().rsplit(')', 1)[1].split()[38])
+            head, tail = f.read().rsplit(')', 1)
+        out[int(task)] = (head.split('(', 1)[1], int(tail.split()[38]))
     return out
 
 
@@ -551,7 +552,7 @@ def _scheduling_policies(pid: int) -> dict:
                          ids=['SIGINT, realtime_priority 0', 'SIGTERM, realtime_priority 1',
                               'SIGINT, realtime_priority default'])
 def test_signal_publishes_a_last_zero_command(h, sig, priority):
-    """Also: realtime_priority puts the spinning and the input thread under SCHED_FIFO.
+    """Also: realtime_priority puts the spinning, input and DDS threads under SCHED_FIFO.
 
     None: the parameter is not given, the executable asks for its default.
     """
@@ -594,13 +595,16 @@ def test_signal_publishes_a_last_zero_command(h, sig, priority):
     assert proc.returncode == 0, stderr
     assert tuple(wheels[-1].data) == (0.0, 0.0)
     if priority == 0:
-        assert 'SCHED_FIFO' not in stderr and set(policies.values()) <= {0}
+        assert 'SCHED_FIFO' not in stderr and {p for _, p in policies.values()} <= {0}
         return
     asked = REALTIME_PRIORITY if priority is None else priority
     if f'control steps under SCHED_FIFO, priority {asked}' in stderr:
-        fifo = [tid for tid, policy in policies.items() if policy == os.SCHED_FIFO]
-        # the spinning thread and the input thread (one level below; it takes the GIL)
-        assert (proc.pid in fifo and len(fifo) == 2) if policies else True, policies
+        fifo = {tid for tid, (_, policy) in policies.items() if policy == os.SCHED_FIFO}
+        dds = {tid for tid, (name, _) in policies.items() if name.startswith('dds.')}
+        # the spinning thread and the input thread (one level below; it takes the GIL),
+        # and every DDS thread (one level below; they deliver the poses)
+        assert (proc.pid in fifo and len(fifo - dds) == 2 and dds and dds <= fifo
+                ) if policies else True, policies
     else:   # no CAP_SYS_NICE here: refused with a warning, and the node runs on
         assert f'realtime_priority {asked} refused' in stderr, stderr
 
