@@ -12,7 +12,7 @@ velocities existed, bit for bit.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Optional, Tuple
 
 import numpy as np
@@ -46,6 +46,12 @@ class MovingObstacles:
     vx: np.ndarray
     vy: np.ndarray
     t0: float = 0.0
+    #: whether some centre moves (a velocity is not zero): decided once, on construction
+    moving: bool = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        moving = bool(np.any(self.vx != 0.0) or np.any(self.vy != 0.0))
+        object.__setattr__(self, 'moving', moving)
 
     @classmethod
     def from_rows(cls, rows: np.ndarray, t0: float = 0.0,
@@ -66,11 +72,6 @@ class MovingObstacles:
         """Wrap a static list (zero velocities)."""
         zero = np.zeros(len(obstacles))
         return cls(obstacles, zero, zero.copy(), 0.0)
-
-    @property
-    def moving(self) -> bool:
-        """Tell whether some centre moves (a velocity is not zero)."""
-        return bool(np.any(self.vx != 0.0) or np.any(self.vy != 0.0))
 
     @property
     def velocity(self) -> Optional[Velocity]:
