@@ -26,9 +26,8 @@ delay compensation share one command history (``delay.predictor``).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 import math
-from typing import Callable, Optional, Sequence, Tuple, Union
+from typing import Callable, NamedTuple, Optional, Sequence, Tuple, Union
 
 import numpy as np
 from vfo_avoid_ros.config.params import ControllerParams, effective_pose_timeout
@@ -52,11 +51,11 @@ from vfo_avoid_ros.control.zones import GammaLatch
 NAN = float('nan')
 
 
-@dataclass(frozen=True, slots=True)
-class ControlOutput:
+class ControlOutput(NamedTuple):
     """Wheel commands of one step, the state row and why the robot was stopped, if so.
 
     ``detail``: the value a reason carries (the error of a failed step), else ''.
+    A NamedTuple: immutable, and made at every step for the cost of a tuple.
     """
 
     omega_R: float
@@ -255,7 +254,7 @@ class VfoController:
         scheduled = self.schedule(t_law, in_gamma, velocity is not None)       # A2
         ref = scheduled.sample
         held = ref if t_law == t else self.schedule.peek(t, scheduled.frozen)
-        nominal = self.schedule.nominal(t)
+        nominal = self.schedule.nominal(t, scheduled)
         factor = self.apf_limit.u2_factor(theta_c, apf, p.kp, 1.0 / p.control_rate)  # hook
         law = vfo_law(x, y, theta_c, ref, apf, p.k1, p.kp, self._theta_a,      # eq. (8-12)
                       p.h_epsilon, factor)

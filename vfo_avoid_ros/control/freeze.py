@@ -82,9 +82,16 @@ class ReferenceSchedule:
         clock = self.start_time if self._last_t is None else self._last_t
         return self.start_time + self.reference_time(clock)
 
-    def nominal(self, t: float) -> ReferenceSample:
-        """Return p_d at clock time t as the user gave it: no freezing, no pause."""
-        return self.reference.sample(t - self.start_time)
+    def nominal(self, t: float, scheduled: Optional[ScheduledSample] = None) -> ReferenceSample:
+        """Return p_d at clock time t as the user gave it: no freezing, no pause.
+
+        ``scheduled``: the schedule's sample of this step; when it runs (not held) at that
+        same reference time it is that very sample, not sampled again.
+        """
+        tau = t - self.start_time
+        if scheduled is not None and not scheduled.frozen and scheduled.tau == tau:
+            return scheduled.sample
+        return self.reference.sample(tau)
 
     def peek(self, t: float, frozen: bool) -> ReferenceSample:
         """Return the scheduled reference at clock time t without changing the schedule.
