@@ -180,7 +180,8 @@ class Obstacles:
         if index is not None:
             keep = index[keep]
         columns = (a[keep].tolist() for a in (self.x, self.y, self.r, self.R, self.R2))
-        screen = _Screen(float(x), float(y), (0.5 * SCREEN_SKIN) ** 2,
+        reach2 = (0.5 * SCREEN_SKIN) ** 2 if len(self) else math.inf   # none: holds anywhere
+        screen = _Screen(float(x), float(y), reach2,
                          tuple(map(Candidate, keep.tolist(), *columns)))
         object.__setattr__(self, '_screen', screen)
         return screen
@@ -270,10 +271,8 @@ def apf_terms(x: float, y: float, obstacles: Obstacles,
     ``velocity`` (vx, vy per obstacle, None: static) adds dw/dt = -sum_i Hess V_i v_oi
     (docs/moving_obstacles.md).
     """
-    if len(obstacles) == 0:
-        return ZERO_TERMS
     x, y = float(x), float(y)
-    near = obstacles.near(x, y)  # l^2 < R^2
+    near = obstacles.near(x, y)  # l^2 < R^2 (none for an empty list)
     if not near:
         return ZERO_TERMS
     # Under A3 at most one zone holds p: evaluate the few near obstacles as floats.

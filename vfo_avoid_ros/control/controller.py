@@ -11,7 +11,9 @@ where the APF is undefined) yields exact zeros with ``stopped`` set and a reason
 The step is the paper's chain: APF terms (eq. 10), the reference as scheduled by the
 freezing (A2), the VFO law (eq. 8-12), the saddle escape (Remark 4.1), the wheel map and
 scaling (eq. 37-39). The options beyond the paper enter through named hooks, each a small
-object of its own module that returns its input unchanged while disabled:
+object of its own module that returns its input unchanged while disabled; the stateless
+ones are not even asked while their option (``ControllerParams``) is off, so an option
+that is off costs the step one test:
 ``pose_filter`` (``pose_filter.PoseFilter``: the estimated pose the law and the delay
 compensation use, fusing the measured poses with the commands sent), ``delay``
 (``predictor.DelayCompensation``: when and where the law is evaluated), ``gamma``
@@ -111,7 +113,7 @@ class VfoController:
         self._theta_a: Optional[float] = None
         self._theta: Optional[float] = None
         self.rest = RestHold(params.goal_tolerance)
-        self._screened_at: Optional[Tuple[float, float]] = None   # p of the last screening
+        self._screened_at: Optional[Tuple[float, ...]] = None   # p of the last screening
         self.set_params(params)
 
     # -- configuration -------------------------------------------------------------------
@@ -208,7 +210,8 @@ class VfoController:
         """
         now = t if now is None else now
         out = self._step(t, x, y, theta, now)
-        self.delay.record(now, out.omega_R, out.omega_L)
+        if self.params.delay_compensation or self.params.pose_filter:   # the history
+            self.delay.record(now, out.omega_R, out.omega_L)
         return out
 
     def between_steps(self) -> None:
@@ -219,7 +222,7 @@ class VfoController:
         not inside a step. No command changes.
         """
         if self._screened_at is not None:
-            self.obstacles.refresh(*self._screened_at)
+            self.obstacles.refresh(self._screened_at[0], self._screened_at[1])
 
     @property
     def saddle_events(self) -> Sequence[SaddleEvent]:
@@ -236,17 +239,21 @@ class VfoController:
         pose = (x, y, theta)
         if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(theta)):
             return self.zero(t, pose, StopReason.NON_FINITE_POSE)
-        t_est, estimate = self.pose_filter.estimate(t, pose)                  # hook
+        p = self.params
+        t_est, estimate = t, pose
+        if p.pose_filter:
+            t_est, estimate = self.pose_filter.estimate(t, pose)              # hook
         if self.schedule is None:
             return self.zero(t, pose, StopReason.NO_REFERENCE)
-        p = self.params
         obstacles, velocity = self._zones_at(t)                                # moving
         apf = apf_terms(estimate[0], estimate[1], obstacles, velocity)         # eq. (10)
-        self._screened_at = (estimate[0], estimate[1])
+        self._screened_at = estimate
         if apf.in_delta:
             return self.zero(t, pose, StopReason.IN_DELTA)
-        t_law, (x, y, theta), apf = self.delay.law_inputs(t_est, now, estimate,  # hook
-                                                          apf, obstacles, velocity)
+        t_law, (x, y, theta) = t_est, estimate
+        if p.delay_compensation:
+            t_law, (x, y, theta), apf = self.delay.law_inputs(                 # hook
+                t_est, now, estimate, apf, obstacles, velocity)
         theta_c = unwrap_towards(theta, self._theta)
         in_gamma = self.gamma.update(apf.in_gamma,                             # hook
                                      lambda: obstacles.distances(x, y),
@@ -255,13 +262,18 @@ class VfoController:
         ref = scheduled.sample
         held = ref if t_law == t else self.schedule.peek(t, scheduled.frozen)
         nominal = self.schedule.nominal(t, scheduled)
-        factor = self.apf_limit.u2_factor(theta_c, apf, p.kp, 1.0 / p.control_rate)  # hook
+        factor = 1.0
+        if p.sampled_apf_limit:
+            factor = self.apf_limit.u2_factor(theta_c, apf, p.kp, 1.0 / p.control_rate)  # hook
         law = vfo_law(x, y, theta_c, ref, apf, p.k1, p.kp, self._theta_a,      # eq. (8-12)
                       p.h_epsilon, factor)
         ref, law = self._saddle_escape(t_law, x, y, theta_c, ref, apf, law, factor)
-        law = self.theta_a_rate.refine(law, x, y, theta_c, self._look_ahead(scheduled, ref),
-                                       apf, obstacles, p, factor)              # hook
-        law = self.heading.bound(law, p.k1)                                    # hook
+        if p.sampled_theta_a_rate:
+            law = self.theta_a_rate.refine(law, x, y, theta_c,                 # hook
+                                           self._look_ahead(scheduled, ref), apf,
+                                           obstacles, p, factor)
+        if p.bounded_e_a:
+            law = self.heading.bound(law, p.k1)                                # hook
         u1, u2, reason = self._goal_stop(t_law, theta_c, law, scheduled)
         wR, wL = unicycle_to_wheels(u1, u2, p.wheel_radius, p.wheel_base)       # eq. (37)
         cR, cL, s = scale_wheels(wR, wL, p.omega_wheel_max)                     # eq. (38-39)

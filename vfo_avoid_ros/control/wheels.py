@@ -26,6 +26,8 @@ def scale_wheels(omega_R: float, omega_L: float,
     Eq. (38-39): dividing both wheels by the same s >= 1 keeps the direction of the
     wheel-speed vector and so the curvature u1 / u2 of the commanded motion.
     """
+    if abs(omega_R) <= omega_max and abs(omega_L) <= omega_max:
+        return omega_R, omega_L, 1.0   # both ratios <= 1 (NaN fails the test): s = 1
     s = max(1.0, abs(omega_R) / omega_max, abs(omega_L) / omega_max)
     if s == 1.0:
         return omega_R, omega_L, s
