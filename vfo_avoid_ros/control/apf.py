@@ -149,15 +149,18 @@ class Obstacles:
         where it was made) as floats, with the same arithmetic as a test of every
         obstacle: the same answer. The short list is replaced as a whole, never edited.
         """
+        return tuple(c for c in self.short_list(x, y) if in_d(squared_distance(x, y, c), c.R2))
+
+    def short_list(self, x: float, y: float) -> Tuple[Candidate, ...]:
+        """Return the screening's short list valid at p: every obstacle whose D may hold p.
+
+        A superset of ``near`` (ascending index), remade here when p has left its reach;
+        its members with in_d(squared_distance, R2) are the answer of ``near``.
+        """
         screen = self._screen
         if screen is None or not screen.holds(x, y):
             screen = self._rescreen(x, y)
-        out = []
-        for c in screen.candidates:
-            dx, dy = x - c.x, y - c.y
-            if in_d(dx * dx + dy * dy, c.R2):
-                out.append(c)
-        return tuple(out)
+        return screen.candidates
 
     def refresh(self, x: float, y: float) -> None:
         """Remake the short list at p once p has moved half its reach from where it was made.
@@ -205,6 +208,12 @@ class Obstacles:
         if index is None:
             return self.x, self.y, self.R
         return self.x[index], self.y[index], self.R[index]
+
+
+def squared_distance(x: float, y: float, c: Candidate) -> float:
+    """l_i^2 = ||p - p_oi||^2 to a screened obstacle, as the screening computes it."""
+    dx, dy = x - c.x, y - c.y
+    return dx * dx + dy * dy
 
 
 def barrier(dist: np.ndarray, r: np.ndarray, R: np.ndarray) -> np.ndarray:
@@ -264,30 +273,32 @@ def apf_terms(x: float, y: float, obstacles: Obstacles,
               velocity: Optional[Tuple[np.ndarray, np.ndarray]] = None) -> ApfTerms:
     """Evaluate w = sum_i grad V_i (eq. 10) and its Jacobian at p = (x, y).
 
-    The screening (Obstacles.near) finds those with l_i < R_i, and only those few (under
-    A3 at most one) are evaluated, as floats. grad V_i = V_i'(l) n_i with
-    n_i = (p - p_oi) / l_i, and Hess V_i = V_i'' n n^T + V_i' / l (I - n n^T).
+    The screening (the test of Obstacles.near, on its short list) finds those with
+    l_i < R_i, and only those few (under A3 at most one) are evaluated, as floats.
+    grad V_i = V_i'(l) n_i with n_i = (p - p_oi) / l_i, and
+    Hess V_i = V_i'' n n^T + V_i' / l (I - n n^T).
     Inside Delta (l_i <= r_i) the APF is undefined: ``in_delta`` is set and w is NaN.
     ``velocity`` (vx, vy per obstacle, None: static) adds dw/dt = -sum_i Hess V_i v_oi
     (docs/moving_obstacles.md).
     """
     x, y = float(x), float(y)
-    near = obstacles.near(x, y)  # l^2 < R^2 (none for an empty list)
-    if not near:
-        return ZERO_TERMS
     # Under A3 at most one zone holds p: evaluate the few near obstacles as floats.
     wx = wy = hxx = hxy = hyy = potential = wtx = wty = 0.0
     active = []
-    for c in near:
-        i, ox, oy, r, R, _R2 = c
+    for c in obstacles.short_list(x, y):
+        i, ox, oy, r, R, R2 = c
         ex, ey = x - ox, y - oy
-        dist = math.sqrt(ex * ex + ey * ey)
+        l2 = ex * ex + ey * ey
+        if not in_d(l2, R2):   # the screening's test (Obstacles.near): l^2 < R^2
+            continue
+        dist = math.sqrt(l2)
         if not in_d(dist, R):  # l^2 < R^2, but sqrt rounded up to R: the outer rim, V = 0
             continue
         # in Delta, or on its rim to double precision
         if in_delta(dist, r) or (dist - r) / (dist - R) == 0.0:
             nan = float('nan')
-            return ApfTerms(nan, nan, nan, nan, nan, False, True, near, float('inf'))
+            return ApfTerms(nan, nan, nan, nan, nan, False, True, obstacles.near(x, y),
+                            float('inf'))
         active.append(c)
         V, dV, ddV = potential_derivatives(dist, r, R, math.exp, math.expm1)
         nx, ny = ex / dist, ey / dist
