@@ -58,7 +58,7 @@ def main() -> None:
         'step_us_m10000': round(step_time_us(10000, 5000), 2),
         'sim_s_30s': round(sim_time_s(), 4),
     }
-    goals = {'step_us_m1': 20.0, 'step_us_m10000': 500.0, 'sim_s_30s': 0.2}
+    goals = {'step_us_m1': 15.0, 'step_us_m10000': 500.0, 'sim_s_30s': 0.2}
     print(f'{"metric":<16}{"measured":>12}{"goal":>10}')
     for key, value in results.items():
         print(f'{key:<16}{value:>12}{goals[key]:>10}')

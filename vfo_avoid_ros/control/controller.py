@@ -295,19 +295,17 @@ class VfoController:
 
         Moving zones are also what the deadlock-free freezing tests its held point on.
         """
-        velocity = self.motion.velocity
-        if velocity is None:
+        if not self.motion.moving:
             return self.obstacles, None
         obstacles = self.motion.at(t)
         if self.params.advance_out_of_d and self.schedule is not None:
             self.schedule.advance.obstacles = obstacles
-        return obstacles, velocity
+        return obstacles, self.motion.velocity
 
     def _saddle_escape(self, t: float, x: float, y: float, theta: float,
                        ref: ReferenceSample, apf: ApfTerms, law: VfoOutput,
                        factor: float) -> Tuple[ReferenceSample, VfoOutput]:
         """Remark 4.1: the reference shifted sideways at a saddle point, and the law again."""
-        p = self.params
         active = None
         if apf.in_gamma:
             first = apf.active[0]
@@ -317,6 +315,7 @@ class VfoController:
                 active = (i, float(self.obstacles.x[i]), float(self.obstacles.y[i]))
         ox, oy = self.saddle.update(t, x, y, apf.in_gamma, law.h_norm, active, ref.x, ref.y)
         if ox or oy:
+            p = self.params
             ref = ref.shifted(ox, oy)
             law = vfo_law(x, y, theta, ref, apf, p.k1, p.kp, self._theta_a, p.h_epsilon,
                           factor)

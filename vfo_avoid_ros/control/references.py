@@ -141,6 +141,7 @@ class Lissajous(_Analytic):
         self.phase = _pair('phase', phase)
         self.sigma = _sigma(direction)
         (self._cx, self._cy), (ax, ay) = self.center, self.amplitude
+        self._ax, self._ay = ax, ay
         (self._wx, self._wy), (self._px, self._py) = self.frequency, self.phase
         self._axw, self._ayw = ax * self._wx, ay * self._wy
         self._axw2, self._ayw2 = -self._axw * self._wx, -self._ayw * self._wy
@@ -183,8 +184,7 @@ class Lissajous(_Analytic):
         sx, sy = math.sin(ax_), math.sin(ay_)
         dx, dy = self._axw * math.cos(ax_), self._ayw * math.cos(ay_)
         sig = self.sigma
-        return ReferenceSample(self._cx + self.amplitude[0] * sx,
-                               self._cy + self.amplitude[1] * sy, dx, dy,
+        return ReferenceSample(self._cx + self._ax * sx, self._cy + self._ay * sy, dx, dy,
                                self._axw2 * sx, self._ayw2 * sy,
                                math.atan2(sig * dy, sig * dx), sig)
 

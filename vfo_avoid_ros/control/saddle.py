@@ -98,9 +98,10 @@ class SaddleEscape:
         if not (self.enabled and in_gamma and obstacle is not None):
             self.reset()
             return 0.0, 0.0
-        if self._centre is not None and self._centre != obstacle[1:]:
+        centre = obstacle[1:]
+        if self._centre is not None and self._centre != centre:
             self.reset()   # another obstacle holds the robot now
-        self._centre = obstacle[1:]
+        self._centre = centre
         if self._shift is not None:
             return self._shift
         if self.preempt and (on_saddle_line(x, y, obstacle[1], obstacle[2], xd, yd,
