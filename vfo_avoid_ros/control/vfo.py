@@ -54,28 +54,28 @@ def vfo_law(x: float, y: float, theta: float, ref: ReferenceSample, apf: ApfTerm
     :func:`control.sampled.sampled_gain_factor`) scales u2; d(theta_a)/dt then follows the motion
     actually commanded.
     """
-    ex = ref.x - x
-    ey = ref.y - y
-    h2 = kp * (ex - apf.wx) + ref.dx   # eq. (8) with E of eq. (9)
-    h3 = kp * (ey - apf.wy) + ref.dy
+    xd, yd, dxd, dyd, ddxd, ddyd, theta_d, sigma_d = ref
+    ex = xd - x
+    ey = yd - y
+    h2 = kp * (ex - apf.wx) + dxd   # eq. (8) with E of eq. (9)
+    h3 = kp * (ey - apf.wy) + dyd
     n2 = h2 * h2 + h3 * h3
     c = math.cos(theta)
     s = math.sin(theta)
     u2 = u2_factor * (h2 * c + h3 * s)  # eq. (12)
     if n2 > h_epsilon * h_epsilon:
-        sigma = ref.sigma
         previous = theta if theta_a_prev is None else theta_a_prev
-        theta_a = atan2c(sigma * h3, sigma * h2, previous)  # eq. (11)
+        theta_a = atan2c(sigma_d * h3, sigma_d * h2, previous)  # eq. (11)
         vx = u2 * c
         vy = u2 * s
-        dEx = ref.dx - vx - (apf.hxx * vx + apf.hxy * vy) - apf.wtx   # moving zones: dw/dt
-        dEy = ref.dy - vy - (apf.hxy * vx + apf.hyy * vy) - apf.wty
-        dh2 = kp * dEx + ref.ddx
-        dh3 = kp * dEy + ref.ddy
+        dEx = dxd - vx - (apf.hxx * vx + apf.hxy * vy) - apf.wtx   # moving zones: dw/dt
+        dEy = dyd - vy - (apf.hxy * vx + apf.hyy * vy) - apf.wty
+        dh2 = kp * dEx + ddxd
+        dh3 = kp * dEy + ddyd
         dtheta_a = (h2 * dh3 - h3 * dh2) / n2
     else:
         theta_a = theta if theta_a_prev is None else theta_a_prev
         dtheta_a = 0.0
     e_a = theta_a - theta
     u1 = k1 * e_a + dtheta_a
-    return VfoOutput(u1, u2, theta_a, dtheta_a, e_a, wrap(ref.theta - theta), ex, ey, h2, h3)
+    return VfoOutput(u1, u2, theta_a, dtheta_a, e_a, wrap(theta_d - theta), ex, ey, h2, h3)
