@@ -191,10 +191,11 @@ def ros_contention() -> str:
     rows = []
     for run in runs.values():
         s, d = run.get('stream', {}), run.get('diagnostics', {})
-        rows.append([run.get('target'), run.get('scheduling'), s.get('largest_gap_ms'),
+        rows.append([run.get('target'), run.get('obstacles'), run.get('scheduling'),
+                     s.get('largest_gap_ms'),
                      s.get('fresh_rate_hz'), d.get('dropped_poses_minute', '-'),
                      d.get('reference_in_force_s', '-'), d.get('obstacles_in_force_s', '-')])
-    header = ['target', 'scheduling', 'largest gap [ms]', 'fresh commands [Hz]',
+    header = ['target', 'obstacles', 'scheduling', 'largest gap [ms]', 'fresh commands [Hz]',
               'stale poses dropped (minute)', 'Path in force [s]', 'obstacles in force [s]']
     return table(header, rows) + '\n\n' + source('ros')
 

@@ -56,6 +56,9 @@ JITTER_ROUNDS = 3
 NORMAL_SCHEDULING = 0
 #: the key suffix of that configuration's jitter run
 NORMAL_SUFFIX = '_normal_scheduling'
+#: the contention part's second obstacle count, for the controller (issue 25: 100 and
+#: 10,000 obstacles republished at 10 Hz)
+SMALL_LIST = 100
 #: the key suffix of the load and jitter runs whose obstacle lists change at every
 #: republication (the load node's --vary)
 VARIED_SUFFIX = '_varied'
@@ -114,19 +117,21 @@ def contention_part(seconds: float, big: int, republish_hz: float,
     Busy processes, a churn of short Python processes and nodes joining the graph, at
     normal priority; for the echo node (the floor under the same contention) and both
     triggers, with the default realtime_priority and under normal scheduling (key suffix
-    NORMAL_SUFFIX). Each controller run also reports its diagnostics (the stale poses
-    dropped, the largest gap of the minute, the arrival-to-in-force times).
+    NORMAL_SUFFIX). The controller runs with ``big`` obstacles, then SMALL_LIST. Each
+    controller run also reports its diagnostics (the stale poses dropped, the largest gap
+    of the minute, the arrival-to-in-force times and where they went).
     """
     out: Dict[str, Any] = {}
     for priority, suffix in ((REALTIME_PRIORITY, ''), (NORMAL_SCHEDULING, NORMAL_SUFFIX)):
         for target in ('echo', 'pose', 'timer'):
-            print(f'... contention: {target}, {scheduling(priority, True)}', file=sys.stderr,
-                  flush=True)
-            run = probe_run(target, big, PERIOD, int(round(seconds * RATE)),
-                            republish_hz=republish_hz, tuned=tuned, priority=priority,
-                            contention=True)
-            run.pop(RAW_LATENCIES)
-            out[f'{target}_{big}_obstacles{suffix}'] = run
+            for count in [big] if target == 'echo' else sorted({big, SMALL_LIST}, reverse=True):
+                print(f'... contention: {target}, {count} obstacles, '
+                      f'{scheduling(priority, True)}', file=sys.stderr, flush=True)
+                run = probe_run(target, count, PERIOD, int(round(seconds * RATE)),
+                                republish_hz=republish_hz, tuned=tuned, priority=priority,
+                                contention=True)
+                run.pop(RAW_LATENCIES)
+                out[f'{target}_{count}_obstacles{suffix}'] = run
     return out
 
 

@@ -118,9 +118,20 @@ DIAGNOSED = ('largest_gap_minute_s', 'dropped_poses_minute', 'commands_deferred'
              'reference_in_force_s', 'obstacles_in_force_s')
 
 
-def diagnosed(values: Dict[str, str]) -> Dict[str, Optional[float]]:
-    """Return the DIAGNOSED values of the controller's last diagnostics (None: missing)."""
-    return {key: float(values[key]) if key in values else None for key in DIAGNOSED}
+#: the controller's diagnostics a contention run reports as text: where the time from
+#: arrival to in force went (nodes.slow_inputs)
+DIAGNOSED_TEXT = ('reference_in_force_stages', 'obstacles_in_force_stages')
+
+
+def diagnosed(values: Dict[str, str]) -> Dict[str, Any]:
+    """Return the DIAGNOSED values of the controller's last diagnostics (None: missing).
+
+    Numbers, then the DIAGNOSED_TEXT as they are.
+    """
+    out: Dict[str, Any] = {key: float(values[key]) if key in values else None
+                           for key in DIAGNOSED}
+    out.update((key, values.get(key)) for key in DIAGNOSED_TEXT)
+    return out
 
 
 def probe_run(target: str, count: int, period: float, poses: int,

@@ -434,8 +434,7 @@ class ControllerNode(Node):
             'scene_issues': len(self.inputs.scene_issues),
             **self.progress.values(),
             'commands_deferred': self.spacing.deferred,
-            **{f'{kind}_in_force_s': self.inputs.in_force_s.get(kind, math.nan)
-               for kind in ('reference', 'obstacles')},
+            **self.inputs.in_force_report(),
         }
 
     def _publish_diagnostics(self) -> None:
@@ -453,15 +452,17 @@ class ControllerNode(Node):
         """Run the calling thread (the one that spins this node) at realtime_priority.
 
         Called by main() once the input thread and process run; the input thread (it
-        takes the interpreter lock) runs one level below, the input process at normal
-        priority (no longer niced). Return whether the thread now runs under SCHED_FIFO.
+        takes the interpreter lock) runs one level below, the input process two levels
+        below. Return whether the thread now runs under SCHED_FIFO.
         """
         granted = take_realtime_priority(self.get_logger(),
                                          self.node_params.value.realtime_priority,
                                          gil_threads=[self.inputs.worker.thread_id])
-        refused = self.inputs.process_at_normal_priority() if granted else None
+        refused = (self.inputs.process_below(self.node_params.value.realtime_priority)
+                   if granted else None)
         if refused:
-            self.get_logger().warning(f'the input process stays niced ({refused})')
+            self.get_logger().warning(f'the input process stays at normal scheduling '
+                                      f'({refused})')
         return granted
 
     # -- shutdown -----------------------------------------------------------------------

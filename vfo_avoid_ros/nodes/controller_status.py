@@ -110,6 +110,8 @@ def controller_statuses(name: str, status: Mapping[str, Any], pose_topic: str,
         {'obstacles': s['obstacles'], 'reference_s': s['reference_s'],
          'reference_in_force_s': s['reference_in_force_s'],
          'obstacles_in_force_s': s['obstacles_in_force_s'],
+         **{f'{kind}_in_force_stages': s.get(f'{kind}_in_force_stages', '')
+            for kind in ('reference', 'obstacles')},
          'scene_issues': '; '.join(str(i) for i in scene_issues) or 'none',
          **{f'refused_{k}': v for k, v in s['refused'].items()}})
     progress = progress_status(name, s)

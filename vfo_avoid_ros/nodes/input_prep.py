@@ -37,7 +37,8 @@ import multiprocessing
 from multiprocessing.connection import Connection
 import os
 import signal
-from typing import Any, Callable, List, Optional, Tuple, Union
+import time
+from typing import Any, Callable, Dict, List, Optional, Tuple, Union
 
 from nav_msgs.msg import Path
 import numpy as np
@@ -70,6 +71,7 @@ from vfo_avoid_ros.conversion.messages import (
     timed_samples,
     untimed_start_ns,
 )
+from vfo_avoid_ros.nodes.runtime import realtime_priority
 
 #: longest stretch of a reference checked against A1 [s]
 SCENE_HORIZON = 3600.0
@@ -142,17 +144,53 @@ class ReferenceResult:
     poses: int
 
 
+class Stages:
+    """The durations of one job's stages [s], in order: where its time went (issue 25).
+
+    ``start``: when the first stage began [s, time.monotonic] (None: now).
+    """
+
+    def __init__(self, start: Optional[float] = None) -> None:
+        self._at = time.monotonic() if start is None else start
+        self.seconds: Dict[str, float] = {}
+
+    def mark(self, stage: str) -> None:
+        """End ``stage`` now: it lasted since the previous mark (or the start)."""
+        now = time.monotonic()
+        self.seconds[stage] = now - self._at
+        self._at = now
+
+    def extend(self, seconds: Dict[str, float]) -> None:
+        """Add stages measured elsewhere (the child's), which lasted until now."""
+        self.seconds.update(seconds)
+        self._at = time.monotonic()
+
+    def text(self) -> str:
+        """Return 'stage 12.3 ms, ...'."""
+        return stages_text(self.seconds)
+
+
+def stages_text(seconds: Dict[str, float]) -> str:
+    """Return stage durations [s] as 'stage 12.3 ms, ...'."""
+    return ', '.join(f'{stage} {1e3 * s:.1f} ms' for stage, s in seconds.items())
+
+
 class InputPreparer:
-    """Prepare obstacle lists, Paths, scene checks and markers; mirror what is in force."""
+    """Prepare obstacle lists, Paths, scene checks and markers; mirror what is in force.
+
+    ``stages``: the stages of the last job (parsed, checked, ...).
+    """
 
     def __init__(self) -> None:
         self.obstacles = Obstacles.empty()
         self.reference: Optional[SampledReference] = None
         self.reference_start = 0.0
         self.samples: Optional[Samples] = None
+        self.stages = Stages()
 
     def prepare(self, kind: str, data: Any, situation: Optional[Situation]) -> Any:
         """Prepare one job; raises (InvalidMessageError: refused) and then changes nothing."""
+        self.stages = Stages()
         if kind == 'obstacles':
             return self.prepare_obstacles(data, situation)
         if kind == 'reference':
@@ -179,7 +217,9 @@ class InputPreparer:
         rows = inflate(obstacle_rows_from_msg(deserialize_message(data, Float64MultiArray)),
                        situation.params.robot_radius)
         obstacles = Obstacles.from_array(rows[:, :4])
+        self.stages.mark('parsed')
         issues = self.check(obstacles, self.reference, situation, not situation.running)
+        self.stages.mark('checked')
         velocity = rows[:, 4:] if rows.shape[1] > 4 and np.any(rows[:, 4:] != 0.0) else None
         if velocity is not None and situation.now_ns is not None:
             p = situation.params
@@ -189,6 +229,7 @@ class InputPreparer:
         else:
             velocity = None   # no arrival time to anchor the motion: static
         obstacles.centre_tree()   # built here, not in a control step: it travels pickled
+        self.stages.mark('tree')
         self.obstacles = obstacles
         received = 0.0 if situation.now_ns is None else situation.now_ns * 1e-9
         return ObstaclesResult(obstacles, issues, velocity, received)
@@ -198,6 +239,7 @@ class InputPreparer:
         path = path_arrays(data) or path_arrays_of(deserialize_message(data, Path))
         samples = self.path_samples(path, situation)
         reference, start = reference_from_samples(samples)
+        self.stages.mark('parsed')
         in_force = situation.reference_frame
         moved = bool(in_force) and path.frame_id != in_force
         new_mission = moved or self.reference is None or not continues(
@@ -209,6 +251,7 @@ class InputPreparer:
                 reference, start = reference_from_samples(samples)
         issues = self.check(self.obstacles, reference, situation,
                             new_mission or not situation.running)
+        self.stages.mark('checked')
         self.reference, self.reference_start, self.samples = reference, start, samples
         return ReferenceResult(reference, start, samples, path.frame_id, new_mission,
                                issues, len(path.stamps))
@@ -259,7 +302,10 @@ def warm_up() -> int:
 
 
 def serve(conn: Connection, nice: int = NICE) -> None:
-    """Run in the child: answer each (kind, data, situation) with (ok, result or error)."""
+    """Run in the child: answer each (kind, data, situation) with (ok, result or error, stages).
+
+    ``stages``: the job's stages [s] (Stages).
+    """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
         os.nice(nice)
@@ -274,15 +320,16 @@ def serve(conn: Connection, nice: int = NICE) -> None:
         if job is None:
             return
         try:
-            answer: Tuple[bool, Any] = (True, preparer.prepare(*job))
+            answer: Tuple[bool, Any, Dict[str, float]] = (True, preparer.prepare(*job),
+                                                          preparer.stages.seconds)
         except Exception as err:  # refused (or failed): the controller reports it
-            answer = (False, err)
+            answer = (False, err, preparer.stages.seconds)
         try:
             conn.send(answer)
         except (EOFError, OSError):
             return
         except Exception as err:  # an answer that does not pickle
-            conn.send((False, RuntimeError(f'{type(err).__name__}: {err}')))
+            conn.send((False, RuntimeError(f'{type(err).__name__}: {err}'), {}))
 
 
 class InputProcessError(RuntimeError):
@@ -312,6 +359,9 @@ class PreparerProcess:
         self._stopped = False
         self.starts = 0
         self.nice = NICE   # the niceness of the children started from now on
+        self.fifo = 0      # their SCHED_FIFO priority (0: normal scheduling)
+        #: the last job's stages in the child, then 'pipe': the rest of its round trip [s]
+        self.stages: Dict[str, float] = {}
 
     @property
     def pid(self) -> Optional[int]:
@@ -354,18 +404,31 @@ class PreparerProcess:
             return str(err)
         return None
 
+    def realtime(self, priority: int) -> Optional[str]:
+        """Run the child (and the ones started later) under SCHED_FIFO at ``priority``.
+
+        Set from this process (it has CAP_SYS_NICE, or an rtprio limit, when its control
+        thread runs under SCHED_FIFO): a separate process, the child never holds the
+        control thread's interpreter lock. Return why it was refused, or None.
+        """
+        self.fifo = priority
+        pid = self.pid
+        return None if pid is None else realtime_priority(priority, pid)
+
     def warm(self) -> int:
         """Start the child and have it prepare dummy inputs (see ``warm_up``)."""
         return self.call('warm', None)
 
     def _exchange(self, kind: str, data: Any, situation: Optional[Situation]) -> Any:
+        sent = time.monotonic()
         try:
             self._conn.send((kind, data, situation))
-            ok, value = self._conn.recv()
+            ok, value, stages = self._conn.recv()
         except (EOFError, OSError) as err:
             self._reap()
             raise InputProcessError(f'the input process ended while preparing {kind}; '
                                     'the next input starts a new one') from err
+        self.stages = dict(stages, pipe=time.monotonic() - sent - sum(stages.values()))
         if not ok:
             raise value
         return value
@@ -381,6 +444,8 @@ class PreparerProcess:
         theirs.close()
         self._conn = ours
         self.starts += 1
+        if self.fifo:
+            realtime_priority(self.fifo, self._process.pid)   # refused: normal, as asked
 
     def _reap(self) -> None:
         process, conn = self._process, self._conn

@@ -13,7 +13,7 @@ then the controller keeps running with what it had, and a refused input changes 
 from __future__ import annotations
 
 import threading
-from typing import Any, Callable, Dict, Optional, Tuple
+from typing import Any, Callable, Collection, Dict, Optional, Tuple
 
 from rclpy.node import Node
 
@@ -29,10 +29,16 @@ class InputWorker:
     """One thread that prepares the latest message of each kind; results applied in order."""
 
     def __init__(self, node: Node, prepare: Prepare, apply: Apply, refuse: Refuse,
-                 interrupt: Optional[Callable[[], None]] = None) -> None:
-        """``interrupt`` (called by stop) makes a ``prepare`` in progress return or raise."""
+                 interrupt: Optional[Callable[[], None]] = None,
+                 later: Collection[str] = ()) -> None:
+        """``interrupt`` (called by stop) makes a ``prepare`` in progress return or raise.
+
+        ``later``: kinds begun only when no other kind waits (the markers: an input that
+        comes meanwhile is not kept waiting behind them).
+        """
         self._prepare, self._apply, self._refuse = prepare, apply, refuse
         self._interrupt = interrupt
+        self._later = frozenset(later)
         self._cond = threading.Condition()
         self._inbox: Dict[str, Any] = {}
         self._order: list = []
@@ -79,7 +85,8 @@ class InputWorker:
                 self._cond.wait()
             if self._stopping:
                 return None
-            kind = self._order.pop(0)
+            kind = next((k for k in self._order if k not in self._later), self._order[0])
+            self._order.remove(kind)
             self._busy = True
             return kind, self._inbox.pop(kind)
 

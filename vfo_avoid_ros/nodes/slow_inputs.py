@@ -25,6 +25,7 @@ failed, nodes.follow_path).
 from __future__ import annotations
 
 from collections import Counter
+import math
 import time
 from typing import Any, Callable, Dict, List, Optional, Tuple
 
@@ -43,6 +44,8 @@ from vfo_avoid_ros.nodes.input_prep import (
     moving_obstacles,
     PreparerProcess,
     Situation,
+    Stages,
+    stages_text,
 )
 from vfo_avoid_ros.nodes.input_worker import InputWorker
 from vfo_avoid_ros.nodes.log_throttle import LOG_PERIOD, reason_of, ReasonThrottle, ThrottledLog
@@ -55,8 +58,8 @@ THROTTLE = 1.0
 #: prepared inputs and markers wait for the end of the next control step unless none has
 #: run for this many control periods (no pose yet, poses stopped): then they go at once
 STEP_WAIT = 1.5
-#: (kind, (serialized message, prepared result, arrival [s, steady])) waiting for a step
-Prepared = Tuple[str, Tuple[Any, Any, float]]
+#: (kind, (serialized message, prepared result, its stages since arrival)) waiting for a step
+Prepared = Tuple[str, Tuple[Any, Any, Stages]]
 #: no caps (a SlowInputs built without them)
 UNCAPPED = InputCaps(path_poses=2 ** 62, obstacles=2 ** 62)
 
@@ -85,6 +88,10 @@ class SlowInputs:
         self._activity = ActivityLog() if activity is None else activity
         #: seconds from arrival to in force of the last input of each kind
         self.in_force_s: Dict[str, float] = {}
+        #: where they went: queued (for the input thread), the child's stages (parsed,
+        #: checked, tree), pipe (the rest of the round trip), handed (to the executor),
+        #: waited (for the end of a step), swap [s]
+        self.in_force_stages: Dict[str, Dict[str, float]] = {}
         self._scene = SceneLog(node)
         self._loggers = {kind: node.get_logger().get_child(kind)
                          for kind in ('reference', 'obstacles')}
@@ -115,7 +122,7 @@ class SlowInputs:
         self._warm()
         self._worker = InputWorker(node, lambda kind, item: self.prepare(kind, item),
                                    self._take_prepared, self._refuse,
-                                   interrupt=self._process.stop)
+                                   interrupt=self._process.stop, later=('markers', 'check'))
 
     # -- public state -------------------------------------------------------------------
     @property
@@ -145,12 +152,19 @@ class SlowInputs:
         except Exception as err:  # the first input will try to start it again
             self._node.get_logger().warning(f'the input process did not warm up ({err!r})')
 
-    def process_at_normal_priority(self) -> Optional[str]:
-        """Run the input process at normal priority (the control thread is SCHED_FIFO).
+    def process_below(self, priority: int) -> Optional[str]:
+        """Run the input process under SCHED_FIFO two levels below ``priority`` (at least 1).
 
-        Return why it was refused, or None.
+        The control thread runs at ``priority``, the input thread one level below: the
+        child's work comes after theirs, and before the machine's normal processes (issue
+        25: beside CPU-bound programs at normal priority a list of 10,000 obstacles took
+        0.2 s to come into force). Refused: at normal priority, not niced. Return why it
+        was refused, or None.
         """
-        return self._process.renice(0)
+        refused = self._process.realtime(max(1, priority - 2))
+        if refused:
+            return self._process.renice(0) or refused
+        return None
 
     # -- in -----------------------------------------------------------------------------
     def submit(self, kind: str, data: Any) -> None:
@@ -171,7 +185,7 @@ class SlowInputs:
         if data is not None and data == self._in_force_bytes.get(kind):
             self.unchanged[kind] += 1
             return
-        self._worker.submit(kind, (data, self._situation(), arrived))
+        self._worker.submit(kind, (data, self._situation(), Stages(arrived)))
 
     def _situation(self) -> Situation:
         schedule = self._controller.schedule
@@ -184,18 +198,30 @@ class SlowInputs:
         return InForce(self._controller.obstacles, self.reference, self._reference_start,
                        self._reference_samples)
 
-    def prepare(self, kind: str, item: Tuple[Any, Situation]) -> Tuple[Any, Any]:
+    def prepare(self, kind: str, item: Tuple[Any, Situation, Stages]
+                ) -> Tuple[Any, Any, Stages]:
         """Prepare one input in the child (input thread; raises to refuse it).
 
-        ``item``: (the serialized message, its Situation, its arrival); returns (the
-        message, the prepared result, the arrival).
+        ``item``: (the serialized message, its Situation, its Stages since arrival);
+        returns (the message, the prepared result, the Stages).
         """
-        data, situation, arrived = item
+        data, situation, stages = item
+        stages.mark('queued')
         try:
-            return data, self._process.call(kind, data, situation), arrived
+            result = self._process.call(kind, data, situation)
+            stages.extend(self._process.stages)
+            return data, result, stages
         except Exception as err:
             self.last_refused[kind] = (data, err)
             raise
+
+    def in_force_report(self) -> Dict[str, Any]:
+        """Return, per kind, '<kind>_in_force_s' (nan: none yet) and '<kind>_in_force_stages'."""
+        out: Dict[str, Any] = {}
+        for kind in ('reference', 'obstacles'):
+            out[f'{kind}_in_force_s'] = self.in_force_s.get(kind, math.nan)
+            out[f'{kind}_in_force_stages'] = stages_text(self.in_force_stages.get(kind, {}))
+        return out
 
     def in_force(self, kind: str) -> Optional[bytes]:
         """Return the serialized 'reference' or 'obstacles' message in force (None: none)."""
@@ -229,8 +255,9 @@ class SlowInputs:
         self._log.warning((kind, reason_of(str(err))), f'{kind} refused: {err}')
 
     # -- the swap -----------------------------------------------------------------------
-    def _take_prepared(self, kind: str, prepared: Tuple[Any, Any]) -> None:
+    def _take_prepared(self, kind: str, prepared: Tuple[Any, Any, Stages]) -> None:
         """Take a prepared input (executor's thread): in force at the end of the next step."""
+        prepared[2].mark('handed')
         self._after_step.append((kind, prepared))
         if self._steps_stopped():
             self._put_waiting()   # no step to wait for
@@ -261,10 +288,11 @@ class SlowInputs:
         last = self._last_step
         return last is None or time.monotonic() - last > self._step_wait()
 
-    def _put_in_force(self, kind: str, prepared: Tuple[Any, Any, float]) -> None:
-        data, result, arrived = prepared
+    def _put_in_force(self, kind: str, prepared: Tuple[Any, Any, Stages]) -> None:
+        data, result, stages = prepared
         if kind == 'reference' and data is self._withdrawn:
             return   # withdrawn while it was prepared
+        stages.mark('waited')
         with self._activity.doing(Activity.MARKERS if kind == 'markers'
                                   else Activity.INPUT_SWAP):
             if kind in ('obstacles', 'reference'):
@@ -278,7 +306,11 @@ class SlowInputs:
             elif kind == 'markers':
                 self.markers.publish(result)
         if kind in ('obstacles', 'reference'):
-            self.in_force_s[kind] = time.monotonic() - arrived
+            stages.mark('swap')
+            self.in_force_s[kind] = sum(stages.seconds.values())
+            self.in_force_stages[kind] = stages.seconds
+            self._loggers[kind].debug(f'in force {1e3 * self.in_force_s[kind]:.1f} ms after '
+                                      f'arrival: {stages.text()}')
 
     def _put_obstacles(self, result: Any) -> None:
         changed = len(result.obstacles) != len(self._controller.obstacles)
