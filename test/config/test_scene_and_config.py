@@ -185,3 +185,28 @@ def test_reference_checks_in_blocks_find_what_one_block_finds(monkeypatch):
               scene.check_reference_speed(reference, 1.0, 0.026, 120.0))
     assert whole == blocks and whole[0] and whole[1]
     assert whole[1][0].code == 'reference-speed'
+
+
+def test_a1_agrees_with_brute_force_on_mixed_zone_sizes():
+    """One large zone among small ones (the two-group search): the same zones entered."""
+    from vfo_avoid_ros.control.scene import check_reference
+
+    reference = make_reference(ScenarioParams(), 20.0)
+    t = np.arange(0.0, 20.0 + 0.01, 0.01)
+    p = reference.positions(t)
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        m = int(rng.integers(2, 60))
+        r = rng.uniform(0.01, 0.03, m)
+        centres = p[rng.integers(0, len(t), m)] + rng.normal(0.0, 0.3, (m, 2))
+        table = np.column_stack([centres, r, r + rng.choice([0.02, 0.05, 0.6], m,
+                                                             p=[0.5, 0.4, 0.1])])
+        d = np.hypot(p[:, None, 0] - table[None, :, 0], p[:, None, 1] - table[None, :, 1])
+        entered = np.flatnonzero(np.any(d < table[None, :, 3], axis=0))
+        issues = check_reference(Obstacles.from_array(table), reference, 20.0)
+        if entered.size == 0:
+            assert issues == []
+            continue
+        first = int(entered[np.argmin([np.argmax(d[:, j] < table[j, 3]) for j in entered])])
+        assert f'enters D of {entered.size} obstacle(s)' in issues[0].message
+        assert f'first obstacle {first} ' in issues[0].message

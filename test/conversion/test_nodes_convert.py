@@ -140,3 +140,25 @@ def test_nested_yaml_keys_become_dotted_parameter_names():
     values = {'k1': 2, 'qos_overrides': {'/pose': {'subscription': {'reliability': 'reliable'}}}}
     assert flatten_parameters(values) == {
         'k1': 2, 'qos_overrides./pose.subscription.reliability': 'reliable'}
+
+
+def test_path_poses_are_checked_all_at_once_and_the_first_bad_one_is_named():
+    from vfo_avoid_ros.control.angles import yaw_from_quaternion
+    from vfo_avoid_ros.conversion.messages import checked_path_poses, PathArrays
+
+    rng = np.random.default_rng(5)
+    q = rng.normal(size=(50, 4))
+    q /= np.linalg.norm(q, axis=1)[:, None]
+    values = np.column_stack([rng.normal(size=(50, 3)), q])   # x y z, qx qy qz qw
+    stamps = np.arange(50, dtype=np.int64) * SEC
+    _, x, y, yaw = checked_path_poses(PathArrays(0, 'map', stamps, values))
+    np.testing.assert_array_equal(x, values[:, 0])
+    assert list(yaw) == [yaw_from_quaternion(w, a, b, c) for a, b, c, w in q.tolist()]
+    for row, column, value, reason in ((7, 1, math.nan, 'position contains NaN or inf'),
+                                       (3, 6, math.inf, 'orientation contains NaN or inf'),
+                                       (9, 6, 3.0, 'orientation quaternion is not unit')):
+        bad = values.copy()
+        bad[row, column] = value
+        bad[row + 5, 0] = math.nan                           # a later bad pose too
+        with pytest.raises(InvalidMessageError, match=f'path pose {row}: {reason}'):
+            checked_path_poses(PathArrays(0, 'map', stamps, bad))

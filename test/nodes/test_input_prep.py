@@ -204,3 +204,20 @@ def test_robot_radius_inflates_r_and_R_of_every_obstacle_for_the_checks():
     point = Situation(ControllerParams(), position=(0.15, 0.0))
     bare = InputPreparer().prepare('obstacles', obstacles_bytes(TABLE), point)
     assert 'start-in-Gamma' not in codes(bare.issues)
+
+
+def test_the_child_reports_its_stages_and_under_fifo_so_does_a_new_child(child):
+    child.call('obstacles', obstacles_bytes(TABLE), AT_REST)
+    assert list(child.stages) == ['parsed', 'checked', 'tree', 'pipe']
+    assert all(s >= 0.0 for s in child.stages.values())
+    refused = child.realtime(1)
+    if refused:
+        pytest.skip(f'SCHED_FIFO refused here ({refused})')
+    first = child.pid
+    assert os.sched_getscheduler(first) & ~getattr(os, 'SCHED_RESET_ON_FORK', 0) \
+        == os.SCHED_FIFO
+    _kill(first)
+    child.call('check', None, AT_REST)                        # a new child, also FIFO
+    assert child.pid != first
+    assert os.sched_getscheduler(child.pid) & ~getattr(os, 'SCHED_RESET_ON_FORK', 0) \
+        == os.SCHED_FIFO

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import threading
+
 from controller_rig import lissajous_path, OBSTACLE
+from nodes_harness import HANG
 import numpy as np
 import pytest
 from rclpy.clock import Clock, ClockType
@@ -11,6 +14,7 @@ from vfo_avoid_ros.config.params import ControllerParams
 from vfo_avoid_ros.config.schema import replace
 from vfo_avoid_ros.control.controller import VfoController
 from vfo_avoid_ros.conversion.messages import obstacles_msg
+from vfo_avoid_ros.nodes.input_worker import InputWorker
 from vfo_avoid_ros.nodes.slow_inputs import SlowInputs
 
 #: one control period a second: steps count as running for STEP_WAIT = 1.5 s
@@ -62,3 +66,41 @@ def test_the_list_in_force_is_not_prepared_again_and_a_refused_one_changes_nothi
     inputs.submit('obstacles', _obstacles([0.5, 0.5, 0.3, 0.1]))   # R < r
     h.spin_until(lambda: inputs.refused['obstacles'] == 1, what='the refusal')
     assert inputs.applied['obstacles'] == 1
+
+
+def test_where_the_time_to_in_force_went_is_kept_per_kind(h, inputs):
+    inputs.submit('obstacles', _obstacles(OBSTACLE))
+    h.spin_until(lambda: inputs.obstacles_received, what='the list')
+    stages = inputs.in_force_stages['obstacles']
+    assert list(stages) == ['queued', 'parsed', 'checked', 'tree', 'pipe', 'handed',
+                            'waited', 'swap']
+    assert sum(stages.values()) == pytest.approx(inputs.in_force_s['obstacles'])
+    report = inputs.in_force_report()
+    assert report['obstacles_in_force_stages'].startswith('queued ')
+    assert report['reference_in_force_stages'] == '' and np.isnan(
+        report['reference_in_force_s'])
+
+
+def test_markers_and_checks_are_begun_only_when_no_input_waits(h):
+    gate, begun = threading.Event(), []
+
+    def prepare(kind, msg):
+        begun.append(kind)
+        gate.wait(HANG)
+        return msg
+
+    done = []
+    worker = InputWorker(h.node, prepare, lambda kind, result: done.append(kind),
+                         lambda kind, err: None, later=('markers', 'check'))
+    try:
+        worker.submit('obstacles', 1)                 # begun at once, held at the gate
+        h.spin_until(lambda: begun == ['obstacles'], what='the first list begun')
+        worker.submit('markers', 2)
+        worker.submit('check', 3)
+        worker.submit('reference', 4)
+        gate.set()
+        h.spin_until(lambda: worker.idle and len(done) == 4, what='all four')
+        assert begun == ['obstacles', 'reference', 'markers', 'check']
+    finally:
+        gate.set()
+        worker.stop()

@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 from typing import Optional
 
+import numpy as np
+
 TWO_PI = 2.0 * math.pi
 
 
@@ -35,6 +37,12 @@ def yaw_from_quaternion(w: float, x: float, y: float, z: float) -> float:
     unlike the unit-norm form atan2(., 1 - 2 (y^2 + z^2)).
     """
     return math.atan2(2.0 * (w * z + x * y), w * w + x * x - y * y - z * z)
+
+
+def yaw_from_quaternions(w: np.ndarray, x: np.ndarray, y: np.ndarray,
+                         z: np.ndarray) -> np.ndarray:
+    """yaw_from_quaternion of arrays of quaternions, element by element (a Path's poses)."""
+    return np.arctan2(2.0 * (w * z + x * y), w * w + x * x - y * y - z * z)
 
 
 def unwrap_towards(angle: float, previous: Optional[float]) -> float:

@@ -45,6 +45,16 @@ def _listed(indices: Sequence, limit: int = 10) -> str:
     return ', '.join(items) + (f', ... ({len(indices)} in all)' if more > 0 else '')
 
 
+def _zone_groups(R: np.ndarray) -> List[np.ndarray]:
+    """Obstacle indices in two groups: small zones (R <= twice the median), large ones.
+
+    A search within a group's largest R: one large zone among many small ones does not
+    widen every search. Empty groups are left out.
+    """
+    bound = 2.0 * float(np.median(R))
+    return [g for g in (np.flatnonzero(R <= bound), np.flatnonzero(R > bound)) if g.size]
+
+
 def overlapping_pairs(obstacles: Obstacles) -> np.ndarray:
     """(K, 2) index pairs i < j whose zones overlap: ||p_oi - p_oj|| < R_i + R_j.
 
@@ -57,14 +67,12 @@ def overlapping_pairs(obstacles: Obstacles) -> np.ndarray:
         return np.zeros((0, 2), dtype=int)
     centres = np.column_stack([obstacles.x, obstacles.y])
     R = obstacles.R
-    bound = 2.0 * float(np.median(R))
-    small = np.flatnonzero(R <= bound)
+    small, large = (_zone_groups(R) + [np.zeros(0, dtype=int)])[:2]
     candidates = [np.zeros((0, 2), dtype=int)]
     if small.size > 1:
         reach = 2.0 * float(R[small].max())
         local = cKDTree(centres[small]).query_pairs(reach, output_type='ndarray')
         candidates.append(small[local.reshape(-1, 2)])
-    large = np.flatnonzero(R > bound)
     if large.size:
         tree = cKDTree(centres)
         reach = R[large] + float(R.max())
@@ -97,23 +105,28 @@ def check_reference(obstacles: Obstacles, reference: Reference, horizon: float,
     """A1: the reference stays outside every D_i over [0, min(duration, horizon)].
 
     The samples of p_d (in blocks of SPEED_BLOCK) and the obstacle centres go into k-d
-    trees; only pairs closer than max(R) are measured, so an hour of reference against
-    10,000 obstacles takes about a second and a bounded amount of memory.
+    trees; only pairs closer than the largest R of the zone's group (_zone_groups) are
+    measured, so an hour of reference against 10,000 obstacles takes about a second and
+    a bounded amount of memory.
     """
     if len(obstacles) == 0:
         return []
     end = min(reference.duration, horizon)
     steps = math.ceil((end + resolution) / resolution)   # len(np.arange(0, end + res, res))
-    centres = cKDTree(np.column_stack([obstacles.x, obstacles.y]))
+    R = obstacles.R
+    centres = np.column_stack([obstacles.x, obstacles.y])
+    groups = [(g, cKDTree(centres[g]), float(R[g].max())) for g in _zone_groups(R)]
     first = np.full(len(obstacles), np.inf)
     closest = np.full(len(obstacles), np.inf)
     for start in range(0, steps, SPEED_BLOCK):   # blocks: memory bounded on long runs
         t = np.arange(start, min(start + SPEED_BLOCK, steps)) * resolution
-        near = cKDTree(reference.positions(t)).sparse_distance_matrix(
-            centres, float(obstacles.R.max()), output_type='ndarray')
-        inside = near[in_d(near['v'], obstacles.R[near['j']])]
-        np.minimum.at(first, inside['j'], t[inside['i']])
-        np.minimum.at(closest, inside['j'], inside['v'])
+        samples = cKDTree(reference.positions(t))
+        for group, tree, reach in groups:
+            near = samples.sparse_distance_matrix(tree, reach, output_type='ndarray')
+            j = group[near['j']]
+            inside = in_d(near['v'], R[j])
+            np.minimum.at(first, j[inside], t[near['i'][inside]])
+            np.minimum.at(closest, j[inside], near['v'][inside])
     bad = np.flatnonzero(np.isfinite(first))
     if bad.size == 0:
         return []

@@ -187,13 +187,16 @@ def checked_path_poses(path: PathArrays) -> Samples:
     if n > MAX_PATH_POSES:
         raise InvalidMessageError(f'path has {n} poses, more than {MAX_PATH_POSES}: publish '
                                   'a shorter window (the scenario rolls it)')
-    yaw = np.empty(n)
-    for k, row in enumerate(path.values.tolist()):
-        reason = _pose_problem(*row)
-        if reason:
-            raise InvalidMessageError(f'path pose {k}: {reason}')
-        yaw[k] = angles.yaw_from_quaternion(row[6], row[3], row[4], row[5])
-    return path.stamps.copy(), path.values[:, 0].copy(), path.values[:, 1].copy(), yaw
+    values = path.values
+    with np.errstate(over='ignore', invalid='ignore'):   # inf and NaN are found below
+        x, y, z, w = values[:, 3], values[:, 4], values[:, 5], values[:, 6]
+        norm = np.sqrt(x * x + y * y + z * z + w * w)   # as _pose_problem: the same bits
+        bad = ~np.all(np.isfinite(values), axis=1) | (np.abs(norm - 1.0) > QUATERNION_TOLERANCE)
+    if np.any(bad):   # the first unusable pose, worded as _pose_problem words it
+        k = int(np.argmax(bad))
+        raise InvalidMessageError(f'path pose {k}: {_pose_problem(*values[k].tolist())}')
+    yaw = angles.yaw_from_quaternions(w, x, y, z)
+    return path.stamps.copy(), values[:, 0].copy(), values[:, 1].copy(), yaw
 
 
 def path_poses(msg: Path) -> Samples:

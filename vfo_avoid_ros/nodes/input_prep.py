@@ -22,10 +22,13 @@ first-call costs are paid before the node spins): the first inputs then come int
 as fast as later ones (issue 25: they took 1-4 s when the first input started the child).
 
 The child runs at a lower priority (``NICE``) while the control thread runs under normal
-scheduling; once it runs under SCHED_FIFO the child goes back to normal priority
-(``PreparerProcess.renice``): the control steps come first anyway, and a niced child
-beside CPU-bound programs took seconds to prepare the first Path (issue 25: measured
-1.9-11 s under the benchmark's contention). It ignores SIGINT (a Ctrl-C in a terminal
+scheduling; once that runs under SCHED_FIFO the child does too, two levels below
+(``PreparerProcess.realtime``; refused: back to normal priority, ``renice``): the control
+steps come first anyway, and beside CPU-bound programs a niced child took seconds to
+prepare the first Path (issue 25: measured 1.9-11 s under the benchmark's contention), a
+child at normal priority 0.2 s for a list of 10,000 obstacles. Each answer carries the
+job's stages (``Stages``: parsed, checked, tree), so the controller can tell where the
+time from an input's arrival to its being in force went. It ignores SIGINT (a Ctrl-C in a terminal
 reaches the whole process group; the controller decides when it stops) and ends when the
 controller's end of the pipe closes, also when the controller is killed.
 """
