@@ -122,24 +122,22 @@ def test_a_gap_over_two_periods_is_logged_with_what_the_node_did(h, capfd):
     assert rig.node.status()['largest_gap_minute_s'] >= 0.1
 
 
-def test_the_input_thread_runs_one_level_below_the_control_thread(h, monkeypatch):
-    """It takes the interpreter lock: under normal scheduling it could hold it off-CPU.
+def test_the_input_thread_and_process_run_below_the_control_thread(h, monkeypatch):
+    """The thread one level below, the process two levels below.
 
-    And the input process, niced while the control thread has normal scheduling, is not
-    once that runs under SCHED_FIFO.
+    The thread takes the interpreter lock: under normal scheduling it could hold it
+    off-CPU. The process shares no lock: its work comes after the control and input
+    threads', before the machine's normal processes.
     """
     from vfo_avoid_ros.nodes import runtime
 
-    calls, niced = [], []
+    calls = []
     monkeypatch.setattr(runtime.os, 'sched_setscheduler',
                         lambda tid, policy, param: calls.append((tid, param.sched_priority)))
-    monkeypatch.setattr(runtime.os, 'setpriority', lambda *args: niced.append(args))
     node = Rig(h, realtime_priority=30).node
     assert node.take_realtime_priority() is True
-    assert calls == [(0, 30), (node.inputs.worker.thread_id, 29)]
-    # the input process is no longer niced: the steps come first anyway
-    assert niced == [(runtime.os.PRIO_PROCESS, node.inputs.process_pid, 0)]
+    assert calls == [(0, 30), (node.inputs.worker.thread_id, 29),
+                     (node.inputs.process_pid, 28)]
     calls.clear()
-    niced.clear()
     assert Rig(h, realtime_priority=0).node.take_realtime_priority() is False
-    assert not calls and not niced
+    assert not calls

@@ -135,7 +135,8 @@ class ControllerNodeParams:
         'steps in the `controller` executable (50: as thread_priority of ros2_control_node); '
         '0: normal scheduling. Needs CAP_SYS_NICE or an rtprio limit (limits.conf); '
         'refused with one warning otherwise, and the node runs on under normal scheduling. '
-        'The input thread and process keep normal scheduling', 0, 99, read_only=True)
+        'The input thread runs one level below, the input process two levels below', 0,
+        99, read_only=True)
     follow_path_action: str = param(
         'follow_path', 'name of the nav2_msgs/action/FollowPath server (where nav2_msgs is '
         "installed; nodes.follow_path); '': none", read_only=True)

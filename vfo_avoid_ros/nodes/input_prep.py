@@ -21,14 +21,13 @@ dummy obstacle list, Path and markers prepared on a scratch preparer, so the imp
 first-call costs are paid before the node spins): the first inputs then come into force
 as fast as later ones (issue 25: they took 1-4 s when the first input started the child).
 
-The child runs at a lower priority (``NICE``) while the control thread runs under normal
-scheduling; once that runs under SCHED_FIFO the child does too, two levels below
-(``PreparerProcess.realtime``; refused: back to normal priority, ``renice``): the control
-steps come first anyway, and beside CPU-bound programs a niced child took seconds to
-prepare the first Path (issue 25: measured 1.9-11 s under the benchmark's contention), a
-child at normal priority 0.2 s for a list of 10,000 obstacles. Each answer carries the
-job's stages (``Stages``: parsed, checked, tree), so the controller can tell where the
-time from an input's arrival to its being in force went. It ignores SIGINT (a Ctrl-C in a terminal
+The child runs at the controller's normal priority while the control thread runs under
+normal scheduling, and under SCHED_FIFO two levels below it once that runs under
+SCHED_FIFO (``PreparerProcess.realtime``): beside CPU-bound programs a child niced by 10
+took 0.3-5 s to prepare the first Path or list (issue 25, the benchmark's contention), one
+at normal priority 0.2 s for a list of 10,000 obstacles. Each answer carries the job's
+stages (``Stages``: parsed, checked, tree), so the controller can tell where the time
+from an input's arrival to its being in force went. It ignores SIGINT (a Ctrl-C in a terminal
 reaches the whole process group; the controller decides when it stops) and ends when the
 controller's end of the pipe closes, also when the controller is killed.
 """
@@ -38,7 +37,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 import multiprocessing
 from multiprocessing.connection import Connection
-import os
 import signal
 import time
 from typing import Any, Callable, Dict, List, Optional, Tuple, Union
@@ -80,8 +78,6 @@ from vfo_avoid_ros.nodes.runtime import realtime_priority
 SCENE_HORIZON = 3600.0
 #: a continued Path keeps the old samples from this long before the schedule's point [s]
 MERGE_MARGIN = 2.0
-#: niceness added to the child: the control loop and the drive come first
-NICE = 10
 #: how long the child is given to end before it is killed [s]
 STOP_TIMEOUT = 2.0
 
@@ -304,16 +300,12 @@ def warm_up() -> int:
     return result.poses
 
 
-def serve(conn: Connection, nice: int = NICE) -> None:
+def serve(conn: Connection) -> None:
     """Run in the child: answer each (kind, data, situation) with (ok, result or error, stages).
 
     ``stages``: the job's stages [s] (Stages).
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
-        os.nice(nice)
-    except OSError:
-        pass
     preparer = InputPreparer()
     while True:
         try:
@@ -361,8 +353,7 @@ class PreparerProcess:
         self._process: Any = None
         self._stopped = False
         self.starts = 0
-        self.nice = NICE   # the niceness of the children started from now on
-        self.fifo = 0      # their SCHED_FIFO priority (0: normal scheduling)
+        self.fifo = 0   # the SCHED_FIFO priority of the children (0: normal scheduling)
         #: the last job's stages in the child, then 'pipe': the rest of its round trip [s]
         self.stages: Dict[str, float] = {}
 
@@ -391,21 +382,6 @@ class PreparerProcess:
                 if attempt or self._stopped:
                     raise
         raise AssertionError('unreachable')
-
-    def renice(self, nice: int) -> Optional[str]:
-        """Run the child (and the ones started later) at ``nice``; return why not, or None.
-
-        Going below the niceness it has needs CAP_SYS_NICE (as SCHED_FIFO does).
-        """
-        self.nice = nice
-        pid = self.pid
-        if pid is None:
-            return None
-        try:
-            os.setpriority(os.PRIO_PROCESS, pid, nice)
-        except OSError as err:
-            return str(err)
-        return None
 
     def realtime(self, priority: int) -> Optional[str]:
         """Run the child (and the ones started later) under SCHED_FIFO at ``priority``.
@@ -441,7 +417,7 @@ class PreparerProcess:
             raise InputProcessError('the input process is stopped')
         ctx = _context()
         ours, theirs = ctx.Pipe()
-        self._process = ctx.Process(target=serve, args=(theirs, self.nice), name=self._name,
+        self._process = ctx.Process(target=serve, args=(theirs,), name=self._name,
                                     daemon=True)
         self._process.start()
         theirs.close()

@@ -158,13 +158,10 @@ class SlowInputs:
         The control thread runs at ``priority``, the input thread one level below: the
         child's work comes after theirs, and before the machine's normal processes (issue
         25: beside CPU-bound programs at normal priority a list of 10,000 obstacles took
-        0.2 s to come into force). Refused: at normal priority, not niced. Return why it
-        was refused, or None.
+        0.2 s to come into force). Return why it was refused (it stays at normal
+        priority), or None.
         """
-        refused = self._process.realtime(max(1, priority - 2))
-        if refused:
-            return self._process.renice(0) or refused
-        return None
+        return self._process.realtime(max(1, priority - 2))
 
     # -- in -----------------------------------------------------------------------------
     def submit(self, kind: str, data: Any) -> None:
