@@ -104,3 +104,19 @@ def test_markers_and_checks_are_begun_only_when_no_input_waits(h):
     finally:
         gate.set()
         worker.stop()
+
+
+def test_a_second_input_waiting_for_a_step_does_not_put_the_first_off(h, inputs, monkeypatch):
+    from vfo_avoid_ros.nodes import slow_inputs
+
+    armed = []
+    monkeypatch.setattr(slow_inputs, 'arm_once', lambda timer, seconds: armed.append(seconds))
+    monkeypatch.setattr(slow_inputs, 'STEP_WAIT', 1000.0)   # steps count as running
+    inputs.end_of_step()
+    inputs.submit('obstacles', _obstacles(OBSTACLE))
+    h.spin_until(lambda: inputs.worker.idle, what='the list prepared')
+    inputs.submit('reference', serialize_message(lissajous_path(0)))
+    h.spin_until(lambda: inputs.worker.idle, what='the Path prepared')
+    assert not inputs.ready and armed == [1000.0]   # both wait; the timer armed once
+    inputs.end_of_step()
+    assert inputs.ready

@@ -259,7 +259,8 @@ class SlowInputs:
         if self._steps_stopped():
             self._put_waiting()   # no step to wait for
             return
-        arm_once(self._overdue_timer, self._step_wait())   # should no step come
+        if len(self._after_step) == 1:   # should no step come; not later for the next ones
+            arm_once(self._overdue_timer, self._step_wait())
 
     def end_of_step(self) -> None:
         """Put the prepared inputs in force, in order: a step's command is out."""
