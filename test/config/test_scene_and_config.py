@@ -199,8 +199,8 @@ def test_a1_agrees_with_brute_force_on_mixed_zone_sizes():
         m = int(rng.integers(2, 60))
         r = rng.uniform(0.01, 0.03, m)
         centres = p[rng.integers(0, len(t), m)] + rng.normal(0.0, 0.3, (m, 2))
-        table = np.column_stack([centres, r, r + rng.choice([0.02, 0.05, 0.6], m,
-                                                             p=[0.5, 0.4, 0.1])])
+        widths = rng.choice([0.02, 0.05, 0.6], m, p=[0.5, 0.4, 0.1])
+        table = np.column_stack([centres, r, r + widths])
         d = np.hypot(p[:, None, 0] - table[None, :, 0], p[:, None, 1] - table[None, :, 1])
         entered = np.flatnonzero(np.any(d < table[None, :, 3], axis=0))
         issues = check_reference(Obstacles.from_array(table), reference, 20.0)

@@ -154,7 +154,7 @@ class Stages:
         self.seconds: Dict[str, float] = {}
 
     def mark(self, stage: str) -> None:
-        """End ``stage`` now: it lasted since the previous mark (or the start)."""
+        """Close a stage now: it lasted since the stage before it ended, or since the start."""
         now = time.monotonic()
         self.seconds[stage] = now - self._at
         self._at = now
