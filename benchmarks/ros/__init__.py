@@ -31,10 +31,11 @@ contention the load part's problem (``--seconds`` of 45 Hz poses, ``--obstacles`
           a short Python process (numpy and matplotlib start-up, a figure written) every
           0.5 s, a node joining the graph every 3 s for 1.5 s (commands, /diagnostics,
           the latched markers); for the echo node (the floor under the same contention)
-          and both triggers, with the default realtime_priority and under normal
-          scheduling: largest gap between fresh commands at the subscriber, and from the
-          controller's /diagnostics the stale poses dropped, the minute's largest gap and
-          the arrival-to-in-force time of the Path and the obstacle list (issue 25).
+          and both triggers (with ``--obstacles``, then 100), with the default
+          realtime_priority and under normal scheduling: largest gap between fresh
+          commands at the subscriber, and from the controller's /diagnostics the stale
+          poses dropped, the minute's largest gap and the arrival-to-in-force time of the
+          Path and the obstacle list, with where it went (issue 25).
 jitter    three times ``--jitter-seconds`` (60) of the scenario, controller (trigger
           'timer'), drive emulator (system clock) and recorder processes, plus load_node
           (the obstacles at 10 Hz, a markers listener): control period jitter p99
