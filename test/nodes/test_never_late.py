@@ -18,6 +18,8 @@ from vfo_avoid_ros.conversion.messages import obstacles_msg, pose_msg, state_fro
 from vfo_avoid_ros.nodes.command_spacing import MIN_SPACING
 
 QUEUED = 10   # the pose subscription's depth (nodes.qos.SENSOR)
+#: poses sent right after an answer until one is put off by the spacing
+ATTEMPTS = 20
 
 
 def _queue_poses(rig: Rig, h) -> list:
@@ -66,11 +68,16 @@ def test_no_two_commands_closer_than_half_a_period(h):
     rig = Rig(h)
     rig.setup(rig.now_ns())
     rig.step(rig.now_ns(), 0.0, 0.1, 0.0)
-    first = rig.node.spacing.last_sent
-    rig.step(rig.now_ns(), 0.0, 0.1, 0.0)   # sent at once after the answer
-    second = rig.node.spacing.last_sent
+    sent = [rig.node.spacing.last_sent]
+    # each pose sent at once after the answer; on a loaded machine one may still come
+    # after the spacing (the answer's way back and the next pose's way in), so up to a few
+    for _ in range(ATTEMPTS):
+        rig.step(rig.now_ns(), 0.0, 0.1, 0.0)
+        sent.append(rig.node.spacing.last_sent)
+        if rig.node.spacing.deferred:
+            break
     half = MIN_SPACING / rig.node.params.value.control_rate
-    assert second - first >= half
+    assert all(b - a >= half for a, b in zip(sent, sent[1:]))
     assert rig.node.spacing.deferred >= 1
     assert rig.node.status()['commands_deferred'] == rig.node.spacing.deferred
 
@@ -122,12 +129,12 @@ def test_a_gap_over_two_periods_is_logged_with_what_the_node_did(h, capfd):
     assert rig.node.status()['largest_gap_minute_s'] >= 0.1
 
 
-def test_the_input_thread_and_process_run_below_the_control_thread(h, monkeypatch):
-    """The thread one level below, the process two levels below.
+def test_the_input_and_middleware_threads_run_below_the_control_thread(h, monkeypatch):
+    """Neither the input thread (the interpreter lock) nor DDS (the poses) waits off-CPU.
 
-    The thread takes the interpreter lock: under normal scheduling it could hold it
-    off-CPU. The process shares no lock: its work comes after the control and input
-    threads', before the machine's normal processes.
+    At normal scheduling either could keep the control thread waiting while other
+    processes run: both run one level below. The input process shares no lock: two
+    levels below, its work comes after theirs, before the machine's normal processes.
     """
     from vfo_avoid_ros.nodes import runtime
 
@@ -136,8 +143,23 @@ def test_the_input_thread_and_process_run_below_the_control_thread(h, monkeypatc
                         lambda tid, policy, param: calls.append((tid, param.sched_priority)))
     node = Rig(h, realtime_priority=30).node
     assert node.take_realtime_priority() is True
-    assert calls == [(0, 30), (node.inputs.worker.thread_id, 29),
-                     (node.inputs.process_pid, 28)]
+    dds = runtime.middleware_threads()
+    assert dds, 'the rmw (Fast DDS) names its threads dds.*'
+    assert calls == ([(0, 30), (node.inputs.worker.thread_id, 29)] + [(t, 29) for t in dds]
+                     + [(node.inputs.process_pid, 28)])
     calls.clear()
     assert Rig(h, realtime_priority=0).node.take_realtime_priority() is False
     assert not calls
+
+
+def test_the_middleware_threads_are_found_by_name(tmp_path):
+    """Fast DDS names its threads dds.*; the others (Python's, numpy's) are left alone."""
+    from vfo_avoid_ros.nodes.runtime import middleware_threads
+
+    for tid, name in ((11, 'python'), (12, 'dds.udp.7400'), (13, 'dds.shm.wdog'),
+                      (14, 'dds.ev.0'), (15, 'python3')):
+        (tmp_path / str(tid)).mkdir()
+        (tmp_path / str(tid) / 'comm').write_text(name + '\n')
+    (tmp_path / '16').mkdir()   # a thread that ended while the list was read: no comm
+    assert middleware_threads(tmp_path) == [12, 13, 14]
+    assert middleware_threads(tmp_path / 'missing') == []

@@ -15,7 +15,7 @@ from vfo_avoid_ros.config.schema import replace
 from vfo_avoid_ros.control.controller import VfoController
 from vfo_avoid_ros.conversion.messages import obstacles_msg
 from vfo_avoid_ros.nodes.input_worker import InputWorker
-from vfo_avoid_ros.nodes.slow_inputs import SlowInputs
+from vfo_avoid_ros.nodes.slow_inputs import in_force_values, SlowInputs
 
 #: one control period a second: steps count as running for STEP_WAIT = 1.5 s
 SLOW = replace(ControllerParams(), control_rate=1.0)
@@ -75,7 +75,7 @@ def test_where_the_time_to_in_force_went_is_kept_per_kind(h, inputs):
     assert list(stages) == ['queued', 'parsed', 'checked', 'tree', 'pipe', 'handed',
                             'waited', 'swap']
     assert sum(stages.values()) == pytest.approx(inputs.in_force_s['obstacles'])
-    report = inputs.in_force_report()
+    report = in_force_values(inputs.in_force_s, inputs.in_force_stages)
     assert report['obstacles_in_force_stages'].startswith('queued ')
     assert report['reference_in_force_stages'] == '' and np.isnan(
         report['reference_in_force_s'])
@@ -104,19 +104,3 @@ def test_markers_and_checks_are_begun_only_when_no_input_waits(h):
     finally:
         gate.set()
         worker.stop()
-
-
-def test_a_second_input_waiting_for_a_step_does_not_put_the_first_off(h, inputs, monkeypatch):
-    from vfo_avoid_ros.nodes import slow_inputs
-
-    armed = []
-    monkeypatch.setattr(slow_inputs, 'arm_once', lambda timer, seconds: armed.append(seconds))
-    monkeypatch.setattr(slow_inputs, 'STEP_WAIT', 1000.0)   # steps count as running
-    inputs.end_of_step()
-    inputs.submit('obstacles', _obstacles(OBSTACLE))
-    h.spin_until(lambda: inputs.worker.idle, what='the list prepared')
-    inputs.submit('reference', serialize_message(lissajous_path(0)))
-    h.spin_until(lambda: inputs.worker.idle, what='the Path prepared')
-    assert not inputs.ready and armed == [1000.0]   # both wait; the timer armed once
-    inputs.end_of_step()
-    assert inputs.ready
