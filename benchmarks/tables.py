@@ -191,7 +191,7 @@ def ros_contention() -> str:
     rows = []
     for run in runs.values():
         s, d = run.get('stream', {}), run.get('diagnostics', {})
-        rows.append([run.get('target'), run.get('scheduling'),
+        rows.append([run.get('target'), run.get('obstacles'), run.get('scheduling'),
                      run.get('probe_scheduling', 'normal scheduling'),
                      run.get('load_kind', 'busy'),
                      s.get('largest_gap_ms'),
@@ -199,7 +199,7 @@ def ros_contention() -> str:
                      s.get('source_largest_gap_ms', '-'),
                      s.get('fresh_rate_hz'), d.get('dropped_poses_minute', '-'),
                      d.get('reference_in_force_s', '-'), d.get('obstacles_in_force_s', '-')])
-    header = ['target', 'scheduling', 'probe (pose source, subscriber)', 'load',
+    header = ['target', 'obstacles', 'scheduling', 'probe (pose source, subscriber)', 'load',
               'largest gap at the subscriber [ms]',
               'largest gap at the controller [ms]', "pose source's largest pause [ms]",
               'fresh commands [Hz]', 'stale poses dropped (minute)', 'Path in force [s]',

@@ -56,6 +56,9 @@ JITTER_ROUNDS = 3
 NORMAL_SCHEDULING = 0
 #: the key suffix of that configuration's jitter run
 NORMAL_SUFFIX = '_normal_scheduling'
+#: the contention part's second obstacle count, for the controller (issue 25: 100 and
+#: 10,000 obstacles republished at 10 Hz)
+SMALL_LIST = 100
 #: the key suffix of the load and jitter runs whose obstacle lists change at every
 #: republication (the load node's --vary)
 VARIED_SUFFIX = '_varied'
@@ -125,24 +128,28 @@ def contention_part(seconds: float, big: int, republish_hz: float,
     load instead (MIXED_LOAD, key suffix MIXED_SUFFIX), the probe (pose source and
     subscriber) under SCHED_FIFO as a robot's drive loop (ros2_control's controller
     manager) would run: at normal scheduling it is the probe that the load keeps off the
-    CPU (docs/robustness.md). Each controller run also reports
-    its diagnostics (the stale poses dropped, the largest gap of the minute, the
-    arrival-to-in-force times).
+    CPU (docs/robustness.md). The controller runs with ``big`` obstacles, then (beside
+    the busy processes) SMALL_LIST. Each controller run also reports its diagnostics
+    (the stale poses dropped, the largest gap of the minute, the arrival-to-in-force
+    times and where they went).
     """
     out: Dict[str, Any] = {}
     for priority, suffix, load in ((REALTIME_PRIORITY, '', ()),
                                    (NORMAL_SCHEDULING, NORMAL_SUFFIX, ()),
                                    (REALTIME_PRIORITY, MIXED_SUFFIX, MIXED_LOAD)):
         for target in ('echo', 'pose', 'timer'):
-            print(f'... contention: {target}, {scheduling(priority, True)}'
-                  + (', mixed load' if load else ''), file=sys.stderr, flush=True)
-            run = probe_run(target, big, PERIOD, int(round(seconds * RATE)),
-                            republish_hz=republish_hz, tuned=tuned, priority=priority,
-                            contention=True, contention_args=load,
-                            probe_priority=priority if load else 0)
-            run['load_kind'] = 'mixed' if load else 'busy'
-            run.pop(RAW_LATENCIES)
-            out[f'{target}_{big}_obstacles{suffix}'] = run
+            small = [] if target == 'echo' or load else [SMALL_LIST]
+            for count in sorted({big, *small}, reverse=True):
+                print(f'... contention: {target}, {count} obstacles, '
+                      f'{scheduling(priority, True)}' + (', mixed load' if load else ''),
+                      file=sys.stderr, flush=True)
+                run = probe_run(target, count, PERIOD, int(round(seconds * RATE)),
+                                republish_hz=republish_hz, tuned=tuned, priority=priority,
+                                contention=True, contention_args=load,
+                                probe_priority=priority if load else 0)
+                run['load_kind'] = 'mixed' if load else 'busy'
+                run.pop(RAW_LATENCIES)
+                out[f'{target}_{count}_obstacles{suffix}'] = run
     return out
 
 

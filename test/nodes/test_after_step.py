@@ -45,3 +45,18 @@ def test_should_no_step_come_the_timer_puts_the_waiting_inputs_in(h):
     held.take('obstacles', (b'o', 2, 1.0))   # within the step wait of the last step
     h.spin_until(lambda: put, what='the overdue input')
     assert [kind for kind, _ in put] == ['obstacles'] and held.waiting == []
+
+
+def test_a_second_input_waiting_for_a_step_does_not_put_the_first_off(h, monkeypatch):
+    from vfo_avoid_ros.nodes import after_step
+
+    armed = []
+    monkeypatch.setattr(after_step, 'arm_once', lambda timer, seconds: armed.append(seconds))
+    held, put = _held(h, 600.0)
+    held.end_of_step()
+    held.take('reference', (b'r', 1, 1.0))
+    held.take('obstacles', (b'o', 2, 1.0))
+    assert put == [] and armed == [600.0]   # armed by the first only: not later for it
+    held.end_of_step()
+    held.take('markers', (None, 3, 2.0))
+    assert armed == [600.0, 600.0]          # the first after a step's end arms it again

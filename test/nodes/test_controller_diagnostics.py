@@ -30,7 +30,8 @@ def _sources(pose_refused: int = 0) -> dict:
     intake.refused = pose_refused
     inputs = SimpleNamespace(reference=SimpleNamespace(duration=12.5),
                              refused=Counter({'obstacles': 2}), scene_issues=['one'],
-                             in_force_s={'reference': 0.25})
+                             in_force_s={'reference': 0.25},
+                             in_force_stages={'reference': {'parsed': 0.2, 'swap': 0.05}})
     return {'outputs': SimpleNamespace(last=None, guard_interventions=1), 'inputs': inputs,
             'intake': intake, 'stats': LoopStatistics(),
             'controller': SimpleNamespace(obstacles=[1, 2, 3]),
@@ -56,6 +57,8 @@ def test_status_values_gather_each_collaborators_values():
     assert values['commands_deferred'] == 4
     assert values['reference_in_force_s'] == 0.25
     assert math.isnan(values['obstacles_in_force_s'])
+    assert values['reference_in_force_stages'] == 'parsed 200.0 ms, swap 50.0 ms'
+    assert values['obstacles_in_force_stages'] == ''
     assert 'progress_level' not in values   # the monitor is off
     assert values['pose_rate_hz'] == 0.0 and values['dropped_poses_minute'] == 0   # stats
 

@@ -129,30 +129,27 @@ def test_a_gap_over_two_periods_is_logged_with_what_the_node_did(h, capfd):
     assert rig.node.status()['largest_gap_minute_s'] >= 0.1
 
 
-def test_the_input_and_middleware_threads_run_one_level_below_the_control_thread(h, monkeypatch):
+def test_the_input_and_middleware_threads_run_below_the_control_thread(h, monkeypatch):
     """Neither the input thread (the interpreter lock) nor DDS (the poses) waits off-CPU.
 
     At normal scheduling either could keep the control thread waiting while other
-    processes run. And the input process, niced while the control thread has normal
-    scheduling, is not once that runs under SCHED_FIFO.
+    processes run: both run one level below. The input process shares no lock: two
+    levels below, its work comes after theirs, before the machine's normal processes.
     """
     from vfo_avoid_ros.nodes import runtime
 
-    calls, niced = [], []
+    calls = []
     monkeypatch.setattr(runtime.os, 'sched_setscheduler',
                         lambda tid, policy, param: calls.append((tid, param.sched_priority)))
-    monkeypatch.setattr(runtime.os, 'setpriority', lambda *args: niced.append(args))
     node = Rig(h, realtime_priority=30).node
     assert node.take_realtime_priority() is True
     dds = runtime.middleware_threads()
     assert dds, 'the rmw (Fast DDS) names its threads dds.*'
-    assert calls == [(0, 30), (node.inputs.worker.thread_id, 29)] + [(t, 29) for t in dds]
-    # the input process is no longer niced: the steps come first anyway
-    assert niced == [(runtime.os.PRIO_PROCESS, node.inputs.process_pid, 0)]
+    assert calls == ([(0, 30), (node.inputs.worker.thread_id, 29)] + [(t, 29) for t in dds]
+                     + [(node.inputs.process_pid, 28)])
     calls.clear()
-    niced.clear()
     assert Rig(h, realtime_priority=0).node.take_realtime_priority() is False
-    assert not calls and not niced
+    assert not calls
 
 
 def test_the_middleware_threads_are_found_by_name(tmp_path):

@@ -15,15 +15,15 @@ from rclpy.clock import Clock
 from rclpy.node import Node
 from vfo_avoid_ros.nodes.timers import arm_once
 
-#: (kind, (serialized message, prepared result, arrival [s, steady])) waiting for a step
-Prepared = Tuple[str, Tuple[Any, Any, float]]
+#: (kind, (serialized message, prepared result, its stages since arrival)) waiting for a step
+Prepared = Tuple[str, Tuple[Any, Any, Any]]
 
 
 class AfterStep:
     """The prepared inputs waiting for a step's end, put in force in their order."""
 
     def __init__(self, node: Node, steady: Clock, step_wait: Callable[[], float],
-                 put: Callable[[str, Tuple[Any, Any, float]], None]) -> None:
+                 put: Callable[[str, Tuple[Any, Any, Any]], None]) -> None:
         """``step_wait``: how long steps count as running after one [s]; ``put``: in force."""
         self._step_wait, self._put = step_wait, put
         self.waiting: List[Prepared] = []
@@ -32,13 +32,14 @@ class AfterStep:
         self._overdue_timer = node.create_timer(1.0, self._overdue, clock=steady,
                                                 autostart=False)
 
-    def take(self, kind: str, prepared: Tuple[Any, Any, float]) -> None:
+    def take(self, kind: str, prepared: Tuple[Any, Any, Any]) -> None:
         """Take a prepared input: in force at the end of the next step, or now if none runs."""
         self.waiting.append((kind, prepared))
         if self._steps_stopped():
             self._put_waiting()   # no step to wait for
             return
-        arm_once(self._overdue_timer, self._step_wait())   # should no step come
+        if len(self.waiting) == 1:   # should no step come; not later for the next ones
+            arm_once(self._overdue_timer, self._step_wait())
 
     def end_of_step(self) -> None:
         """Put the waiting inputs in force, in order: a step's command is out."""

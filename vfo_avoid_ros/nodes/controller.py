@@ -325,15 +325,17 @@ class ControllerNode(Node):
 
         Called by main() once the input thread and process run; the input thread (it
         takes the interpreter lock) and the DDS threads (they deliver the poses) run one
-        level below, the input process at normal priority (no longer niced). Return
-        whether the thread now runs under SCHED_FIFO.
+        level below, the input process two levels below. Return whether the thread now
+        runs under SCHED_FIFO.
         """
         granted = take_realtime_priority(self.get_logger(),
                                          self.node_params.value.realtime_priority,
                                          gil_threads=[self.inputs.worker.thread_id])
-        refused = self.inputs.process_at_normal_priority() if granted else None
+        refused = (self.inputs.process_below(self.node_params.value.realtime_priority)
+                   if granted else None)
         if refused:
-            self.get_logger().warning(f'the input process stays niced ({refused})')
+            self.get_logger().warning(f'the input process stays at normal scheduling '
+                                      f'({refused})')
         return granted
 
     # -- shutdown -----------------------------------------------------------------------

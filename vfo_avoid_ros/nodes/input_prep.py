@@ -21,11 +21,13 @@ dummy obstacle list, Path and markers prepared on a scratch preparer, so the imp
 first-call costs are paid before the node spins): the first inputs then come into force
 as fast as later ones (issue 25: they took 1-4 s when the first input started the child).
 
-The child runs at a lower priority (``NICE``) while the control thread runs under normal
-scheduling; once it runs under SCHED_FIFO the child goes back to normal priority
-(``PreparerProcess.renice``): the control steps come first anyway, and a niced child
-beside CPU-bound programs took seconds to prepare the first Path (issue 25: measured
-1.9-11 s under the benchmark's contention). It ignores SIGINT (a Ctrl-C in a terminal
+The child runs at the controller's normal priority while the control thread runs under
+normal scheduling, and under SCHED_FIFO two levels below it once that runs under
+SCHED_FIFO (``PreparerProcess.realtime``): beside CPU-bound programs a child niced by 10
+took 0.3-5 s to prepare the first Path or list (issue 25, the benchmark's contention), one
+at normal priority 0.2 s for a list of 10,000 obstacles. Each answer carries the job's
+stages (``Stages``: parsed, checked, tree), so the controller can tell where the time
+from an input's arrival to its being in force went. It ignores SIGINT (a Ctrl-C in a terminal
 reaches the whole process group; the controller decides when it stops) and ends when the
 controller's end of the pipe closes, also when the controller is killed.
 """
@@ -35,9 +37,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 import multiprocessing
 from multiprocessing.connection import Connection
-import os
 import signal
-from typing import Any, Callable, List, Optional, Tuple, Union
+import time
+from typing import Any, Callable, Dict, List, Optional, Tuple, Union
 
 from nav_msgs.msg import Path
 import numpy as np
@@ -70,13 +72,12 @@ from vfo_avoid_ros.conversion.messages import (
     timed_samples,
     untimed_start_ns,
 )
+from vfo_avoid_ros.nodes.runtime import realtime_priority
 
 #: longest stretch of a reference checked against A1 [s]
 SCENE_HORIZON = 3600.0
 #: a continued Path keeps the old samples from this long before the schedule's point [s]
 MERGE_MARGIN = 2.0
-#: niceness added to the child: the control loop and the drive come first
-NICE = 10
 #: how long the child is given to end before it is killed [s]
 STOP_TIMEOUT = 2.0
 
@@ -142,17 +143,53 @@ class ReferenceResult:
     poses: int
 
 
+class Stages:
+    """The durations of one job's stages [s], in order: where its time went (issue 25).
+
+    ``start``: when the first stage began [s, time.monotonic] (None: now).
+    """
+
+    def __init__(self, start: Optional[float] = None) -> None:
+        self._at = time.monotonic() if start is None else start
+        self.seconds: Dict[str, float] = {}
+
+    def mark(self, stage: str) -> None:
+        """Close a stage now: it lasted since the stage before it ended, or since the start."""
+        now = time.monotonic()
+        self.seconds[stage] = now - self._at
+        self._at = now
+
+    def extend(self, seconds: Dict[str, float]) -> None:
+        """Add stages measured elsewhere (the child's), which lasted until now."""
+        self.seconds.update(seconds)
+        self._at = time.monotonic()
+
+    def text(self) -> str:
+        """Return 'stage 12.3 ms, ...'."""
+        return stages_text(self.seconds)
+
+
+def stages_text(seconds: Dict[str, float]) -> str:
+    """Return stage durations [s] as 'stage 12.3 ms, ...'."""
+    return ', '.join(f'{stage} {1e3 * s:.1f} ms' for stage, s in seconds.items())
+
+
 class InputPreparer:
-    """Prepare obstacle lists, Paths, scene checks and markers; mirror what is in force."""
+    """Prepare obstacle lists, Paths, scene checks and markers; mirror what is in force.
+
+    ``stages``: the stages of the last job (parsed, checked, ...).
+    """
 
     def __init__(self) -> None:
         self.obstacles = Obstacles.empty()
         self.reference: Optional[SampledReference] = None
         self.reference_start = 0.0
         self.samples: Optional[Samples] = None
+        self.stages = Stages()
 
     def prepare(self, kind: str, data: Any, situation: Optional[Situation]) -> Any:
         """Prepare one job; raises (InvalidMessageError: refused) and then changes nothing."""
+        self.stages = Stages()
         if kind == 'obstacles':
             return self.prepare_obstacles(data, situation)
         if kind == 'reference':
@@ -179,7 +216,9 @@ class InputPreparer:
         rows = inflate(obstacle_rows_from_msg(deserialize_message(data, Float64MultiArray)),
                        situation.params.robot_radius)
         obstacles = Obstacles.from_array(rows[:, :4])
+        self.stages.mark('parsed')
         issues = self.check(obstacles, self.reference, situation, not situation.running)
+        self.stages.mark('checked')
         velocity = rows[:, 4:] if rows.shape[1] > 4 and np.any(rows[:, 4:] != 0.0) else None
         if velocity is not None and situation.now_ns is not None:
             p = situation.params
@@ -189,6 +228,7 @@ class InputPreparer:
         else:
             velocity = None   # no arrival time to anchor the motion: static
         obstacles.centre_tree()   # built here, not in a control step: it travels pickled
+        self.stages.mark('tree')
         self.obstacles = obstacles
         received = 0.0 if situation.now_ns is None else situation.now_ns * 1e-9
         return ObstaclesResult(obstacles, issues, velocity, received)
@@ -198,6 +238,7 @@ class InputPreparer:
         path = path_arrays(data) or path_arrays_of(deserialize_message(data, Path))
         samples = self.path_samples(path, situation)
         reference, start = reference_from_samples(samples)
+        self.stages.mark('parsed')
         in_force = situation.reference_frame
         moved = bool(in_force) and path.frame_id != in_force
         new_mission = moved or self.reference is None or not continues(
@@ -209,6 +250,7 @@ class InputPreparer:
                 reference, start = reference_from_samples(samples)
         issues = self.check(self.obstacles, reference, situation,
                             new_mission or not situation.running)
+        self.stages.mark('checked')
         self.reference, self.reference_start, self.samples = reference, start, samples
         return ReferenceResult(reference, start, samples, path.frame_id, new_mission,
                                issues, len(path.stamps))
@@ -258,13 +300,12 @@ def warm_up() -> int:
     return result.poses
 
 
-def serve(conn: Connection, nice: int = NICE) -> None:
-    """Run in the child: answer each (kind, data, situation) with (ok, result or error)."""
+def serve(conn: Connection) -> None:
+    """Run in the child: answer each (kind, data, situation) with (ok, result or error, stages).
+
+    ``stages``: the job's stages [s] (Stages).
+    """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
-        os.nice(nice)
-    except OSError:
-        pass
     preparer = InputPreparer()
     while True:
         try:
@@ -274,15 +315,16 @@ def serve(conn: Connection, nice: int = NICE) -> None:
         if job is None:
             return
         try:
-            answer: Tuple[bool, Any] = (True, preparer.prepare(*job))
+            answer: Tuple[bool, Any, Dict[str, float]] = (True, preparer.prepare(*job),
+                                                          preparer.stages.seconds)
         except Exception as err:  # refused (or failed): the controller reports it
-            answer = (False, err)
+            answer = (False, err, preparer.stages.seconds)
         try:
             conn.send(answer)
         except (EOFError, OSError):
             return
         except Exception as err:  # an answer that does not pickle
-            conn.send((False, RuntimeError(f'{type(err).__name__}: {err}')))
+            conn.send((False, RuntimeError(f'{type(err).__name__}: {err}'), {}))
 
 
 class InputProcessError(RuntimeError):
@@ -311,7 +353,9 @@ class PreparerProcess:
         self._process: Any = None
         self._stopped = False
         self.starts = 0
-        self.nice = NICE   # the niceness of the children started from now on
+        self.fifo = 0   # the SCHED_FIFO priority of the children (0: normal scheduling)
+        #: the last job's stages in the child, then 'pipe': the rest of its round trip [s]
+        self.stages: Dict[str, float] = {}
 
     @property
     def pid(self) -> Optional[int]:
@@ -339,33 +383,31 @@ class PreparerProcess:
                     raise
         raise AssertionError('unreachable')
 
-    def renice(self, nice: int) -> Optional[str]:
-        """Run the child (and the ones started later) at ``nice``; return why not, or None.
+    def realtime(self, priority: int) -> Optional[str]:
+        """Run the child (and the ones started later) under SCHED_FIFO at ``priority``.
 
-        Going below the niceness it has needs CAP_SYS_NICE (as SCHED_FIFO does).
+        Set from this process (it has CAP_SYS_NICE, or an rtprio limit, when its control
+        thread runs under SCHED_FIFO): a separate process, the child never holds the
+        control thread's interpreter lock. Return why it was refused, or None.
         """
-        self.nice = nice
+        self.fifo = priority
         pid = self.pid
-        if pid is None:
-            return None
-        try:
-            os.setpriority(os.PRIO_PROCESS, pid, nice)
-        except OSError as err:
-            return str(err)
-        return None
+        return None if pid is None else realtime_priority(priority, pid)
 
     def warm(self) -> int:
         """Start the child and have it prepare dummy inputs (see ``warm_up``)."""
         return self.call('warm', None)
 
     def _exchange(self, kind: str, data: Any, situation: Optional[Situation]) -> Any:
+        sent = time.monotonic()
         try:
             self._conn.send((kind, data, situation))
-            ok, value = self._conn.recv()
+            ok, value, stages = self._conn.recv()
         except (EOFError, OSError) as err:
             self._reap()
             raise InputProcessError(f'the input process ended while preparing {kind}; '
                                     'the next input starts a new one') from err
+        self.stages = dict(stages, pipe=time.monotonic() - sent - sum(stages.values()))
         if not ok:
             raise value
         return value
@@ -375,12 +417,14 @@ class PreparerProcess:
             raise InputProcessError('the input process is stopped')
         ctx = _context()
         ours, theirs = ctx.Pipe()
-        self._process = ctx.Process(target=serve, args=(theirs, self.nice), name=self._name,
+        self._process = ctx.Process(target=serve, args=(theirs,), name=self._name,
                                     daemon=True)
         self._process.start()
         theirs.close()
         self._conn = ours
         self.starts += 1
+        if self.fifo:
+            realtime_priority(self.fifo, self._process.pid)   # refused: normal, as asked
 
     def _reap(self) -> None:
         process, conn = self._process, self._conn
