@@ -1,8 +1,9 @@
 """The progress monitor (issue 23 item 4, pure part): stuck and spinning robots are named.
 
-control.progress.ProgressMonitor: no progress of 0.5 m towards the reference as held
-within 10 s, or a net turn on the spot beyond max_turn_in_place, gives WARN then ERROR
-with the reason; tracking, approaching, driving round a curve and pose noise do not.
+control.progress.ProgressMonitor: neither 0.5 m closer to the reference as held nor 0.5 m
+moved within 10 s (at rest, rocking, crawling), or a net turn on the spot beyond
+max_turn_in_place, gives WARN then ERROR with the reason; tracking, approaching, going
+round an obstacle while the reference waits, driving round a curve and pose noise do not.
 """
 
 from __future__ import annotations
@@ -101,6 +102,48 @@ def test_driving_round_a_circle_is_not_turning_in_place():
               math.remainder(0.4 * tk + math.pi / 2, 2 * math.pi)) for tk in t]
     statuses = _run(monitor, poses, [p[:2] for p in poses])
     assert all(s.level is ProgressLevel.OK for s in statuses)   # 3.8 turns, none in place
+
+
+def _go_round(speed, radius=0.35):
+    """Poses going round an obstacle at the origin (R 0.3) from (-radius, 0) to q_d.
+
+    The held reference q_d = (radius, 0) waits behind the obstacle; the robot drives the
+    upper half circle at ``speed`` and then rests on q_d.
+    """
+    n = int((math.pi * radius / speed + 5.0) * RATE)
+    phi = np.minimum(np.arange(n) / RATE * speed / radius, math.pi)
+    return [(-radius * math.cos(a), radius * math.sin(a),
+             math.remainder(math.pi / 2 - a, 2 * math.pi)) for a in phi]
+
+
+def test_going_round_an_obstacle_while_the_reference_waits_is_not_a_stall():
+    """A go-round that arrives: 1.1 m at 0.08 m/s, q_d held 0.7 m away behind the obstacle.
+
+    ||p - q_d|| = 0.7 cos(phi / 2) shrinks by 0.5 m only after 11 s: the distance alone
+    would call this detour a stall. The robot moves 0.5 m within 7 s, and arrives.
+    """
+    poses = _go_round(0.08)
+    statuses = _run(ProgressMonitor(), poses, [(0.35, 0.0)] * len(poses))
+    assert max(s.level for s in statuses) < ProgressLevel.ERROR
+    assert statuses[-1].level is ProgressLevel.OK
+    assert math.hypot(poses[-1][0] - 0.35, poses[-1][1]) < 1e-9     # it arrived
+
+
+def test_rocking_or_crawling_within_a_small_circle_is_a_stall():
+    """Moving without getting anywhere: rocking 0.4 m to and fro, q_d held 1.5 m away."""
+    n = int(15 * RATE)
+    t = np.arange(n) / RATE
+    poses = [(0.2 * math.sin(1.5 * tk), 0.0, 0.0 if math.cos(1.5 * tk) > 0 else math.pi)
+             for tk in t]
+    statuses = _run(ProgressMonitor(), poses, [(1.5, 0.0)] * n)
+    levels = np.array([s.level for s in statuses])
+    assert np.all(levels[t <= 5.0] == ProgressLevel.OK)
+    assert np.all(levels[t > 10.0] == ProgressLevel.ERROR)
+    assert statuses[-1].reason is StuckReason.NO_PROGRESS
+    # the same go-round as above, too slow (0.02 m/s: 0.5 m takes 28 s), is flagged
+    poses = _go_round(0.02)
+    statuses = _run(ProgressMonitor(), poses, [(0.35, 0.0)] * len(poses))
+    assert statuses[int(11 * RATE)].level is ProgressLevel.ERROR
 
 
 @pytest.mark.parametrize('bad', [{'progress_timeout': 0.0}, {'progress_distance': -1.0},

@@ -35,3 +35,41 @@ def test_a_crossing_scene_puts_an_obstacle_on_the_reference():
         dist = np.array([np.hypot(p.x - x, p.y - y) for p in samples])
         assert in_d(dist, r, R).any()   # A1 violated by the first obstacle
         assert exp.controller.freeze_mode == ('jump', 'resume')[k % 2]
+
+
+def _rows(exp):
+    return np.asarray(exp.scenario.obstacles).reshape(-1, 4)
+
+
+def test_a_crossing_scene_never_starts_within_an_obstacles_r():
+    """The obstacle put on the reference may fall on the start: the start is drawn again.
+
+    So may the random scene's own start (behind an obstacle, often inside its D): a start
+    within any R is drawn again, one outside every R is the random scene's.
+    """
+    redrawn = 0
+    for k in range(300):
+        exp = crossing_experiment(232, k, max_obstacles=6)
+        rows = _rows(exp)
+        x, y = exp.drive.initial_pose[:2]
+        assert np.all(np.hypot(rows[:, 0] - x, rows[:, 1] - y) > rows[:, 3]), k
+        own = scene_experiment(232, k, max_obstacles=6, duration=40.0).drive.initial_pose
+        inside = np.any(np.hypot(rows[:, 0] - own[0], rows[:, 1] - own[1]) <= rows[:, 3])
+        assert (exp.drive.initial_pose != own) == inside, k
+        redrawn += inside
+    assert redrawn > 0
+
+
+def test_a_finite_reference_ends_at_rest_off_every_zone_d():
+    """reference_duration ends the reference at rest; the robot can arrive at its end."""
+    for k in range(100):
+        for exp in (scene_experiment(3, k, duration=70.0, reference_duration=40.0),
+                    crossing_experiment(3, k, duration=70.0, reference_duration=40.0)):
+            ref = make_reference(exp.scenario)
+            assert exp.scenario.duration == 40.0
+            end = ref.sample(40.0)
+            assert ref.sample(60.0).x == end.x and ref.sample(60.0).y == end.y
+            rows = _rows(exp)
+            assert np.all(np.hypot(rows[:, 0] - end.x, rows[:, 1] - end.y) > rows[:, 3]), k
+    # the default stays periodic and the scenes of older campaigns unchanged
+    assert scene_experiment(3, 0).scenario.duration == np.inf

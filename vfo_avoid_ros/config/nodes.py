@@ -104,7 +104,8 @@ class ControllerNodeParams:
         "'progress' status on /diagnostics goes WARN, then ERROR with the reason, and the "
         'log says each change once')
     progress_distance: float = param(
-        0.5, 'progress monitor: ||p - q_d|| must shrink by this much ... [m] (Nav2: 0.5 m)',
+        0.5, 'progress monitor: ||p - q_d|| must shrink by this much, or the robot move '
+        'this far, ... [m] (Nav2: 0.5 m)',
         1e-3, 100.0)
     progress_timeout: float = param(
         10.0, '... within this time, else no progress: WARN at half of it, ERROR at it, '

@@ -6,10 +6,19 @@ its reference waits. ``ProgressMonitor`` watches, per control step, the robot's 
 p = (x, y), its heading theta and the reference as held q_d = (x_d, y_d) (what the law
 tracks, frozen or not), and says so:
 
-- **no progress**: the distance ||p - q_d|| has not shrunk by ``progress_distance`` within
-  ``progress_timeout`` (Nav2's progress checker: 0.5 m in 10 s), while the robot is
-  farther than ``tracking_tolerance`` from q_d (a robot on its reference needs no
-  progress towards it). WARN after ``warn_fraction`` of the timeout, ERROR at it.
+- **no progress**: within ``progress_timeout`` the robot neither came ``progress_distance``
+  closer to q_d (or within ``tracking_tolerance`` of it: a robot on its reference needs no
+  progress towards it) nor moved ``progress_distance`` away from where it was at its last
+  progress (Nav2's progress checker: a displacement of 0.5 m in 10 s). WARN after
+  ``warn_fraction`` of the timeout, ERROR at it.
+
+  Both count, because neither alone is progress towards q_d. The distance alone calls a
+  detour a stall: going round an obstacle that blocks the way, ||p - q_d|| first stays or
+  grows (and a robot 0.3 m from q_d can never come 0.5 m closer), so a go-round of 1 m at
+  0.1 m/s was flagged while it was making its way. The displacement alone misses a robot
+  at rest whose reference comes to it (freeze mode none). What is flagged is a robot
+  that keeps within a circle of ``progress_distance`` without approaching q_d: at rest
+  (a deadlock at the rim of Gamma, Remark 4.1), crawling, or rocking to and fro.
 - **turning in place**: the net heading change since the robot last moved
   ``turn_radius`` away is above ``max_turn_in_place`` (WARN above ``warn_fraction`` of
   it). Net, not summed: pose noise on theta does not accumulate, a spin does.
@@ -47,7 +56,7 @@ class StuckReason(enum.Enum):
 class ProgressParams:
     """Thresholds of the progress monitor."""
 
-    progress_distance: float = 0.5    # required decrease of ||p - q_d|| [m] (Nav2: 0.5 m)
+    progress_distance: float = 0.5    # decrease of ||p - q_d||, or displacement [m] (Nav2)
     progress_timeout: float = 10.0    # ... within this time [s] (Nav2: 10 s)
     tracking_tolerance: float = 0.05  # closer than this to q_d counts as on it [m]; [chosen]
     max_turn_in_place: float = 2.0 * math.pi   # net turn on the spot allowed [rad]; [chosen]
@@ -83,7 +92,7 @@ class ProgressStatus(NamedTuple):
 
 
 class ProgressMonitor:
-    """Watches progress towards the reference as held and turning on the spot."""
+    """Watches progress towards the reference as held (or on the way round) and spins."""
 
     def __init__(self, params: ProgressParams = ProgressParams()) -> None:
         self.params = params
@@ -93,6 +102,7 @@ class ProgressMonitor:
         """Forget the baselines (a new mission)."""
         self._since: Optional[float] = None      # time of the last progress
         self._best = math.inf                    # ||p - q_d|| at that time
+        self._origin = (0.0, 0.0)                # (x, y) at that time
         self._anchor: Optional[tuple] = None     # (x, y) where the robot last moved from
         self._theta: Optional[float] = None      # unwrapped heading now
         self._theta_anchor = 0.0
@@ -102,9 +112,11 @@ class ProgressMonitor:
         """Take the step at time t: pose (x, y, theta) and the held reference (xd, yd)."""
         p = self.params
         distance = math.hypot(x - xd, y - yd)
+        moved = math.hypot(x - self._origin[0], y - self._origin[1])
         if (self._since is None or distance <= p.tracking_tolerance
-                or distance <= self._best - p.progress_distance):
-            self._since, self._best = t, distance
+                or distance <= self._best - p.progress_distance
+                or moved >= p.progress_distance):
+            self._since, self._best, self._origin = t, distance, (x, y)
         stalled = t - self._since
         turned = self._turn(x, y, theta)
         level_progress = self._level(stalled, p.progress_timeout)

@@ -6,12 +6,15 @@ D_i (A1) and the D_i are pairwise disjoint (A3), and a start pose outside Delta.
 
 Scene k of a campaign with seed S is drawn from ``numpy.random.default_rng([S, k])``
 (``scene_experiment``), so any failure is reproduced by its seed and index alone;
-``crossing_experiment`` puts an obstacle on the reference (A1 violated).
+``crossing_experiment`` puts an obstacle on the reference (A1 violated). A finite
+``reference_duration`` ends the reference at rest there (a run longer than it judges
+whether the robot arrives at the end); the default, inf, keeps it periodic.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 from typing import Optional, Sequence
 
 import numpy as np
@@ -24,6 +27,10 @@ from vfo_avoid_ros.control.references import make_reference
 
 #: (frequency ratio, phase of y) of the reference families drawn from.
 FAMILIES = (((1.0, 2.0), 0.0), ((2.0, 1.0), 0.0), ((1.0, 1.0), np.pi / 2))
+#: r and R of the obstacle a crossing scene puts on its reference [m]
+CROSSING_r, CROSSING_R = 0.1, 0.3
+#: draws of the crossing time before the last one is kept
+CROSSING_TRIES = 100
 
 
 def random_reference(rng: np.random.Generator, top_speed: float,
@@ -88,12 +95,18 @@ def random_start(rng: np.random.Generator, scenario: ScenarioParams,
 def random_experiment(rng: np.random.Generator, base: Optional[Experiment] = None,
                       max_obstacles: int = 3, duration: float = 25.0,
                       freeze_mode: Optional[str] = None,
-                      start_outside_d: bool = False) -> Experiment:
-    """Draw a random experiment satisfying A1 and A3, built on ``base``'s gains and drive."""
+                      start_outside_d: bool = False,
+                      reference_duration: float = math.inf) -> Experiment:
+    """Draw a random experiment satisfying A1 and A3, built on ``base``'s gains and drive.
+
+    The reference ends at rest at ``reference_duration`` (inf: periodic); A1 is kept over
+    ``duration``, the end point included.
+    """
     base = base or Experiment(ControllerParams(), DriveParams(), ScenarioParams())
     c = base.controller
     top_speed = 0.7 * c.omega_wheel_max * c.wheel_radius
-    scenario = random_reference(rng, top_speed, int(rng.choice([-1, 1])))
+    scenario = dataclasses.replace(random_reference(rng, top_speed, int(rng.choice([-1, 1]))),
+                                   duration=reference_duration)
     obstacles = place_obstacles(rng, scenario, int(rng.integers(1, max_obstacles + 1)),
                                 duration)
     scenario = dataclasses.replace(scenario, obstacles=tuple(obstacles.ravel().tolist()))
@@ -145,28 +158,47 @@ def obstacle_field(reference: Reference, count: int, horizon: float,
 
 def scene_experiment(seed: int, index: int, base: Optional[Experiment] = None,
                      max_obstacles: int = 10, duration: float = 60.0,
-                     start_outside_d: bool = False) -> Experiment:
+                     start_outside_d: bool = False,
+                     reference_duration: float = math.inf) -> Experiment:
     """Scene ``index`` of campaign ``seed``; freeze modes cycle none, jump, resume."""
     rng = np.random.default_rng([seed, index])
     mode = FREEZE_MODES[index % len(FREEZE_MODES)]
-    return random_experiment(rng, base, max_obstacles, duration, mode, start_outside_d)
+    return random_experiment(rng, base, max_obstacles, duration, mode, start_outside_d,
+                             reference_duration)
 
 
 def crossing_experiment(seed: int, index: int, base: Optional[Experiment] = None,
-                        max_obstacles: int = 3, duration: float = 40.0) -> Experiment:
+                        max_obstacles: int = 3, duration: float = 40.0,
+                        reference_duration: float = math.inf) -> Experiment:
     """Scene ``index`` of campaign ``seed`` with an obstacle on the reference (A1 violated).
 
     A random scene whose reference passes through one obstacle's zone D (placed on
-    p_d(t) for a t drawn in 5-15 s); freeze modes alternate jump, resume.
+    p_d(t) for a t drawn in 5-15 s; with a finite ``reference_duration``, drawn again
+    until the reference's end, where the robot is to arrive, lies outside that obstacle's
+    R); freeze modes alternate jump, resume. The obstacle is
+    placed after the start was drawn: a start that lies within any obstacle's R then is
+    drawn again (``random_start`` outside every D, from the same generator), so the
+    robot never starts inside Delta or Gamma, where the law would stop it for good.
     """
-    exp = scene_experiment(seed, index, base, max_obstacles, duration)
+    exp = scene_experiment(seed, index, base, max_obstacles, duration,
+                           reference_duration=reference_duration)
     rng = np.random.default_rng([seed, index, 7])
     ref = make_reference(exp.scenario)
-    p = ref.sample(float(rng.uniform(5.0, 15.0)))
+    end = ref.sample(reference_duration) if math.isfinite(reference_duration) else None
+    for _ in range(CROSSING_TRIES):
+        p = ref.sample(float(rng.uniform(5.0, 15.0)))
+        if end is None or np.hypot(p.x - end.x, p.y - end.y) > CROSSING_R + 0.02:
+            break
     rows = np.asarray(exp.scenario.obstacles).reshape(-1, 4)
-    keep = [row for row in rows if np.hypot(row[0] - p.x, row[1] - p.y) > row[3] + 0.35]
-    obstacles = np.vstack([[p.x, p.y, 0.1, 0.3]] + keep)
+    keep = [row for row in rows
+            if np.hypot(row[0] - p.x, row[1] - p.y) > row[3] + CROSSING_R + 0.05]
+    obstacles = np.vstack([[p.x, p.y, CROSSING_r, CROSSING_R]] + keep)
     scenario = dataclasses.replace(exp.scenario, obstacles=tuple(obstacles.ravel().tolist()))
+    drive = exp.drive
+    x, y = drive.initial_pose[:2]
+    if np.any(np.hypot(obstacles[:, 0] - x, obstacles[:, 1] - y) <= obstacles[:, 3]):
+        drive = dataclasses.replace(drive, initial_pose=random_start(rng, scenario, obstacles,
+                                                                     outside_d=True))
     mode = ('jump', 'resume')[index % 2]
-    return dataclasses.replace(exp, scenario=scenario, controller=dataclasses.replace(
-        exp.controller, freeze_mode=mode))
+    return dataclasses.replace(exp, scenario=scenario, drive=drive,
+                               controller=dataclasses.replace(exp.controller, freeze_mode=mode))

@@ -13,6 +13,8 @@ compare. Every key but ``scenes`` is optional::
       max_obstacles: 10          # crossing: random_scenes.crossing_experiment (A1 violated)
       duration: 50.0             # file: the base experiment, drive seed drawn per scene
       start_outside_d: true
+      reference_duration: 40.0   # random, crossing: the reference ends at rest here
+                                 # (default .inf: periodic); duration: the run's length
     set:                         # fixed values for every run
       mtv3_emulator.frame_loss: 0.01
     sweep:

@@ -35,16 +35,17 @@ from vfo_avoid_ros.evaluation.random_scenes import crossing_experiment, scene_ex
 import yaml
 
 GENERATORS: Dict[str, Tuple[str, ...]] = {
-    'random': ('max_obstacles', 'duration', 'start_outside_d'),
-    'crossing': ('max_obstacles', 'duration'),
+    'random': ('max_obstacles', 'duration', 'start_outside_d', 'reference_duration'),
+    'crossing': ('max_obstacles', 'duration', 'reference_duration'),
     'file': (),
     'moving': ('motion', 'robot_speed', 'obstacle_speed', 'delay', 'zone_width'),
 }
 #: the ranges of the moving generator, [low, high]
 MOVING_RANGES = ('robot_speed', 'obstacle_speed', 'delay', 'zone_width')
 GENERATOR_DEFAULTS: Dict[str, Dict[str, Any]] = {
-    'random': {'max_obstacles': 10, 'duration': 60.0, 'start_outside_d': False},
-    'crossing': {'max_obstacles': 3, 'duration': 40.0},
+    'random': {'max_obstacles': 10, 'duration': 60.0, 'start_outside_d': False,
+               'reference_duration': math.inf},
+    'crossing': {'max_obstacles': 3, 'duration': 40.0, 'reference_duration': math.inf},
     'file': {},
     'moving': {'motion': 'crossing', 'robot_speed': [0.1, 0.3], 'obstacle_speed': [0.05, 0.3],
                'delay': [0.0, 0.0], 'zone_width': [0.2, 0.2]},
@@ -103,12 +104,13 @@ class Campaign:
         args = self.generator_args
         if self.generator == 'random':
             return scene_experiment(self.seed, index, self.base, args['max_obstacles'],
-                                    args['duration'], args['start_outside_d'])
+                                    args['duration'], args['start_outside_d'],
+                                    args['reference_duration'])
         if self.generator == 'moving':
             return moving_experiment(self.base, args['motion'], self.moving_scene(index))
         if self.generator == 'crossing':
             return crossing_experiment(self.seed, index, self.base, args['max_obstacles'],
-                                       args['duration'])
+                                       args['duration'], args['reference_duration'])
         rng = np.random.default_rng([self.seed, index])
         return dataclasses.replace(self.base, drive=dataclasses.replace(
             self.base.drive, seed=int(rng.integers(2**31))))
@@ -201,6 +203,12 @@ def _scene_args(doc: Mapping[str, Any], where: str) -> Tuple[str, Values]:
         if isinstance(d, bool) or not isinstance(d, (int, float)) or not 0 < d < math.inf:
             raise CampaignError(f'{where}: scene.duration must be a number > 0, got {d!r}')
         args['duration'] = float(d)
+    if 'reference_duration' in args:
+        d = args['reference_duration']
+        if isinstance(d, bool) or not isinstance(d, (int, float)) or not 0 < d:
+            raise CampaignError(f'{where}: scene.reference_duration must be a number > 0 '
+                                f'(.inf: periodic), got {d!r}')
+        args['reference_duration'] = float(d)
     if 'start_outside_d' in args and not isinstance(args['start_outside_d'], bool):
         raise CampaignError(f'{where}: scene.start_outside_d must be true or false')
     if generator == 'moving':
