@@ -48,6 +48,13 @@ def test_the_position_counts_as_inside_once_settled():
     assert hold.update(True, 0.005, 0.0, t=0.5) is Rest.HOLD
 
 
+def test_a_point_beside_the_robot_is_left_to_the_law():
+    """Fine positioning along the heading cannot reach a point 1.2 cm to the side."""
+    hold = RestHold(0.005, 0.05, release=4.0)
+    assert hold.update(True, 0.012, 0.0, e_across=0.002) is Rest.ALIGN   # ahead: along
+    assert hold.update(True, 0.012, 0.0, e_across=0.0118) is Rest.RUN    # beside: the law
+
+
 def test_heading_off_turns_on_the_spot_then_holds():
     hold = RestHold(0.01, 0.1)
     assert hold.update(True, 0.0, 0.5) is Rest.ALIGN
@@ -152,6 +159,28 @@ def test_a_centimetre_past_the_point_the_robot_backs_up_instead_of_turning_round
     out = c.step(0.0, 0.01, 0.0, 0.0)   # 1 cm past the point, heading along the path
     u1, u2 = out.row[U1], out.row[FIELD_INDEX['u2']]
     assert u1 == 0.0 and u2 == pytest.approx(-0.01)   # kp (e . n): backwards
+
+
+def test_beside_the_end_of_the_reference_the_robot_still_arrives():
+    """Issue 23 item 7: at rest 1.2 cm beside the end, heading along it, the robot arrives.
+
+    Fine positioning along the heading kept it there for good (u1 = k1 e_theta = 0, u2 =
+    kp e . n = 0); the law turns to the point, drives to it, then turns back and holds.
+    """
+    c = VfoController(ControllerParams(rest_hold=True, goal_tolerance_xy=0.005,
+                                       goal_tolerance_yaw=0.05, goal_release=4.0,
+                                       goal_settle_time=0.2))
+    c.set_obstacles(np.zeros((0, 4)))
+    c.set_reference(Line((-0.1, 0.0), 0.0, 0.1, 1.0))   # ends at rest at the origin
+    x, y, theta = 0.0, -0.012, 0.0
+    dt = 0.02
+    for k in range(1500):
+        out = c.step(2.0 + dt * k, x, y, theta)
+        v = (out.omega_R + out.omega_L) * c.params.wheel_radius / 2.0
+        w = (out.omega_R - out.omega_L) * c.params.wheel_radius / c.params.wheel_base
+        x, y, theta = x + v * dt * math.cos(theta), y + v * dt * math.sin(theta), theta + w * dt
+    assert math.hypot(x, y) < 0.005 and abs(theta) < 0.05 * 4.0
+    assert out.reason is StopReason.GOAL_REACHED
 
 
 def test_waiting_on_the_diff_drive_plant_turns_no_more_than_noise():

@@ -335,7 +335,9 @@ class VfoController:
             resting = at_rest(scheduled.sample) and not self.saddle.active
         else:
             resting = goal
-        decision = self.rest.update(resting, math.hypot(law.ex, law.ey), law.e_theta, t)
+        across = law.ey * math.cos(theta) - law.ex * math.sin(theta)
+        decision = self.rest.update(resting, math.hypot(law.ex, law.ey), law.e_theta, t,
+                                    across)
         if decision is Rest.HOLD:
             return 0.0, 0.0, StopReason.GOAL_REACHED if goal else StopReason.AT_REST
         if decision is Rest.ALIGN:

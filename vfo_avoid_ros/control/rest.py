@@ -8,10 +8,14 @@ turns on the spot. ``RestHold`` decides, per step, from the error the law sees:
 - ``Rest.HOLD``: within ``tolerance_xy`` of the point and ``tolerance_yaw`` of its
   heading: the command is exact zeros;
 - ``Rest.ALIGN``: within ``tolerance_xy`` but not the heading, or not yet within it but
-  within ``release`` times it: fine positioning along the heading, turning towards the
-  reference's heading, u1 = k1 (theta_d - theta), u2 = kp (e . [cos theta, sin theta])
+  within ``release`` times it with the point ahead or behind (the error across the
+  heading below ``tolerance_xy``): fine positioning along the heading, turning towards
+  the reference's heading, u1 = k1 (theta_d - theta), u2 = kp (e . [cos theta, sin theta])
   (forwards or backwards: the law would turn round to correct a centimetre behind it,
-  and would steer by the direction of the noise; theta_d is noise-free);
+  and would steer by the direction of the noise; theta_d is noise-free). A point beside
+  the robot is left to the law: driving along the heading never gets nearer to it than
+  the error across the heading, and fine positioning would rest there for good (seen
+  on the diff-drive plant: 1.2 cm beside the end of the reference, issue 23 item 7);
 - ``Rest.RUN``: the law.
 
 Once inside, the robot stays inside until the error exceeds ``release`` times the
@@ -73,11 +77,13 @@ class RestHold:
         self._aligned = False   # inside the heading tolerance (while near)
         self._within: Optional[float] = None   # since when below the tolerance (settling)
 
-    def update(self, resting: bool, e_norm: float, e_theta: float, t: float = 0.0) -> Rest:
+    def update(self, resting: bool, e_norm: float, e_theta: float, t: float = 0.0,
+               e_across: float = 0.0) -> Rest:
         """Return the decision for the step at time ``t`` [s].
 
         ``resting``: whether the reference is at rest (and the rule applies); ``e_norm``:
-        ||p_d - p|| [m]; ``e_theta``: the wrapped theta_d - theta [rad].
+        ||p_d - p|| [m]; ``e_theta``: the wrapped theta_d - theta [rad]; ``e_across``: the
+        error across the robot's heading, e . [-sin theta, cos theta] [m].
         """
         if not resting:
             self.reset()
@@ -85,7 +91,8 @@ class RestHold:
         self._near = self._position(e_norm, t)
         if not self._near:
             self._aligned = False
-            close = e_norm < self.tolerance_xy * self.release
+            close = (e_norm < self.tolerance_xy * self.release
+                     and abs(e_across) < self.tolerance_xy)
             return Rest.ALIGN if close and not math.isinf(self.tolerance_yaw) else Rest.RUN
         if math.isinf(self.tolerance_yaw):
             return Rest.HOLD
