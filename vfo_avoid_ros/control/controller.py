@@ -335,7 +335,10 @@ class VfoController:
             resting = at_rest(scheduled.sample) and not self.saddle.active
         else:
             resting = goal
-        across = law.ey * math.cos(theta) - law.ex * math.sin(theta)
+        # a point beside the robot is left to the law at the goal only: held by the
+        # freezing, the robot is in Gamma and the fine positioning turned less there
+        # (the noisy Monte-Carlo of issue 23 item 7: 0.08 against 0.57 turns)
+        across = law.ey * math.cos(theta) - law.ex * math.sin(theta) if goal else 0.0
         decision = self.rest.update(resting, math.hypot(law.ex, law.ey), law.e_theta, t,
                                     across)
         if decision is Rest.HOLD:

@@ -15,7 +15,8 @@ turns on the spot. ``RestHold`` decides, per step, from the error the law sees:
   and would steer by the direction of the noise; theta_d is noise-free). A point beside
   the robot is left to the law: driving along the heading never gets nearer to it than
   the error across the heading, and fine positioning would rest there for good (seen
-  on the diff-drive plant: 1.2 cm beside the end of the reference, issue 23 item 7);
+  on the diff-drive plant: 1.2 cm beside the end of the reference, issue 23 item 7; the
+  controller passes the error across at the end of the reference only);
 - ``Rest.RUN``: the law.
 
 Once inside, the robot stays inside until the error exceeds ``release`` times the
