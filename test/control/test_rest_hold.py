@@ -53,6 +53,9 @@ def test_a_point_beside_the_robot_is_left_to_the_law():
     hold = RestHold(0.005, 0.05, release=4.0)
     assert hold.update(True, 0.012, 0.0, e_across=0.002) is Rest.ALIGN   # ahead: along
     assert hold.update(True, 0.012, 0.0, e_across=0.0118) is Rest.RUN    # beside: the law
+    assert hold.update(True, 0.008, 0.0, e_across=0.001) is Rest.RUN     # ... till inside
+    assert hold.update(True, 0.004, 0.0, e_across=0.001) is Rest.HOLD
+    assert hold.update(True, 0.012, 0.0, e_across=0.002) is Rest.HOLD    # hysteresis 4x
 
 
 def test_heading_off_turns_on_the_spot_then_holds():

@@ -16,7 +16,10 @@ turns on the spot. ``RestHold`` decides, per step, from the error the law sees:
   the robot is left to the law: driving along the heading never gets nearer to it than
   the error across the heading, and fine positioning would rest there for good (seen
   on the diff-drive plant: 1.2 cm beside the end of the reference, issue 23 item 7; the
-  controller passes the error across at the end of the reference only);
+  controller passes the error across at the end of the reference only). Once left to
+  the law for that, the robot stays with it until it is inside the tolerance: fine
+  positioning in between would turn it back to the reference's heading, the point beside
+  it again, and the two would take turns turning it;
 - ``Rest.RUN``: the law.
 
 Once inside, the robot stays inside until the error exceeds ``release`` times the
@@ -75,6 +78,7 @@ class RestHold:
     def reset(self) -> None:
         """Forget the state: the robot is not inside either tolerance."""
         self._near = False      # inside the position tolerance
+        self._beside = False    # left to the law: the point was beside the robot
         self._aligned = False   # inside the heading tolerance (while near)
         self._within: Optional[float] = None   # since when below the tolerance (settling)
 
@@ -92,9 +96,11 @@ class RestHold:
         self._near = self._position(e_norm, t)
         if not self._near:
             self._aligned = False
-            close = (e_norm < self.tolerance_xy * self.release
-                     and abs(e_across) < self.tolerance_xy)
-            return Rest.ALIGN if close and not math.isinf(self.tolerance_yaw) else Rest.RUN
+            close = e_norm < self.tolerance_xy * self.release
+            self._beside = close and (self._beside or abs(e_across) >= self.tolerance_xy)
+            align = close and not self._beside and not math.isinf(self.tolerance_yaw)
+            return Rest.ALIGN if align else Rest.RUN
+        self._beside = False
         if math.isinf(self.tolerance_yaw):
             return Rest.HOLD
         limit = self.tolerance_yaw * (self.release if self._aligned else 1.0)
