@@ -19,7 +19,14 @@ resume, whose time shift is by design), turns in place (``turns_in_place``: the
 integral of |omega| while the centre moves slower than 1 cm/s) and whether the progress
 monitor, run on the measured pose as the node runs it, reached ERROR (``flagged``) or
 WARN (``warned``). A run that does not end within 1 cm is "stuck"; the goal is that every
-stuck run is flagged. Runs that start inside Delta (``never_moved``) are counted apart.
+stuck run is flagged. Runs that start inside Delta (``never_moved``) are counted apart
+(the crossing generator now draws such a start again: a check that stays at 0).
+
+The Monte-Carlo's references end at rest at 40 s and the runs last 60 s: the end of a
+periodic reference is a moment of its way, and one that falls while the robot goes round
+an obstacle it meets again made a miss of a run that was not stuck; at rest, the end is
+where the robot is to arrive, a robot still going round at 40 s has 20 s more, and one
+that stalled before 40 s has been stalled twice progress_timeout by the end.
 
 Run: python -m benchmarks.robot options|montecarlo [--scenes N] [--workers N]
      [--campaign-dir runs]
@@ -71,8 +78,8 @@ def never_moved(row: Mapping[str, Any]) -> bool:
     """Tell whether a run started inside Delta: every command a stop, drive steps in Delta.
 
     The crossing generator places its obstacle on the reference after the start was
-    drawn, and now and then over the start: the law stops (inside Delta) from the first
-    pose on, and the robot never moves. Such runs are counted apart.
+    drawn, and once put it over the start (the law stops inside Delta from the first pose
+    on and the robot never moves); it now draws such a start again. Counted apart.
     """
     return ((row.get('collisions') or 0) > 0
             and row.get('stopped_steps') == row.get('samples'))

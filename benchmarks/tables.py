@@ -397,7 +397,8 @@ ROBOT_COLUMNS = (('runs', 'runs'), ('collision_runs', 'runs with a collision'),
                  ('stuck_in_gamma_at_end', '... in Gamma at the end'),
                  ('stuck_flagged_fraction', '... flagged (ERROR)'),
                  ('stuck_warned_fraction', '... warned (WARN or ERROR)'),
-                 ('started_in_delta', 'started inside Delta'))
+                 ('started_in_delta', 'started inside Delta'),
+                 ('flagged_arrived_runs', 'arrived, flagged on the way'))
 
 
 def _robot_rows(groups: Dict[str, Dict[str, Any]], prefix: str = '') -> List[List[Any]]:
@@ -421,7 +422,7 @@ def robot_montecarlo() -> str:
     for name, campaign in data['campaigns'].items():
         rows += _robot_rows(campaign['variants'], f'{name.replace("_", " ")}: ')
     rows += _robot_rows({'all runs': data['total']})
-    goals = ['goal', '', '0', '> 0', '>= 0.99', '', '>= 0.99', '', '', '', '1', '', '']
+    goals = ['goal', '', '0', '> 0', '>= 0.99', '', '>= 0.99', '', '', '', '1', '', '', '']
     return (table(['campaign: noise'] + [h for _, h in ROBOT_COLUMNS], rows + [goals])
             + '\n\n' + source('robot_montecarlo'))
 
