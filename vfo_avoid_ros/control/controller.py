@@ -108,6 +108,34 @@ def look_ahead(reference: Reference, scheduled: ScheduledSample,
     return ahead
 
 
+def goal_stop(rest: RestHold, p: ControllerParams, saddle_active: bool, t: float,
+              theta: float, law: VfoOutput,
+              scheduled: ScheduledSample) -> Tuple[float, float, Optional[StopReason]]:
+    """Return (u1, u2, reason): the law's command, or the rest hold's (control.rest).
+
+    At the end of a finite reference, rest at its final point (hysteresis 2x on
+    goal_tolerance). With ``rest_hold`` the same wherever the reference is at rest
+    (before its start, at its end, held; not while ``saddle_active``), with
+    goal_tolerance_xy and goal_tolerance_yaw, positioning along the heading near it.
+    """
+    goal = scheduled.finished and not scheduled.frozen
+    if p.rest_hold:
+        resting = at_rest(scheduled.sample) and not saddle_active
+    else:
+        resting = goal
+    # a point beside the robot is left to the law at the goal only: held by the
+    # freezing, the robot is in Gamma and the fine positioning turned less there
+    # (the noisy Monte-Carlo of issue 23 item 7: 0.08 against 0.57 turns)
+    across = law.ey * math.cos(theta) - law.ex * math.sin(theta) if goal else 0.0
+    decision = rest.update(resting, math.hypot(law.ex, law.ey), law.e_theta, t, across)
+    if decision is Rest.HOLD:
+        return 0.0, 0.0, StopReason.GOAL_REACHED if goal else StopReason.AT_REST
+    if decision is Rest.ALIGN:
+        return (p.k1 * law.e_theta,
+                p.kp * (law.ex * math.cos(theta) + law.ey * math.sin(theta)), None)
+    return law.u1, law.u2, None
+
+
 class VfoController:
     """The VFO tracking controller with APF obstacle avoidance (paper Sec. 3 and 5)."""
 
@@ -289,7 +317,8 @@ class VfoController:
                                                       ref), apf, obstacles, p, factor)
         if p.bounded_e_a:
             law = self.heading.bound(law, p.k1)                                # hook
-        u1, u2, reason = self._goal_stop(t_law, theta_c, law, scheduled)
+        u1, u2, reason = goal_stop(self.rest, p, self.saddle.active, t_law, theta_c,
+                                   law, scheduled)
         wR, wL = unicycle_to_wheels(u1, u2, p.wheel_radius, p.wheel_base)       # eq. (37)
         cR, cL, s = scale_wheels(wR, wL, p.omega_wheel_max)                     # eq. (38-39)
         if not (math.isfinite(cR) and math.isfinite(cL)):
@@ -335,31 +364,3 @@ class VfoController:
             law = vfo_law(x, y, theta, ref, apf, p.k1, p.kp, self._theta_a, p.h_epsilon,
                           factor)
         return ref, law
-
-    def _goal_stop(self, t: float, theta: float, law: VfoOutput,
-                   scheduled: ScheduledSample) -> Tuple[float, float, Optional[StopReason]]:
-        """Return (u1, u2, reason): the law's command, or the rest hold's (control.rest).
-
-        At the end of a finite reference, rest at its final point (hysteresis 2x on
-        goal_tolerance). With ``rest_hold`` the same wherever the reference is at rest
-        (before its start, at its end, held), with goal_tolerance_xy and
-        goal_tolerance_yaw, positioning along the heading near it (control.rest).
-        """
-        goal = scheduled.finished and not scheduled.frozen
-        if self.params.rest_hold:
-            resting = at_rest(scheduled.sample) and not self.saddle.active
-        else:
-            resting = goal
-        # a point beside the robot is left to the law at the goal only: held by the
-        # freezing, the robot is in Gamma and the fine positioning turned less there
-        # (the noisy Monte-Carlo of issue 23 item 7: 0.08 against 0.57 turns)
-        across = law.ey * math.cos(theta) - law.ex * math.sin(theta) if goal else 0.0
-        decision = self.rest.update(resting, math.hypot(law.ex, law.ey), law.e_theta, t,
-                                    across)
-        if decision is Rest.HOLD:
-            return 0.0, 0.0, StopReason.GOAL_REACHED if goal else StopReason.AT_REST
-        if decision is Rest.ALIGN:
-            p = self.params
-            return (p.k1 * law.e_theta,
-                    p.kp * (law.ex * math.cos(theta) + law.ey * math.sin(theta)), None)
-        return law.u1, law.u2, None
