@@ -28,7 +28,7 @@ from rclpy.utilities import remove_ros_args
 from std_msgs.msg import Float64MultiArray
 from vfo_avoid_ros.nodes.qos import RELIABLE, SENSOR
 from vfo_avoid_ros.nodes.runtime import (
-    middleware_threads,
+    raise_middleware_threads,
     realtime_priority,
     stop_on_signals,
 )
@@ -55,13 +55,10 @@ def main(args: Optional[List[str]] = None) -> int:
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     # as the controller does (nodes.runtime.take_realtime_priority): its DDS threads too
-    levels = [(0, priority)] + [(tid, max(1, priority - 1)) for tid in middleware_threads()
-                                if priority > 0]
-    for thread_id, level in levels:
-        refused = realtime_priority(level, thread_id)
-        if refused:
-            print(f'priority {priority} refused for thread {thread_id}: {refused}',
-                  file=sys.stderr)
+    refused = realtime_priority(priority)
+    refusals = ({} if refused or priority <= 0 else raise_middleware_threads(priority)[1])
+    for thread_id, why in ({0: refused} if refused else refusals).items():
+        print(f'priority {priority} refused for thread {thread_id}: {why}', file=sys.stderr)
     try:
         while rclpy.ok() and not stop.requested:
             executor.spin_once(timeout_sec=0.1)

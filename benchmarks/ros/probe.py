@@ -51,7 +51,7 @@ from std_msgs.msg import Float64MultiArray
 from vfo_avoid_ros.config.nodes import REALTIME_PRIORITY
 from vfo_avoid_ros.conversion.messages import obstacles_msg, pose_msg, reference_path_msg
 from vfo_avoid_ros.nodes import qos
-from vfo_avoid_ros.nodes.runtime import middleware_threads, realtime_priority
+from vfo_avoid_ros.nodes.runtime import raise_middleware_threads, realtime_priority
 
 
 class Probe:
@@ -82,8 +82,7 @@ class Probe:
         """
         if priority <= 0 or realtime_priority(priority):
             return False
-        for thread_id in middleware_threads():
-            realtime_priority(max(1, priority - 1), thread_id)
+        raise_middleware_threads(priority)
         return True
 
     @staticmethod

@@ -7,7 +7,7 @@ import os
 from pathlib import Path
 import signal
 import sys
-from typing import Any, Callable, Dict, Iterable, List, Optional
+from typing import Any, Callable, Dict, Iterable, List, Optional, Tuple
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
@@ -90,6 +90,19 @@ def middleware_threads(task_dir: Path = Path('/proc/self/task')) -> List[int]:
     return sorted(found)
 
 
+def raise_middleware_threads(priority: int) -> Tuple[int, Dict[int, str]]:
+    """Put the middleware's threads under SCHED_FIFO one level below ``priority``.
+
+    For a thread that runs at ``priority`` and waits for what DDS delivers (the control
+    thread, a benchmark's floor or probe). Return how many there are and why any was
+    refused ({native id: reason}).
+    """
+    threads = middleware_threads()
+    refused = {tid: why for tid in threads
+               if (why := realtime_priority(max(1, priority - 1), tid))}
+    return len(threads), refused
+
+
 def take_realtime_priority(logger: Any, priority: int,
                            gil_threads: Iterable[int] = ()) -> bool:
     """Run the calling thread at ``priority`` (realtime_priority); log the outcome.
@@ -113,14 +126,13 @@ def take_realtime_priority(logger: Any, priority: int,
         return False
     below = max(1, priority - 1)
     gil_threads = list(gil_threads)
-    dds = middleware_threads()
-    for thread_id in gil_threads + dds:
-        refused = realtime_priority(below, thread_id)
-        if refused:
-            logger.warning(f'thread {thread_id} stays at normal scheduling ({refused})')
+    refusals = {tid: why for tid in gil_threads if (why := realtime_priority(below, tid))}
+    dds, refused_dds = raise_middleware_threads(priority)
+    for thread_id, why in {**refusals, **refused_dds}.items():
+        logger.warning(f'thread {thread_id} stays at normal scheduling ({why})')
     logger.info(f'control steps under SCHED_FIFO, priority {priority}'
                 + (', the input thread' if gil_threads else '')
-                + f' and {len(dds)} middleware thread(s) at {below}')
+                + f' and {dds} middleware thread(s) at {below}')
     return True
 
 
