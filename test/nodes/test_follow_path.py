@@ -93,7 +93,12 @@ class Rig:
 
 def test_a_short_untimed_path_succeeds_with_feedback(h):
     rig = Rig(h)
+    # the feedback timer runs only while a goal is followed (an idle one would wake the
+    # control thread's executor at the feedback rate for nothing)
+    assert not rig.controller.follow_path.feedback_running
     handle = rig.send([0.0, 0.1, 0.2, 0.3], [0.0] * 4)
+    h.spin_until(lambda: rig.feedback, what='feedback')
+    assert rig.controller.follow_path.feedback_running
     status, result = rig.result(handle)
     assert status == GoalStatus.STATUS_SUCCEEDED
     assert result.error_code == FollowPath.Result.NONE, result.error_msg
@@ -111,6 +116,7 @@ def test_a_short_untimed_path_succeeds_with_feedback(h):
     speeds = [f.speed for f in rig.feedback]
     assert 0.08 < max(speeds) < 0.3 and abs(speeds[0]) < 0.05
     assert rig.controller.follow_path.finished[Ending.SUCCEEDED] == 1
+    assert not rig.controller.follow_path.feedback_running
 
 
 @pytest.mark.parametrize('x, y, why', [
@@ -137,8 +143,10 @@ def test_a_new_goal_preempts_the_one_being_followed(h):
     status, result = rig.result(first)
     assert status == GoalStatus.STATUS_ABORTED
     assert 'preempted' in result.error_msg
+    assert rig.controller.follow_path.feedback_running   # the second goal's
     status, result = rig.result(second)
     assert status == GoalStatus.STATUS_SUCCEEDED, result.error_msg
+    assert not rig.controller.follow_path.feedback_running
     x_end, y_end = rig.position()
     assert math.hypot(x_end - (x + 0.2), y_end - y) <= 0.01
 

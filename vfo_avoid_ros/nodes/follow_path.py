@@ -154,7 +154,9 @@ class FollowPathServer:
             node, FollowPath, name, execute_callback=self._execute,
             goal_callback=self._on_goal, handle_accepted_callback=self._on_accepted,
             cancel_callback=self._on_cancel)
-        self._timer = node.create_timer(1.0 / rate, self._tick)
+        # runs only while a goal is followed: an idle timer would wake the control
+        # thread's executor ``rate`` times a second (twice each: rclpy's guard condition)
+        self._timer = node.create_timer(1.0 / rate, self._tick, autostart=False)
         node.get_logger().info(f'FollowPath server on {name} ({rate:g} Hz feedback)')
 
     # -- goals in -----------------------------------------------------------------------
@@ -185,6 +187,7 @@ class FollowPathServer:
                           done, self._inputs.applied['reference'],
                           old.data if old is not None and old.watch is None else None)
         self._goal = goal
+        self._timer.reset()
         handle.execute()
         if data == self._inputs.in_force('reference'):
             self._track(goal)   # the path in force: it continues
@@ -272,6 +275,8 @@ class FollowPathServer:
     def _end(self, goal: ActiveGoal, ending: Ending, detail: str) -> None:
         """End ``goal``: the robot stops on a failure; the result goes to the client."""
         self._goal = None if self._goal is goal else self._goal
+        if self._goal is None:
+            self._timer.cancel()
         if ending.stops:
             self._halt(goal)
         message = f'{ending.text}: {detail}' if detail else ending.text
@@ -295,6 +300,11 @@ class FollowPathServer:
     def active(self) -> bool:
         """Tell whether a goal is being followed."""
         return self._goal is not None
+
+    @property
+    def feedback_running(self) -> bool:
+        """Tell whether the feedback timer runs (only while a goal is followed)."""
+        return not self._timer.is_canceled()
 
     def destroy(self) -> None:
         """Destroy the action server and the timer."""
