@@ -135,6 +135,8 @@ def test_the_input_and_middleware_threads_run_below_the_control_thread(h, monkey
     At normal scheduling either could keep the control thread waiting while other
     processes run: both run one level below. The input process shares no lock: two
     levels below, its work comes after theirs, before the machine's normal processes.
+    The markers' thread and child stay at normal scheduling (nodes.marker_pipeline): a
+    viewer's markers never run ahead of the machine's other programs.
     """
     from vfo_avoid_ros.nodes import runtime
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import threading
 
 from controller_rig import lissajous_path, OBSTACLE
@@ -14,8 +15,10 @@ from vfo_avoid_ros.config.params import ControllerParams
 from vfo_avoid_ros.config.schema import replace
 from vfo_avoid_ros.control.controller import VfoController
 from vfo_avoid_ros.conversion.messages import obstacles_msg
+from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.input_worker import InputWorker
 from vfo_avoid_ros.nodes.slow_inputs import in_force_values, SlowInputs
+from visualization_msgs.msg import MarkerArray
 
 #: one control period a second: steps count as running for STEP_WAIT = 1.5 s
 SLOW = replace(ControllerParams(), control_rate=1.0)
@@ -104,3 +107,37 @@ def test_markers_and_checks_are_begun_only_when_no_input_waits(h):
     finally:
         gate.set()
         worker.stop()
+
+
+def _disks(markers) -> int:
+    """Return the collision disks drawn in a MarkerArray (points of ns 'obstacle_r')."""
+    return sum(len(m.points) for m in markers.markers if m.ns == 'obstacle_r')
+
+
+def test_markers_are_built_apart_and_never_hold_an_input_back(h, inputs, monkeypatch):
+    """A list that comes while a large list's markers are built is in force before them.
+
+    The markers' child is not the input process and stays at normal scheduling, fed the
+    table in force (nodes.marker_pipeline); the newest list's markers follow.
+    """
+    got = h.collect(MarkerArray, 'obstacle_markers', qos.LATCHED)
+    h.spin_until(lambda: h.matched(inputs.markers.publisher), what='the markers listener')
+    published = []   # the lists in force when each markers message went out
+    publish = inputs.markers.publish
+    monkeypatch.setattr(inputs.markers, 'publish', lambda markers: (
+        published.append(inputs.applied['obstacles']), publish(markers)))
+    rng = np.random.default_rng(5)
+    big = np.column_stack([rng.uniform(-50.0, 50.0, (10_000, 2)),
+                           rng.choice([0.05, 0.1], 10_000), rng.choice([0.3, 0.4], 10_000)])
+    inputs.submit('obstacles', _obstacles(big))
+    h.spin_until(lambda: inputs.obstacles_received, what='the large list in force')
+    # its markers are asked for now (someone listens): 20,000 points, tens of ms to build;
+    # the next list comes while they are
+    h.spin_for(0.03)
+    inputs.submit('obstacles', _obstacles([OBSTACLE, [5.0, 5.0, 0.1, 0.3]]))
+    h.spin_until(lambda: inputs.applied['obstacles'] == 2, what='the second list in force')
+    h.spin_until(lambda: got and _disks(got[-1]) == 2, timeout=60.0,
+                 what="the newest list's markers")
+    assert published[0] == 2   # no markers went out before the second list was in force
+    assert inputs.markers.process_pid not in (None, inputs.process_pid)
+    assert os.sched_getscheduler(inputs.markers.process_pid) == os.SCHED_OTHER

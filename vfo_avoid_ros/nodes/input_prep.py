@@ -196,8 +196,8 @@ class InputPreparer:
             return self.prepare_reference(data, situation)
         if kind == 'check':
             return self.check(self.obstacles, self.reference, situation, not situation.running)
-        if kind == 'markers':
-            return serialize_message(obstacle_markers(self.obstacles.as_array(), data))
+        if kind == 'markers':   # data: (the obstacle rows, the frame); nodes.marker_pipeline
+            return serialize_message(obstacle_markers(*data))
         if kind == 'warm':
             return warm_up()
         if kind == 'restore':
@@ -295,7 +295,7 @@ def warm_up() -> int:
                                                 0.02, 'map'))
     scratch.prepare('obstacles', obstacles, situation)
     result = scratch.prepare('reference', path, situation)
-    scratch.prepare('markers', 'map', situation)
+    scratch.prepare('markers', (scratch.obstacles.as_array(), 'map'), situation)
     scratch.prepare('check', None, situation)
     return result.poses
 
@@ -346,7 +346,8 @@ class PreparerProcess:
     One thread calls (the controller's input thread); ``stop`` may come from another.
     """
 
-    def __init__(self, name: str, in_force: Callable[[], InForce]) -> None:
+    def __init__(self, name: str, in_force: Optional[Callable[[], InForce]] = None) -> None:
+        """``in_force``: what a restarted child is given again (None: it keeps no state)."""
         self._name = name
         self._in_force = in_force
         self._conn: Optional[Connection] = None
@@ -374,7 +375,7 @@ class PreparerProcess:
                 self._reap()
             if self._conn is None:
                 self._start()
-                if self.starts > 1:
+                if self.starts > 1 and self._in_force is not None:
                     self._exchange('restore', self._in_force(), None)
             try:
                 return self._exchange(kind, data, situation)

@@ -30,8 +30,10 @@ class InputWorker:
 
     def __init__(self, node: Node, prepare: Prepare, apply: Apply, refuse: Refuse,
                  interrupt: Optional[Callable[[], None]] = None,
-                 later: Collection[str] = ()) -> None:
+                 later: Collection[str] = (), name: str = 'inputs') -> None:
         """``interrupt`` (called by stop) makes a ``prepare`` in progress return or raise.
+
+        ``name``: the thread is called ``<node name>-<name>``.
 
         ``later``: kinds begun only when no other kind waits (the markers: an input that
         comes meanwhile is not kept waiting behind them).
@@ -48,7 +50,7 @@ class InputWorker:
         self.prepared = 0
         self.superseded = 0
         self._guard = node.create_guard_condition(self._apply_done)
-        self._thread = threading.Thread(target=self._run, name=f'{node.get_name()}-inputs',
+        self._thread = threading.Thread(target=self._run, name=f'{node.get_name()}-{name}',
                                         daemon=True)
         self._thread.start()
 

@@ -1,8 +1,9 @@
 """The controller's slow inputs: references and obstacle lists, prepared off the control path.
 
 Obstacle lists and Paths are taken serialized (``submit``), handed to one input thread
-(nodes.input_worker: latest wins) that has them parsed, checked (A1, A3, margins) and
-turned into markers in a child process (nodes.input_prep), and put in force right after
+(nodes.input_worker: latest wins) that has them parsed and checked (A1, A3, margins) in
+a child process (nodes.input_prep; the markers in another, at normal scheduling: nodes.
+marker_pipeline), and put in force right after
 a control step (``end_of_step``; nodes.after_step holds them): the swap, the rebuild of
 the screening's short list and the publication of a large message then use the slack
 after a command, not the moments before a tick. While no step runs (none for STEP_WAIT
@@ -51,7 +52,7 @@ from vfo_avoid_ros.nodes.input_prep import (
 )
 from vfo_avoid_ros.nodes.input_worker import InputWorker
 from vfo_avoid_ros.nodes.log_throttle import LOG_PERIOD, reason_of, ReasonThrottle, ThrottledLog
-from vfo_avoid_ros.nodes.markers import ObstacleMarkers
+from vfo_avoid_ros.nodes.marker_pipeline import MarkerPipeline
 from vfo_avoid_ros.nodes.runtime import SceneLog
 
 #: throttle period of refused-input warnings [s]
@@ -123,14 +124,15 @@ class SlowInputs:
         #: the last refused message of each kind (serialized) and why
         self.last_refused: Dict[str, Tuple[Any, BaseException]] = {}
         self._withdrawn: Optional[bytes] = None   # a reference not to put in force
-        self.markers = ObstacleMarkers(node, steady, markers_rate,
-                                       lambda: self.submit('markers', frame_id()))
+        self.markers = MarkerPipeline(node, steady, markers_rate, frame_id,
+                                      lambda: self._controller.obstacles.as_array(),
+                                      self._take_prepared, self._refuse)
         self._after_step = AfterStep(node, steady, self._step_wait, self._put_in_force)
         self._process = PreparerProcess(f'{node.get_name()}-inputs', self._in_force)
         self._warm()
         self._worker = InputWorker(node, lambda kind, item: self.prepare(kind, item),
                                    self._take_prepared, self._refuse,
-                                   interrupt=self._process.stop, later=('markers', 'check'))
+                                   interrupt=self._process.stop, later=('check',))
 
     # -- public state -------------------------------------------------------------------
     @property
@@ -176,7 +178,7 @@ class SlowInputs:
         """Hand an input (serialized) to the input thread, with the situation it meets.
 
         ``kind``: 'reference', 'obstacles' (serialized messages), 'check' (the scene
-        checks again, data None) or 'markers' (data: their frame).
+        checks again, data None); markers have their own (nodes.marker_pipeline).
         """
         arrived = time.monotonic()
         if kind in ('reference', 'obstacles'):
@@ -319,5 +321,6 @@ class SlowInputs:
         self._scene.report(issues)
 
     def stop(self) -> None:
-        """Stop the input thread and the child process (what is pending is dropped)."""
+        """Stop the input and markers threads and their children (pending: dropped)."""
         self._worker.stop()
+        self.markers.stop()
