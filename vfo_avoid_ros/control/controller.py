@@ -128,12 +128,12 @@ def goal_stop(rest: RestHold, p: ControllerParams, saddle_active: bool, t: float
     # (the noisy Monte-Carlo of issue 23 item 7: 0.08 against 0.57 turns)
     across = law.ey * math.cos(theta) - law.ex * math.sin(theta) if goal else 0.0
     decision = rest.update(resting, math.hypot(law.ex, law.ey), law.e_theta, t, across)
+    if decision is Rest.RUN:
+        return law.u1, law.u2, None
     if decision is Rest.HOLD:
         return 0.0, 0.0, StopReason.GOAL_REACHED if goal else StopReason.AT_REST
-    if decision is Rest.ALIGN:
-        return (p.k1 * law.e_theta,
-                p.kp * (law.ex * math.cos(theta) + law.ey * math.sin(theta)), None)
-    return law.u1, law.u2, None
+    return (p.k1 * law.e_theta,                                            # Rest.ALIGN
+            p.kp * (law.ex * math.cos(theta) + law.ey * math.sin(theta)), None)
 
 
 class VfoController:
@@ -317,8 +317,9 @@ class VfoController:
                                                       ref), apf, obstacles, p, factor)
         if p.bounded_e_a:
             law = self.heading.bound(law, p.k1)                                # hook
-        u1, u2, reason = goal_stop(self.rest, p, self.saddle.active, t_law, theta_c,
-                                   law, scheduled)
+        saddle_active = self.saddle.active
+        u1, u2, reason = goal_stop(self.rest, p, saddle_active, t_law, theta_c, law,
+                                   scheduled)
         wR, wL = unicycle_to_wheels(u1, u2, p.wheel_radius, p.wheel_base)       # eq. (37)
         cR, cL, s = scale_wheels(wR, wL, p.omega_wheel_max)                     # eq. (38-39)
         if not (math.isfinite(cR) and math.isfinite(cL)):
@@ -329,7 +330,7 @@ class VfoController:
         row = (t, *pose, ref.x, ref.y, ref.theta, law.ex, law.ey, law.e_theta,
                law.e_a, law.theta_a, law.dtheta_a, u1, u2, wR, wL, s, cR, cL, apf.wx,
                apf.wy, w_norm, float(in_gamma), 0.0, float(scheduled.frozen),
-               float(self.saddle.active), float(reason is not None), nominal.x, nominal.y,
+               float(saddle_active), float(reason is not None), nominal.x, nominal.y,
                held.x, held.y, x, y, theta)
         return ControlOutput(cR, cL, row, reason)
 

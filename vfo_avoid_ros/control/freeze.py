@@ -120,11 +120,10 @@ class ReferenceSchedule:
 
         ``zones_move``: the obstacles move, so a held point is tested again (``_moved_onto``).
         """
-        dt = 0.0 if self._last_t is None else max(0.0, t - self._last_t)
-        self._last_t = t
+        last, self._last_t = self._last_t, t
         freeze = in_gamma and self.mode != 'none'
         if freeze and self.mode == 'resume' and self._held is not None:
-            self._paused += dt
+            self._paused += 0.0 if last is None else max(0.0, t - last)   # dt
         tau = self.reference_time(t)
         finished = tau >= self.reference.duration
         if not freeze and self._floor is not None and tau < self._floor:

@@ -32,5 +32,13 @@ def scale_wheels(omega_R: float, omega_L: float,
     if s == 1.0:
         return omega_R, omega_L, s
     # omega / s can land one ulp above omega_max: clamp the rounding away
-    return (min(max(omega_R / s, -omega_max), omega_max),
-            min(max(omega_L / s, -omega_max), omega_max), s)
+    return clamp(omega_R / s, omega_max), clamp(omega_L / s, omega_max), s
+
+
+def clamp(value: float, limit: float) -> float:
+    """min(max(value, -limit), limit) for limit >= 0, by comparisons (NaN stays NaN).
+
+    The same two comparisons as the builtins make, without their calls (~0.2 us each
+    on the control step's path).
+    """
+    return -limit if value < -limit else (limit if value > limit else value)
