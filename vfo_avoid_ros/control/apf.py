@@ -19,6 +19,7 @@ from typing import NamedTuple, Optional, Tuple
 
 import numpy as np
 from scipy.spatial import cKDTree
+from vfo_avoid_ros.control.records import record
 from vfo_avoid_ros.control.zones import in_d, in_delta
 
 #: Verlet skin of the screening [m]: one vectorised pass keeps the obstacles with
@@ -317,4 +318,5 @@ def apf_terms(x: float, y: float, obstacles: Obstacles,
             wty -= along * ny + tangential * vy
     if not active:
         return ZERO_TERMS
-    return ApfTerms(wx, wy, hxx, hxy, hyy, True, False, tuple(active), potential, wtx, wty)
+    return record(ApfTerms, (wx, wy, hxx, hxy, hyy, True, False, tuple(active), potential,
+                             wtx, wty))

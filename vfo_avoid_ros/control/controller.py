@@ -40,6 +40,7 @@ from vfo_avoid_ros.control.heading import HeadingBound
 from vfo_avoid_ros.control.moving import MovingObstacles
 from vfo_avoid_ros.control.pose_filter import PoseFilter
 from vfo_avoid_ros.control.predictor import DelayCompensation
+from vfo_avoid_ros.control.records import record
 from vfo_avoid_ros.control.reference_types import Reference, ReferenceSample
 from vfo_avoid_ros.control.rest import at_rest, Rest, RestHold
 from vfo_avoid_ros.control.saddle import SaddleEscape, SaddleEvent
@@ -332,7 +333,7 @@ class VfoController:
                apf.wy, w_norm, float(in_gamma), 0.0, float(scheduled.frozen),
                float(saddle_active), float(reason is not None), nominal.x, nominal.y,
                held.x, held.y, x, y, theta)
-        return ControlOutput(cR, cL, row, reason)
+        return record(ControlOutput, (cR, cL, row, reason, ''))
 
     def _zones_at(self, t: float) -> Tuple[Obstacles, Optional[Tuple[np.ndarray,
                                                                      np.ndarray]]]:

@@ -29,6 +29,7 @@ from typing import NamedTuple, Optional
 
 from vfo_avoid_ros.config.params import FREEZE_MODES
 from vfo_avoid_ros.control.advance import AdvanceOutOfD
+from vfo_avoid_ros.control.records import record
 from vfo_avoid_ros.control.reference_types import Reference, ReferenceSample
 
 
@@ -134,8 +135,8 @@ class ReferenceSchedule:
         if not freeze:
             self._held = None
             self._floor = None
-            return ScheduledSample(self.reference.sample(tau), tau, False,
-                                   tau >= self.reference.duration)
+            return record(ScheduledSample, (self.reference.sample(tau), tau, False,
+                                            tau >= self.reference.duration))
         if self._held is None:
             held_tau = self.advance.held_time(self.reference, tau)
             if held_tau > tau:
@@ -144,7 +145,7 @@ class ReferenceSchedule:
             self._held_tau = held_tau
         elif zones_move:
             self._moved_onto()
-        return ScheduledSample(self._held, tau, True, finished)
+        return record(ScheduledSample, (self._held, tau, True, finished))
 
     def _moved_onto(self) -> None:
         """Move the held point forward when a moving zone D has come to hold it."""
@@ -174,4 +175,4 @@ class ReferenceSchedule:
             self._held_tau = self._floor
         elif zones_move:
             self._moved_onto()
-        return ScheduledSample(self._held, tau, True, finished)
+        return record(ScheduledSample, (self._held, tau, True, finished))

@@ -25,6 +25,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from vfo_avoid_ros.config.params import ScenarioParams
 from vfo_avoid_ros.control.excitation import scan_speed, TINY_SPEED
+from vfo_avoid_ros.control.records import record
 from vfo_avoid_ros.control.reference_types import Reference, ReferenceSample, VelocityReference
 
 #: an instant with |u_2d| below this fraction of the axis speed amplitude counts as zero
@@ -184,9 +185,9 @@ class Lissajous(_Analytic):
         sx, sy = math.sin(ax_), math.sin(ay_)
         dx, dy = self._axw * math.cos(ax_), self._ayw * math.cos(ay_)
         sig = self.sigma
-        return ReferenceSample(self._cx + self._ax * sx, self._cy + self._ay * sy, dx, dy,
-                               self._axw2 * sx, self._ayw2 * sy,
-                               math.atan2(sig * dy, sig * dx), sig)
+        return record(ReferenceSample, (self._cx + self._ax * sx, self._cy + self._ay * sy,
+                                        dx, dy, self._axw2 * sx, self._ayw2 * sy,
+                                        math.atan2(sig * dy, sig * dx), sig))
 
     def _eval_positions(self, t: np.ndarray) -> np.ndarray:
         x = self._cx + self.amplitude[0] * np.sin(self._wx * t + self._px)
@@ -243,8 +244,9 @@ class Line(_Analytic):
         self._finish_init(duration)
 
     def _eval(self, t: float) -> ReferenceSample:
-        return ReferenceSample(self.start[0] + self._vx * t, self.start[1] + self._vy * t,
-                               self._vx, self._vy, 0.0, 0.0, self._theta, self.sigma)
+        return record(ReferenceSample, (self.start[0] + self._vx * t,
+                                        self.start[1] + self._vy * t, self._vx, self._vy,
+                                        0.0, 0.0, self._theta, self.sigma))
 
     def _eval_positions(self, t: np.ndarray) -> np.ndarray:
         return np.column_stack([self.start[0] + self._vx * t, self.start[1] + self._vy * t])
@@ -334,9 +336,10 @@ class SampledReference:
                 sig = sig1
         if dx * dx + dy * dy > TINY_SPEED * TINY_SPEED:
             th = math.atan2(sig * dy, sig * dx)
-        return ReferenceSample(((a3 * s + a2) * s + a1) * s + a0,
-                               ((b3 * s + b2) * s + b1) * s + b0, dx, dy,
-                               6.0 * a3 * s + 2.0 * a2, 6.0 * b3 * s + 2.0 * b2, th, sig)
+        return record(ReferenceSample, (((a3 * s + a2) * s + a1) * s + a0,
+                                        ((b3 * s + b2) * s + b1) * s + b0, dx, dy,
+                                        6.0 * a3 * s + 2.0 * a2, 6.0 * b3 * s + 2.0 * b2,
+                                        th, sig))
 
     def sample(self, t: float) -> ReferenceSample:
         """q_d, p_d', p_d'' and sigma_d at t seconds after the first stamp."""

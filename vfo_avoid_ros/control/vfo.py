@@ -19,6 +19,7 @@ from typing import NamedTuple, Optional
 
 from vfo_avoid_ros.control.angles import atan2c, wrap
 from vfo_avoid_ros.control.apf import ApfTerms
+from vfo_avoid_ros.control.records import record
 from vfo_avoid_ros.control.reference_types import ReferenceSample
 
 
@@ -78,4 +79,5 @@ def vfo_law(x: float, y: float, theta: float, ref: ReferenceSample, apf: ApfTerm
         dtheta_a = 0.0
     e_a = theta_a - theta
     u1 = k1 * e_a + dtheta_a
-    return VfoOutput(u1, u2, theta_a, dtheta_a, e_a, wrap(theta_d - theta), ex, ey, h2, h3)
+    return record(VfoOutput, (u1, u2, theta_a, dtheta_a, e_a, wrap(theta_d - theta), ex, ey,
+                              h2, h3))
