@@ -124,6 +124,9 @@ def goal_stop(rest: RestHold, p: ControllerParams, saddle_active: bool, t: float
         resting = at_rest(scheduled.sample) and not saddle_active
     else:
         resting = goal
+    if not resting:   # as rest.update(False, ...) decides, without the error it needs
+        rest.reset()
+        return law.u1, law.u2, None
     # a point beside the robot is left to the law at the goal only: held by the
     # freezing, the robot is in Gamma and the fine positioning turned less there
     # (the noisy Monte-Carlo of issue 23 item 7: 0.08 against 0.57 turns)
