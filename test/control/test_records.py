@@ -4,8 +4,6 @@
 here, on each of its branches, and its result compared with the class's own.
 """
 
-import math
-
 import numpy as np
 import pytest
 from vfo_avoid_ros.config.params import ControllerParams
@@ -15,7 +13,6 @@ from vfo_avoid_ros.control.freeze import ReferenceSchedule
 from vfo_avoid_ros.control.records import record
 from vfo_avoid_ros.control.references import Line, Lissajous, SampledReference
 from vfo_avoid_ros.control.vfo import vfo_law
-from vfo_avoid_ros.control.wheels import clamp
 
 OBSTACLE = Obstacles.from_array(np.array([[0.48, -0.3, 0.1, 0.3]]))
 
@@ -64,12 +61,3 @@ def test_a_control_output_is_whole():
         out = controller.step(t, 0.70, -0.45, 2.0)
         assert_whole(out)
         assert not out.stopped and out.reason_text == ''
-
-
-@pytest.mark.parametrize('value', [-3.0, -1.0, -0.5, -0.0, 0.0, 0.5, 1.0, 3.0, math.inf,
-                                   -math.inf, math.nan])
-def test_clamp_is_min_of_max(value):
-    expected = min(max(value, -1.0), 1.0)
-    got = clamp(value, 1.0)
-    assert (math.isnan(got) and math.isnan(expected)) or (
-        got == expected and math.copysign(1.0, got) == math.copysign(1.0, expected))

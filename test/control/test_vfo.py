@@ -16,7 +16,7 @@ from vfo_avoid_ros.control.reference_types import ReferenceSample
 from vfo_avoid_ros.control.state_row import FIELD_INDEX
 from vfo_avoid_ros.control.stop_reason import StopReason
 from vfo_avoid_ros.control.vfo import vfo_law
-from vfo_avoid_ros.control.wheels import scale_wheels, unicycle_to_wheels
+from vfo_avoid_ros.control.wheels import clamp, scale_wheels, unicycle_to_wheels
 
 
 @settings(max_examples=300, deadline=None)
@@ -28,6 +28,13 @@ def test_scaling_limits_and_keeps_curvature(wR, wL, wmax):
     assert cR * s == pytest.approx(wR) and cL * s == pytest.approx(wL)
     if max(abs(wR), abs(wL)) <= wmax:
         assert s == 1.0 and (cR, cL) == (wR, wL)
+
+
+@given(st.floats(allow_nan=True, allow_infinity=True), st.floats(0.0, 1e3))
+def test_clamp_is_min_of_max_bit_for_bit(value, limit):
+    expected = min(max(value, -limit), limit)
+    got = clamp(value, limit)
+    assert repr(got) == repr(expected)   # NaN stays NaN, -0.0 stays -0.0
 
 
 def test_wheels_eq37():
