@@ -40,6 +40,7 @@ from vfo_avoid_ros.control.heading import HeadingBound
 from vfo_avoid_ros.control.moving import MovingObstacles
 from vfo_avoid_ros.control.pose_filter import PoseFilter
 from vfo_avoid_ros.control.predictor import DelayCompensation
+from vfo_avoid_ros.control.records import record
 from vfo_avoid_ros.control.reference_types import Reference, ReferenceSample
 from vfo_avoid_ros.control.rest import at_rest, Rest, RestHold
 from vfo_avoid_ros.control.saddle import SaddleEscape, SaddleEvent
@@ -123,17 +124,20 @@ def goal_stop(rest: RestHold, p: ControllerParams, saddle_active: bool, t: float
         resting = at_rest(scheduled.sample) and not saddle_active
     else:
         resting = goal
+    if not resting:   # as rest.update(False, ...) decides, without the error it needs
+        rest.reset()
+        return law.u1, law.u2, None
     # a point beside the robot is left to the law at the goal only: held by the
     # freezing, the robot is in Gamma and the fine positioning turned less there
     # (the noisy Monte-Carlo of issue 23 item 7: 0.08 against 0.57 turns)
     across = law.ey * math.cos(theta) - law.ex * math.sin(theta) if goal else 0.0
     decision = rest.update(resting, math.hypot(law.ex, law.ey), law.e_theta, t, across)
+    if decision is Rest.RUN:
+        return law.u1, law.u2, None
     if decision is Rest.HOLD:
         return 0.0, 0.0, StopReason.GOAL_REACHED if goal else StopReason.AT_REST
-    if decision is Rest.ALIGN:
-        return (p.k1 * law.e_theta,
-                p.kp * (law.ex * math.cos(theta) + law.ey * math.sin(theta)), None)
-    return law.u1, law.u2, None
+    return (p.k1 * law.e_theta,                                            # Rest.ALIGN
+            p.kp * (law.ex * math.cos(theta) + law.ey * math.sin(theta)), None)
 
 
 class VfoController:
@@ -317,8 +321,9 @@ class VfoController:
                                                       ref), apf, obstacles, p, factor)
         if p.bounded_e_a:
             law = self.heading.bound(law, p.k1)                                # hook
-        u1, u2, reason = goal_stop(self.rest, p, self.saddle.active, t_law, theta_c,
-                                   law, scheduled)
+        saddle_active = self.saddle.active
+        u1, u2, reason = goal_stop(self.rest, p, saddle_active, t_law, theta_c, law,
+                                   scheduled)
         wR, wL = unicycle_to_wheels(u1, u2, p.wheel_radius, p.wheel_base)       # eq. (37)
         cR, cL, s = scale_wheels(wR, wL, p.omega_wheel_max)                     # eq. (38-39)
         if not (math.isfinite(cR) and math.isfinite(cL)):
@@ -329,9 +334,9 @@ class VfoController:
         row = (t, *pose, ref.x, ref.y, ref.theta, law.ex, law.ey, law.e_theta,
                law.e_a, law.theta_a, law.dtheta_a, u1, u2, wR, wL, s, cR, cL, apf.wx,
                apf.wy, w_norm, float(in_gamma), 0.0, float(scheduled.frozen),
-               float(self.saddle.active), float(reason is not None), nominal.x, nominal.y,
+               float(saddle_active), float(reason is not None), nominal.x, nominal.y,
                held.x, held.y, x, y, theta)
-        return ControlOutput(cR, cL, row, reason)
+        return record(ControlOutput, (cR, cL, row, reason, ''))
 
     def _zones_at(self, t: float) -> Tuple[Obstacles, Optional[Tuple[np.ndarray,
                                                                      np.ndarray]]]:
