@@ -143,6 +143,26 @@ def test_advance_moves_a_held_point_to_the_first_one_outside_d_with_margin():
     assert piece.advances == 1
 
 
+def test_advance_holds_the_clearest_point_when_none_clears_the_margin():
+    """A reference that ends within the margin of D: its end is held, not the point in D.
+
+    Crossing scene 287 of robot_montecarlo_crossing.yaml: the Lissajous grazes a zone
+    1.7 cm deep and ends 3.1 cm out of it; the held point stayed inside D (no point of
+    the rest was ``margin`` out) and the robot rested in Gamma, turning to and fro.
+    """
+    line = Line((0.0, 0.0), 0.0, 0.1, duration=8.3)     # ends at x = 0.83: 3 cm out of R
+    piece = AdvanceOutOfD()
+    piece.obstacles = OBSTACLES
+    assert piece.first_outside(line, 5.0) == 5.0        # nothing margin (5 cm) out of D
+    moved = piece.held_time(line, 5.0)                  # p_d(5) = (0.5, 0): the centre
+    assert moved == pytest.approx(8.3)
+    assert line.sample(moved).x - 0.5 > 0.3             # outside D
+    assert piece.advances == 1
+    inside = Line((0.0, 0.0), 0.0, 0.1, duration=7.0)   # ends at x = 0.7, inside D
+    assert piece.held_time(inside, 5.0) == pytest.approx(7.0)   # the least deep point
+    assert piece.clearest(inside, 7.0) == 7.0           # nothing after the end
+
+
 def _brute_first_outside(piece: AdvanceOutOfD, reference, tau: float) -> float:
     """Search one point at a time, each tested against every obstacle."""
     end = min(reference.duration, tau + piece.search_horizon)

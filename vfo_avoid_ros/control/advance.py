@@ -93,11 +93,45 @@ class AdvanceOutOfD:
                                          self.margin + radius + BATCH_SLACK))
         return x[None, :], y[None, :], R[None, :]
 
+    def clearest(self, reference: Reference, tau: float) -> float:
+        """Return the reference time in [tau, end] whose point lies farthest out of every D.
+
+        The end is the reference's (its last point included) or ``search_horizon`` after
+        tau; the candidates are tau + k search_step and that end. The clearance of a
+        point is min_i (l_i - R_i) over the obstacles near it (``_local``); tau itself
+        unless a candidate is strictly clearer.
+        """
+        end = min(reference.duration, tau + self.search_horizon)
+        if not end > tau:
+            return tau
+        n = int(np.floor((end - tau) / self.search_step + 1e-9))
+        times = np.append(tau + self.search_step * np.arange(n + 1), end)
+        best, best_clearance = tau, -np.inf
+        for i0 in range(0, times.size, SEARCH_BATCH):
+            chunk = times[i0:i0 + SEARCH_BATCH]
+            points = reference.positions(chunk)
+            x, y, R = self._local(points)
+            if x.size == 0:
+                return float(chunk[0])
+            clearance = np.min(np.hypot(points[:, :1] - x, points[:, 1:] - y) - R, axis=1)
+            i = int(np.argmax(clearance))
+            if clearance[i] > best_clearance:
+                best, best_clearance = float(chunk[i]), float(clearance[i])
+        return best
+
     def held_time(self, reference: Reference, tau: float) -> float:
-        """Return the reference time to hold when freezing at tau (tau unless inside D)."""
+        """Return the reference time to hold when freezing at tau (tau unless inside D).
+
+        Inside D: the first point ``margin`` outside every D (``first_outside``); when
+        the rest of the reference has none (it ends, or stays within the search horizon,
+        within ``margin`` of some D), its point farthest out of every D (``clearest``):
+        holding the point inside D would rest the robot in Gamma for good.
+        """
         if not self.inside_d(reference.sample(tau)):
             return tau
         moved = self.first_outside(reference, tau)
+        if moved == tau:
+            moved = self.clearest(reference, tau)
         if moved > tau:
             self.advances += 1
         return moved
