@@ -81,6 +81,12 @@ def metrics_of(row):
      ['variants.a', 'frame_loss']),
     ({'scenes': 2, 'failure_when': ['boredom']}, ['failure_when']),
     ({'scenes': 2, 'scene': {'generator': 'file'}}, ['base']),
+    ({'scenes': 2, 'scene': {'reference_duration': 40.0, 'reference_ramp': -1.0}},
+     ['scene.reference_ramp', '>= 0']),
+    ({'scenes': 2, 'scene': {'generator': 'crossing', 'reference_ramp': 4.0}},
+     ['scene.reference_ramp', 'finite reference_duration']),
+    ({'scenes': 2, 'scene': {'reference_duration': 3.0, 'reference_ramp': 4.0}},
+     ['scene.reference_ramp', 'at least as long']),
     # limits, checked before anything is expanded (a 10^9-point grid would not fit in memory)
     ({'scenes': 10**9}, ['scenes', 'at most 100,000']),
     ({'scenes': 1, 'sweep': {'parameters': {

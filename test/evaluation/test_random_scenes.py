@@ -73,3 +73,20 @@ def test_a_finite_reference_ends_at_rest_off_every_zone_d():
             assert np.all(np.hypot(rows[:, 0] - end.x, rows[:, 1] - end.y) > rows[:, 3]), k
     # the default stays periodic and the scenes of older campaigns unchanged
     assert scene_experiment(3, 0).scenario.duration == np.inf
+
+
+def test_a_reference_ramp_slows_the_scene_to_its_rest_off_every_zone_d():
+    """reference_ramp: the same end time, the speed falling to 0 over the last seconds."""
+    for k in range(20):
+        for exp in (scene_experiment(3, k, duration=70.0, reference_duration=40.0,
+                                     reference_ramp=4.0),
+                    crossing_experiment(3, k, duration=70.0, reference_duration=40.0,
+                                        reference_ramp=4.0)):
+            assert exp.scenario.end_ramp == 4.0
+            ref = make_reference(exp.scenario)
+            speeds = [np.hypot(ref.sample(t).dx, ref.sample(t).dy)
+                      for t in np.linspace(36.0, 40.0, 41)]
+            assert speeds[-1] == 0.0 and speeds[-2] < 1e-2 * speeds[0], k
+            end = ref.sample(40.0)
+            rows = _rows(exp)
+            assert np.all(np.hypot(rows[:, 0] - end.x, rows[:, 1] - end.y) > rows[:, 3]), k

@@ -214,6 +214,10 @@ class ScenarioParams:
     duration: float = param(
         INF, 'trajectory length in time [s]; inf for periodic ones; finite ones end at '
         'rest', 0.0, INF)
+    end_ramp: float = param(
+        0.0, 'a finite trajectory slows smoothly to rest over its last end_ramp seconds '
+        '(a time warp of the curve: same path and heading, deceleration at most pi/2 x speed '
+        '/ end_ramp, at rest at duration); 0: it stops at once at duration [s]', 0.0, INF)
     start_time: float = param(0.0, 'clock time at which the trajectory starts [s]', 0.0, INF)
     path_resolution: float = param(
         0.02, 'time step of the published nav_msgs/Path samples [s]', 1e-4, 10.0)
@@ -254,6 +258,9 @@ class ScenarioParams:
                              'x_min < x_max and y_min < y_max')
         if self.direction == 0:
             raise ValueError('direction must be +1 or -1')
+        if self.end_ramp > 0.0 and not self.end_ramp <= self.duration < INF:
+            raise ValueError(f'end_ramp {self.end_ramp:g} s needs a finite duration at least '
+                             f'as long, got duration {self.duration:g} s')
 
 
 @dataclass(frozen=True)

@@ -24,6 +24,7 @@ from typing import Optional, Sequence, Tuple
 import numpy as np
 from scipy.interpolate import CubicSpline
 from vfo_avoid_ros.config.params import ScenarioParams
+from vfo_avoid_ros.control.end_ramp import EasedEnd
 from vfo_avoid_ros.control.excitation import scan_speed, TINY_SPEED
 from vfo_avoid_ros.control.reference_types import Reference, ReferenceSample, VelocityReference
 
@@ -368,7 +369,14 @@ def make_reference(params: ScenarioParams,
     run's duration); it bounds the excitation check of a Lissajous whose frequencies have
     no common period (see ``Lissajous``). It defaults to ``params.path_horizon``, the span
     the scenario node publishes. Use ``check_speed`` for later windows and the warnings.
+    With ``end_ramp`` > 0 the curve slows to rest over its last seconds
+    (``control.end_ramp.EasedEnd``); 0 keeps its sudden stop at ``duration``.
     """
+    curve = _curve(params, horizon)
+    return EasedEnd(curve, params.end_ramp) if params.end_ramp > 0.0 else curve
+
+
+def _curve(params: ScenarioParams, horizon: Optional[float]) -> VelocityReference:
     kind, dur, sig = params.trajectory, params.duration, params.direction
     if kind == 'lissajous':
         return Lissajous(params.center, params.amplitude, params.frequency, params.phase,

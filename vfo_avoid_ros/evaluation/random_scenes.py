@@ -8,7 +8,9 @@ Scene k of a campaign with seed S is drawn from ``numpy.random.default_rng([S, k
 (``scene_experiment``), so any failure is reproduced by its seed and index alone;
 ``crossing_experiment`` puts an obstacle on the reference (A1 violated). A finite
 ``reference_duration`` ends the reference at rest there (a run longer than it judges
-whether the robot arrives at the end); the default, inf, keeps it periodic.
+whether the robot arrives at the end); the default, inf, keeps it periodic. A
+``reference_ramp`` > 0 slows it to that rest over its last seconds
+(``control.end_ramp``), as a Path a robot is given does; 0 stops it at once.
 """
 
 from __future__ import annotations
@@ -96,17 +98,19 @@ def random_experiment(rng: np.random.Generator, base: Optional[Experiment] = Non
                       max_obstacles: int = 3, duration: float = 25.0,
                       freeze_mode: Optional[str] = None,
                       start_outside_d: bool = False,
-                      reference_duration: float = math.inf) -> Experiment:
+                      reference_duration: float = math.inf,
+                      reference_ramp: float = 0.0) -> Experiment:
     """Draw a random experiment satisfying A1 and A3, built on ``base``'s gains and drive.
 
-    The reference ends at rest at ``reference_duration`` (inf: periodic); A1 is kept over
-    ``duration``, the end point included.
+    The reference ends at rest at ``reference_duration`` (inf: periodic), slowing to it
+    over the last ``reference_ramp`` seconds (0: at once); A1 is kept over ``duration``,
+    the end point included.
     """
     base = base or Experiment(ControllerParams(), DriveParams(), ScenarioParams())
     c = base.controller
     top_speed = 0.7 * c.omega_wheel_max * c.wheel_radius
     scenario = dataclasses.replace(random_reference(rng, top_speed, int(rng.choice([-1, 1]))),
-                                   duration=reference_duration)
+                                   duration=reference_duration, end_ramp=reference_ramp)
     obstacles = place_obstacles(rng, scenario, int(rng.integers(1, max_obstacles + 1)),
                                 duration)
     scenario = dataclasses.replace(scenario, obstacles=tuple(obstacles.ravel().tolist()))
@@ -159,17 +163,19 @@ def obstacle_field(reference: Reference, count: int, horizon: float,
 def scene_experiment(seed: int, index: int, base: Optional[Experiment] = None,
                      max_obstacles: int = 10, duration: float = 60.0,
                      start_outside_d: bool = False,
-                     reference_duration: float = math.inf) -> Experiment:
+                     reference_duration: float = math.inf,
+                     reference_ramp: float = 0.0) -> Experiment:
     """Scene ``index`` of campaign ``seed``; freeze modes cycle none, jump, resume."""
     rng = np.random.default_rng([seed, index])
     mode = FREEZE_MODES[index % len(FREEZE_MODES)]
     return random_experiment(rng, base, max_obstacles, duration, mode, start_outside_d,
-                             reference_duration)
+                             reference_duration, reference_ramp)
 
 
 def crossing_experiment(seed: int, index: int, base: Optional[Experiment] = None,
                         max_obstacles: int = 3, duration: float = 40.0,
-                        reference_duration: float = math.inf) -> Experiment:
+                        reference_duration: float = math.inf,
+                        reference_ramp: float = 0.0) -> Experiment:
     """Scene ``index`` of campaign ``seed`` with an obstacle on the reference (A1 violated).
 
     A random scene whose reference passes through one obstacle's zone D (placed on
@@ -181,10 +187,11 @@ def crossing_experiment(seed: int, index: int, base: Optional[Experiment] = None
     robot never starts inside Delta or Gamma, where the law would stop it for good.
     """
     exp = scene_experiment(seed, index, base, max_obstacles, duration,
-                           reference_duration=reference_duration)
+                           reference_duration=reference_duration,
+                           reference_ramp=reference_ramp)
     rng = np.random.default_rng([seed, index, 7])
     ref = make_reference(exp.scenario)
-    end = ref.sample(reference_duration) if math.isfinite(reference_duration) else None
+    end = ref.sample(ref.duration) if math.isfinite(ref.duration) else None
     for _ in range(CROSSING_TRIES):
         p = ref.sample(float(rng.uniform(5.0, 15.0)))
         if end is None or np.hypot(p.x - end.x, p.y - end.y) > CROSSING_R + 0.02:

@@ -15,6 +15,8 @@ compare. Every key but ``scenes`` is optional::
       start_outside_d: true
       reference_duration: 40.0   # random, crossing: the reference ends at rest here
                                  # (default .inf: periodic); duration: the run's length
+      reference_ramp: 4.0        # random, crossing: ... slowing to that rest over its
+                                 # last 4 s (default 0: it stops at once)
     set:                         # fixed values for every run
       mtv3_emulator.frame_loss: 0.01
     sweep:

@@ -35,8 +35,9 @@ from vfo_avoid_ros.evaluation.random_scenes import crossing_experiment, scene_ex
 import yaml
 
 GENERATORS: Dict[str, Tuple[str, ...]] = {
-    'random': ('max_obstacles', 'duration', 'start_outside_d', 'reference_duration'),
-    'crossing': ('max_obstacles', 'duration', 'reference_duration'),
+    'random': ('max_obstacles', 'duration', 'start_outside_d', 'reference_duration',
+               'reference_ramp'),
+    'crossing': ('max_obstacles', 'duration', 'reference_duration', 'reference_ramp'),
     'file': (),
     'moving': ('motion', 'robot_speed', 'obstacle_speed', 'delay', 'zone_width'),
 }
@@ -44,8 +45,9 @@ GENERATORS: Dict[str, Tuple[str, ...]] = {
 MOVING_RANGES = ('robot_speed', 'obstacle_speed', 'delay', 'zone_width')
 GENERATOR_DEFAULTS: Dict[str, Dict[str, Any]] = {
     'random': {'max_obstacles': 10, 'duration': 60.0, 'start_outside_d': False,
-               'reference_duration': math.inf},
-    'crossing': {'max_obstacles': 3, 'duration': 40.0, 'reference_duration': math.inf},
+               'reference_duration': math.inf, 'reference_ramp': 0.0},
+    'crossing': {'max_obstacles': 3, 'duration': 40.0, 'reference_duration': math.inf,
+                 'reference_ramp': 0.0},
     'file': {},
     'moving': {'motion': 'crossing', 'robot_speed': [0.1, 0.3], 'obstacle_speed': [0.05, 0.3],
                'delay': [0.0, 0.0], 'zone_width': [0.2, 0.2]},
@@ -105,12 +107,13 @@ class Campaign:
         if self.generator == 'random':
             return scene_experiment(self.seed, index, self.base, args['max_obstacles'],
                                     args['duration'], args['start_outside_d'],
-                                    args['reference_duration'])
+                                    args['reference_duration'], args['reference_ramp'])
         if self.generator == 'moving':
             return moving_experiment(self.base, args['motion'], self.moving_scene(index))
         if self.generator == 'crossing':
             return crossing_experiment(self.seed, index, self.base, args['max_obstacles'],
-                                       args['duration'], args['reference_duration'])
+                                       args['duration'], args['reference_duration'],
+                                       args['reference_ramp'])
         rng = np.random.default_rng([self.seed, index])
         return dataclasses.replace(self.base, drive=dataclasses.replace(
             self.base.drive, seed=int(rng.integers(2**31))))
@@ -209,6 +212,8 @@ def _scene_args(doc: Mapping[str, Any], where: str) -> Tuple[str, Values]:
             raise CampaignError(f'{where}: scene.reference_duration must be a number > 0 '
                                 f'(.inf: periodic), got {d!r}')
         args['reference_duration'] = float(d)
+    if 'reference_ramp' in args:
+        _ramp(args, where)
     if 'start_outside_d' in args and not isinstance(args['start_outside_d'], bool):
         raise CampaignError(f'{where}: scene.start_outside_d must be true or false')
     if generator == 'moving':
@@ -223,6 +228,18 @@ def _scene_args(doc: Mapping[str, Any], where: str) -> Tuple[str, Values]:
                 raise CampaignError(f'{where}: scene.{key} must be [low, high] with '
                                     f'0 <= low <= high, got {v!r}')
     return generator, args
+
+
+def _ramp(args: Values, where: str) -> None:
+    """Check scene.reference_ramp: a number in [0, reference_duration] (0: none)."""
+    ramp, duration = args['reference_ramp'], args['reference_duration']
+    if isinstance(ramp, bool) or not isinstance(ramp, (int, float)) or not 0 <= ramp < math.inf:
+        raise CampaignError(f'{where}: scene.reference_ramp must be a number >= 0 (0: the '
+                            f'reference stops at once), got {ramp!r}')
+    if ramp > 0 and not ramp <= duration < math.inf:
+        raise CampaignError(f'{where}: scene.reference_ramp {ramp!r} needs a finite '
+                            f'reference_duration at least as long, got {duration!r}')
+    args['reference_ramp'] = float(ramp)
 
 
 def _draw(spec: Any, rng: np.random.Generator, name: str, where: str) -> Any:
