@@ -22,9 +22,7 @@ WARN (``warned``). A run that does not end within 1 cm is "stuck"; the goal is t
 stuck run is flagged. Runs that start inside Delta (``never_moved``) are counted apart
 (the crossing generator now draws such a start again: a check that stays at 0).
 
-The Monte-Carlo's references end at rest at 40 s, slowing to it over their last 4 s
-(``scene.reference_ramp``, ``control.end_ramp``: a reference cut from full speed made the
-robot pass its end and turn back on the spot), and the runs last 60 s: the end of a
+The Monte-Carlo's references end at rest at 40 s and the runs last 60 s: the end of a
 periodic reference is a moment of its way, and one that falls while the robot goes round
 an obstacle it meets again made a miss of a run that was not stuck; at rest, the end is
 where the robot is to arrive, a robot still going round at 40 s has 20 s more, and one

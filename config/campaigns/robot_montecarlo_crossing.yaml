@@ -3,9 +3,7 @@
 # obstacle put on the reference (A1 violated: head-on approaches; freeze modes alternating
 # jump, resume), at 2 mm / 0.005 rad and 5 mm / 0.01 rad of odometry noise. Part 1,
 # robot_montecarlo.yaml, keeps A1.
-# The reference runs 40 s and then rests at its end, where the robot is to arrive, slowing
-# to it over the last 4 s (reference_ramp: 4 / kp, four time constants of the position
-# loop, as a Path a robot is given brakes to its end; 0 stops it from full speed); the run
+# The reference runs 40 s and then rests at its end, where the robot is to arrive; the run
 # lasts 60 s: a robot still going round an obstacle at 40 s has 20 s more, and one that
 # stalls before the reference ends has been stalled 2 x progress_timeout by the end.
 # Judged on the true motion by python -m benchmarks.robot: collisions, the final error to
@@ -20,7 +18,6 @@ scene:
   max_obstacles: 6
   duration: 60.0
   reference_duration: 40.0
-  reference_ramp: 4.0
 failure_when: [collision, not_converged]
 variants:
   noise_2mm: {mtv3_emulator.pose_noise_xy: 0.002, mtv3_emulator.pose_noise_theta: 0.005}

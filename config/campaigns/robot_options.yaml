@@ -4,8 +4,7 @@
 # TurtleBot-class, 50 Hz odometry, a 50 ms lag) at odometry noise 0, 2 and 5 mm (0, 0.005
 # and 0.01 rad). The scenes put an obstacle on a random reference (A1 violated: head-on
 # approaches on curves, starts mostly behind an obstacle); every variant runs on the same
-# scenes; the references slow to rest over their last 4 s (reference_ramp, as a Path a
-# robot is given brakes to its end), at rest at 40 s, and the runs last 60 s (as the noisy
+# scenes; the references end at rest at 40 s and the runs last 60 s (as the noisy
 # Monte-Carlo, docs/robot.md "The horizon"). Judged on the true motion: collisions, the
 # end error, turns_in_place, the progress monitor's worst level; stamped by
 # python -m benchmarks.robot options into benchmarks/results/robot_options.json (the
@@ -20,7 +19,6 @@ scene:
   max_obstacles: 3
   duration: 60.0
   reference_duration: 40.0
-  reference_ramp: 4.0
 failure_when: [collision, not_converged]
 variants:
   paper_0mm:
