@@ -106,8 +106,9 @@ class ControllerParams:
         'turns that a noisy h* wound into theta_a (control.heading)')
     advance_out_of_d: bool = param(
         True, 'deadlock-free freezing: a held reference inside a zone D, or within 5 cm of '
-        'one, moves forward to the first trajectory point 5 cm outside every D (beyond the '
-        'paper; no effect while the reference keeps 5 cm outside every D)')
+        'one, moves forward to the first trajectory point 5 cm outside every D (none before '
+        'the end: the point farthest out of every D) (beyond the paper; no effect while the '
+        'reference keeps 5 cm outside every D)')
     obstacle_velocity: bool = param(
         True, 'moving obstacles: rows [x, y, r, R, vx, vy] are extrapolated to the time of '
         "each pose and the law takes the zones' time derivative (docs/moving_obstacles.md); "
