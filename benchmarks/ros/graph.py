@@ -14,6 +14,7 @@ import tempfile
 import time
 from typing import Any, Callable, Dict
 
+from benchmarks.ros.collector import collector_off
 from benchmarks.ros.experiment import (
     GRAPH_WARM_UP,
     obstacle_load,
@@ -82,6 +83,7 @@ def graph_run(count: int, seconds: float, trigger: str = 'timer',
     table = obstacle_load(count)
     with tempfile.TemporaryDirectory() as tmp, contextlib.ExitStack() as stack:
         work = Path(tmp)
+        stack.enter_context(collector_off())   # the listener is this process: no pauses
         bag = work / 'bag'
         # one Path for the whole run: the deadlock-free freezing moves the schedule ahead
         # of the clock in the dense field (24 s in 66 s), and a rolling window renewed on

@@ -17,6 +17,7 @@ import tempfile
 import time
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
+from benchmarks.ros.collector import collector_off
 from benchmarks.ros.experiment import (
     GRAPH_WARM_UP,
     obstacle_load,
@@ -182,6 +183,7 @@ def probe_run(target: str, count: int, period: float, poses: int,
     echo = target == 'echo'
     with tempfile.TemporaryDirectory() as tmp, contextlib.ExitStack() as stack:
         work = Path(tmp)
+        stack.enter_context(collector_off())   # the probe is this process: no pauses
         procs = stack.enter_context(Processes(child_env(domain), work))
         if echo:   # with the scheduling the controller asks for by default
             node = procs.start('echo', helper_argv('echo', '--priority', priority,

@@ -87,3 +87,19 @@ def test_processes_adds_each_output_to_a_timeout(tmp_path) -> None:
         with pytest.raises(TimeoutError, match='--- talker:\nstill starting'):
             with procs.logs_on_timeout():
                 raise TimeoutError('no answer')
+
+
+def test_a_measured_run_keeps_the_collector_off_and_restores_it() -> None:
+    """The probe's own process: no collection pauses the pose source or the subscriber."""
+    import gc
+
+    from benchmarks.ros.collector import collector_off
+
+    assert gc.isenabled()
+    kept = [[k] for k in range(1000)]   # the heap of earlier parts
+    with collector_off():
+        assert not gc.isenabled() and gc.get_freeze_count() >= len(kept)
+        counts = gc.get_count()
+        made = [[k] for k in range(5000)]   # well past the generation 0 threshold
+        assert gc.get_count()[0] >= counts[0] + len(made)   # nothing collected them
+    assert gc.isenabled() and gc.get_freeze_count() == 0
