@@ -35,6 +35,12 @@ Launch arguments (``name:=value``):
 ``autostart``
     With ``lifecycle``: ``true`` (default) configures and then activates it through its
     lifecycle services; ``false`` leaves it unconfigured for a lifecycle manager.
+``dds_transports``
+    ``FASTDDS_BUILTIN_TRANSPORTS`` of every node (default ``UDPv4``; ``''``: Fast DDS's
+    default, shared memory and UDPv4). On a busy machine, while other nodes joined the
+    graph, the shared-memory transport stopped a process's publications for about 0.3 s
+    (docs/robustness.md, "Stalls"). ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` forces
+    shared memory whatever this says.
 
 The nodes run until Ctrl-C; on SIGINT the controller sends a last zero command and the
 recorder closes its bag.
@@ -50,7 +56,11 @@ from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
 from launch_ros.substitutions import FindPackageShare
 from launch_ros.utilities import make_namespace_absolute, prefix_namespace
-from vfo_avoid_ros.app.launch_actions import controller_actions
+from vfo_avoid_ros.app.launch_actions import (
+    controller_actions,
+    middleware_env,
+    TRANSPORTS_ARGUMENT,
+)
 from vfo_avoid_ros.config.nodes import (
     CLOCK_MODES,
     CONTROLLER_NODE,
@@ -75,6 +85,7 @@ ARGUMENTS = {
     'autostart': ('true', 'with lifecycle: configure and activate the controller at launch'),
     'clock_mode': ('system', "emulator clock: 'system' (real time), 'paced' or 'lockstep' "
                    '(the emulator owns /clock; the other nodes use simulated time)'),
+    **TRANSPORTS_ARGUMENT,
 }
 
 
@@ -98,9 +109,11 @@ def _nodes(context):
         config, (SCENARIO_NODE, EMULATOR_NODE, CONTROLLER_NODE, RECORDER_NODE),
         full_namespace)
 
+    env = middleware_env(LaunchConfiguration('dds_transports').perform(context))
+
     def node(executable, name, **overrides):
         return Node(package=PACKAGE, executable=executable, name=name, namespace=namespace,
-                    parameters=[params, overrides], output='screen')
+                    parameters=[params, overrides], additional_env=env, output='screen')
 
     controller = {'use_sim_time': sim}
     if clock_mode == 'lockstep':
@@ -111,7 +124,8 @@ def _nodes(context):
              clock_mode=ParameterValue(clock_mode, value_type=str)),
         *controller_actions(_flag('lifecycle', context), _flag('autostart', context),
                             name=CONTROLLER_NODE, namespace=namespace,
-                            parameters=[params, controller], output='screen'),
+                            parameters=[params, controller], additional_env=env,
+                            output='screen'),
     ]
     if _flag('record', context):
         recorder = {'use_sim_time': sim}

@@ -37,6 +37,10 @@ Arguments (topic remaps; a relative name resolves in ``namespace``):
 ``autostart``               with ``lifecycle``: configure and activate it through its
                             lifecycle services (default true); false leaves it
                             unconfigured for Nav2's lifecycle_manager
+``dds_transports``          FASTDDS_BUILTIN_TRANSPORTS of the node (default ``UDPv4``:
+                            Fast DDS's shared-memory transport stalled publishing for
+                            about 0.3 s when nodes joined a busy machine's graph,
+                            docs/robustness.md; ``''``: Fast DDS's default)
 
 The odometry's ``child_frame_id`` must be ``expected_child_frame`` (``base_link``), and
 the Path and the obstacles must be in the odometry's frame (``odom``): no transform is
@@ -59,7 +63,11 @@ from launch.conditions import IfCondition
 from launch.substitutions import LaunchConfiguration, PathJoinSubstitution
 from launch_ros.substitutions import FindPackageShare
 from launch_ros.utilities import make_namespace_absolute, prefix_namespace
-from vfo_avoid_ros.app.launch_actions import controller_actions
+from vfo_avoid_ros.app.launch_actions import (
+    controller_actions,
+    middleware_env,
+    TRANSPORTS_ARGUMENT,
+)
 from vfo_avoid_ros.config.nodes import CONTROLLER_NODE
 from vfo_avoid_ros.config.params_file import namespaced_params_file, node_values
 import yaml
@@ -84,6 +92,7 @@ ARGUMENTS = {
     'lifecycle': ('false', 'true: the managed controller (controller_lifecycle)'),
     'autostart': ('true', 'with lifecycle: configure and activate it at launch (false: '
                   'leave it to a lifecycle manager)'),
+    **TRANSPORTS_ARGUMENT,
 }
 
 
@@ -103,6 +112,7 @@ def _nodes(context):
         parameters=[namespaced_params_file(params_file, (CONTROLLER_NODE,), full_namespace),
                     {'use_sim_time': use_sim_time}],
         remappings=[(topic, LaunchConfiguration(arg)) for topic, (arg, _) in REMAPS.items()],
+        additional_env=middleware_env(LaunchConfiguration('dds_transports').perform(context)),
         output='screen')
 
 

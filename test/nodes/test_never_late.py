@@ -165,3 +165,31 @@ def test_the_middleware_threads_are_found_by_name(tmp_path):
     (tmp_path / '16').mkdir()   # a thread that ended while the list was read: no comm
     assert middleware_threads(tmp_path) == [12, 13, 14]
     assert middleware_threads(tmp_path / 'missing') == []
+
+
+def test_the_shared_memory_transport_is_named_under_realtime_priority(monkeypatch):
+    """Fast DDS's shared memory stalled every publication on a busy machine: it is told."""
+    from vfo_avoid_ros.nodes import runtime
+
+    class Logger:
+
+        def __init__(self):
+            self.warnings = []
+
+        def warning(self, text):
+            self.warnings.append(text)
+
+        def info(self, text):
+            pass
+
+    monkeypatch.setattr(runtime.os, 'sched_setscheduler', lambda tid, policy, param: None)
+    for names, told in (({7: 'dds.udp.7400', 8: 'dds.shm.7400', 9: 'dds.shm.wdog'}, True),
+                        ({7: 'dds.udp.7400', 8: 'dds.ev.0', 9: 'python'}, False)):
+        monkeypatch.setattr(runtime, '_thread_names', lambda task_dir, names=names: names)
+        logger = Logger()
+        assert runtime.take_realtime_priority(logger, 30) is True
+        assert (runtime.SHARED_MEMORY_WARNING in logger.warnings) is told
+        assert runtime.middleware_threads(prefix=runtime.SHARED_MEMORY_THREAD_PREFIX) == (
+            [8, 9] if told else [])
+    logger = Logger()
+    assert runtime.take_realtime_priority(logger, 0) is False and not logger.warnings

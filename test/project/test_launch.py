@@ -54,10 +54,10 @@ import yaml
 LAUNCH = {name: ROOT / 'launch' / f'{name}.launch.py' for name in ('experiment', 'robot')}
 ARGUMENTS = {
     'experiment': {'config', 'record', 'bag', 'namespace', 'use_sim_time', 'clock_mode',
-                   'lifecycle', 'autostart'},
+                   'lifecycle', 'autostart', 'dds_transports'},
     'robot': {'params_file', 'odom_topic', 'cmd_vel_topic', 'pose_topic',
               'wheel_velocities_topic', 'reference_topic', 'obstacles_topic', 'namespace',
-              'use_sim_time', 'lifecycle', 'autostart'},
+              'use_sim_time', 'lifecycle', 'autostart', 'dds_transports'},
 }
 CONFIG = ROOT / 'config'
 EXPERIMENT1 = CONFIG / 'experiment1.yaml'
@@ -346,6 +346,28 @@ def test_experiment_refuses_a_bad_file_or_argument(launch_api, tmp_path):
         _nodes('experiment', clock_mode='fast')
     with pytest.raises(Exception, match='maybe'):
         _nodes('experiment', record='maybe')
+
+
+def _environments(nodes):
+    """Return {executable: the additional environment the node starts with}."""
+    from launch.utilities import perform_substitutions
+
+    return {node.node_executable: {perform_substitutions(context, k):
+                                   perform_substitutions(context, v)
+                                   for k, v in (node.additional_env or [])}
+            for node, context in nodes}
+
+
+@pytest.mark.parametrize('name', ['robot', 'experiment'])
+def test_nodes_start_on_udp_unless_the_transports_are_left_to_fast_dds(launch_api, name):
+    """Fast DDS's shared memory stalled publishing on a busy machine: UDPv4 by default."""
+    default = _environments(_nodes(name))
+    assert default and all(env == {'FASTDDS_BUILTIN_TRANSPORTS': 'UDPv4'}
+                           for env in default.values())
+    left = _environments(_nodes(name, dds_transports=''))
+    assert set(left) == set(default) and all(env == {} for env in left.values())
+    shm = _environments(_nodes(name, dds_transports='SHM'))
+    assert all(env == {'FASTDDS_BUILTIN_TRANSPORTS': 'SHM'} for env in shm.values())
 
 
 def test_robot_defaults_remap_odom_and_cmd_vel(launch_api):

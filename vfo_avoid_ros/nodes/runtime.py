@@ -67,27 +67,44 @@ def realtime_priority(priority: int, thread_id: int = 0) -> Optional[str]:
 #: name prefix of the middleware's threads (Fast DDS, rmw_fastrtps_cpp: the receive
 #: threads dds.udp.* and dds.shm.*, events dds.ev.*, asynchronous writes dds.asyn.*)
 MIDDLEWARE_THREAD_PREFIX = 'dds.'
+#: name prefix of the threads of Fast DDS's shared-memory transport
+SHARED_MEMORY_THREAD_PREFIX = 'dds.shm.'
+#: why the shared-memory transport is worth avoiding under realtime_priority (logged)
+SHARED_MEMORY_WARNING = (
+    "Fast DDS's shared-memory transport is in use: beside busy processes, while other "
+    'nodes join the graph, it stopped every publication of a process for about 0.3 s '
+    '(docs/robustness.md, "Stalls"); set FASTDDS_BUILTIN_TRANSPORTS=UDPv4, as the '
+    "package's launch files do (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST forces shared "
+    'memory whatever that says)')
 
 
-def middleware_threads(task_dir: Path = Path('/proc/self/task')) -> List[int]:
-    """Return the native ids of this process's middleware threads ([]: none, not Linux).
-
-    They are created with the DDS participant, at normal scheduling whatever the thread
-    that creates them runs at (SCHED_RESET_ON_FORK applies to threads too).
-    """
-    found = []
+def _thread_names(task_dir: Path) -> Dict[int, str]:
+    """Return {native id: name} of the threads under ``task_dir`` ({}: none, not Linux)."""
+    names = {}
     try:
         tasks = list(task_dir.iterdir())
     except OSError:
-        return []
+        return {}
     for task in tasks:
         try:
             name = (task / 'comm').read_text().strip()
         except OSError:   # the thread ended meanwhile
             continue
-        if name.startswith(MIDDLEWARE_THREAD_PREFIX) and task.name.isdigit():
-            found.append(int(task.name))
-    return sorted(found)
+        if task.name.isdigit():
+            names[int(task.name)] = name
+    return names
+
+
+def middleware_threads(task_dir: Path = Path('/proc/self/task'),
+                       prefix: str = MIDDLEWARE_THREAD_PREFIX) -> List[int]:
+    """Return the native ids of this process's middleware threads ([]: none, not Linux).
+
+    They are created with the DDS participant, at normal scheduling whatever the thread
+    that creates them runs at (SCHED_RESET_ON_FORK applies to threads too). ``prefix``:
+    SHARED_MEMORY_THREAD_PREFIX lists those of the shared-memory transport only.
+    """
+    return sorted(tid for tid, name in _thread_names(task_dir).items()
+                  if name.startswith(prefix))
 
 
 def raise_middleware_threads(priority: int) -> Tuple[int, Dict[int, str]]:
@@ -130,6 +147,8 @@ def take_realtime_priority(logger: Any, priority: int,
     dds, refused_dds = raise_middleware_threads(priority)
     for thread_id, why in {**refusals, **refused_dds}.items():
         logger.warning(f'thread {thread_id} stays at normal scheduling ({why})')
+    if middleware_threads(prefix=SHARED_MEMORY_THREAD_PREFIX):
+        logger.warning(SHARED_MEMORY_WARNING)
     logger.info(f'control steps under SCHED_FIFO, priority {priority}'
                 + (', the input thread' if gil_threads else '')
                 + f' and {dds} middleware thread(s) at {below}')
