@@ -194,13 +194,14 @@ def ros_contention() -> str:
         rows.append([run.get('target'), run.get('obstacles'), run.get('scheduling'),
                      run.get('probe_scheduling', 'normal scheduling'),
                      run.get('load_kind', 'busy'),
+                     run.get('dds_transports', 'shared memory + UDPv4 (LOCALHOST)'),
                      s.get('largest_gap_ms'),
                      s.get('largest_gap_at_controller_ms', '-'),
                      s.get('source_largest_gap_ms', '-'),
                      s.get('fresh_rate_hz'), d.get('dropped_poses_minute', '-'),
                      d.get('reference_in_force_s', '-'), d.get('obstacles_in_force_s', '-')])
     header = ['target', 'obstacles', 'scheduling', 'probe (pose source, subscriber)', 'load',
-              'largest gap at the subscriber [ms]',
+              'DDS transports', 'largest gap at the subscriber [ms]',
               'largest gap at the controller [ms]', "pose source's largest pause [ms]",
               'fresh commands [Hz]', 'stale poses dropped (minute)', 'Path in force [s]',
               'obstacles in force [s]']

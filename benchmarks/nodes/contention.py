@@ -9,7 +9,8 @@ controller (issue 25):
 - every ``--join-period`` s a short-lived ROS node process joins the graph of this
   process's ROS_DOMAIN_ID (as ``ros2 topic echo`` / ``ros2 topic hz`` do): it subscribes
   to the controller's commands, /diagnostics and the latched obstacle_markers for
-  ``--join-seconds``, then leaves (the next one joins once it has left);
+  ``--join-seconds``, then leaves (the next one joins once it has left); it starts with
+  Fast DDS's default transports (FASTDDS_BUILTIN_TRANSPORTS unset), as from a shell;
 - with ``--experiment-period`` > 0, a loop of ``vfo_avoid experiment
   config/experiment1.yaml --duration 6`` on another domain id (``--experiment-domain``):
   a whole graph of processes, its own controller under SCHED_FIFO, starting and stopping;
@@ -106,7 +107,10 @@ def main(argv: Optional[List[str]] = None) -> int:
             'experiments': lambda: _cli(work, 'experiment', str(CONFIG / 'experiment1.yaml'),
                                         '--duration', '6'),
             'simulations': lambda: _cli(work, 'simulate', str(CONFIG / 'experiment5.yaml'))}
-        env = {'experiments': dict(os.environ, ROS_DOMAIN_ID=str(args.experiment_domain))}
+        # a joining node starts as from a user's shell: Fast DDS's default transports
+        env = {'experiments': dict(os.environ, ROS_DOMAIN_ID=str(args.experiment_domain)),
+               'joins': {k: v for k, v in os.environ.items()
+                         if k != 'FASTDDS_BUILTIN_TRANSPORTS'}}
         try:
             while not stop.requested:
                 now = time.monotonic()

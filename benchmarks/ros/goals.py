@@ -91,13 +91,13 @@ def contention_goals(contention: Mapping[str, Any], big: int) -> List[Dict[str, 
     for key, run in contention.items():
         if run['target'] == 'echo node':
             continue
-        suffix = next((s for s in (NORMAL_SUFFIX, MIXED_SUFFIX) if key.endswith(s)), '')
+        suffix = key.split('_obstacles', 1)[1]   # the configuration: the echo's is the same
         floor = contention.get(f'echo_{big}_obstacles{suffix}', {})
         floor_gap = floor.get('stream', {}).get('largest_gap_ms')
         d, stream = run.get('diagnostics', {}), run['stream']
         load = ('the mixed load (vfo_avoid experiment and simulate loops, nodes joining)'
-                if suffix == MIXED_SUFFIX else 'busy processes, a churn of short ones and '
-                'nodes joining the graph')
+                if MIXED_SUFFIX in suffix else 'busy processes, a churn of short ones and '
+                'nodes joining the graph') + f'; DDS: {run.get("dds_transports", "-")}'
         out.append(goal(
             f'contention_largest_gap_{key}', stream['largest_gap_ms'], '<=',
             round(2e3 * PERIOD, 1), ' ms', f'largest gap between fresh commands at the '

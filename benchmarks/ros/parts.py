@@ -66,6 +66,12 @@ VARIED_SUFFIX = '_varied'
 #: ``vfo_avoid experiment`` on another domain id, a loop of ``vfo_avoid simulate``, nodes
 #: joining), under which its 340 ms stalls came back
 MIXED_SUFFIX = '_mixed_load'
+#: the key suffix of the contention runs whose participants use UDPv4 only, the launch
+#: files' dds_transports (under Fast DDS's shared memory the mixed load stopped every
+#: publication of a process for about 0.3 s: docs/robustness.md)
+UDP_SUFFIX = '_udp'
+#: that transport (FASTDDS_BUILTIN_TRANSPORTS)
+UDP_TRANSPORTS = 'UDPv4'
 #: benchmarks.nodes.contention's options for that load
 MIXED_LOAD = ('--busy', '0', '--churn-period', '0', '--experiment-period', '0.1',
               '--simulate-period', '0.1')
@@ -128,25 +134,31 @@ def contention_part(seconds: float, big: int, republish_hz: float,
     load instead (MIXED_LOAD, key suffix MIXED_SUFFIX), the probe (pose source and
     subscriber) under SCHED_FIFO as a robot's drive loop (ros2_control's controller
     manager) would run: at normal scheduling it is the probe that the load keeps off the
-    CPU (docs/robustness.md). The controller runs with ``big`` obstacles, then (beside
-    the busy processes) SMALL_LIST. Each controller run also reports its diagnostics
+    CPU (docs/robustness.md). Both again with every participant on UDPv4 (key suffix
+    UDP_SUFFIX; nodes joining with Fast DDS's defaults), as the launch files start the
+    nodes: the others run under local discovery, where rmw_fastrtps adds Fast DDS's
+    shared-memory transport. The controller runs with ``big`` obstacles, then (beside
+    the busy processes, shared memory) SMALL_LIST. Each controller run also reports its diagnostics
     (the stale poses dropped, the largest gap of the minute, the arrival-to-in-force
     times and where they went).
     """
     out: Dict[str, Any] = {}
-    for priority, suffix, load in ((REALTIME_PRIORITY, '', ()),
-                                   (NORMAL_SCHEDULING, NORMAL_SUFFIX, ()),
-                                   (REALTIME_PRIORITY, MIXED_SUFFIX, MIXED_LOAD)):
+    for priority, suffix, load, transports in (
+            (REALTIME_PRIORITY, '', (), ''), (NORMAL_SCHEDULING, NORMAL_SUFFIX, (), ''),
+            (REALTIME_PRIORITY, MIXED_SUFFIX, MIXED_LOAD, ''),
+            (REALTIME_PRIORITY, UDP_SUFFIX, (), UDP_TRANSPORTS),
+            (REALTIME_PRIORITY, MIXED_SUFFIX + UDP_SUFFIX, MIXED_LOAD, UDP_TRANSPORTS)):
         for target in ('echo', 'pose', 'timer'):
-            small = [] if target == 'echo' or load else [SMALL_LIST]
+            small = [] if target == 'echo' or load or transports else [SMALL_LIST]
             for count in sorted({big, *small}, reverse=True):
                 print(f'... contention: {target}, {count} obstacles, '
-                      f'{scheduling(priority, True)}' + (', mixed load' if load else ''),
-                      file=sys.stderr, flush=True)
+                      f'{scheduling(priority, True)}' + (', mixed load' if load else '')
+                      + (f', {transports}' if transports else ''), file=sys.stderr, flush=True)
                 run = probe_run(target, count, PERIOD, int(round(seconds * RATE)),
                                 republish_hz=republish_hz, tuned=tuned, priority=priority,
                                 contention=True, contention_args=load,
-                                probe_priority=priority if load else 0)
+                                probe_priority=priority if load else 0,
+                                transports=transports)
                 run['load_kind'] = 'mixed' if load else 'busy'
                 run.pop(RAW_LATENCIES)
                 out[f'{target}_{count}_obstacles{suffix}'] = run

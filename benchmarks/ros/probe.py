@@ -38,6 +38,7 @@ from benchmarks.ros.processes import (
     next_domain_id,
     next_namespace,
     node_argv,
+    own_middleware,
     Processes,
     scheduling,
 )
@@ -53,6 +54,9 @@ from vfo_avoid_ros.config.nodes import REALTIME_PRIORITY
 from vfo_avoid_ros.conversion.messages import obstacles_msg, pose_msg, reference_path_msg
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.runtime import raise_middleware_threads, realtime_priority
+
+#: what a run's participants use without ``transports`` (rmw_fastrtps under LOCALHOST)
+SHARED_MEMORY_TRANSPORTS = 'shared memory + UDPv4 (LOCALHOST)'
 
 
 class Probe:
@@ -161,7 +165,7 @@ def probe_run(target: str, count: int, period: float, poses: int,
               tuned: bool = False, priority: int = REALTIME_PRIORITY,
               contention: bool = False,
               contention_args: Sequence[str] = (),
-              probe_priority: int = 0) -> Dict[str, Any]:
+              probe_priority: int = 0, transports: str = '') -> Dict[str, Any]:
     """Run ``target`` ('echo', or a controller trigger) against the probe.
 
     The probe publishes a latched Path and, unless ``republish_hz``, the obstacle table
@@ -172,7 +176,10 @@ def probe_run(target: str, count: int, period: float, poses: int,
     of short ones, nodes joining the graph; ``contention_args``: its options, e.g. the
     issue's mixed load of experiment and simulate loops). ``probe_priority``: the probe
     (the pose source and the subscriber) sends and listens under SCHED_FIFO at it, as a
-    robot's drive loop would (0: normal scheduling).
+    robot's drive loop would (0: normal scheduling). ``transports``: every participant of
+    the run (the target, the probe, the load and contention nodes) on Fast DDS's
+    FASTDDS_BUILTIN_TRANSPORTS=``transports`` ('': local discovery, shared memory and
+    UDP; processes.middleware_environment).
     Once the target answers (and the controller has the table in force), a warm-up of
     poses (1 s; GRAPH_WARM_UP with the load node, a third process to discover), then
     ``poses`` poses every ``period`` s: the latency of each and the stream of commands
@@ -184,7 +191,7 @@ def probe_run(target: str, count: int, period: float, poses: int,
     with tempfile.TemporaryDirectory() as tmp, contextlib.ExitStack() as stack:
         work = Path(tmp)
         stack.enter_context(collector_off())   # the probe is this process: no pauses
-        procs = stack.enter_context(Processes(child_env(domain), work))
+        procs = stack.enter_context(Processes(child_env(domain, transports), work))
         if echo:   # with the scheduling the controller asks for by default
             node = procs.start('echo', helper_argv('echo', '--priority', priority,
                                                    namespace=namespace))
@@ -199,7 +206,8 @@ def probe_run(target: str, count: int, period: float, poses: int,
                                                   namespace, *contention_args))
         if republish_hz:
             procs.start('load', load_argv(work, table, republish_hz, vary, namespace))
-        probe = Probe(domain, namespace)
+        with own_middleware(transports):
+            probe = Probe(domain, namespace)
         stack.callback(probe.close)
         probe_fifo = probe.take_realtime_priority(probe_priority)
         if probe_fifo:
@@ -245,7 +253,8 @@ def probe_run(target: str, count: int, period: float, poses: int,
                                'pose_period_ms': rounded(period * 1e3, 4),
                                'realtime_priority': priority, 'realtime_granted': granted,
                                'scheduling': scheduling(priority, granted),
-                               'probe_scheduling': scheduling(probe_priority, probe_fifo)}
+                               'probe_scheduling': scheduling(probe_priority, probe_fifo),
+                               'dds_transports': transports or SHARED_MEMORY_TRANSPORTS}
         out.update(latency_stats(window, commands))
         if cpu0 is not None and cpu1 is not None:   # the target's CPU work, load or not
             out['target_cpu_share'] = rounded((cpu1 - cpu0) / (wall1 - wall0), 4)

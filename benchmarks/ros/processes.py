@@ -41,10 +41,48 @@ def next_namespace(part: str) -> str:
     return f'/bench_{part}_{os.getpid()}_{next(_NAMESPACES)}'
 
 
-def child_env(domain: int) -> Dict[str, str]:
-    """Return the environment of a child process: its DDS domain, local discovery only."""
-    return dict(os.environ, ROS_DOMAIN_ID=str(domain), PYTHONPATH=str(ROOT),
-                ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+#: the Fast DDS variable that the package's launch files set (app.launch_actions)
+TRANSPORTS_VARIABLE = 'FASTDDS_BUILTIN_TRANSPORTS'
+
+
+def middleware_environment(transports: str = '') -> Dict[str, str]:
+    """Return os.environ as a run's DDS participants see it.
+
+    ``transports`` '': local discovery only (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST, under
+    which rmw_fastrtps gives every participant Fast DDS's shared-memory transport and
+    loopback UDP); else FASTDDS_BUILTIN_TRANSPORTS=``transports`` (the launch files'
+    default, UDPv4) with the default discovery range: the domain id keeps runs apart.
+    """
+    env = {k: v for k, v in os.environ.items()
+           if k not in ('ROS_AUTOMATIC_DISCOVERY_RANGE', TRANSPORTS_VARIABLE)}
+    if transports:
+        env[TRANSPORTS_VARIABLE] = transports
+    else:
+        env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    return env
+
+
+def child_env(domain: int, transports: str = '') -> Dict[str, str]:
+    """Return the environment of a child process: its DDS domain and transports."""
+    return dict(middleware_environment(transports), ROS_DOMAIN_ID=str(domain),
+                PYTHONPATH=str(ROOT))
+
+
+@contextlib.contextmanager
+def own_middleware(transports: str) -> Iterator[None]:
+    """Give this process's participants created inside ``with`` the run's transports.
+
+    rclpy reads the discovery range and Fast DDS its transports from the environment when
+    a context is initialised; the environment is restored on leaving.
+    """
+    saved = dict(os.environ)
+    os.environ.clear()
+    os.environ.update(middleware_environment(transports))
+    try:
+        yield
+    finally:
+        os.environ.clear()
+        os.environ.update(saved)
 
 
 def _stat(pid: int) -> Optional[List[str]]:

@@ -103,3 +103,23 @@ def test_a_measured_run_keeps_the_collector_off_and_restores_it() -> None:
         made = [[k] for k in range(5000)]   # well past the generation 0 threshold
         assert gc.get_count()[0] >= counts[0] + len(made)   # nothing collected them
     assert gc.isenabled() and gc.get_freeze_count() == 0
+
+
+def test_a_run_on_udp_leaves_local_discovery_and_this_process_restored(monkeypatch) -> None:
+    """The UDP rows run as the launch files start nodes; the others as the suite does."""
+    import os
+
+    from benchmarks.ros.processes import child_env, own_middleware
+
+    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    monkeypatch.setenv('FASTDDS_BUILTIN_TRANSPORTS', 'SHM')
+    shm, udp = child_env(7), child_env(8, 'UDPv4')
+    assert shm['ROS_AUTOMATIC_DISCOVERY_RANGE'] == 'LOCALHOST'
+    assert 'FASTDDS_BUILTIN_TRANSPORTS' not in shm and shm['ROS_DOMAIN_ID'] == '7'
+    assert udp['FASTDDS_BUILTIN_TRANSPORTS'] == 'UDPv4' and udp['ROS_DOMAIN_ID'] == '8'
+    assert 'ROS_AUTOMATIC_DISCOVERY_RANGE' not in udp
+    before = dict(os.environ)
+    with own_middleware('UDPv4'):
+        assert os.environ['FASTDDS_BUILTIN_TRANSPORTS'] == 'UDPv4'
+        assert 'ROS_AUTOMATIC_DISCOVERY_RANGE' not in os.environ
+    assert dict(os.environ) == before

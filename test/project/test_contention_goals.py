@@ -41,3 +41,17 @@ def test_a_run_without_diagnostics_is_not_judged_on_its_inputs():
                                        diagnostics={})}
     goals = {g['name']: g for g in contention_goals(runs, 100)}
     assert goals['contention_in_force_pose_100_obstacles']['met'] is None
+
+
+def test_a_udp_run_is_judged_beside_the_echo_floor_of_its_own_configuration():
+    from benchmarks.ros.parts import MIXED_SUFFIX, UDP_SUFFIX
+
+    udp = MIXED_SUFFIX + UDP_SUFFIX
+    runs = {'echo_100_obstacles' + MIXED_SUFFIX: _run('echo node', 340.0),
+            'echo_100_obstacles' + udp: _run('echo node', 23.0),
+            'timer_100_obstacles' + udp: dict(_run('controller, trigger timer', 24.0),
+                                              dds_transports='UDPv4')}
+    gap = {g['name']: g for g in contention_goals(runs, 100)}[
+        f'contention_largest_gap_timer_100_obstacles{udp}']
+    assert gap['met'] and 'echo node under the same contention: 23.0 ms' in gap['what']
+    assert 'the mixed load' in gap['what'] and 'DDS: UDPv4' in gap['what']
