@@ -75,9 +75,9 @@ def own_middleware(transports: str) -> Iterator[None]:
     rclpy reads the discovery range and Fast DDS its transports from the environment when
     a context is initialised; the environment is restored on leaving.
     """
-    saved = dict(os.environ)
+    saved, run = dict(os.environ), middleware_environment(transports)
     os.environ.clear()
-    os.environ.update(middleware_environment(transports))
+    os.environ.update(run)
     try:
         yield
     finally:

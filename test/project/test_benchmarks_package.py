@@ -122,4 +122,5 @@ def test_a_run_on_udp_leaves_local_discovery_and_this_process_restored(monkeypat
     with own_middleware('UDPv4'):
         assert os.environ['FASTDDS_BUILTIN_TRANSPORTS'] == 'UDPv4'
         assert 'ROS_AUTOMATIC_DISCOVERY_RANGE' not in os.environ
+        assert os.environ['PATH'] == before['PATH']   # the rest of it kept
     assert dict(os.environ) == before
