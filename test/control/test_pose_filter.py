@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 from vfo_avoid_ros.config.params import ControllerParams
 from vfo_avoid_ros.config.params_file import load_experiment
+from vfo_avoid_ros.control.apf import Obstacles
 from vfo_avoid_ros.control.controller import VfoController
 from vfo_avoid_ros.control.pose_filter import MAX_REJECTED, PoseFilter
 from vfo_avoid_ros.control.predictor import DelayPredictor
@@ -198,6 +199,16 @@ def test_a_pose_jittering_across_the_rim_does_not_toggle_the_latch():
     assert latch.update(True, lambda: np.array([0.28]), r, R) is True     # entered
     assert latch.update(False, lambda: np.array([0.305]), r, R) is True   # within the band
     assert latch.update(False, lambda: np.array([0.311]), r, R) is False  # left
+
+
+@pytest.mark.parametrize('band', [0.0, 0.02])
+def test_the_latch_at_a_point_is_the_latch_on_its_distances(band):
+    zones = Obstacles.from_array(np.array([[0.0, 0.0, 0.1, 0.3], [1.0, 0.0, 0.1, 0.3]]))
+    at_point, on_distances = GammaLatch(band), GammaLatch(band)
+    for x in np.linspace(0.25, 0.35, 41).tolist() + np.linspace(0.35, 0.2, 31).tolist():
+        now = bool(np.any(in_gamma(zones.distances(x, 0.0), zones.r, zones.R)))
+        assert at_point.update_at(now, zones, x, 0.0) is on_distances.update(
+            now, zones.distances(x, 0.0), zones.r, zones.R)
 
 
 # -- in the controller -------------------------------------------------------------------

@@ -37,6 +37,23 @@ def test_clamp_is_min_of_max_bit_for_bit(value, limit):
     assert repr(got) == repr(expected)   # NaN stays NaN, -0.0 stays -0.0
 
 
+def _scaled_by_max(wR, wL, wmax):
+    """Eq. (38-39) as first written: s = max(1, |wR| / wmax, |wL| / wmax)."""
+    if abs(wR) <= wmax and abs(wL) <= wmax:
+        return wR, wL, 1.0
+    s = max(1.0, abs(wR) / wmax, abs(wL) / wmax)
+    if s == 1.0:
+        return wR, wL, s
+    return min(max(wR / s, -wmax), wmax), min(max(wL / s, -wmax), wmax), s
+
+
+@settings(max_examples=500, deadline=None)
+@given(st.floats(allow_nan=True, allow_infinity=True),
+       st.floats(allow_nan=True, allow_infinity=True), st.floats(1e-3, 1e3))
+def test_scaling_is_the_max_formula_bit_for_bit(wR, wL, wmax):
+    assert repr(scale_wheels(wR, wL, wmax)) == repr(_scaled_by_max(wR, wL, wmax))
+
+
 def test_wheels_eq37():
     wR, wL = unicycle_to_wheels(1.0, 0.2, 0.05, 0.3)
     assert wR == pytest.approx((0.2 + 0.15) / 0.05) and wL == pytest.approx((0.2 - 0.15) / 0.05)

@@ -287,24 +287,24 @@ class VfoController:
         if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(theta)):
             return self.zero(t, pose, StopReason.NON_FINITE_POSE)
         p = self.params
-        t_est, estimate = t, pose
+        t_law, estimate = t, pose     # (x, y, theta) stay the estimate from here on
         if p.pose_filter:
-            t_est, estimate = self.pose_filter.estimate(t, pose)              # hook
+            t_law, estimate = self.pose_filter.estimate(t, pose)              # hook
+            x, y, theta = estimate
         if self.schedule is None:
             return self.zero(t, pose, StopReason.NO_REFERENCE)
-        obstacles, velocity = self._zones_at(t)                                # moving
-        apf = apf_terms(estimate[0], estimate[1], obstacles, velocity)         # eq. (10)
+        obstacles, velocity = self.obstacles, None
+        if self.motion.moving:
+            obstacles, velocity = self._moving_zones_at(t)                     # moving
+        apf = apf_terms(x, y, obstacles, velocity)                             # eq. (10)
         self._screened_at = estimate
         if apf.in_delta:
             return self.zero(t, pose, StopReason.IN_DELTA)
-        t_law, (x, y, theta) = t_est, estimate
         if p.delay_compensation:
             t_law, (x, y, theta), apf = self.delay.law_inputs(                 # hook
-                t_est, now, estimate, apf, obstacles, velocity)
+                t_law, now, estimate, apf, obstacles, velocity)
         theta_c = unwrap_towards(theta, self._theta)
-        in_gamma = self.gamma.update(apf.in_gamma,                             # hook
-                                     lambda: obstacles.distances(x, y),
-                                     obstacles.r, obstacles.R)
+        in_gamma = self.gamma.update_at(apf.in_gamma, obstacles, x, y)         # hook
         scheduled = self.schedule(t_law, in_gamma, velocity is not None)       # A2
         ref = scheduled.sample
         held = ref if t_law == t else self.schedule.peek(t, scheduled.frozen)
@@ -328,24 +328,25 @@ class VfoController:
         cR, cL, s = scale_wheels(wR, wL, p.omega_wheel_max)                     # eq. (38-39)
         if not (math.isfinite(cR) and math.isfinite(cL)):
             return self.zero(t, pose, StopReason.NON_FINITE_CONTROL)
+        # the row (STATE_FIELDS) from unpacked records and flags as 1.0 / 0.0: on 3.11
+        # one unpacking costs less than the six field lookups, a test less than float()
+        _, _, theta_a, dtheta_a, e_a, e_theta, ex, ey, _, _ = law
         self._theta = theta_c
-        self._theta_a = law.theta_a
-        w_norm = math.hypot(apf.wx, apf.wy)
-        row = (t, *pose, ref.x, ref.y, ref.theta, law.ex, law.ey, law.e_theta,
-               law.e_a, law.theta_a, law.dtheta_a, u1, u2, wR, wL, s, cR, cL, apf.wx,
-               apf.wy, w_norm, float(in_gamma), 0.0, float(scheduled.frozen),
-               float(saddle_active), float(reason is not None), nominal.x, nominal.y,
-               held.x, held.y, x, y, theta)
+        self._theta_a = theta_a
+        x_m, y_m, theta_m = pose
+        wx, wy = apf.wx, apf.wy
+        row = (t, x_m, y_m, theta_m, ref.x, ref.y, ref.theta, ex, ey, e_theta, e_a,
+               theta_a, dtheta_a, u1, u2, wR, wL, s, cR, cL, wx, wy, math.hypot(wx, wy),
+               1.0 if in_gamma else 0.0, 0.0, 1.0 if scheduled.frozen else 0.0,
+               1.0 if saddle_active else 0.0, 0.0 if reason is None else 1.0,
+               nominal.x, nominal.y, held.x, held.y, x, y, theta)
         return record(ControlOutput, (cR, cL, row, reason, ''))
 
-    def _zones_at(self, t: float) -> Tuple[Obstacles, Optional[Tuple[np.ndarray,
-                                                                     np.ndarray]]]:
-        """Return the zones at the pose's time t and their velocities (None: static).
+    def _moving_zones_at(self, t: float) -> Tuple[Obstacles, Tuple[np.ndarray, np.ndarray]]:
+        """Return the moving zones at the pose's time t and their velocities.
 
-        Moving zones are also what the deadlock-free freezing tests its held point on.
+        They are also what the deadlock-free freezing tests its held point on.
         """
-        if not self.motion.moving:
-            return self.obstacles, None
         obstacles = self.motion.at(t)
         if self.params.advance_out_of_d and self.schedule is not None:
             self.schedule.advance.obstacles = obstacles
@@ -357,10 +358,9 @@ class VfoController:
         """Remark 4.1: the reference shifted sideways at a saddle point, and the law again."""
         active = None
         if apf.in_gamma:
-            first = apf.active[0]
-            active = (first.index, first.x, first.y)
+            active = apf.active[0][:3]   # (index, x, y) of the first Candidate
             if self.motion.moving:   # a moving obstacle is known by where it was received
-                i = first.index
+                i = active[0]
                 active = (i, float(self.obstacles.x[i]), float(self.obstacles.y[i]))
         ox, oy = self.saddle.update(t, x, y, apf.in_gamma, law.h_norm, active, ref.x, ref.y)
         if ox or oy:

@@ -56,10 +56,11 @@ def vfo_law(x: float, y: float, theta: float, ref: ReferenceSample, apf: ApfTerm
     actually commanded.
     """
     xd, yd, dxd, dyd, ddxd, ddyd, theta_d, sigma_d = ref
+    wx, wy, hxx, hxy, hyy, _, _, _, _, wtx, wty = apf
     ex = xd - x
     ey = yd - y
-    h2 = kp * (ex - apf.wx) + dxd   # eq. (8) with E of eq. (9)
-    h3 = kp * (ey - apf.wy) + dyd
+    h2 = kp * (ex - wx) + dxd   # eq. (8) with E of eq. (9)
+    h3 = kp * (ey - wy) + dyd
     n2 = h2 * h2 + h3 * h3
     c = math.cos(theta)
     s = math.sin(theta)
@@ -69,8 +70,8 @@ def vfo_law(x: float, y: float, theta: float, ref: ReferenceSample, apf: ApfTerm
         theta_a = atan2c(sigma_d * h3, sigma_d * h2, previous)  # eq. (11)
         vx = u2 * c
         vy = u2 * s
-        dEx = dxd - vx - (apf.hxx * vx + apf.hxy * vy) - apf.wtx   # moving zones: dw/dt
-        dEy = dyd - vy - (apf.hxy * vx + apf.hyy * vy) - apf.wty
+        dEx = dxd - vx - (hxx * vx + hxy * vy) - wtx   # moving zones: dw/dt
+        dEy = dyd - vy - (hxy * vx + hyy * vy) - wty
         dh2 = kp * dEx + ddxd
         dh3 = kp * dEy + ddyd
         dtheta_a = (h2 * dh3 - h3 * dh2) / n2

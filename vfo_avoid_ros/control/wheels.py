@@ -26,9 +26,15 @@ def scale_wheels(omega_R: float, omega_L: float,
     Eq. (38-39): dividing both wheels by the same s >= 1 keeps the direction of the
     wheel-speed vector and so the curvature u1 / u2 of the commanded motion.
     """
-    if abs(omega_R) <= omega_max and abs(omega_L) <= omega_max:
+    a_R, a_L = abs(omega_R), abs(omega_L)
+    if a_R <= omega_max and a_L <= omega_max:
         return omega_R, omega_L, 1.0   # both ratios <= 1 (NaN fails the test): s = 1
-    s = max(1.0, abs(omega_R) / omega_max, abs(omega_L) / omega_max)
+    # s = max(1.0, a_R / omega_max, a_L / omega_max) by max's comparisons in max's order
+    # (a NaN ratio never wins), without its call (~0.1 us, more than the divisions)
+    s = a_R / omega_max
+    s = s if s > 1.0 else 1.0
+    ratio = a_L / omega_max
+    s = ratio if ratio > s else s
     if s == 1.0:
         return omega_R, omega_L, s
     # omega / s can land one ulp above omega_max: clamp the rounding away

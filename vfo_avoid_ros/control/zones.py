@@ -76,6 +76,16 @@ class GammaLatch:
         self.inside = bool(np.any(in_gamma_hysteresis(dist, r, R, self.inside, self.band)))
         return self.inside
 
+    def update_at(self, in_gamma_now: bool, zones: Any, x: float, y: float) -> bool:
+        """Return :meth:`update` at p = (x, y) among ``zones`` (an ``apf.Obstacles``).
+
+        The control step's form: with ``band`` = 0 it makes no closure for the distances.
+        """
+        if self.band <= 0.0:
+            self.inside = bool(in_gamma_now)
+            return self.inside
+        return self.update(in_gamma_now, lambda: zones.distances(x, y), zones.r, zones.R)
+
 
 def obstacle_table(obstacles: Any) -> np.ndarray:
     """Obstacles as an (M, 4) float array of rows [x, y, r, R] (None: no obstacles)."""
