@@ -328,18 +328,20 @@ class VfoController:
         cR, cL, s = scale_wheels(wR, wL, p.omega_wheel_max)                     # eq. (38-39)
         if not (math.isfinite(cR) and math.isfinite(cL)):
             return self.zero(t, pose, StopReason.NON_FINITE_CONTROL)
-        # the row (STATE_FIELDS) from unpacked records and flags as 1.0 / 0.0: on 3.11
-        # one unpacking costs less than the six field lookups, a test less than float()
+        # the row (STATE_FIELDS) from unpacked records, flags as 1.0 / 0.0, in two parts:
+        # on 3.11 one unpacking costs less than six field lookups, a test less than
+        # float(), and a tuple display of over 30 items is built through a list
         _, _, theta_a, dtheta_a, e_a, e_theta, ex, ey, _, _ = law
         self._theta = theta_c
         self._theta_a = theta_a
         x_m, y_m, theta_m = pose
         wx, wy = apf.wx, apf.wy
-        row = (t, x_m, y_m, theta_m, ref.x, ref.y, ref.theta, ex, ey, e_theta, e_a,
-               theta_a, dtheta_a, u1, u2, wR, wL, s, cR, cL, wx, wy, math.hypot(wx, wy),
-               1.0 if in_gamma else 0.0, 0.0, 1.0 if scheduled.frozen else 0.0,
-               1.0 if saddle_active else 0.0, 0.0 if reason is None else 1.0,
-               nominal.x, nominal.y, held.x, held.y, x, y, theta)
+        row = ((t, x_m, y_m, theta_m, ref.x, ref.y, ref.theta, ex, ey, e_theta, e_a,
+                theta_a, dtheta_a, u1, u2, wR, wL, s, cR, cL)
+               + (wx, wy, math.hypot(wx, wy), 1.0 if in_gamma else 0.0, 0.0,
+                  1.0 if scheduled.frozen else 0.0, 1.0 if saddle_active else 0.0,
+                  0.0 if reason is None else 1.0, nominal.x, nominal.y, held.x, held.y,
+                  x, y, theta))
         return record(ControlOutput, (cR, cL, row, reason, ''))
 
     def _moving_zones_at(self, t: float) -> Tuple[Obstacles, Tuple[np.ndarray, np.ndarray]]:
