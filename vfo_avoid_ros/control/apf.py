@@ -285,7 +285,7 @@ def apf_terms(x: float, y: float, obstacles: Obstacles,
     x, y = float(x), float(y)
     # Under A3 at most one zone holds p: evaluate the few near obstacles as floats.
     wx = wy = hxx = hxy = hyy = potential = wtx = wty = 0.0
-    active = []
+    active: Tuple[Candidate, ...] = ()   # () + (c,) is (c,) itself: no list, no copy
     for c in obstacles.short_list(x, y):
         i, ox, oy, r, R, R2 = c
         ex, ey = x - ox, y - oy
@@ -300,7 +300,7 @@ def apf_terms(x: float, y: float, obstacles: Obstacles,
             nan = float('nan')
             return ApfTerms(nan, nan, nan, nan, nan, False, True, obstacles.near(x, y),
                             float('inf'))
-        active.append(c)
+        active += (c,)
         V, dV, ddV = potential_derivatives(dist, r, R, math.exp, math.expm1)
         nx, ny = ex / dist, ey / dist
         tangential = dV / dist
@@ -318,5 +318,5 @@ def apf_terms(x: float, y: float, obstacles: Obstacles,
             wty -= along * ny + tangential * vy
     if not active:
         return ZERO_TERMS
-    return record(ApfTerms, (wx, wy, hxx, hxy, hyy, True, False, tuple(active), potential,
+    return record(ApfTerms, (wx, wy, hxx, hxy, hyy, True, False, active, potential,
                              wtx, wty))

@@ -167,6 +167,8 @@ class VfoController:
     def set_params(self, params: ControllerParams) -> None:
         """Apply new gains and limits; the controller state is kept (live retuning)."""
         self.params = params
+        # the commands sent go into the history of the delay predictor and the filter
+        self._keeps_history = params.delay_compensation or params.pose_filter
         self.saddle.speed = params.saddle_speed
         self.saddle.hold_time = params.saddle_time
         self.saddle.offset = params.saddle_offset
@@ -257,7 +259,7 @@ class VfoController:
         """
         now = t if now is None else now
         out = self._step(t, x, y, theta, now)
-        if self.params.delay_compensation or self.params.pose_filter:   # the history
+        if self._keeps_history:
             self.delay.record(now, out.omega_R, out.omega_L)
         return out
 
