@@ -79,7 +79,9 @@ class GammaLatch:
     def update_at(self, in_gamma_now: bool, zones: Any, x: float, y: float) -> bool:
         """Return :meth:`update` at p = (x, y) among ``zones`` (an ``apf.Obstacles``).
 
-        The control step's form: with ``band`` = 0 it makes no closure for the distances.
+        The control step's form: the distances l_i are asked of ``zones`` only inside
+        the band, and with ``band`` = 0 (the paper's test, as in :meth:`update`) not even
+        a closure for them is made.
         """
         if self.band <= 0.0:
             self.inside = bool(in_gamma_now)
