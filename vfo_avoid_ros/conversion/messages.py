@@ -9,7 +9,7 @@ nanoseconds where precision matters (wall-clock stamps are ~1.7e9 s).
 from __future__ import annotations
 
 import math
-from typing import Any, Dict, Mapping, NamedTuple, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Mapping, NamedTuple, Optional, Sequence, Tuple
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -516,18 +516,48 @@ def diagnostic_array(ns: int, statuses: Sequence[DiagnosticStatus]) -> Diagnosti
 MARKER_RADIUS_STEP = 1e-4
 
 
-def _disks(ns: str, i: int, centres: np.ndarray, radius: float, color: ColorRGBA,
-           height: float, frame_id: str) -> Marker:
+#: the markers' layers: the table column drawn, the namespace, the colour (r, g, b, a)
+#: and the disks' height [m]: the collision disks r, then the translucent APF disks R
+MARKER_LAYERS = ((2, 'obstacle_r', (0.85, 0.1, 0.1, 1.0), 0.05),
+                 (3, 'obstacle_R', (1.0, 0.55, 0.0, 0.25), 0.002))
+
+
+class DiskGroup(NamedTuple):
+    """One SPHERE_LIST marker: the obstacles of one layer whose radii round alike."""
+
+    ns: str
+    index: int            # the marker's id within its namespace
+    centres: np.ndarray   # (K, 2) [x, y]
+    radius: float
+    color: Tuple[float, float, float, float]
+    height: float
+
+
+def disk_groups(table: np.ndarray) -> List[DiskGroup]:
+    """Group the rows [x, y, r, R] per layer and radius (to MARKER_RADIUS_STEP), in order."""
+    rows = np.asarray(table, dtype=float).reshape(-1, 4)
+    groups = []
+    for column, ns, color, height in MARKER_LAYERS:
+        radii = np.round(rows[:, column] / MARKER_RADIUS_STEP).astype(np.int64)
+        for i, key in enumerate(np.unique(radii).tolist()):
+            groups.append(DiskGroup(ns, i, rows[radii == key, :2], key * MARKER_RADIUS_STEP,
+                                    color, height))
+    return groups
+
+
+def _disks(group: DiskGroup, frame_id: str) -> Marker:
     """Make one SPHERE_LIST of flat disks of one radius: cheap for 10,000 obstacles."""
     m = Marker()
     m.header.frame_id = frame_id  # stamp 0: shown with the latest transform
-    m.ns, m.id = ns, i
+    m.ns, m.id = group.ns, group.index
     m.type, m.action = Marker.SPHERE_LIST, Marker.ADD
     m.pose.orientation.w = 1.0
-    m.scale.x = m.scale.y = 2.0 * float(radius)
-    m.scale.z = height
-    m.color = color
-    m.points = [Point(x=float(x), y=float(y), z=0.5 * height) for x, y in centres.tolist()]
+    m.scale.x = m.scale.y = 2.0 * float(group.radius)
+    m.scale.z = group.height
+    m.color = ColorRGBA(r=group.color[0], g=group.color[1], b=group.color[2],
+                        a=group.color[3])
+    z = 0.5 * group.height
+    m.points = [Point(x=float(x), y=float(y), z=z) for x, y in group.centres.tolist()]
     return m
 
 
@@ -535,19 +565,10 @@ def obstacle_markers(table: np.ndarray, frame_id: str) -> MarkerArray:
     """Build a DELETEALL, then the collision disks r and the (translucent) APF disks R.
 
     Obstacles of equal radii (to MARKER_RADIUS_STEP) share one SPHERE_LIST marker, so the
-    message stays small and fast to build however many obstacles there are.
+    message stays small and fast to build however many obstacles there are
+    (conversion.marker_cdr writes the same message serialized, straight from the arrays).
     """
     clear = Marker()
     clear.header.frame_id = frame_id
     clear.action = Marker.DELETEALL
-    red = ColorRGBA(r=0.85, g=0.1, b=0.1, a=1.0)
-    orange = ColorRGBA(r=1.0, g=0.55, b=0.0, a=0.25)
-    markers = [clear]
-    rows = np.asarray(table, dtype=float).reshape(-1, 4)
-    for column, ns, color, height in ((2, 'obstacle_r', red, 0.05),
-                                      (3, 'obstacle_R', orange, 0.002)):
-        radii = np.round(rows[:, column] / MARKER_RADIUS_STEP).astype(np.int64)
-        for i, key in enumerate(np.unique(radii).tolist()):
-            markers.append(_disks(ns, i, rows[radii == key, :2], key * MARKER_RADIUS_STEP,
-                                  color, height, frame_id))
-    return MarkerArray(markers=markers)
+    return MarkerArray(markers=[clear] + [_disks(g, frame_id) for g in disk_groups(table)])

@@ -59,10 +59,10 @@ from vfo_avoid_ros.control.path_timing import robot_limits, times_here
 from vfo_avoid_ros.control.references import make_reference, SampledReference
 from vfo_avoid_ros.control.scene import check_moving, check_scene, SceneIssue
 from vfo_avoid_ros.conversion.cdr_counts import path_arrays
+from vfo_avoid_ros.conversion.marker_cdr import obstacle_markers_cdr
 from vfo_avoid_ros.conversion.messages import (
     checked_path_poses,
     increasing,
-    obstacle_markers,
     obstacle_rows_from_msg,
     obstacles_msg,
     path_arrays_of,
@@ -197,7 +197,7 @@ class InputPreparer:
         if kind == 'check':
             return self.check(self.obstacles, self.reference, situation, not situation.running)
         if kind == 'markers':   # data: (the obstacle rows, the frame); nodes.marker_pipeline
-            return serialize_message(obstacle_markers(*data))
+            return obstacle_markers_cdr(*data)
         if kind == 'warm':
             return warm_up()
         if kind == 'restore':

@@ -1,7 +1,8 @@
 """The obstacle markers' own child process and thread, at normal scheduling.
 
 Markers are for a viewer. Building those of 10,000 obstacles (two SPHERE_LISTs of
-10,000 points, about 0.5 MB serialized) takes tens of milliseconds of CPU, markers_rate
+10,000 points, about 0.5 MB serialized) took about 80 ms of CPU as message objects; they
+are now written serialized from the arrays (conversion.marker_cdr, ~5 ms), markers_rate
 times a second. In the input process, which runs under SCHED_FIFO so that Paths and
 obstacle lists come into force at once (issue 25), they took that CPU ahead of every
 normal process on the machine, the robot's pose source among them: with a new list of
