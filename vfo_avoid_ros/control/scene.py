@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
-from typing import List, Optional, Sequence
+from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -38,11 +38,15 @@ class SceneIssue:
         return f'{self.level}: {self.code}: {self.message}'
 
 
-def _listed(indices: Sequence, limit: int = 10) -> str:
-    """'3, 7, 9' or '3, 7, ... (1200 in all)': findings are summarised, never flooded."""
+def _listed(indices: Sequence, limit: int = 10, total: Optional[int] = None) -> str:
+    """'3, 7, 9' or '3, 7, ... (1200 in all)': findings are summarised, never flooded.
+
+    ``total``: how many there are in all, when ``indices`` holds only the first ones
+    (None: len(indices)).
+    """
     items = [str(i) for i in list(indices)[:limit]]
-    more = len(indices) - limit
-    return ', '.join(items) + (f', ... ({len(indices)} in all)' if more > 0 else '')
+    total = len(indices) if total is None else total
+    return ', '.join(items) + (f', ... ({total} in all)' if total > limit else '')
 
 
 def _zone_groups(R: np.ndarray) -> List[np.ndarray]:
@@ -55,49 +59,78 @@ def _zone_groups(R: np.ndarray) -> List[np.ndarray]:
     return [g for g in (np.flatnonzero(R <= bound), np.flatnonzero(R > bound)) if g.size]
 
 
-def overlapping_pairs(obstacles: Obstacles) -> np.ndarray:
-    """(K, 2) index pairs i < j whose zones overlap: ||p_oi - p_oj|| < R_i + R_j.
+def _large_zone_candidates(obstacles: Obstacles, large: np.ndarray) -> np.ndarray:
+    """(K, 2) pairs [i, j], i large, j != i, with ||p_oi - p_oj|| <= R_i + max(R).
 
-    k-d trees find the candidates, in two groups so that one large zone among many
-    small ones does not widen every search: pairs of small zones (R <= twice the median)
-    within twice their largest R, and each large zone against all within R_large + max(R).
-    10,000 obstacles cost milliseconds, not the M^2 distances of a dense comparison.
+    Every zone that may overlap a large one: the k-d tree of all centres asked once per
+    large zone (its own reach), the answers joined by numpy.
     """
-    if len(obstacles) < 2:
+    centres = np.column_stack([obstacles.x[large], obstacles.y[large]])
+    reach = obstacles.R[large] + float(obstacles.R.max())
+    near = obstacles.centre_tree().query_ball_point(centres, reach)
+    counts = np.fromiter(map(len, near), dtype=np.intp, count=len(large))
+    j = np.concatenate([np.asarray(n, dtype=np.intp) for n in near])
+    i = np.repeat(large, counts)
+    return np.column_stack([i, j])[i != j]
+
+
+def overlapping_pairs(obstacles: Obstacles) -> np.ndarray:
+    """(K, 2) index pairs i < j whose zones overlap: ||p_oi - p_oj|| < R_i + R_j, sorted.
+
+    Rows in ascending (i, j). The k-d tree of the centres (Obstacles.centre_tree, the one
+    the control step uses) finds the candidates, in two groups so that one large zone
+    among many small ones does not widen every search: all pairs within twice the largest
+    R of the small zones (R <= twice the median), and each large zone against all within
+    R_large + max(R). 10,000 obstacles cost milliseconds, not the M^2 distances of a dense
+    comparison.
+    """
+    M = len(obstacles)
+    if M < 2:
         return np.zeros((0, 2), dtype=int)
-    centres = np.column_stack([obstacles.x, obstacles.y])
     R = obstacles.R
     small, large = (_zone_groups(R) + [np.zeros(0, dtype=int)])[:2]
-    candidates = [np.zeros((0, 2), dtype=int)]
+    candidates = [np.zeros((0, 2), dtype=np.intp)]
     if small.size > 1:
         reach = 2.0 * float(R[small].max())
-        local = cKDTree(centres[small]).query_pairs(reach, output_type='ndarray')
-        candidates.append(small[local.reshape(-1, 2)])
+        candidates.append(obstacles.centre_tree().query_pairs(reach, output_type='ndarray'))
     if large.size:
-        tree = cKDTree(centres)
-        reach = R[large] + float(R.max())
-        for i, near in zip(large.tolist(), tree.query_ball_point(centres[large], reach),
-                           strict=True):
-            near = np.asarray([j for j in near if j != i], dtype=int)
-            candidates.append(np.column_stack([np.full(near.size, i), near]))
-    pairs = np.vstack(candidates)
-    if large.size:   # a large-large pair is found from both ends
-        pairs = np.unique(np.sort(pairs, axis=1), axis=0)
-    if len(pairs) == 0:
-        return np.zeros((0, 2), dtype=int)
+        candidates.append(_large_zone_candidates(obstacles, large))
+    pairs = np.sort(np.vstack(candidates).astype(np.intp), axis=1)   # each row i < j
     i, j = pairs[:, 0], pairs[:, 1]
     d = np.hypot(obstacles.x[i] - obstacles.x[j], obstacles.y[i] - obstacles.y[j])
-    return pairs[d < R[i] + R[j]]
+    keys = np.unique(pairs[d < R[i] + R[j]] @ np.array([M, 1], dtype=np.intp))
+    return np.column_stack([keys // M, keys % M]).astype(int)   # a pair found twice: once
 
 
-def check_disjoint(obstacles: Obstacles) -> List[SceneIssue]:
-    """A3: D_i and D_j do not overlap (||p_oi - p_oj|| >= R_i + R_j)."""
+def check_disjoint(obstacles: Obstacles, limit: int = 10) -> List[SceneIssue]:
+    """A3: D_i and D_j do not overlap (||p_oi - p_oj|| >= R_i + R_j).
+
+    The first ``limit`` pairs (in ascending (i, j)) are named, with the count.
+    """
     pairs = overlapping_pairs(obstacles)
     if len(pairs) == 0:
         return []
-    names = [f'{i}-{j}' for i, j in sorted(map(tuple, pairs.tolist()))]
-    return [SceneIssue('warning', 'A3', f'zones D overlap for {len(names)} obstacle pair(s) '
-                       f'({_listed(names)}): the APF sum may have local minima (deadlock)')]
+    names = [f'{i}-{j}' for i, j in pairs[:limit].tolist()]
+    return [SceneIssue('warning', 'A3', f'zones D overlap for {len(pairs)} obstacle pair(s) '
+                       f'({_listed(names, limit, len(pairs))}): the APF sum may have local '
+                       'minima (deadlock)')]
+
+
+def _reference_groups(obstacles: Obstacles) -> List[Tuple[np.ndarray, cKDTree, float]]:
+    """Return the k-d trees A1 asks: (the obstacles indexed, their tree, its reach).
+
+    The small zones are searched in the tree of every centre (Obstacles.centre_tree) within
+    their largest R; a zone of the large group found there is found again in its own
+    group's tree, at the same distance: the minima do not change.
+    """
+    R = obstacles.R
+    groups = _zone_groups(R)
+    out = [(np.arange(len(obstacles)), obstacles.centre_tree(), float(R[groups[0]].max()))]
+    for group in groups[1:]:
+        out.append((group, cKDTree(np.column_stack([obstacles.x[group],
+                                                    obstacles.y[group]])),
+                    float(R[group].max())))
+    return out
 
 
 def check_reference(obstacles: Obstacles, reference: Reference, horizon: float,
@@ -114,8 +147,7 @@ def check_reference(obstacles: Obstacles, reference: Reference, horizon: float,
     end = min(reference.duration, horizon)
     steps = math.ceil((end + resolution) / resolution)   # len(np.arange(0, end + res, res))
     R = obstacles.R
-    centres = np.column_stack([obstacles.x, obstacles.y])
-    groups = [(g, cKDTree(centres[g]), float(R[g].max())) for g in _zone_groups(R)]
+    groups = _reference_groups(obstacles)
     first = np.full(len(obstacles), np.inf)
     closest = np.full(len(obstacles), np.inf)
     for start in range(0, steps, SPEED_BLOCK):   # blocks: memory bounded on long runs
