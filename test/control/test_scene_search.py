@@ -101,3 +101,33 @@ def test_the_checks_search_the_tree_of_the_centres_the_control_step_asks(monkeyp
     assert {i.code for i in issues} >= {'A1', 'A3'}
     assert sorted(built) == [1, len(T)]   # the large zone's group, the samples of p_d
     assert obstacles.centre_tree().n == 400
+
+
+def test_a1_samples_of_a_reference_are_made_once_and_serve_only_it(monkeypatch):
+    """ReferenceBlocks: a new obstacle list against the same reference reuses the tree."""
+    table = np.column_stack([P[[100, 900]], np.full(2, 0.02), np.full(2, 0.05)])
+    fresh = [check_reference(Obstacles.from_array(table + k * 1e-3), REFERENCE, 20.0)
+             for k in range(3)]
+    built = []
+    real = scene.cKDTree
+    monkeypatch.setattr(scene, 'cKDTree', lambda data: built.append(len(data)) or real(data))
+    samples = scene.ReferenceBlocks(REFERENCE, 20.0)
+    kept = [check_reference(Obstacles.from_array(table + k * 1e-3), REFERENCE, 20.0,
+                            samples=samples) for k in range(3)]
+    assert kept == fresh and fresh[0]
+    assert built == [len(T)]                                # one tree of p_d for the three
+    other = make_reference(ScenarioParams(), 20.0)          # equal, but another reference
+    assert not samples.serves(other, 20.0, scene.A1_RESOLUTION)
+    assert not samples.serves(REFERENCE, 10.0, scene.A1_RESOLUTION)
+    assert check_reference(Obstacles.from_array(table), other, 10.0, samples=samples) \
+        == check_reference(Obstacles.from_array(table), other, 10.0)
+
+
+def test_a1_samples_of_a_long_reference_are_made_again_block_by_block(monkeypatch):
+    monkeypatch.setattr(scene, 'SPEED_BLOCK', 700)
+    table = np.column_stack([P[[100, 1900]], np.full(2, 0.02), np.full(2, 0.05)])
+    samples = scene.ReferenceBlocks(REFERENCE, 20.0)
+    first = check_reference(Obstacles.from_array(table), REFERENCE, 20.0, samples=samples)
+    again = check_reference(Obstacles.from_array(table), REFERENCE, 20.0, samples=samples)
+    assert first == again == check_reference(Obstacles.from_array(table), REFERENCE, 20.0)
+    assert [len(t) for t, _tree in samples.blocks()] == [700, 700, len(T) - 1400]

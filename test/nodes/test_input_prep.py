@@ -221,3 +221,16 @@ def test_the_child_reports_its_stages_and_under_fifo_so_does_a_new_child(child):
     assert child.pid != first
     assert os.sched_getscheduler(child.pid) & ~getattr(os, 'SCHED_RESET_ON_FORK', 0) \
         == os.SCHED_FIFO
+
+
+def test_lists_checked_against_one_reference_share_its_a1_samples():
+    """A1 samples the reference once; a new reference (or a restore) is sampled anew."""
+    prep = InputPreparer()
+    prep.prepare('reference', line_bytes(100 * SEC, seconds=5.0), AT_REST)
+    samples = prep.a1_samples
+    for table in (TABLE, TABLE[::-1], TABLE + 0.01):
+        result = prep.prepare('obstacles', obstacles_bytes(table), AT_REST)
+        assert 'A1' in codes(result.issues) and prep.a1_samples is samples
+    prep.prepare('reference', line_bytes(200 * SEC, seconds=5.0), AT_REST)
+    assert prep.a1_samples is not samples and prep.a1_samples.serves(
+        prep.reference, prep.reference.duration, 0.01)

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
-from typing import List, Optional, Sequence, Tuple
+from typing import Iterator, List, Optional, Sequence, Tuple
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -24,6 +24,8 @@ from vfo_avoid_ros.control.zones import in_d, in_delta, in_gamma
 STOPPING_MARGIN = 3.0
 #: reference samples per block of the checks that sample p_d (bounded memory)
 SPEED_BLOCK = 100_000
+#: the step at which A1 samples p_d [s]
+A1_RESOLUTION = 0.01
 
 
 @dataclass(frozen=True)
@@ -44,7 +46,7 @@ def _listed(indices: Sequence, limit: int = 10, total: Optional[int] = None) -> 
     ``total``: how many there are in all, when ``indices`` holds only the first ones
     (None: len(indices)).
     """
-    items = [str(i) for i in list(indices)[:limit]]
+    items = [str(i) for i in indices[:limit]]   # only those shown are made strings
     total = len(indices) if total is None else total
     return ', '.join(items) + (f', ... ({total} in all)' if total > limit else '')
 
@@ -133,28 +135,64 @@ def _reference_groups(obstacles: Obstacles) -> List[Tuple[np.ndarray, cKDTree, f
     return out
 
 
+class ReferenceBlocks:
+    """The samples of p_d that A1 measures, in blocks of SPEED_BLOCK, with their k-d trees.
+
+    Sampled every ``resolution`` s over [0, min(duration, horizon)]. A reference of one
+    block keeps its tree, so every obstacle list checked against the same reference
+    (nodes.input_prep) reuses it; a longer one is sampled again block by block (bounded
+    memory).
+    """
+
+    def __init__(self, reference: Reference, horizon: float,
+                 resolution: float = A1_RESOLUTION) -> None:
+        self.reference, self.horizon, self.resolution = reference, horizon, resolution
+        end = min(reference.duration, horizon)
+        # len(np.arange(0, end + res, res))
+        self.steps = math.ceil((end + resolution) / resolution)
+        self._kept: Optional[Tuple[np.ndarray, cKDTree]] = None
+
+    def serves(self, reference: Reference, horizon: float, resolution: float) -> bool:
+        """Tell whether these are the samples of ``reference`` over ``horizon``."""
+        return (reference is self.reference and horizon == self.horizon
+                and resolution == self.resolution)
+
+    def blocks(self) -> Iterator[Tuple[np.ndarray, cKDTree]]:
+        """Yield (the times t [s], a k-d tree of p_d(t)) per block, in order."""
+        if self._kept is not None:
+            yield self._kept
+            return
+        for start in range(0, self.steps, SPEED_BLOCK):
+            t = np.arange(start, min(start + SPEED_BLOCK, self.steps)) * self.resolution
+            block = (t, cKDTree(self.reference.positions(t)))
+            if len(t) == self.steps:
+                self._kept = block
+            yield block
+
+
 def check_reference(obstacles: Obstacles, reference: Reference, horizon: float,
-                    resolution: float = 0.01) -> List[SceneIssue]:
+                    resolution: float = A1_RESOLUTION,
+                    samples: Optional[ReferenceBlocks] = None
+                    ) -> List[SceneIssue]:
     """A1: the reference stays outside every D_i over [0, min(duration, horizon)].
 
-    The samples of p_d (in blocks of SPEED_BLOCK) and the obstacle centres go into k-d
-    trees; only pairs closer than the largest R of the zone's group (_zone_groups) are
-    measured, so an hour of reference against 10,000 obstacles takes about a second and
-    a bounded amount of memory.
+    The samples of p_d (in blocks of SPEED_BLOCK, ReferenceBlocks; ``samples``: those
+    of an earlier check, used if they are this reference's) and the obstacle centres go
+    into k-d trees; only pairs closer than the largest R of the zone's group
+    (_zone_groups) are measured, so an hour of reference against 10,000 obstacles takes
+    about a second and a bounded amount of memory.
     """
     if len(obstacles) == 0:
         return []
-    end = min(reference.duration, horizon)
-    steps = math.ceil((end + resolution) / resolution)   # len(np.arange(0, end + res, res))
+    if samples is None or not samples.serves(reference, horizon, resolution):
+        samples = ReferenceBlocks(reference, horizon, resolution)
     R = obstacles.R
     groups = _reference_groups(obstacles)
     first = np.full(len(obstacles), np.inf)
     closest = np.full(len(obstacles), np.inf)
-    for start in range(0, steps, SPEED_BLOCK):   # blocks: memory bounded on long runs
-        t = np.arange(start, min(start + SPEED_BLOCK, steps)) * resolution
-        samples = cKDTree(reference.positions(t))
+    for t, tree_t in samples.blocks():
         for group, tree, reach in groups:
-            near = samples.sparse_distance_matrix(tree, reach, output_type='ndarray')
+            near = tree_t.sparse_distance_matrix(tree, reach, output_type='ndarray')
             j = group[near['j']]
             inside = in_d(near['v'], R[j])
             np.minimum.at(first, j[inside], t[near['i'][inside]])
@@ -239,11 +277,12 @@ def check_reference_speed(reference: Reference, omega_wheel_max: float, wheel_ra
 def check_scene(obstacles: Obstacles, reference: Optional[Reference] = None,
                 start: Optional[Sequence[float]] = None, omega_wheel_max: float = math.inf,
                 wheel_radius: float = 0.0, control_rate: float = 45.0, delay: float = 0.0,
-                horizon: float = 60.0, pose_timeout: float = 0.0) -> List[SceneIssue]:
-    """Run every check that the given information allows."""
+                horizon: float = 60.0, pose_timeout: float = 0.0,
+                samples: Optional[ReferenceBlocks] = None) -> List[SceneIssue]:
+    """Run every check that the given information allows (``samples``: check_reference)."""
     issues = check_disjoint(obstacles)
     if reference is not None:
-        issues += check_reference(obstacles, reference, horizon)
+        issues += check_reference(obstacles, reference, horizon, samples=samples)
     if math.isfinite(omega_wheel_max):
         issues += check_margin(obstacles, omega_wheel_max, wheel_radius, control_rate, delay,
                                pose_timeout)

@@ -57,7 +57,13 @@ from vfo_avoid_ros.control.missions import continues, merge_windows
 from vfo_avoid_ros.control.moving import MovingObstacles
 from vfo_avoid_ros.control.path_timing import robot_limits, times_here
 from vfo_avoid_ros.control.references import make_reference, SampledReference
-from vfo_avoid_ros.control.scene import check_moving, check_scene, SceneIssue
+from vfo_avoid_ros.control.scene import (
+    A1_RESOLUTION,
+    check_moving,
+    check_scene,
+    ReferenceBlocks,
+    SceneIssue,
+)
 from vfo_avoid_ros.conversion.cdr_counts import path_arrays
 from vfo_avoid_ros.conversion.marker_cdr import obstacle_markers_cdr
 from vfo_avoid_ros.conversion.messages import (
@@ -177,7 +183,9 @@ def stages_text(seconds: Dict[str, float]) -> str:
 class InputPreparer:
     """Prepare obstacle lists, Paths, scene checks and markers; mirror what is in force.
 
-    ``stages``: the stages of the last job (parsed, checked, ...).
+    ``stages``: the stages of the last job (parsed, checked, ...); ``a1_samples``: the
+    samples of the last reference checked against A1 (control.scene.ReferenceBlocks),
+    kept for the next obstacle list.
     """
 
     def __init__(self) -> None:
@@ -186,6 +194,7 @@ class InputPreparer:
         self.reference_start = 0.0
         self.samples: Optional[Samples] = None
         self.stages = Stages()
+        self.a1_samples: Optional[ReferenceBlocks] = None
 
     def prepare(self, kind: str, data: Any, situation: Optional[Situation]) -> Any:
         """Prepare one job; raises (InvalidMessageError: refused) and then changes nothing."""
@@ -267,20 +276,24 @@ class InputPreparer:
         start = untimed_start_ns(poses[0], path.header_ns, situation.now_ns)
         return timed_samples(poses, limits, start)
 
-    @staticmethod
-    def check(obstacles: Obstacles, reference: Optional[SampledReference],
+    def check(self, obstacles: Obstacles, reference: Optional[SampledReference],
               situation: Situation, at_start: bool) -> List[SceneIssue]:
         """Run control.scene's checks with the controller's parameters.
 
-        ``at_start``: the robot's position is checked as the start of a mission.
+        ``at_start``: the robot's position is checked as the start of a mission. The
+        samples of the reference that A1 measures are kept for the next check against
+        the same reference (a new obstacle list every frame).
         """
         p = situation.params
         horizon = SCENE_HORIZON if reference is None else min(reference.duration,
                                                               SCENE_HORIZON)
         start = situation.position if at_start else None
+        if reference is not None and (self.a1_samples is None or not self.a1_samples.serves(
+                reference, horizon, A1_RESOLUTION)):
+            self.a1_samples = ReferenceBlocks(reference, horizon, A1_RESOLUTION)
         return check_scene(obstacles, reference, start, p.omega_wheel_max,
                            p.wheel_radius, p.control_rate, p.expected_delay, horizon,
-                           effective_pose_timeout(p))
+                           effective_pose_timeout(p), self.a1_samples)
 
 
 def warm_up() -> int:
