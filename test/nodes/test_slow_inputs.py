@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import signal
 import threading
 
 from controller_rig import lissajous_path, OBSTACLE
@@ -115,10 +116,12 @@ def _disks(markers) -> int:
 
 
 def test_markers_are_built_apart_and_never_hold_an_input_back(h, inputs, monkeypatch):
-    """A list that comes while a large list's markers are built is in force before them.
+    """A list that comes while the markers' child is held is in force all the same.
 
     The markers' child is not the input process and stays at normal scheduling, fed the
-    table in force (nodes.marker_pipeline); the newest list's markers follow.
+    table in force (nodes.marker_pipeline); the newest list's markers follow once it runs.
+    The child is stopped (SIGSTOP) while the second list comes: the markers' build is
+    held as long as the test needs, whatever the machine's speed.
     """
     got = h.collect(MarkerArray, 'obstacle_markers', qos.LATCHED)
     h.spin_until(lambda: h.matched(inputs.markers.publisher), what='the markers listener')
@@ -130,14 +133,18 @@ def test_markers_are_built_apart_and_never_hold_an_input_back(h, inputs, monkeyp
     big = np.column_stack([rng.uniform(-50.0, 50.0, (10_000, 2)),
                            rng.choice([0.05, 0.1], 10_000), rng.choice([0.3, 0.4], 10_000)])
     inputs.submit('obstacles', _obstacles(big))
-    h.spin_until(lambda: inputs.obstacles_received, what='the large list in force')
-    # its markers are asked for now (someone listens): 20,000 points, tens of ms to build;
-    # the next list comes while they are
-    h.spin_for(0.03)
-    inputs.submit('obstacles', _obstacles([OBSTACLE, [5.0, 5.0, 0.1, 0.3]]))
-    h.spin_until(lambda: inputs.applied['obstacles'] == 2, what='the second list in force')
+    h.spin_until(lambda: published and got, timeout=60.0, what="the large list's markers")
+    assert published == [1] and _disks(got[-1]) == 10_000
+    markers_pid = inputs.markers.process_pid
+    assert markers_pid not in (None, inputs.process_pid)
+    os.kill(markers_pid, signal.SIGSTOP)
+    try:
+        inputs.submit('obstacles', _obstacles([OBSTACLE, [5.0, 5.0, 0.1, 0.3]]))
+        h.spin_until(lambda: inputs.applied['obstacles'] == 2, what='the second list in force')
+        assert published == [1]   # its markers wait for the held child, the list did not
+    finally:
+        os.kill(markers_pid, signal.SIGCONT)
     h.spin_until(lambda: got and _disks(got[-1]) == 2, timeout=60.0,
                  what="the newest list's markers")
-    assert published[0] == 2   # no markers went out before the second list was in force
-    assert inputs.markers.process_pid not in (None, inputs.process_pid)
+    assert published[-1] == 2
     assert os.sched_getscheduler(inputs.markers.process_pid) == os.SCHED_OTHER
