@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
-from typing import List, Optional, Sequence
+from typing import Iterator, List, Optional, Sequence, Tuple
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -24,6 +24,8 @@ from vfo_avoid_ros.control.zones import in_d, in_delta, in_gamma
 STOPPING_MARGIN = 3.0
 #: reference samples per block of the checks that sample p_d (bounded memory)
 SPEED_BLOCK = 100_000
+#: the step at which A1 samples p_d [s]
+A1_RESOLUTION = 0.01
 
 
 @dataclass(frozen=True)
@@ -38,11 +40,15 @@ class SceneIssue:
         return f'{self.level}: {self.code}: {self.message}'
 
 
-def _listed(indices: Sequence, limit: int = 10) -> str:
-    """'3, 7, 9' or '3, 7, ... (1200 in all)': findings are summarised, never flooded."""
-    items = [str(i) for i in list(indices)[:limit]]
-    more = len(indices) - limit
-    return ', '.join(items) + (f', ... ({len(indices)} in all)' if more > 0 else '')
+def _listed(indices: Sequence, limit: int = 10, total: Optional[int] = None) -> str:
+    """'3, 7, 9' or '3, 7, ... (1200 in all)': findings are summarised, never flooded.
+
+    ``total``: how many there are in all, when ``indices`` holds only the first ones
+    (None: len(indices)).
+    """
+    items = [str(i) for i in indices[:limit]]   # only those shown are made strings
+    total = len(indices) if total is None else total
+    return ', '.join(items) + (f', ... ({total} in all)' if total > limit else '')
 
 
 def _zone_groups(R: np.ndarray) -> List[np.ndarray]:
@@ -55,74 +61,138 @@ def _zone_groups(R: np.ndarray) -> List[np.ndarray]:
     return [g for g in (np.flatnonzero(R <= bound), np.flatnonzero(R > bound)) if g.size]
 
 
-def overlapping_pairs(obstacles: Obstacles) -> np.ndarray:
-    """(K, 2) index pairs i < j whose zones overlap: ||p_oi - p_oj|| < R_i + R_j.
+def _large_zone_candidates(obstacles: Obstacles, large: np.ndarray) -> np.ndarray:
+    """(K, 2) pairs [i, j], i large, j != i, with ||p_oi - p_oj|| <= R_i + max(R).
 
-    k-d trees find the candidates, in two groups so that one large zone among many
-    small ones does not widen every search: pairs of small zones (R <= twice the median)
-    within twice their largest R, and each large zone against all within R_large + max(R).
-    10,000 obstacles cost milliseconds, not the M^2 distances of a dense comparison.
+    Every zone that may overlap a large one: the k-d tree of all centres asked once per
+    large zone (its own reach), the answers joined by numpy.
     """
-    if len(obstacles) < 2:
+    centres = np.column_stack([obstacles.x[large], obstacles.y[large]])
+    reach = obstacles.R[large] + float(obstacles.R.max())
+    near = obstacles.centre_tree().query_ball_point(centres, reach)
+    counts = np.fromiter(map(len, near), dtype=np.intp, count=len(large))
+    j = np.concatenate([np.asarray(n, dtype=np.intp) for n in near])
+    i = np.repeat(large, counts)
+    return np.column_stack([i, j])[i != j]
+
+
+def overlapping_pairs(obstacles: Obstacles) -> np.ndarray:
+    """(K, 2) index pairs i < j whose zones overlap: ||p_oi - p_oj|| < R_i + R_j, sorted.
+
+    Rows in ascending (i, j). The k-d tree of the centres (Obstacles.centre_tree, the one
+    the control step uses) finds the candidates, in two groups so that one large zone
+    among many small ones does not widen every search: all pairs within twice the largest
+    R of the small zones (R <= twice the median), and each large zone against all within
+    R_large + max(R). 10,000 obstacles cost milliseconds, not the M^2 distances of a dense
+    comparison.
+    """
+    M = len(obstacles)
+    if M < 2:
         return np.zeros((0, 2), dtype=int)
-    centres = np.column_stack([obstacles.x, obstacles.y])
     R = obstacles.R
     small, large = (_zone_groups(R) + [np.zeros(0, dtype=int)])[:2]
-    candidates = [np.zeros((0, 2), dtype=int)]
+    candidates = [np.zeros((0, 2), dtype=np.intp)]
     if small.size > 1:
         reach = 2.0 * float(R[small].max())
-        local = cKDTree(centres[small]).query_pairs(reach, output_type='ndarray')
-        candidates.append(small[local.reshape(-1, 2)])
+        candidates.append(obstacles.centre_tree().query_pairs(reach, output_type='ndarray'))
     if large.size:
-        tree = cKDTree(centres)
-        reach = R[large] + float(R.max())
-        for i, near in zip(large.tolist(), tree.query_ball_point(centres[large], reach),
-                           strict=True):
-            near = np.asarray([j for j in near if j != i], dtype=int)
-            candidates.append(np.column_stack([np.full(near.size, i), near]))
-    pairs = np.vstack(candidates)
-    if large.size:   # a large-large pair is found from both ends
-        pairs = np.unique(np.sort(pairs, axis=1), axis=0)
-    if len(pairs) == 0:
-        return np.zeros((0, 2), dtype=int)
+        candidates.append(_large_zone_candidates(obstacles, large))
+    pairs = np.sort(np.vstack(candidates).astype(np.intp), axis=1)   # each row i < j
     i, j = pairs[:, 0], pairs[:, 1]
     d = np.hypot(obstacles.x[i] - obstacles.x[j], obstacles.y[i] - obstacles.y[j])
-    return pairs[d < R[i] + R[j]]
+    keys = np.unique(pairs[d < R[i] + R[j]] @ np.array([M, 1], dtype=np.intp))
+    return np.column_stack([keys // M, keys % M]).astype(int)   # a pair found twice: once
 
 
-def check_disjoint(obstacles: Obstacles) -> List[SceneIssue]:
-    """A3: D_i and D_j do not overlap (||p_oi - p_oj|| >= R_i + R_j)."""
+def check_disjoint(obstacles: Obstacles, limit: int = 10) -> List[SceneIssue]:
+    """A3: D_i and D_j do not overlap (||p_oi - p_oj|| >= R_i + R_j).
+
+    The first ``limit`` pairs (in ascending (i, j)) are named, with the count.
+    """
     pairs = overlapping_pairs(obstacles)
     if len(pairs) == 0:
         return []
-    names = [f'{i}-{j}' for i, j in sorted(map(tuple, pairs.tolist()))]
-    return [SceneIssue('warning', 'A3', f'zones D overlap for {len(names)} obstacle pair(s) '
-                       f'({_listed(names)}): the APF sum may have local minima (deadlock)')]
+    names = [f'{i}-{j}' for i, j in pairs[:limit].tolist()]
+    return [SceneIssue('warning', 'A3', f'zones D overlap for {len(pairs)} obstacle pair(s) '
+                       f'({_listed(names, limit, len(pairs))}): the APF sum may have local '
+                       'minima (deadlock)')]
+
+
+def _reference_groups(obstacles: Obstacles) -> List[Tuple[np.ndarray, cKDTree, float]]:
+    """Return the k-d trees A1 asks: (the obstacles indexed, their tree, its reach).
+
+    The small zones are searched in the tree of every centre (Obstacles.centre_tree) within
+    their largest R; a zone of the large group found there is found again in its own
+    group's tree, at the same distance: the minima do not change.
+    """
+    R = obstacles.R
+    groups = _zone_groups(R)
+    out = [(np.arange(len(obstacles)), obstacles.centre_tree(), float(R[groups[0]].max()))]
+    for group in groups[1:]:
+        out.append((group, cKDTree(np.column_stack([obstacles.x[group],
+                                                    obstacles.y[group]])),
+                    float(R[group].max())))
+    return out
+
+
+class ReferenceBlocks:
+    """The samples of p_d that A1 measures, in blocks of SPEED_BLOCK, with their k-d trees.
+
+    Sampled every ``resolution`` s over [0, min(duration, horizon)]. A reference of one
+    block keeps its tree, so every obstacle list checked against the same reference
+    (nodes.input_prep) reuses it; a longer one is sampled again block by block (bounded
+    memory).
+    """
+
+    def __init__(self, reference: Reference, horizon: float,
+                 resolution: float = A1_RESOLUTION) -> None:
+        self.reference, self.horizon, self.resolution = reference, horizon, resolution
+        end = min(reference.duration, horizon)
+        # len(np.arange(0, end + res, res))
+        self.steps = math.ceil((end + resolution) / resolution)
+        self._kept: Optional[Tuple[np.ndarray, cKDTree]] = None
+
+    def serves(self, reference: Reference, horizon: float, resolution: float) -> bool:
+        """Tell whether these are the samples of ``reference`` over ``horizon``."""
+        return (reference is self.reference and horizon == self.horizon
+                and resolution == self.resolution)
+
+    def blocks(self) -> Iterator[Tuple[np.ndarray, cKDTree]]:
+        """Yield (the times t [s], a k-d tree of p_d(t)) per block, in order."""
+        if self._kept is not None:
+            yield self._kept
+            return
+        for start in range(0, self.steps, SPEED_BLOCK):
+            t = np.arange(start, min(start + SPEED_BLOCK, self.steps)) * self.resolution
+            block = (t, cKDTree(self.reference.positions(t)))
+            if len(t) == self.steps:
+                self._kept = block
+            yield block
 
 
 def check_reference(obstacles: Obstacles, reference: Reference, horizon: float,
-                    resolution: float = 0.01) -> List[SceneIssue]:
+                    resolution: float = A1_RESOLUTION,
+                    samples: Optional[ReferenceBlocks] = None
+                    ) -> List[SceneIssue]:
     """A1: the reference stays outside every D_i over [0, min(duration, horizon)].
 
-    The samples of p_d (in blocks of SPEED_BLOCK) and the obstacle centres go into k-d
-    trees; only pairs closer than the largest R of the zone's group (_zone_groups) are
-    measured, so an hour of reference against 10,000 obstacles takes about a second and
-    a bounded amount of memory.
+    The samples of p_d (in blocks of SPEED_BLOCK, ReferenceBlocks; ``samples``: those
+    of an earlier check, used if they are this reference's) and the obstacle centres go
+    into k-d trees; only pairs closer than the largest R of the zone's group
+    (_zone_groups) are measured, so an hour of reference against 10,000 obstacles takes
+    about a second and a bounded amount of memory.
     """
     if len(obstacles) == 0:
         return []
-    end = min(reference.duration, horizon)
-    steps = math.ceil((end + resolution) / resolution)   # len(np.arange(0, end + res, res))
+    if samples is None or not samples.serves(reference, horizon, resolution):
+        samples = ReferenceBlocks(reference, horizon, resolution)
     R = obstacles.R
-    centres = np.column_stack([obstacles.x, obstacles.y])
-    groups = [(g, cKDTree(centres[g]), float(R[g].max())) for g in _zone_groups(R)]
+    groups = _reference_groups(obstacles)
     first = np.full(len(obstacles), np.inf)
     closest = np.full(len(obstacles), np.inf)
-    for start in range(0, steps, SPEED_BLOCK):   # blocks: memory bounded on long runs
-        t = np.arange(start, min(start + SPEED_BLOCK, steps)) * resolution
-        samples = cKDTree(reference.positions(t))
+    for t, tree_t in samples.blocks():
         for group, tree, reach in groups:
-            near = samples.sparse_distance_matrix(tree, reach, output_type='ndarray')
+            near = tree_t.sparse_distance_matrix(tree, reach, output_type='ndarray')
             j = group[near['j']]
             inside = in_d(near['v'], R[j])
             np.minimum.at(first, j[inside], t[near['i'][inside]])
@@ -207,11 +277,12 @@ def check_reference_speed(reference: Reference, omega_wheel_max: float, wheel_ra
 def check_scene(obstacles: Obstacles, reference: Optional[Reference] = None,
                 start: Optional[Sequence[float]] = None, omega_wheel_max: float = math.inf,
                 wheel_radius: float = 0.0, control_rate: float = 45.0, delay: float = 0.0,
-                horizon: float = 60.0, pose_timeout: float = 0.0) -> List[SceneIssue]:
-    """Run every check that the given information allows."""
+                horizon: float = 60.0, pose_timeout: float = 0.0,
+                samples: Optional[ReferenceBlocks] = None) -> List[SceneIssue]:
+    """Run every check that the given information allows (``samples``: check_reference)."""
     issues = check_disjoint(obstacles)
     if reference is not None:
-        issues += check_reference(obstacles, reference, horizon)
+        issues += check_reference(obstacles, reference, horizon, samples=samples)
     if math.isfinite(omega_wheel_max):
         issues += check_margin(obstacles, omega_wheel_max, wheel_radius, control_rate, delay,
                                pose_timeout)
