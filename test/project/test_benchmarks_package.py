@@ -97,11 +97,21 @@ def test_a_measured_run_keeps_the_collector_off_and_restores_it() -> None:
 
     assert gc.isenabled()
     kept = [[k] for k in range(1000)]   # the heap of earlier parts
-    with collector_off():
-        assert not gc.isenabled() and gc.get_freeze_count() >= len(kept)
-        counts = gc.get_count()
-        made = [[k] for k in range(5000)]   # well past the generation 0 threshold
-        assert gc.get_count()[0] >= counts[0] + len(made)   # nothing collected them
+    collections = []
+
+    def noted(phase, info):
+        if phase == 'start':
+            collections.append(info['generation'])
+
+    gc.callbacks.append(noted)
+    try:
+        with collector_off():
+            assert not gc.isenabled() and gc.get_freeze_count() >= len(kept)
+            collections.clear()   # collector_off collects once on the way in
+            made = [[k] for k in range(5 * gc.get_threshold()[0])]   # past generation 0's
+            assert made and collections == []   # nothing collected them
+    finally:
+        gc.callbacks.remove(noted)
     assert gc.isenabled() and gc.get_freeze_count() == 0
 
 

@@ -97,7 +97,8 @@ class ControllerNodeParams:
     markers_rate: float = param(
         2.0, 'most obstacle_markers per second [Hz]: markers of a list that comes sooner go '
         'out when the period is over, those of the newest list (as the publish_frequency of '
-        "Nav2's costmaps: drawing 10,000 obstacles costs the markers' process 0.1 s of CPU)",
+        "Nav2's costmaps: the markers of 10,000 obstacles cost their process a few ms of "
+        'CPU and a viewer about 0.5 MB each)',
         0.01, 100.0)
     progress_monitor: bool = param(
         True, 'watch progress towards the reference as held (control.progress): the '
