@@ -10,10 +10,11 @@ import sys
 from typing import Any, Callable, Dict, Iterable, List, Optional, Tuple
 
 import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from vfo_avoid_ros.control.scene import SceneIssue
+from vfo_avoid_ros.nodes.executor import LeanExecutor
 
 #: spin granularity of main(): how soon SIGINT/SIGTERM are noticed [s]
 SPIN_PERIOD = 0.1
@@ -156,7 +157,7 @@ def run_node(factory: Callable[[], Node], args: Optional[List[str]] = None,
         gc.freeze()
         if before_spin is not None:
             before_spin(node)
-        executor = SingleThreadedExecutor()
+        executor = LeanExecutor()
         executor.add_node(node)
         while rclpy.ok() and not stop.requested:
             executor.spin_once(timeout_sec=SPIN_PERIOD)
