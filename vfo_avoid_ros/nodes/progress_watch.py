@@ -47,6 +47,7 @@ class ProgressWatch:
         self._logger = logger
         self._monitor: Optional[ProgressMonitor] = None
         self._reference: Any = None
+        self._node_params: Optional[ControllerNodeParams] = None   # the monitor's, as given
         self._verdict: Tuple[ProgressLevel, StuckReason] = (ProgressLevel.OK,
                                                             StuckReason.NONE)
         self.status: Optional[ProgressStatus] = None
@@ -60,9 +61,11 @@ class ProgressWatch:
         if not p.progress_monitor:
             self._monitor, self.status = None, None
             return out
-        params = progress_params(p)
-        if self._monitor is None or self._monitor.params != params:
-            self._monitor = ProgressMonitor(params)
+        if self._monitor is None or p is not self._node_params:   # a parameter set changed
+            params = progress_params(p)
+            if self._monitor is None or self._monitor.params != params:
+                self._monitor = ProgressMonitor(params)
+            self._node_params = p
         if reference is not self._reference:
             self._reference = reference
             self._monitor.reset()
