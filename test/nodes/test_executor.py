@@ -109,3 +109,12 @@ def test_a_task_created_in_a_callback_still_runs(ros_context, node):
                      and None)
     spin_until(executor, lambda: done)
     executor.shutdown()
+
+
+def test_nothing_is_taken_once_the_context_is_shut_down(ros_context, node):
+    executor = LeanExecutor(context=ros_context)
+    executor.add_node(node)
+    run_one_callback(executor, node, lambda: None)
+    node.destroy_node()
+    rclpy.shutdown(context=ros_context)
+    assert not executor.take_triggers()   # no wait set on a shut-down context: no error

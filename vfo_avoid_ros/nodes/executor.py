@@ -52,10 +52,11 @@ class LeanExecutor(SingleThreadedExecutor):
         """Take the triggers of the executor's guard condition; return whether it had one.
 
         The wall-clock timers' guard conditions are taken too (a timer that is due stays
-        due: a wait does not take that). False also once the executor is shut down.
+        due: a wait does not take that). False also once the executor or its context is
+        shut down.
         """
         guard = self._guard
-        if guard is None or self._is_shutdown:
+        if guard is None or self._is_shutdown or not self.context.ok():
             return False
         timers = self._wall_timers()
         with ExitStack() as handles:
