@@ -30,12 +30,13 @@ contention the load part's problem (``--seconds`` of 45 Hz poses, ``--obstacles`
           beside benchmarks.nodes.contention at normal priority: two CPU-bound processes,
           a short Python process (numpy and matplotlib start-up, a figure written) every
           0.5 s, a node joining the graph every 3 s for 1.5 s (commands, /diagnostics,
-          the latched markers); for the echo node (the floor under the same contention)
-          and both triggers (with ``--obstacles``, then 100), with the default
-          realtime_priority and under normal scheduling; then with the default
-          realtime_priority beside issue 25's mixed load (``--obstacles`` only) instead
-          (a loop of ``vfo_avoid experiment`` on another domain id, a loop of
-          ``vfo_avoid simulate``, the nodes joining): largest gap between fresh
+          the latched markers), or issue 25's mixed load instead (a loop of ``vfo_avoid
+          experiment`` on another domain id, a loop of ``vfo_avoid simulate``, the nodes
+          joining); beside each, the echo node (the floor under the same contention) and
+          both triggers (with ``--obstacles``, and 100 beside the busy processes), with
+          the default realtime_priority and under normal scheduling, every participant
+          on UDPv4 (the launch files' default) and the probe under SCHED_FIFO; then the
+          realtime rows on Fast DDS's shared memory for comparison: largest gap between fresh
           commands at the subscriber and at the controller (their source timestamps),
           the probe's own largest pause in sending poses, and from the controller's
           /diagnostics the stale poses dropped, the minute's largest gap and the

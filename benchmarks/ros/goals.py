@@ -6,7 +6,7 @@ import math
 from typing import Any, Dict, List, Mapping, Optional
 
 from benchmarks.ros.experiment import PERIOD, RATE, rounded
-from benchmarks.ros.parts import MIXED_SUFFIX, NORMAL_SUFFIX
+from benchmarks.ros.parts import MIXED_SUFFIX, NORMAL_SUFFIX, SHARED_MEMORY_SUFFIX
 
 #: the issues' goals (and derived ones, marked so)
 LATENCY_RATIO_GOAL = 1.25        # controller p50 / echo p50, trigger 'pose'
@@ -86,10 +86,14 @@ def goals_of(results: Mapping[str, Any], big: int) -> List[Dict[str, Any]]:
 
 
 def contention_goals(contention: Mapping[str, Any], big: int) -> List[Dict[str, Any]]:
-    """Issue 25's goals under contention: gaps, bursts (stale poses), inputs in force."""
+    """Issue 25's goals under contention: gaps, bursts (stale poses), inputs in force.
+
+    The runs on Fast DDS's shared memory (SHARED_MEMORY_SUFFIX) are a comparison, not the
+    nodes as the launch files start them: no goal judges them.
+    """
     out: List[Dict[str, Any]] = []
     for key, run in contention.items():
-        if run['target'] == 'echo node':
+        if run['target'] == 'echo node' or key.endswith(SHARED_MEMORY_SUFFIX):
             continue
         suffix = key.split('_obstacles', 1)[1]   # the configuration: the echo's is the same
         floor = contention.get(f'echo_{big}_obstacles{suffix}', {})

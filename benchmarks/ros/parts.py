@@ -66,12 +66,14 @@ VARIED_SUFFIX = '_varied'
 #: ``vfo_avoid experiment`` on another domain id, a loop of ``vfo_avoid simulate``, nodes
 #: joining), under which its 340 ms stalls came back
 MIXED_SUFFIX = '_mixed_load'
-#: the key suffix of the contention runs whose participants use UDPv4 only, the launch
-#: files' dds_transports (under Fast DDS's shared memory the mixed load stopped every
-#: publication of a process for about 0.3 s: docs/robustness.md)
-UDP_SUFFIX = '_udp'
-#: that transport (FASTDDS_BUILTIN_TRANSPORTS)
+#: the transport of every participant of a contention run (FASTDDS_BUILTIN_TRANSPORTS):
+#: the launch files' default dds_transports (app.launch_actions.TRANSPORTS_ARGUMENT)
 UDP_TRANSPORTS = 'UDPv4'
+#: the key suffix of the contention runs left on Fast DDS's transports under local
+#: discovery (shared memory and loopback UDP), for comparison: beside the mixed load
+#: shared memory stopped every publication of a process for about 0.3 s
+#: (docs/robustness.md); no goal judges them
+SHARED_MEMORY_SUFFIX = '_shared_memory'
 #: benchmarks.nodes.contention's options for that load
 MIXED_LOAD = ('--busy', '0', '--churn-period', '0', '--experiment-period', '0.1',
               '--simulate-period', '0.1')
@@ -125,40 +127,43 @@ def load_part(seconds: float, big: int, republish_hz: float,
 
 def contention_part(seconds: float, big: int, republish_hz: float,
                     tuned: bool = False) -> Dict[str, Any]:
-    """Run the load part's problem beside a mixed load (benchmarks.nodes.contention).
+    """Run the load part's problem beside other programs (benchmarks.nodes.contention).
 
-    Busy processes, a churn of short Python processes and nodes joining the graph, at
-    normal priority; for the echo node (the floor under the same contention) and both
+    Two loads at normal priority: busy processes, a churn of short Python processes and
+    nodes joining the graph (``load_kind`` 'busy'), or issue 25's mixed load (MIXED_LOAD,
+    key suffix MIXED_SUFFIX: loops of ``vfo_avoid experiment`` and ``simulate``, nodes
+    joining). Beside each, the echo node (the floor under the same contention) and both
     triggers, with the default realtime_priority and under normal scheduling (key suffix
-    NORMAL_SUFFIX); then, with the default realtime_priority, beside issue 25's mixed
-    load instead (MIXED_LOAD, key suffix MIXED_SUFFIX), the probe (pose source and
-    subscriber) under SCHED_FIFO as a robot's drive loop (ros2_control's controller
-    manager) would run: at normal scheduling it is the probe that the load keeps off the
-    CPU (docs/robustness.md). Both again with every participant on UDPv4 (key suffix
-    UDP_SUFFIX; nodes joining with Fast DDS's defaults), as the launch files start the
-    nodes: the others run under local discovery, where rmw_fastrtps adds Fast DDS's
-    shared-memory transport. The controller runs with ``big`` obstacles, then (beside
-    the busy processes, shared memory) SMALL_LIST. Each controller run also reports its diagnostics
-    (the stale poses dropped, the largest gap of the minute, the arrival-to-in-force
-    times and where they went).
+    NORMAL_SUFFIX: what a user without CAP_SYS_NICE or an rtprio limit gets); the
+    controller with ``big`` obstacles and, beside the busy processes, SMALL_LIST. Every
+    participant of a run is on UDPv4 as the launch files start the nodes (UDP_TRANSPORTS;
+    the nodes that join keep Fast DDS's defaults, as from a user's shell), and the probe
+    (pose source and subscriber) sends and listens under SCHED_FIFO, as a robot's drive
+    loop (ros2_control's controller manager) runs where it may: the gaps are the
+    controller's, not the probe's. Then, for comparison and judged by no goal, the
+    realtime rows again on Fast DDS's transports under local discovery (key suffix
+    SHARED_MEMORY_SUFFIX). Each controller run also reports its diagnostics (the stale
+    poses dropped, the largest gap of the minute, the arrival-to-in-force times and
+    where they went).
     """
     out: Dict[str, Any] = {}
-    for priority, suffix, load, transports in (
-            (REALTIME_PRIORITY, '', (), ''), (NORMAL_SCHEDULING, NORMAL_SUFFIX, (), ''),
-            (REALTIME_PRIORITY, MIXED_SUFFIX, MIXED_LOAD, ''),
-            (REALTIME_PRIORITY, UDP_SUFFIX, (), UDP_TRANSPORTS),
-            (REALTIME_PRIORITY, MIXED_SUFFIX + UDP_SUFFIX, MIXED_LOAD, UDP_TRANSPORTS)):
+    configurations = [(priority, scheduled + loaded, load, UDP_TRANSPORTS)
+                      for loaded, load in (('', ()), (MIXED_SUFFIX, MIXED_LOAD))
+                      for priority, scheduled in ((REALTIME_PRIORITY, ''),
+                                                  (NORMAL_SCHEDULING, NORMAL_SUFFIX))]
+    configurations += [(REALTIME_PRIORITY, loaded + SHARED_MEMORY_SUFFIX, load, '')
+                       for loaded, load in (('', ()), (MIXED_SUFFIX, MIXED_LOAD))]
+    for priority, suffix, load, transports in configurations:
         for target in ('echo', 'pose', 'timer'):
-            small = [] if target == 'echo' or load or transports else [SMALL_LIST]
+            small = [] if target == 'echo' or load or not transports else [SMALL_LIST]
             for count in sorted({big, *small}, reverse=True):
                 print(f'... contention: {target}, {count} obstacles, '
                       f'{scheduling(priority, True)}' + (', mixed load' if load else '')
-                      + (f', {transports}' if transports else ''), file=sys.stderr, flush=True)
+                      + f', {transports or "shared memory"}', file=sys.stderr, flush=True)
                 run = probe_run(target, count, PERIOD, int(round(seconds * RATE)),
                                 republish_hz=republish_hz, tuned=tuned, priority=priority,
                                 contention=True, contention_args=load,
-                                probe_priority=priority if load else 0,
-                                transports=transports)
+                                probe_priority=REALTIME_PRIORITY, transports=transports)
                 run['load_kind'] = 'mixed' if load else 'busy'
                 run.pop(RAW_LATENCIES)
                 out[f'{target}_{count}_obstacles{suffix}'] = run

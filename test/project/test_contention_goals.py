@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from benchmarks.ros.goals import contention_goals
 from benchmarks.ros.parts import NORMAL_SUFFIX
+import pytest
 
 
 def _run(target: str, gap_ms: float, in_force=(0.02, 0.03), dropped=4.0) -> dict:
@@ -43,15 +44,35 @@ def test_a_run_without_diagnostics_is_not_judged_on_its_inputs():
     assert goals['contention_in_force_pose_100_obstacles']['met'] is None
 
 
-def test_a_udp_run_is_judged_beside_the_echo_floor_of_its_own_configuration():
-    from benchmarks.ros.parts import MIXED_SUFFIX, UDP_SUFFIX
+def test_a_mixed_load_run_is_judged_beside_the_echo_floor_of_its_own_configuration():
+    from benchmarks.ros.parts import MIXED_SUFFIX
 
-    udp = MIXED_SUFFIX + UDP_SUFFIX
+    mixed = NORMAL_SUFFIX + MIXED_SUFFIX
     runs = {'echo_100_obstacles' + MIXED_SUFFIX: _run('echo node', 340.0),
-            'echo_100_obstacles' + udp: _run('echo node', 23.0),
-            'timer_100_obstacles' + udp: dict(_run('controller, trigger timer', 24.0),
-                                              dds_transports='UDPv4')}
+            'echo_100_obstacles' + mixed: _run('echo node', 23.0),
+            'timer_100_obstacles' + mixed: dict(_run('controller, trigger timer', 24.0),
+                                                dds_transports='UDPv4')}
     gap = {g['name']: g for g in contention_goals(runs, 100)}[
-        f'contention_largest_gap_timer_100_obstacles{udp}']
+        f'contention_largest_gap_timer_100_obstacles{mixed}']
     assert gap['met'] and 'echo node under the same contention: 23.0 ms' in gap['what']
     assert 'the mixed load' in gap['what'] and 'DDS: UDPv4' in gap['what']
+
+
+def test_the_shared_memory_comparison_runs_are_judged_by_no_goal():
+    from benchmarks.ros.parts import SHARED_MEMORY_SUFFIX
+
+    runs = {'pose_100_obstacles': _run('controller, trigger pose', 30.0),
+            'pose_100_obstacles' + SHARED_MEMORY_SUFFIX: _run('controller, trigger pose',
+                                                              350.0)}
+    names = {g['name'] for g in contention_goals(runs, 100)}
+    assert names == {'contention_largest_gap_pose_100_obstacles',
+                     'contention_in_force_pose_100_obstacles'}
+
+
+def test_the_contention_runs_use_the_launch_files_default_transport():
+    launch_actions = pytest.importorskip(
+        'vfo_avoid_ros.app.launch_actions',
+        reason='the launch wheels of ../shared/wheels are not installed')
+    from benchmarks.ros.parts import UDP_TRANSPORTS
+
+    assert launch_actions.TRANSPORTS_ARGUMENT['dds_transports'][0] == UDP_TRANSPORTS
