@@ -76,3 +76,34 @@ def test_the_contention_runs_use_the_launch_files_default_transport():
     from benchmarks.ros.parts import UDP_TRANSPORTS
 
     assert launch_actions.TRANSPORTS_ARGUMENT['dds_transports'][0] == UDP_TRANSPORTS
+
+
+def test_the_contention_part_runs_both_schedulings_beside_both_loads_on_udp(monkeypatch):
+    from benchmarks.ros import parts
+    from vfo_avoid_ros.config.nodes import REALTIME_PRIORITY
+
+    calls = []
+
+    def fake_run(target, count, *args, **kw):
+        calls.append((target, count, kw))
+        return {'target': target, parts.RAW_LATENCIES: []}
+
+    monkeypatch.setattr(parts, 'probe_run', fake_run)
+    out = parts.contention_part(1.0, 10_000, 10.0)
+    assert len(out) == len(calls)
+    assert all(kw['probe_priority'] == REALTIME_PRIORITY and kw['contention']
+               for _t, _c, kw in calls)   # the probe as a robot's drive loop
+    shm = parts.SHARED_MEMORY_SUFFIX
+    for key, (target, count, kw) in zip(out, calls):
+        assert key.startswith(f'{target}_{count}_obstacles')
+        assert kw['transports'] == ('' if key.endswith(shm) else parts.UDP_TRANSPORTS)
+        assert (kw['priority'] == REALTIME_PRIORITY) == (parts.NORMAL_SUFFIX not in key)
+        assert bool(kw['contention_args']) == (parts.MIXED_SUFFIX in key)
+        assert out[key]['load_kind'] == ('mixed' if parts.MIXED_SUFFIX in key else 'busy')
+    for suffix in ('', NORMAL_SUFFIX, parts.MIXED_SUFFIX, NORMAL_SUFFIX + parts.MIXED_SUFFIX):
+        assert {f'{t}_10000_obstacles{suffix}' for t in ('echo', 'pose', 'timer')} <= set(out)
+    assert {'pose_100_obstacles', 'timer_100_obstacles', 'pose_100_obstacles' + NORMAL_SUFFIX,
+            'timer_100_obstacles' + NORMAL_SUFFIX} <= set(out)
+    assert {key for key in out if key.endswith(shm)} == {
+        f'{t}_10000_obstacles{m}{shm}' for t in ('echo', 'pose', 'timer')
+        for m in ('', parts.MIXED_SUFFIX)}
