@@ -109,3 +109,20 @@ def test_the_watchdog_steps_only_on_a_stale_pose(h):
     assert len(rig.steps) == 1 and rig.stats.watchdog_steps == 1
     assert rig.intake.stale_since is not None
     assert rig.trigger.control_timer.period_ns == period_ns(1.0 / 45.0)   # at rate
+
+
+def test_the_poses_a_step_took_are_counted_once_its_command_is_out(h):
+    rig = Rig(h, on_each_pose=True)
+    counted_during_step = []
+    rig.trigger._control = lambda pose: counted_during_step.append(
+        rig.stats.rates(time.monotonic(), 1.0)['pose_rate_hz'])
+    rig.trigger.on_pose(rig.pose(0.4), {'received_timestamp': time.time_ns()})
+    assert counted_during_step == [0.0]
+    assert rig.stats.rates(time.monotonic(), 1.0)['pose_rate_hz'] == 1.0
+
+
+def test_a_refused_pose_is_counted_as_arrived(h):
+    rig = Rig(h, on_each_pose=True)
+    rig.trigger.on_pose(rig.pose(0.4, frame='odom'), {'received_timestamp': time.time_ns()})
+    assert len(rig.refusals) == 1
+    assert rig.stats.rates(time.monotonic(), 1.0)['pose_rate_hz'] == 1.0

@@ -282,10 +282,11 @@ class ControllerNode(Node):
                                             refusal.reason), refusal.detail)
             return
         start = time.monotonic()
-        out = self.progress.watch(self._step(pose, now), self.inputs.reference,
-                                  self.node_params.value)
+        step, reference, n = self._step(pose, now), self.inputs.reference, self.node_params.value
+        out = self.progress.before_command(step, reference, n)
         self.activity.add(Activity.STEP, time.monotonic() - start)
         self._send(out)
+        self.progress.after_command(step, reference, n)
         self.controller.between_steps()
         if law_ran(out.reason):
             self._stall.fresh_step(time.monotonic(), self.params.value.control_rate)

@@ -7,14 +7,15 @@ answered, with zeros; after each step the watchdog (nodes.control_timer) is arme
 pose timeout on, and while the pose is stale it sends zeros at control_rate.
 'timer': each tick takes the poses that came since the last one (nodes.polled: they do not
 wake the executor) and steps on the newest; a tick too close to the last command is
-skipped. Older poses are dropped and counted (nodes.loop_stats). The pose travels as an
-argument: ``control(pose)`` is the node's step.
+skipped. Older poses are dropped and counted (nodes.loop_stats), once the step is done:
+the command waits for no statistics. The pose travels as an argument: ``control(pose)``
+is the node's step.
 """
 
 from __future__ import annotations
 
 import time
-from typing import Any, Callable, List, Optional, Tuple
+from typing import Any, Callable, List, NamedTuple, Optional, Tuple
 
 from rclpy.clock import Clock
 from rclpy.node import Node
@@ -30,6 +31,14 @@ from vfo_avoid_ros.nodes.polled import monotonic_of, PolledGroup, take_all
 from vfo_avoid_ros.nodes.pose_intake import PoseIntake, ReceivedPose, stale
 
 Control = Callable[[Optional[ReceivedPose]], None]
+
+
+class Taken(NamedTuple):
+    """The poses one step took: the newest good one, all (message, arrival), the dropped."""
+
+    pose: Optional[ReceivedPose]
+    messages: List[Tuple[Any, float]]
+    dropped: int
 
 
 class PoseTrigger:
@@ -82,20 +91,40 @@ class PoseTrigger:
         The older ones are dropped and counted (newest pose only: never stepped one after
         another); None: no good pose among them.
         """
+        taken = self._take(first)
+        self._note(taken)
+        return taken.pose
+
+    def _take(self, first: List[Tuple[Any, float]]) -> Taken:
+        """Take the newest good pose of ``first`` and those waiting; note nothing yet."""
         messages = first + [(msg, monotonic_of(ns)) for msg, ns in take_all(self.subscription)]
         n = self._node_params()
         pose, dropped = self._intake.take_newest(messages, n.expected_frame,
                                                  self._reference_frame(), self._log_refused,
                                                  n.expected_child_frame, n.obstacles_frame)
-        for _, arrived in messages:
+        return Taken(pose, messages, dropped)
+
+    def _note(self, taken: Taken) -> None:
+        """Note the poses taken and those dropped in the loop statistics."""
+        for _, arrived in taken.messages:
             self._stats.pose_arrived(arrived)
-        self._stats.poses_dropped(time.monotonic(), dropped)
-        return pose
+        self._stats.poses_dropped(time.monotonic(), taken.dropped)
 
     def on_pose(self, msg: Any, info: Any) -> None:
-        """'pose' trigger: take this pose and those queued behind it; step on the newest."""
+        """'pose' trigger: take this pose and those queued behind it; step on the newest.
+
+        The statistics are noted once the pose is answered: nothing but the answer waits
+        for them.
+        """
         arrived = monotonic_of(int(info.get('received_timestamp', 0)))
-        pose = self.take_newest([(msg, arrived)])
+        taken = self._take([(msg, arrived)])
+        try:
+            self._answer(msg, taken.pose)
+        finally:
+            self._note(taken)
+
+    def _answer(self, msg: Any, pose: Optional[ReceivedPose]) -> None:
+        """Step on ``pose``, put it off for the spacing, or refuse ``msg`` (None: no pose)."""
         if pose is None:   # refused: still answer, with zeros; the stop log says why
             refusal = self._intake.last_refusal
             self._refused(stamp_seconds(msg.header.stamp),
@@ -119,8 +148,11 @@ class PoseTrigger:
 
     def deferred_step(self) -> None:
         """'pose' trigger: the step put off by the spacing, on the newest pose."""
-        pose = self.take_newest([]) or self._intake.latest
-        self._pose_step(pose)
+        taken = self._take([])
+        try:
+            self._pose_step(taken.pose or self._intake.latest)
+        finally:
+            self._note(taken)
 
     def _pose_step(self, pose: ReceivedPose) -> None:
         self._control(pose)
@@ -130,11 +162,14 @@ class PoseTrigger:
     def on_tick(self) -> None:
         """'timer' trigger: take the poses that came since the last tick; step on the newest."""
         self.control_timer.tick(self._node.get_clock().ros_time_is_active)
-        self.take_newest([])
-        if self._spacing_wait() > 0.0:
-            self._spacing.skip()   # a late tick's command was just sent: skip this one
-            return
-        self._control(self._intake.latest)
+        taken = self._take([])
+        try:
+            if self._spacing_wait() > 0.0:
+                self._spacing.skip()   # a late tick's command was just sent: skip this one
+                return
+            self._control(self._intake.latest)
+        finally:
+            self._note(taken)
 
     def watchdog(self) -> None:
         """Send zeros at control_rate while the pose is stale ('pose' trigger; steady clock)."""

@@ -9,6 +9,9 @@ a fresh pose (the measured pose and the reference as held, from the state row), 
 - logs each change of verdict once (a warning, an error, and the return to progress);
 - with ``stop_when_stuck``, replaces the command by exact zeros (StopReason.STUCK) while
   the verdict is ERROR, until a new reference arrives (a new mission resets the monitor).
+
+A verdict that cannot change the command (no ``stop_when_stuck``) is reached after the
+command is sent (``before_command``, ``after_command``): the command waits for no monitor.
 """
 
 from __future__ import annotations
@@ -51,6 +54,25 @@ class ProgressWatch:
         self._verdict: Tuple[ProgressLevel, StuckReason] = (ProgressLevel.OK,
                                                             StuckReason.NONE)
         self.status: Optional[ProgressStatus] = None
+
+    @staticmethod
+    def may_stop(p: ControllerNodeParams) -> bool:
+        """Tell whether the verdict can change a command (``stop_when_stuck``, monitor on)."""
+        return p.progress_monitor and p.stop_when_stuck
+
+    def before_command(self, out: ControlOutput, reference: Any,
+                       p: ControllerNodeParams) -> ControlOutput:
+        """Return the command to send for a step's ``out``: ``watch`` it if it may stop.
+
+        A verdict that cannot change the command waits for ``after_command``.
+        """
+        return self.watch(out, reference, p) if self.may_stop(p) else out
+
+    def after_command(self, out: ControlOutput, reference: Any,
+                      p: ControllerNodeParams) -> None:
+        """``watch`` a step whose command was sent, unless ``before_command`` did."""
+        if not self.may_stop(p):
+            self.watch(out, reference, p)
 
     def watch(self, out: ControlOutput, reference: Any,
               p: ControllerNodeParams) -> ControlOutput:
