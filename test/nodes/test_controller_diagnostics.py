@@ -9,7 +9,7 @@ from types import SimpleNamespace
 from diagnostic_msgs.msg import DiagnosticArray
 import pytest
 from rclpy.clock import Clock, ClockType
-from vfo_avoid_ros.conversion.messages import pose_from_msg, pose_msg
+from vfo_avoid_ros.conversion.messages import pose_msg
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.activity import Activity, ActivityLog
 from vfo_avoid_ros.nodes.controller_diagnostics import (
@@ -18,14 +18,14 @@ from vfo_avoid_ros.nodes.controller_diagnostics import (
     status_values,
 )
 from vfo_avoid_ros.nodes.loop_stats import LoopStatistics
-from vfo_avoid_ros.nodes.pose_intake import PoseIntake
+from vfo_avoid_ros.nodes.pose_intake import POSE_TOPICS, PoseIntake
 from vfo_avoid_ros.nodes.progress_watch import ProgressWatch
 
 SEC = 10**9
 
 
 def _sources(pose_refused: int = 0) -> dict:
-    intake = PoseIntake(pose_from_msg)
+    intake = PoseIntake(POSE_TOPICS['pose'][2])
     intake.take(pose_msg(2 * SEC, 0.0, 0.0, 0.0, 'map'), 1.0, '', '')
     intake.refused = pose_refused
     inputs = SimpleNamespace(reference=SimpleNamespace(duration=12.5),

@@ -6,16 +6,20 @@ import math
 
 from geometry_msgs.msg import PoseStamped
 import pytest
-from vfo_avoid_ros.conversion.messages import InvalidMessageError, pose_from_msg, pose_msg
+from rclpy.serialization import serialize_message
+from vfo_avoid_ros.conversion.messages import InvalidMessageError, pose_msg
+from vfo_avoid_ros.conversion.pose_fields import fields_from_msg, PoseLayout
 from vfo_avoid_ros.nodes.pose_intake import (
     frame_problem,
     POSE_TOPICS,
+    PoseDecoder,
     PoseIntake,
     ReceivedPose,
     stale,
 )
 
 SEC = 10**9
+DECODE = POSE_TOPICS['pose'][2]
 
 
 def _bad(ns: int) -> PoseStamped:
@@ -27,7 +31,11 @@ def _bad(ns: int) -> PoseStamped:
 def test_each_pose_source_names_its_topic_type_and_parser():
     assert {k: v[0] for k, v in POSE_TOPICS.items()} == {
         'pose': 'pose', 'odometry': 'odom', 'pose_with_covariance': 'pose'}
-    assert POSE_TOPICS['pose'][1] is PoseStamped and POSE_TOPICS['pose'][2] is pose_from_msg
+    topic, msg_type, decode = POSE_TOPICS['pose']
+    assert msg_type is PoseStamped and decode.msg_type is PoseStamped
+    assert {k: v[2].layout for k, v in POSE_TOPICS.items()} == {
+        'pose': PoseLayout.POSE_STAMPED, 'odometry': PoseLayout.ODOMETRY,
+        'pose_with_covariance': PoseLayout.POSE_WITH_COVARIANCE}
 
 
 @pytest.mark.parametrize('frame, expected, reference, problem', [
@@ -46,7 +54,7 @@ def test_frame_problem_names_the_frame_expected_and_why(frame, expected, referen
 
 
 def test_a_taken_pose_is_a_value_with_its_stamp_and_arrival():
-    intake = PoseIntake(pose_from_msg)
+    intake = PoseIntake(DECODE)
     assert intake.latest is None and math.isnan(intake.age(1.0))
     pose = intake.take(pose_msg(2 * SEC, 0.5, -0.25, 1.0, 'map'), 7.5, '', '')
     assert pose == ReceivedPose(2.0, 0.5, -0.25, pytest.approx(1.0), 7.5)
@@ -56,7 +64,7 @@ def test_a_taken_pose_is_a_value_with_its_stamp_and_arrival():
 
 
 def test_a_refused_pose_is_counted_and_keeps_the_latest():
-    intake = PoseIntake(pose_from_msg)
+    intake = PoseIntake(DECODE)
     good = intake.take(pose_msg(SEC, 0.1, 0.2, 0.0, 'map'), 1.0, '', 'map')
     with pytest.raises(InvalidMessageError):
         intake.take(_bad(2 * SEC), 2.0, '', 'map')
@@ -66,7 +74,7 @@ def test_a_refused_pose_is_counted_and_keeps_the_latest():
 
 
 def test_take_newest_steps_on_the_newest_good_pose_and_drops_the_older_ones_unparsed():
-    intake = PoseIntake(pose_from_msg)
+    intake = PoseIntake(DECODE)
     refused = []
     messages = [(_bad(SEC), 1.0)] + [(pose_msg(int(k) * SEC, 0.1 * k, 0.0, 0.0, 'map'), k)
                                      for k in (2.0, 3.0)] + [(_bad(4 * SEC), 4.0)]
@@ -92,9 +100,27 @@ def test_stale_needs_both_clocks_past_the_timeout():
 
 
 def test_stale_since_is_the_first_watchdog_stop_and_a_pose_clears_it():
-    intake = PoseIntake(pose_from_msg)
+    intake = PoseIntake(DECODE)
     intake.note_stale(5.0)
     intake.note_stale(6.0)
     assert intake.stale_since == 5.0
     intake.take(pose_msg(SEC, 0.0, 0.0, 0.0, 'map'), 7.0, '', '')
     assert intake.stale_since is None
+
+
+def test_the_decoder_reads_bytes_objects_and_deserializes_another_encapsulation():
+    decode = PoseDecoder(PoseStamped, PoseLayout.POSE_STAMPED)
+    msg = pose_msg(3 * SEC + 5, 0.1, 0.2, 0.3, 'map')
+    data = serialize_message(msg)
+    expected = fields_from_msg(msg, PoseLayout.POSE_STAMPED)
+    assert decode(data) == decode(msg) == decode(bytearray(data)) == expected
+    assert decode(b'\x00\x07' + data[2:]) == expected   # XCDR2 (plain): rclpy reads it
+
+
+def test_the_stamp_of_a_pose_is_read_even_when_the_pose_is_refused():
+    intake = PoseIntake(DECODE)
+    bad = serialize_message(_bad(4 * SEC + 250_000_000))
+    with pytest.raises(InvalidMessageError):
+        intake.take(bad, 1.0, '', '')
+    assert intake.stamp_of(bad) == 4.25 and intake.latest is None
+    assert math.isnan(intake.stamp_of(b'\x00\x01\x00\x00\x01'))   # unreadable

@@ -9,11 +9,11 @@ from geometry_msgs.msg import PoseStamped
 from rclpy.clock import Clock, ClockType
 from vfo_avoid_ros.config.nodes import ControllerNodeParams
 from vfo_avoid_ros.config.params import ControllerParams
-from vfo_avoid_ros.conversion.messages import pose_from_msg, pose_msg, stamp_seconds
+from vfo_avoid_ros.conversion.messages import pose_msg, stamp_seconds
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.command_spacing import CommandSpacing
 from vfo_avoid_ros.nodes.loop_stats import LoopStatistics
-from vfo_avoid_ros.nodes.pose_intake import PoseIntake
+from vfo_avoid_ros.nodes.pose_intake import POSE_TOPICS, PoseIntake
 from vfo_avoid_ros.nodes.pose_trigger import PoseTrigger
 from vfo_avoid_ros.nodes.timers import period_ns
 
@@ -27,7 +27,7 @@ class Rig:
     def __init__(self, h, on_each_pose: bool) -> None:
         self.h = h
         steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self.intake, self.stats = PoseIntake(pose_from_msg), LoopStatistics()
+        self.intake, self.stats = PoseIntake(POSE_TOPICS['pose'][2]), LoopStatistics()
         self.steps, self.refusals = [], []
         self.timeout = LONG
         self.spacing = CommandSpacing(h.node, steady, lambda: self.trigger.deferred_step())

@@ -86,7 +86,7 @@ def quaternion_from_yaw(yaw: float) -> Quaternion:
 
 
 # -- pose -------------------------------------------------------------------------------
-def _pose_values(pose: Any) -> Tuple[float, float, float, float, float, float, float]:
+def pose_values(pose: Any) -> Tuple[float, float, float, float, float, float, float]:
     """(x, y, z, qx, qy, qz, qw) of a geometry_msgs/Pose: each field read once."""
     p, q = pose.position, pose.orientation
     return p.x, p.y, p.z, q.x, q.y, q.z, q.w
@@ -106,14 +106,19 @@ def _pose_problem(px: float, py: float, pz: float, x: float, y: float, z: float,
     return None
 
 
-def _planar(pose: Any) -> Tuple[float, float, float]:
-    """(x, y, yaw) of a geometry_msgs/Pose, checked; InvalidMessageError if unusable."""
-    values = _pose_values(pose)
+def planar_from_values(values: Tuple[float, float, float, float, float, float, float]
+                       ) -> Tuple[float, float, float]:
+    """(x, y, yaw) of (x, y, z, qx, qy, qz, qw), checked; InvalidMessageError if unusable."""
     reason = _pose_problem(*values)
     if reason:
         raise InvalidMessageError(reason)
     x, y, _z, qx, qy, qz, qw = values
     return float(x), float(y), angles.yaw_from_quaternion(qw, qx, qy, qz)
+
+
+def _planar(pose: Any) -> Tuple[float, float, float]:
+    """(x, y, yaw) of a geometry_msgs/Pose, checked; InvalidMessageError if unusable."""
+    return planar_from_values(pose_values(pose))
 
 
 def pose_from_msg(msg: PoseStamped) -> Tuple[float, float, float, float]:
@@ -173,7 +178,7 @@ class PathArrays(NamedTuple):
 
 def path_arrays_of(msg: Path) -> PathArrays:
     """Return the arrays of a Path message (conversion.cdr_counts reads them from bytes)."""
-    values = np.array([_pose_values(ps.pose) for ps in msg.poses], dtype=float)
+    values = np.array([pose_values(ps.pose) for ps in msg.poses], dtype=float)
     stamps = np.array([stamp_ns(ps.header.stamp) for ps in msg.poses], dtype=np.int64)
     return PathArrays(stamp_ns(msg.header.stamp), msg.header.frame_id, stamps,
                       values.reshape(-1, 7))

@@ -1,8 +1,10 @@
 """The controller's pose intake: a message in, a checked pose value out.
 
-The pose source (``pose_source``) names the topic, the message type and its parser
-(POSE_TOPICS); a pose is refused (InvalidMessageError) when the parser refuses it or when
-its frame is not the expected one (no transform is applied). A taken pose is a
+The pose source (``pose_source``) names the topic, the message type and its decoder
+(POSE_TOPICS: the stamp, frames and pose values read straight from the serialized message,
+conversion.pose_fields); a pose is refused (InvalidMessageError) when its values are not
+usable (conversion.messages) or when its frame is not the expected one (no transform is
+applied). A taken pose is a
 ``ReceivedPose``: its stamp and (x, y, theta) and the steady time it arrived, which the
 stale-pose rule (``stale``) judges together with the node clock. The intake keeps the
 newest pose taken (``latest``): the 'timer' trigger's tick and the watchdog step on it
@@ -22,20 +24,47 @@ from typing import Any, Callable, Optional, Sequence, Tuple
 
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from nav_msgs.msg import Odometry
-from vfo_avoid_ros.conversion.messages import (
-    InvalidMessageError,
-    pose_from_covariance_msg,
-    pose_from_msg,
-    pose_from_odometry,
+from rclpy.serialization import deserialize_message
+from vfo_avoid_ros.conversion.messages import InvalidMessageError
+from vfo_avoid_ros.conversion.pose_fields import (
+    fields_from_cdr,
+    fields_from_msg,
+    PoseFields,
+    PoseLayout,
+    UnsupportedEncodingError,
 )
 
-#: a pose message -> (t, x, y, theta); raises InvalidMessageError
-Parse = Callable[[Any], Tuple[float, float, float, float]]
-#: the pose topic, message type and parser of each pose_source
-POSE_TOPICS = {'pose': ('pose', PoseStamped, pose_from_msg),
-               'odometry': ('odom', Odometry, pose_from_odometry),
+
+class PoseDecoder:
+    """Read the PoseFields of a pose message: serialized (CDR bytes) or a message object.
+
+    The controller's pose subscription takes serialized messages (conversion.pose_fields:
+    no message objects between a pose and its command); bytes in an encapsulation other
+    than XCDR1 are deserialized. A message object is read as it is (tests, tools).
+    """
+
+    def __init__(self, msg_type: type, layout: PoseLayout) -> None:
+        self.msg_type, self.layout = msg_type, layout
+
+    def __call__(self, msg: Any) -> PoseFields:
+        """Return the fields of ``msg``; InvalidMessageError if they cannot be read."""
+        if not isinstance(msg, (bytes, bytearray, memoryview)):
+            return fields_from_msg(msg, self.layout)
+        try:
+            return fields_from_cdr(msg, self.layout)
+        except UnsupportedEncodingError:
+            return fields_from_msg(deserialize_message(bytes(msg), self.msg_type), self.layout)
+
+
+#: a pose message (serialized or not) -> its PoseFields; raises InvalidMessageError
+Decode = Callable[[Any], PoseFields]
+#: the pose topic, message type and decoder of each pose_source
+POSE_TOPICS = {'pose': ('pose', PoseStamped,
+                        PoseDecoder(PoseStamped, PoseLayout.POSE_STAMPED)),
+               'odometry': ('odom', Odometry, PoseDecoder(Odometry, PoseLayout.ODOMETRY)),
                'pose_with_covariance': ('pose', PoseWithCovarianceStamped,
-                                        pose_from_covariance_msg)}
+                                        PoseDecoder(PoseWithCovarianceStamped,
+                                                    PoseLayout.POSE_WITH_COVARIANCE))}
 
 
 @dataclass(frozen=True, slots=True)
@@ -113,8 +142,8 @@ def stale(pose: Optional[ReceivedPose], now: float, now_wall: float, timeout: fl
 class PoseIntake:
     """Check pose messages of one source; keep the newest pose taken."""
 
-    def __init__(self, parse: Parse) -> None:
-        self._parse = parse
+    def __init__(self, decode: Decode) -> None:
+        self._decode = decode
         self.latest: Optional[ReceivedPose] = None
         self.frame_id = ''   # the frame of ``latest``
         self.refused = 0
@@ -127,17 +156,17 @@ class PoseIntake:
              expected_child_frame: str = '', obstacles_frame: str = '') -> ReceivedPose:
         """Check a pose message that arrived at steady time ``arrived``; return its pose.
 
-        The frames: frame_problem, child_frame_problem (an Odometry) and
-        obstacles_frame_problem (never a pose and obstacles in two frames). Raises
-        InvalidMessageError (counted in ``refused``, kept in ``last_refusal``): ``latest``
-        is kept then.
+        ``msg``: serialized or a message object (PoseDecoder). The frames: frame_problem,
+        child_frame_problem (an Odometry) and obstacles_frame_problem (never a pose and
+        obstacles in two frames). Raises InvalidMessageError (counted in ``refused``,
+        kept in ``last_refusal``): ``latest`` is kept then.
         """
-        frame = msg.header.frame_id
         try:
-            t, x, y, theta = self._parse(msg)
+            fields = self._decode(msg)
+            t, x, y, theta = fields.planar()
+            frame = fields.frame_id
             problem = (frame_problem(frame, expected_frame, reference_frame)
-                       or child_frame_problem(getattr(msg, 'child_frame_id', None),
-                                              expected_child_frame)
+                       or child_frame_problem(fields.child_frame_id, expected_child_frame)
                        or obstacles_frame_problem(obstacles_frame, frame))
             if problem:
                 raise InvalidMessageError(problem)
@@ -149,6 +178,13 @@ class PoseIntake:
         self.frame_id = frame
         self.stale_since = None
         return self.latest
+
+    def stamp_of(self, msg: Any) -> float:
+        """Return the stamp of a pose message [s] (NaN: it cannot be read)."""
+        try:
+            return self._decode(msg).stamp_ns * 1e-9
+        except InvalidMessageError:
+            return math.nan
 
     def take_newest(self, messages: Sequence[Tuple[Any, float]], expected_frame: str,
                     reference_frame: str,

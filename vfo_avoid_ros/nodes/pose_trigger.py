@@ -8,8 +8,9 @@ pose timeout on, and while the pose is stale it sends zeros at control_rate.
 'timer': each tick takes the poses that came since the last one (nodes.polled: they do not
 wake the executor) and steps on the newest; a tick too close to the last command is
 skipped. Older poses are dropped and counted (nodes.loop_stats), once the step is done:
-the command waits for no statistics. The pose travels as an argument: ``control(pose)``
-is the node's step.
+the command waits for no statistics. The poses are taken serialized and read by the
+intake (nodes.pose_intake: no message objects). The pose travels as an argument:
+``control(pose)`` is the node's step.
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ from rclpy.clock import Clock
 from rclpy.node import Node
 from vfo_avoid_ros.config.nodes import ControllerNodeParams
 from vfo_avoid_ros.config.params import ControllerParams
-from vfo_avoid_ros.conversion.messages import InvalidMessageError, stamp_seconds
+from vfo_avoid_ros.conversion.messages import InvalidMessageError
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.command_spacing import CommandSpacing
 from vfo_avoid_ros.nodes.control_timer import ControlTimer
@@ -68,12 +69,13 @@ class PoseTrigger:
         self._reference_frame, self._pose_timeout = reference_frame, pose_timeout
         self._now_ns = now_ns
         self._log = ThrottledLog(node.get_logger(), ReasonThrottle(node_params().log_period))
-        # 'timer': the tick takes the poses (no executor wake per pose, nodes.polled)
+        # 'timer': the tick takes the poses (no executor wake per pose, nodes.polled);
+        # serialized: the intake reads the pose straight from the bytes (no message objects)
         self.subscription = node.create_subscription(
             msg_type, topic, self.on_pose, qos.SENSOR,
             callback_group=None if on_each_pose else PolledGroup(),
             qos_overriding_options=qos.overridable(),
-            event_callbacks=qos.no_events(subscription=True))
+            event_callbacks=qos.no_events(subscription=True), raw=True)
         self.control_timer = ControlTimer(node, on_each_pose, steady,
                                           self.watchdog if on_each_pose else self.on_tick,
                                           now_ns)
@@ -127,7 +129,7 @@ class PoseTrigger:
         """Step on ``pose``, put it off for the spacing, or refuse ``msg`` (None: no pose)."""
         if pose is None:   # refused: still answer, with zeros; the stop log says why
             refusal = self._intake.last_refusal
-            self._refused(stamp_seconds(msg.header.stamp),
+            self._refused(self._intake.stamp_of(msg),
                           'pose refused' if refusal is None else refusal[1])
             return
         wait = self._spacing_wait()
