@@ -118,6 +118,8 @@ from vfo_avoid_ros.nodes.stall_report import StallReport
 from vfo_avoid_ros.nodes.stop_log import StopLog
 
 NODE_NAME = CONTROLLER_NODE
+#: the topic of the node's parameter events (rclpy's publisher)
+PARAMETER_EVENTS = '/parameter_events'
 #: throttle period of failed-step errors [s]
 THROTTLE = 1.0
 NAN = float('nan')
@@ -145,6 +147,9 @@ class ControllerNode(Node):
 
         The constructor calls it; a lifecycle variant (nodes.lifecycle) in on_configure.
         """
+        for publisher in self.publishers:   # rclpy's own, with its default event handlers
+            if publisher.topic_name == PARAMETER_EVENTS:
+                qos.quiet_publisher(self, publisher)
         self.params = ParameterSet(self, ControllerParams, on_change=self._on_params)
         self.node_params = ParameterSet(self, ControllerNodeParams,
                                         on_change=self._on_node_params)

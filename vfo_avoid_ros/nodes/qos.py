@@ -66,6 +66,21 @@ def no_events(subscription: bool = False) -> Any:
     return PublisherEventCallbacks(use_default_callbacks=False)
 
 
+def quiet_publisher(node: Node, publisher: Any) -> int:
+    """Take a publisher's event handlers (rclpy's defaults) out of the node's wait set.
+
+    For publishers that rclpy creates with its default handlers (the node's
+    ``/parameter_events``): each handler is a waitable the executor polls at every wake,
+    between a pose and its command too. A QoS or type mismatch is still reported by the
+    other side's handler. Return how many handlers were removed.
+    """
+    handlers, publisher.event_handlers = list(publisher.event_handlers), []
+    for handler in handlers:
+        node.remove_waitable(handler)
+        handler.destroy()
+    return len(handlers)
+
+
 def overridable(durability: bool = False) -> QoSOverridingOptions:
     """Let users override history, depth, reliability (and durability) by parameters."""
     if not durability:
