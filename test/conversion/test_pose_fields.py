@@ -99,4 +99,3 @@ def test_truncated_bytes_are_refused_and_another_encapsulation_is_not_read():
             fields_from_cdr(data[:cut], PoseLayout.POSE_STAMPED)
     with pytest.raises(UnsupportedEncodingError):
         fields_from_cdr(b'\x00\x07' + data[2:], PoseLayout.POSE_STAMPED)
-

@@ -7,7 +7,8 @@ import rclpy
 from rclpy.parameter import Parameter
 from std_msgs.msg import Float64MultiArray
 from vfo_avoid_ros.nodes import qos
-from vfo_avoid_ros.nodes.controller import ControllerNode, PARAMETER_EVENTS
+from vfo_avoid_ros.nodes.controller import ControllerNode
+from vfo_avoid_ros.nodes.qos import PARAMETER_EVENTS
 
 
 def test_a_quieted_publisher_still_publishes_and_is_destroyed_cleanly(h):

@@ -118,8 +118,6 @@ from vfo_avoid_ros.nodes.stall_report import StallReport
 from vfo_avoid_ros.nodes.stop_log import StopLog
 
 NODE_NAME = CONTROLLER_NODE
-#: the topic of the node's parameter events (rclpy's publisher)
-PARAMETER_EVENTS = '/parameter_events'
 #: throttle period of failed-step errors [s]
 THROTTLE = 1.0
 NAN = float('nan')
@@ -140,6 +138,7 @@ class ControllerNode(Node):
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(NODE_NAME, **kwargs)
+        qos.quiet_parameter_events(self)
         self.wire()
 
     def wire(self) -> None:
@@ -147,9 +146,6 @@ class ControllerNode(Node):
 
         The constructor calls it; a lifecycle variant (nodes.lifecycle) in on_configure.
         """
-        for publisher in self.publishers:   # rclpy's own, with its default event handlers
-            if publisher.topic_name == PARAMETER_EVENTS:
-                qos.quiet_publisher(self, publisher)
         self.params = ParameterSet(self, ControllerParams, on_change=self._on_params)
         self.node_params = ParameterSet(self, ControllerNodeParams,
                                         on_change=self._on_node_params)

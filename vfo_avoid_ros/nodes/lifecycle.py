@@ -30,6 +30,7 @@ from typing import Any, List, Optional
 
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 from vfo_avoid_ros.config.nodes import LifecycleParams
+from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.controller import ControllerNode, NODE_NAME, SWITCH_INTERVAL
 from vfo_avoid_ros.nodes.node_entities import NodeEntities
 from vfo_avoid_ros.nodes.params import ParameterSet
@@ -49,6 +50,7 @@ class LifecycleControllerNode(ControllerNode, LifecycleNode):
     def __init__(self, *, realtime: bool = False, **kwargs: Any) -> None:
         """``realtime``: take realtime_priority on the thread that configures (main())."""
         LifecycleNode.__init__(self, NODE_NAME, **kwargs)   # not ControllerNode's wiring
+        qos.quiet_parameter_events(self)
         self._realtime = realtime
         self.configured: Optional[NodeEntities] = None
         self.lifecycle_params = ParameterSet(self, LifecycleParams)

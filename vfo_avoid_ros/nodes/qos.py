@@ -35,6 +35,8 @@ from rclpy.qos import (
 )
 from rclpy.qos_overriding_options import QoSOverridingOptions
 
+#: the topic of every node's parameter events (rclpy's publisher)
+PARAMETER_EVENTS = '/parameter_events'
 #: reference, obstacles, obstacle_markers: the last message kept for late joiners
 LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                      reliability=ReliabilityPolicy.RELIABLE,
@@ -79,6 +81,16 @@ def quiet_publisher(node: Node, publisher: Any) -> int:
         node.remove_waitable(handler)
         handler.destroy()
     return len(handlers)
+
+
+def quiet_parameter_events(node: Node) -> int:
+    """``quiet_publisher`` on the node's own ``/parameter_events`` publisher (rclpy's).
+
+    Once per node, when it is made (a lifecycle node's configure and cleanup leave it
+    alone). Return how many handlers were removed.
+    """
+    return sum(quiet_publisher(node, publisher) for publisher in node.publishers
+               if publisher.topic_name == PARAMETER_EVENTS)
 
 
 def overridable(durability: bool = False) -> QoSOverridingOptions:
