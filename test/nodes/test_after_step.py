@@ -48,11 +48,9 @@ def test_should_no_step_come_the_timer_puts_the_waiting_inputs_in(h):
 
 
 def test_a_second_input_waiting_for_a_step_does_not_put_the_first_off(h, monkeypatch):
-    from vfo_avoid_ros.nodes import after_step
-
     armed = []
-    monkeypatch.setattr(after_step, 'arm_once', lambda timer, seconds: armed.append(seconds))
     held, put = _held(h, 600.0)
+    monkeypatch.setattr(held._shots, 'arm', lambda callback, seconds: armed.append(seconds))
     held.end_of_step()
     held.take('reference', (b'r', 1, 1.0))
     held.take('obstacles', (b'o', 2, 1.0))

@@ -13,7 +13,7 @@ from typing import Any, Callable, List, Optional, Tuple
 
 from rclpy.clock import Clock
 from rclpy.node import Node
-from vfo_avoid_ros.nodes.timers import arm_once
+from vfo_avoid_ros.nodes.timers import one_shots
 
 #: (kind, (serialized message, prepared result, its stages since arrival)) waiting for a step
 Prepared = Tuple[str, Tuple[Any, Any, Any]]
@@ -28,9 +28,9 @@ class AfterStep:
         self._step_wait, self._put = step_wait, put
         self.waiting: List[Prepared] = []
         self._last_step: Optional[float] = None   # steady time of the last step's end
-        # fires once, a step wait after an input was prepared while steps ran
-        self._overdue_timer = node.create_timer(1.0, self._overdue, clock=steady,
-                                                autostart=False)
+        # its one-shot (shared, nodes.timers): a step wait after an input was prepared
+        # while steps ran
+        self._shots = one_shots(node, steady)
 
     def take(self, kind: str, prepared: Tuple[Any, Any, Any]) -> None:
         """Take a prepared input: in force at the end of the next step, or now if none runs."""
@@ -39,7 +39,7 @@ class AfterStep:
             self._put_waiting()   # no step to wait for
             return
         if len(self.waiting) == 1:   # should no step come; not later for the next ones
-            arm_once(self._overdue_timer, self._step_wait())
+            self._shots.arm(self._overdue, self._step_wait())
 
     def end_of_step(self) -> None:
         """Put the waiting inputs in force, in order: a step's command is out."""
@@ -51,7 +51,6 @@ class AfterStep:
         self.waiting = [item for item in self.waiting if item[0] != kind]
 
     def _overdue(self) -> None:
-        self._overdue_timer.cancel()
         if self.waiting:   # no step came since
             self._put_waiting()
 

@@ -17,7 +17,7 @@ from typing import Callable, Optional
 
 from rclpy.clock import Clock
 from rclpy.node import Node
-from vfo_avoid_ros.nodes.timers import arm_once
+from vfo_avoid_ros.nodes.timers import one_shots
 
 #: the least time between two commands [control periods]
 MIN_SPACING = 0.5
@@ -31,7 +31,7 @@ class CommandSpacing:
         self._run = run
         self.last_sent: Optional[float] = None   # node-clock time of the last command [s]
         self.deferred = 0                         # steps put off or skipped
-        self._timer = node.create_timer(1.0, self._due, clock=steady, autostart=False)
+        self._shots = one_shots(node, steady)   # the one-shot of a step put off
         self.pending = False
 
     def wait(self, now: float, control_rate: float) -> float:
@@ -45,7 +45,7 @@ class CommandSpacing:
         self.deferred += 1
         if not self.pending:
             self.pending = True
-            arm_once(self._timer, seconds)
+            self._shots.arm(self._due, seconds)
 
     def skip(self) -> None:
         """Count a step skipped ('timer' trigger: the next tick is a period away)."""
@@ -56,7 +56,6 @@ class CommandSpacing:
         self.last_sent = at
 
     def _due(self) -> None:
-        self._timer.cancel()
         if self.pending:
             self.pending = False
             self._run()

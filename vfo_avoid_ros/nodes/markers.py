@@ -16,7 +16,7 @@ from typing import Any, Callable
 from rclpy.clock import Clock
 from rclpy.node import Node
 from vfo_avoid_ros.nodes import qos
-from vfo_avoid_ros.nodes.timers import arm_once
+from vfo_avoid_ros.nodes.timers import one_shots
 from visualization_msgs.msg import MarkerArray
 
 #: how often the controller looks for a first listener of obstacle_markers [s]
@@ -35,8 +35,9 @@ class ObstacleMarkers:
         self.wanted = False           # the list in force has no markers out yet
         self._asked = -math.inf       # steady time markers were last asked for
         node.create_timer(MARKER_CHECK_PERIOD, self._if_due, clock=steady)
-        # fires once, when markers_rate allows the markers of a list that came too soon
-        self._timer = node.create_timer(1.0, self._if_due, clock=steady, autostart=False)
+        # its one-shot (shared, nodes.timers): when markers_rate allows the markers of a
+        # list that came too soon
+        self._shots = one_shots(node, steady)
 
     def request(self) -> None:
         """Ask for the markers of the list in force (once someone listens, at markers_rate)."""
@@ -48,13 +49,13 @@ class ObstacleMarkers:
         self.publisher.publish(markers)
 
     def _if_due(self) -> None:
-        self._timer.cancel()
+        self._shots.cancel(self._if_due)
         if not self.wanted or self.publisher.get_subscription_count() == 0:
             return   # nothing new, or nobody listens: the periodic check looks again
         now = time.monotonic()
         wait = self._asked + 1.0 / self._rate() - now
         if wait > 0.0:
-            arm_once(self._timer, wait)
+            self._shots.arm(self._if_due, wait)
             return
         self.wanted, self._asked = False, now
         self._ask()
