@@ -9,11 +9,11 @@ from geometry_msgs.msg import PoseStamped
 from rclpy.clock import Clock, ClockType
 from vfo_avoid_ros.config.nodes import ControllerNodeParams
 from vfo_avoid_ros.config.params import ControllerParams
-from vfo_avoid_ros.conversion.messages import pose_from_msg, pose_msg, stamp_seconds
+from vfo_avoid_ros.conversion.messages import pose_msg, stamp_seconds
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.command_spacing import CommandSpacing
 from vfo_avoid_ros.nodes.loop_stats import LoopStatistics
-from vfo_avoid_ros.nodes.pose_intake import PoseIntake
+from vfo_avoid_ros.nodes.pose_intake import POSE_TOPICS, PoseIntake
 from vfo_avoid_ros.nodes.pose_trigger import PoseTrigger
 from vfo_avoid_ros.nodes.timers import period_ns
 
@@ -27,7 +27,7 @@ class Rig:
     def __init__(self, h, on_each_pose: bool) -> None:
         self.h = h
         steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self.intake, self.stats = PoseIntake(pose_from_msg), LoopStatistics()
+        self.intake, self.stats = PoseIntake(POSE_TOPICS['pose'][2]), LoopStatistics()
         self.steps, self.refusals = [], []
         self.timeout = LONG
         self.spacing = CommandSpacing(h.node, steady, lambda: self.trigger.deferred_step())
@@ -109,3 +109,20 @@ def test_the_watchdog_steps_only_on_a_stale_pose(h):
     assert len(rig.steps) == 1 and rig.stats.watchdog_steps == 1
     assert rig.intake.stale_since is not None
     assert rig.trigger.control_timer.period_ns == period_ns(1.0 / 45.0)   # at rate
+
+
+def test_the_poses_a_step_took_are_counted_once_its_command_is_out(h):
+    rig = Rig(h, on_each_pose=True)
+    counted_during_step = []
+    rig.trigger._control = lambda pose: counted_during_step.append(
+        rig.stats.rates(time.monotonic(), 1.0)['pose_rate_hz'])
+    rig.trigger.on_pose(rig.pose(0.4), {'received_timestamp': time.time_ns()})
+    assert counted_during_step == [0.0]
+    assert rig.stats.rates(time.monotonic(), 1.0)['pose_rate_hz'] == 1.0
+
+
+def test_a_refused_pose_is_counted_as_arrived(h):
+    rig = Rig(h, on_each_pose=True)
+    rig.trigger.on_pose(rig.pose(0.4, frame='odom'), {'received_timestamp': time.time_ns()})
+    assert len(rig.refusals) == 1
+    assert rig.stats.rates(time.monotonic(), 1.0)['pose_rate_hz'] == 1.0
