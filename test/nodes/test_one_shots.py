@@ -62,3 +62,13 @@ def test_a_destroyed_shared_timer_is_made_anew(h):
     assert one_shots(h.node, STEADY) is shots
     h.node.destroy_timer(shots.timer)
     assert one_shots(h.node, STEADY) is not shots
+
+
+def test_each_clock_type_has_its_own_shared_timer(h):
+    from rclpy.clock import Clock, ClockType
+
+    steady = one_shots(h.node, STEADY)
+    ros = one_shots(h.node, Clock(clock_type=ClockType.ROS_TIME))
+    assert ros is not steady
+    assert one_shots(h.node, STEADY) is steady   # not replaced by the other clock's
+    assert one_shots(h.node, Clock(clock_type=ClockType.ROS_TIME)) is ros

@@ -124,3 +124,13 @@ def test_the_stamp_of_a_pose_is_read_even_when_the_pose_is_refused():
         intake.take(bad, 1.0, '', '')
     assert intake.stamp_of(bad) == 4.25 and intake.latest is None
     assert math.isnan(intake.stamp_of(b'\x00\x01\x00\x00\x01'))   # unreadable
+
+
+@pytest.mark.parametrize('data', [b'', b'\x00', b'\x00\x07garbage', b'\x00\x0a' + b'\xff' * 64,
+                                  b'\x00\x01\x00\x00' + b'\xff' * 40])
+def test_unreadable_bytes_in_any_encapsulation_are_refused_not_raised(data):
+    intake = PoseIntake(DECODE)
+    with pytest.raises(InvalidMessageError, match='malformed message'):
+        intake.take(data, 1.0, '', '')
+    assert intake.refused == 1 and intake.latest is None
+    assert math.isnan(intake.stamp_of(data))

@@ -53,7 +53,12 @@ class PoseDecoder:
         try:
             return fields_from_cdr(msg, self.layout)
         except UnsupportedEncodingError:
-            return fields_from_msg(deserialize_message(bytes(msg), self.msg_type), self.layout)
+            pass
+        try:
+            message = deserialize_message(bytes(msg), self.msg_type)
+        except Exception as err:   # rclpy's RMWError (or a TypeError): bytes it cannot read
+            raise InvalidMessageError(f'malformed message: {err}') from None
+        return fields_from_msg(message, self.layout)
 
 
 #: a pose message (serialized or not) -> its PoseFields; raises InvalidMessageError

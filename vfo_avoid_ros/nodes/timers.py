@@ -10,7 +10,7 @@ markers held back by markers_rate) are rarely armed, so they share one timer
 
 from __future__ import annotations
 
-from typing import Callable, Dict
+from typing import Any, Callable, Dict
 import weakref
 
 from rclpy.clock import Clock
@@ -72,16 +72,18 @@ class OneShots:
             callback()
 
 
-_SHARED: 'weakref.WeakKeyDictionary[Node, OneShots]' = weakref.WeakKeyDictionary()
+#: each node's OneShots, per clock type (the node owns them: gone with it)
+_SHARED: 'weakref.WeakKeyDictionary[Node, Dict[Any, OneShots]]' = weakref.WeakKeyDictionary()
 
 
 def one_shots(node: Node, clock: Clock) -> OneShots:
     """Return the OneShots of ``node`` on ``clock``'s type, made at the first call.
 
-    Made anew once its timer was destroyed (a lifecycle node's cleanup releases it).
+    One per node and clock type; made anew once its timer was destroyed (a lifecycle
+    node's cleanup releases it).
     """
-    shots = _SHARED.get(node)
-    if (shots is None or shots.timer not in node.timers
-            or shots.clock.clock_type != clock.clock_type):
-        shots = _SHARED[node] = OneShots(node, clock)
+    per_clock = _SHARED.setdefault(node, {})
+    shots = per_clock.get(clock.clock_type)
+    if shots is None or shots.timer not in node.timers:
+        shots = per_clock[clock.clock_type] = OneShots(node, clock)
     return shots
