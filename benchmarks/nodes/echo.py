@@ -2,16 +2,19 @@
 
 Pose in, Float64MultiArray out, nothing else: each geometry_msgs/PoseStamped on ``pose``
 is answered at once by a std_msgs/Float64MultiArray [x, y] on ``wheel_velocities``, so
-that the probe can tell which pose an answer belongs to. It subscribes and publishes with
-the controller's own QoS profiles (nodes.qos.SENSOR and RELIABLE, imported so that the
-two cannot drift apart), spins as the package's nodes do (one SingleThreadedExecutor,
+that the probe can tell which pose an answer belongs to. With ``--timer-rate`` it answers
+on a timer instead, as the controller's trigger 'timer' does: at each tick the newest
+pose received since the tick before (none: no answer), the floor of that trigger's gaps.
+It subscribes and publishes with the controller's own QoS profiles (nodes.qos.SENSOR and
+RELIABLE, imported so that the two cannot drift apart), spins as the package's nodes do (one SingleThreadedExecutor,
 spin_once with a 0.1 s timeout) and stops on SIGINT or SIGTERM. With ``--priority`` the
 spinning thread runs under SCHED_FIFO, set by the controller's own call
 (nodes.runtime.realtime_priority), so that the floor is measured with the controller's
 scheduling. Nothing else of the package is used: the path from pose to answer is rclpy
 alone.
 
-Run: python -m benchmarks.nodes.echo [--priority 50] [--ros-args -r __ns:=/ns]
+Run: python -m benchmarks.nodes.echo [--priority 50] [--timer-rate 45]
+[--ros-args -r __ns:=/ns]
 """
 
 from __future__ import annotations
@@ -40,18 +43,34 @@ def main(args: Optional[List[str]] = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--priority', type=int, default=0,
                         help='SCHED_FIFO priority of the spinning thread (0: normal scheduling)')
-    priority = parser.parse_args(remove_ros_args(argv)[1:]).priority
+    parser.add_argument('--timer-rate', type=float, default=0.0,
+                        help='answer the newest pose on a timer at this rate [Hz] (0: each '
+                        'pose at once)')
+    options = parser.parse_args(remove_ros_args(argv)[1:])
+    priority = options.priority
     rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
     stop = stop_on_signals()
     node = rclpy.create_node('echo')
     publisher = node.create_publisher(Float64MultiArray, 'wheel_velocities', RELIABLE)
 
-    def on_pose(msg: PoseStamped) -> None:
+    def answer(msg: PoseStamped) -> None:
         out = Float64MultiArray()
         out.data = [msg.pose.position.x, msg.pose.position.y]
         publisher.publish(out)
 
-    node.create_subscription(PoseStamped, 'pose', on_pose, SENSOR)
+    newest: List[PoseStamped] = []   # the pose not yet answered on a timer
+
+    def on_tick() -> None:
+        if newest:
+            answer(newest.pop())
+
+    def keep(msg: PoseStamped) -> None:
+        newest[:] = [msg]
+
+    timed = options.timer_rate > 0.0
+    node.create_subscription(PoseStamped, 'pose', keep if timed else answer, SENSOR)
+    if timed:
+        node.create_timer(1.0 / options.timer_rate, on_tick)
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     # as the controller does (nodes.runtime.take_realtime_priority): its DDS threads too

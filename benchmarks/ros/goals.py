@@ -93,10 +93,11 @@ def contention_goals(contention: Mapping[str, Any], big: int) -> List[Dict[str, 
     """
     out: List[Dict[str, Any]] = []
     for key, run in contention.items():
-        if run['target'] == 'echo node' or key.endswith(SHARED_MEMORY_SUFFIX):
+        if run['target'].startswith('echo node') or key.endswith(SHARED_MEMORY_SUFFIX):
             continue
         suffix = key.split('_obstacles', 1)[1]   # the configuration: the echo's is the same
-        floor = contention.get(f'echo_{big}_obstacles{suffix}', {})
+        echo = 'echo_timer' if key.startswith('timer_') else 'echo'   # the same trigger's
+        floor = contention.get(f'{echo}_{big}_obstacles{suffix}', {})
         floor_gap = floor.get('stream', {}).get('largest_gap_ms')
         d, stream = run.get('diagnostics', {}), run['stream']
         load = ('the mixed load (vfo_avoid experiment and simulate loops, nodes joining)'
@@ -108,7 +109,8 @@ def contention_goals(contention: Mapping[str, Any], big: int) -> List[Dict[str, 
             f'subscriber [ms], {run["target"]}, {run["scheduling"]}, {load}; at the '
             f'controller (source stamps): {stream.get("largest_gap_at_controller_ms")} ms; '
             f'the pose source paused up to {stream.get("source_largest_gap_ms")} ms; the '
-            f'echo node under the same contention: {floor_gap} ms; stale poses dropped in '
+            f'echo node ({"on a timer" if echo == "echo_timer" else "each pose"}) under the '
+            f'same contention: {floor_gap} ms; stale poses dropped in '
             f'the minute: {d.get("dropped_poses_minute")}'))
         in_force = [v for v in (d.get('reference_in_force_s'), d.get('obstacles_in_force_s'))
                     if v is not None]

@@ -17,7 +17,7 @@ from typing import Any, Dict, List
 
 from benchmarks.ros.experiment import CONFIG, EXPERIMENT, PERIOD, RATE, rounded, SEC
 from benchmarks.ros.graph import graph_run, RAW_FLOOR, RAW_SOURCES
-from benchmarks.ros.probe import probe_run
+from benchmarks.ros.probe import ECHOES, probe_run
 from benchmarks.ros.processes import (
     child_env,
     lists,
@@ -132,7 +132,8 @@ def contention_part(seconds: float, big: int, republish_hz: float,
     Two loads at normal priority: busy processes, a churn of short Python processes and
     nodes joining the graph (``load_kind`` 'busy'), or issue 25's mixed load (MIXED_LOAD,
     key suffix MIXED_SUFFIX: loops of ``vfo_avoid experiment`` and ``simulate``, nodes
-    joining). Beside each, the echo node (the floor under the same contention) and both
+    joining). Beside each, the echo node answering each pose and answering the newest on
+    a timer (the floors of the two triggers under the same contention) and both
     triggers, with the default realtime_priority and under normal scheduling (key suffix
     NORMAL_SUFFIX: what a user without CAP_SYS_NICE or an rtprio limit gets); the
     controller with ``big`` obstacles and, beside the busy processes, SMALL_LIST. Every
@@ -154,8 +155,8 @@ def contention_part(seconds: float, big: int, republish_hz: float,
     configurations += [(REALTIME_PRIORITY, loaded + SHARED_MEMORY_SUFFIX, load, '')
                        for loaded, load in (('', ()), (MIXED_SUFFIX, MIXED_LOAD))]
     for priority, suffix, load, transports in configurations:
-        for target in ('echo', 'pose', 'timer'):
-            small = [] if target == 'echo' or load or not transports else [SMALL_LIST]
+        for target in ('echo', 'echo_timer', 'pose', 'timer'):
+            small = [] if target in ECHOES or load or not transports else [SMALL_LIST]
             for count in sorted({big, *small}, reverse=True):
                 print(f'... contention: {target}, {count} obstacles, '
                       f'{scheduling(priority, True)}' + (', mixed load' if load else '')

@@ -23,6 +23,7 @@ from benchmarks.ros.experiment import (
     obstacle_load,
     PERIOD,
     probe_pose,
+    RATE,
     READY_TIMEOUT,
     REFERENCE,
     rounded,
@@ -57,6 +58,11 @@ from vfo_avoid_ros.nodes.runtime import raise_middleware_threads, realtime_prior
 
 #: what a run's participants use without ``transports`` (rmw_fastrtps under LOCALHOST)
 SHARED_MEMORY_TRANSPORTS = 'shared memory + UDPv4 (LOCALHOST)'
+#: the echo node's targets: each pose answered at once, or the newest on a timer at the
+#: control rate (the floor of the controller's trigger 'timer')
+ECHOES = {'echo': (), 'echo_timer': ('--timer-rate', RATE)}
+#: the targets that answer on a timer at the control rate
+TIMED = ('timer', 'echo_timer')
 
 
 class Probe:
@@ -160,13 +166,20 @@ def diagnosed(values: Dict[str, str]) -> Dict[str, Any]:
     return out
 
 
+def target_name(target: str) -> str:
+    """Return how a run's ``target`` (ECHOES, or a controller trigger) is called."""
+    if target in ECHOES:
+        return 'echo node' + (', timer' if target in TIMED else '')
+    return f'controller, trigger {target}'
+
+
 def probe_run(target: str, count: int, period: float, poses: int,
               republish_hz: float = 0.0, vary: bool = False,
               tuned: bool = False, priority: int = REALTIME_PRIORITY,
               contention: bool = False,
               contention_args: Sequence[str] = (),
               probe_priority: int = 0, transports: str = '') -> Dict[str, Any]:
-    """Run ``target`` ('echo', or a controller trigger) against the probe.
+    """Run ``target`` (an echo of ECHOES, or a controller trigger) against the probe.
 
     The probe publishes a latched Path and, unless ``republish_hz``, the obstacle table
     latched; with ``republish_hz`` the load node republishes it (``vary``: a new list each
@@ -187,14 +200,14 @@ def probe_run(target: str, count: int, period: float, poses: int,
     """
     domain, namespace = next_domain_id(), next_namespace(target)
     table = obstacle_load(count)
-    echo = target == 'echo'
+    echo = target in ECHOES
     with tempfile.TemporaryDirectory() as tmp, contextlib.ExitStack() as stack:
         work = Path(tmp)
         stack.enter_context(collector_off())   # the probe is this process: no pauses
         procs = stack.enter_context(Processes(child_env(domain, transports), work))
         if echo:   # with the scheduling the controller asks for by default
             node = procs.start('echo', helper_argv('echo', '--priority', priority,
-                                                   namespace=namespace))
+                                                   *ECHOES[target], namespace=namespace))
         else:
             params = namespaced_params(work / 'params.yaml', namespace)
             node = procs.start('controller', node_argv(
@@ -247,8 +260,7 @@ def probe_run(target: str, count: int, period: float, poses: int,
         stack.close()   # stops the processes: the load node writes its report
         commands, unpaired = listen.commands(echo)
         window = [(t, x, y) for _k, t, x, y in probe.sent[first:]]
-        out: Dict[str, Any] = {'target': 'echo node' if echo else f'controller, trigger '
-                               f'{target}', 'obstacles': len(table),
+        out: Dict[str, Any] = {'target': target_name(target), 'obstacles': len(table),
                                'setup_s': rounded(setup, 2),
                                'pose_period_ms': rounded(period * 1e3, 4),
                                'realtime_priority': priority, 'realtime_granted': granted,
@@ -260,7 +272,7 @@ def probe_run(target: str, count: int, period: float, poses: int,
             out['target_cpu_share'] = rounded((cpu1 - cpu0) / (wall1 - wall0), 4)
             out['target_cpu_ms_per_pose'] = rounded((cpu1 - cpu0) / poses * 1e3, 4)
         # the timer steps at the control period, the rest answer each pose
-        out['stream'] = stream_stats(commands, t0, t1, PERIOD if target == 'timer' else period)
+        out['stream'] = stream_stats(commands, t0, t1, PERIOD if target in TIMED else period)
         out['stream'].update(unpaired)
         # the pose source's own pauses (this process, kept off the CPU by the load): a gap
         # in the commands that follows one of these is not the controller's

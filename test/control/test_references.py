@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import pickle
 
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
@@ -212,6 +213,22 @@ def test_sampled_reference_is_c2_and_interpolates(seed: int, n: int) -> None:
     mid = (t[1:] + t[:-1]) / 2 - t[0]
     p = ref.positions(mid)
     assert np.allclose(p, [(s.x, s.y) for s in map(ref.sample, mid)], atol=1e-12)
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(0, 2**31), st.integers(2, 40))
+def test_sampled_reference_unpickled_samples_bit_for_bit(seed: int, n: int) -> None:
+    """A reference that travels from the input process samples exactly as the original."""
+    t, x, y, th = random_path(seed, n)
+    ref = SampledReference(t, x, y, th)
+    copy = pickle.loads(pickle.dumps(ref))
+    times = np.linspace(-0.5, ref.duration + 0.5, 257)
+    assert [copy.sample(tk) for tk in times] == [ref.sample(tk) for tk in times]
+    # out of order too: the piece kept from the last read is not the one asked for
+    assert [copy.sample(tk) for tk in times[::-7]] == [ref.sample(tk) for tk in times[::-7]]
+    assert np.array_equal(copy.positions(times), ref.positions(times))
+    assert np.array_equal(copy.velocities(times), ref.velocities(times))
+    assert copy.speed_step() == ref.speed_step()
 
 
 @settings(max_examples=30, deadline=None)

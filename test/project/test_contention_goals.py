@@ -10,7 +10,7 @@ import pytest
 def _run(target: str, gap_ms: float, in_force=(0.02, 0.03), dropped=4.0) -> dict:
     run = {'target': target, 'scheduling': 'realtime_priority 50',
            'stream': {'largest_gap_ms': gap_ms}}
-    if target != 'echo node':
+    if not target.startswith('echo node'):
         run['diagnostics'] = {'dropped_poses_minute': dropped,
                               'reference_in_force_s': in_force[0],
                               'obstacles_in_force_s': in_force[1]}
@@ -22,17 +22,21 @@ def test_each_controller_run_has_a_gap_and_an_in_force_goal_beside_its_echo_floo
             'pose_100_obstacles': _run('controller, trigger pose', 40.0),
             'timer_100_obstacles' + NORMAL_SUFFIX: _run('controller, trigger timer', 60.0,
                                                         in_force=(0.02, 0.4)),
-            'echo_100_obstacles' + NORMAL_SUFFIX: _run('echo node', 50.0)}
+            'echo_100_obstacles' + NORMAL_SUFFIX: _run('echo node', 45.0),
+            'echo_timer_100_obstacles' + NORMAL_SUFFIX: _run('echo node, timer', 50.0)}
     goals = {g['name']: g for g in contention_goals(runs, 100)}
     assert set(goals) == {'contention_largest_gap_pose_100_obstacles',
                           'contention_in_force_pose_100_obstacles',
                           f'contention_largest_gap_timer_100_obstacles{NORMAL_SUFFIX}',
                           f'contention_in_force_timer_100_obstacles{NORMAL_SUFFIX}'}
     pose_gap = goals['contention_largest_gap_pose_100_obstacles']
-    assert pose_gap['met'] and 'echo node under the same contention: 30.0 ms' in pose_gap['what']
+    assert pose_gap['met']
+    assert 'echo node (each pose) under the same contention: 30.0 ms' in pose_gap['what']
     assert 'stale poses dropped in the minute: 4.0' in pose_gap['what']
     timer_gap = goals[f'contention_largest_gap_timer_100_obstacles{NORMAL_SUFFIX}']
-    assert not timer_gap['met'] and '50.0 ms' in timer_gap['what']   # its own floor
+    # beside the floor of its own trigger: the echo answering on a timer
+    assert not timer_gap['met']
+    assert 'echo node (on a timer) under the same contention: 50.0 ms' in timer_gap['what']
     assert goals['contention_in_force_pose_100_obstacles']['measured'] == 0.03
     assert not goals[f'contention_in_force_timer_100_obstacles{NORMAL_SUFFIX}']['met']
 
@@ -48,13 +52,14 @@ def test_a_mixed_load_run_is_judged_beside_the_echo_floor_of_its_own_configurati
     from benchmarks.ros.parts import MIXED_SUFFIX
 
     mixed = NORMAL_SUFFIX + MIXED_SUFFIX
-    runs = {'echo_100_obstacles' + MIXED_SUFFIX: _run('echo node', 340.0),
-            'echo_100_obstacles' + mixed: _run('echo node', 23.0),
+    runs = {'echo_timer_100_obstacles' + MIXED_SUFFIX: _run('echo node, timer', 340.0),
+            'echo_timer_100_obstacles' + mixed: _run('echo node, timer', 23.0),
             'timer_100_obstacles' + mixed: dict(_run('controller, trigger timer', 24.0),
                                                 dds_transports='UDPv4')}
     gap = {g['name']: g for g in contention_goals(runs, 100)}[
         f'contention_largest_gap_timer_100_obstacles{mixed}']
-    assert gap['met'] and 'echo node under the same contention: 23.0 ms' in gap['what']
+    assert gap['met']
+    assert 'echo node (on a timer) under the same contention: 23.0 ms' in gap['what']
     assert 'the mixed load' in gap['what'] and 'DDS: UDPv4' in gap['what']
 
 
@@ -101,9 +106,19 @@ def test_the_contention_part_runs_both_schedulings_beside_both_loads_on_udp(monk
         assert bool(kw['contention_args']) == (parts.MIXED_SUFFIX in key)
         assert out[key]['load_kind'] == ('mixed' if parts.MIXED_SUFFIX in key else 'busy')
     for suffix in ('', NORMAL_SUFFIX, parts.MIXED_SUFFIX, NORMAL_SUFFIX + parts.MIXED_SUFFIX):
-        assert {f'{t}_10000_obstacles{suffix}' for t in ('echo', 'pose', 'timer')} <= set(out)
+        assert {f'{t}_10000_obstacles{suffix}'
+                for t in ('echo', 'echo_timer', 'pose', 'timer')} <= set(out)
     assert {'pose_100_obstacles', 'timer_100_obstacles', 'pose_100_obstacles' + NORMAL_SUFFIX,
             'timer_100_obstacles' + NORMAL_SUFFIX} <= set(out)
     assert {key for key in out if key.endswith(shm)} == {
-        f'{t}_10000_obstacles{m}{shm}' for t in ('echo', 'pose', 'timer')
+        f'{t}_10000_obstacles{m}{shm}' for t in ('echo', 'echo_timer', 'pose', 'timer')
         for m in ('', parts.MIXED_SUFFIX)}
+
+
+def test_the_timer_echo_answers_the_newest_pose_on_its_timer():
+    from benchmarks.ros.probe import ECHOES, target_name, TIMED
+
+    assert ECHOES['echo_timer'][0] == '--timer-rate' and 'echo_timer' in TIMED
+    assert target_name('echo_timer') == 'echo node, timer'
+    assert target_name('echo') == 'echo node'
+    assert target_name('timer') == 'controller, trigger timer'

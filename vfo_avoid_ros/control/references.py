@@ -19,10 +19,10 @@ from __future__ import annotations
 from bisect import bisect_right
 from fractions import Fraction
 import math
-from typing import Optional, Sequence, Tuple
+from typing import Any, Dict, Optional, Sequence, Tuple
 
 import numpy as np
-from scipy.interpolate import CubicSpline
+from scipy.interpolate import CubicSpline, PPoly
 from vfo_avoid_ros.config.params import ScenarioParams
 from vfo_avoid_ros.control.end_ramp import EasedEnd
 from vfo_avoid_ros.control.excitation import scan_speed, TINY_SPEED
@@ -315,15 +315,45 @@ class SampledReference:
         self.sigmas = _knot_sigmas(self._spline(tau, 1), theta)
         c = self._spline.c  # (4, n - 1, 2): cubic, quadratic, linear, constant terms
         slope = np.diff(theta) / np.diff(tau)
+        #: one row per spline piece: its start, the x and y coefficients, theta and its
+        #: slope, the length, the sigmas at both ends (the step reads one row at a time)
+        self._table = np.column_stack([tau[:-1], c[:, :, 0].T, c[:, :, 1].T, theta[:-1],
+                                       slope, np.diff(tau), self.sigmas[:-1],
+                                       self.sigmas[1:]])
         self._knots = tau[:-1].tolist()
-        table = np.column_stack([tau[:-1], c[:, :, 0].T, c[:, :, 1].T, theta[:-1], slope,
-                                 np.diff(tau), self.sigmas[:-1], self.sigmas[1:]])
-        self._pieces = [tuple(row) for row in table.tolist()]
+        self._piece: Tuple[int, Tuple[float, ...]] = (-1, ())
         self._first = self._eval(0, 0.0).at_rest()
-        self._last = self._eval(len(self._pieces) - 1, self.duration).at_rest()
+        self._last = self._eval(len(self._table) - 1, self.duration).at_rest()
+
+    def __getstate__(self) -> Dict[str, Any]:
+        """Pickle arrays only: a reference travels from the input process (nodes.input_prep).
+
+        Python lists of the knots and of the pieces would cost the receiving thread a
+        float object per value (about 2.5 ms for 3,000 poses, holding the interpreter
+        lock the control step needs); the spline's coefficients are the table's.
+        """
+        state = dict(self.__dict__)
+        del state['_knots'], state['_piece'], state['_spline']   # the table holds them
+        return state
+
+    def __setstate__(self, state: Dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        table = self._table
+        self._knots = table[:, 0].tolist()
+        self._piece = (-1, ())
+        x = np.append(table[:, 0], self.duration)
+        self._spline = PPoly.construct_fast(
+            np.stack([table[:, 1:5].T, table[:, 5:9].T], axis=-1), x)
+
+    def _coefficients(self, i: int) -> Tuple[float, ...]:
+        """Return the row of piece ``i`` as floats; the last one read is kept."""
+        piece = self._piece
+        if piece[0] != i:
+            piece = self._piece = (i, tuple(self._table[i].tolist()))
+        return piece[1]
 
     def _eval(self, i: int, t: float) -> ReferenceSample:
-        t0, a3, a2, a1, a0, b3, b2, b1, b0, th0, dth, h, sig0, sig1 = self._pieces[i]
+        t0, a3, a2, a1, a0, b3, b2, b1, b0, th0, dth, h, sig0, sig1 = self._coefficients(i)
         s = t - t0
         dx = (3.0 * a3 * s + 2.0 * a2) * s + a1
         dy = (3.0 * b3 * s + 2.0 * b2) * s + b1
