@@ -4,12 +4,13 @@ from __future__ import annotations
 
 from rclpy.clock import Clock, ClockType
 from vfo_avoid_ros.nodes.after_step import AfterStep
+from vfo_avoid_ros.nodes.timers import OneShots
 
 
 def _held(h, step_wait: float):
     put = []
-    held = AfterStep(h.node, Clock(clock_type=ClockType.STEADY_TIME), lambda: step_wait,
-                     lambda kind, prepared: put.append((kind, prepared)))
+    held = AfterStep(OneShots(h.node, Clock(clock_type=ClockType.STEADY_TIME)),
+                     lambda: step_wait, lambda kind, prepared: put.append((kind, prepared)))
     return held, put
 
 

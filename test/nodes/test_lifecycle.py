@@ -17,6 +17,7 @@ from vfo_avoid_ros.conversion.messages import obstacles_msg, path_msg, pose_msg
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.follow_path import Ending
 from vfo_avoid_ros.nodes.lifecycle import LifecycleControllerNode
+from vfo_avoid_ros.nodes.timers import OneShots
 
 #: the transition that shuts the node down from each primary state
 SHUTDOWN = {'unconfigured': Transition.TRANSITION_UNCONFIGURED_SHUTDOWN,
@@ -161,6 +162,7 @@ def test_cleanup_releases_topics_timers_and_the_input_process_and_configure_work
     before = (topics_of(m.node), len(list(m.node.timers)), len(list(m.node.waitables)))
     m.configured_to_active()
     assert len(list(m.node.waitables)) > before[2]
+    shots = m.node.shots
     m.inputs()
     pid = m.node.inputs.process_pid
     assert pid is not None and psutil.pid_exists(pid)
@@ -174,6 +176,10 @@ def test_cleanup_releases_topics_timers_and_the_input_process_and_configure_work
     assert h.node.count_subscribers(f'{h.namespace}/pose') == 0
 
     m.configured_to_active()                   # the parameters stay declared, with values
+    # configure made the one-shots anew: one shared timer again, the new one's
+    assert m.node.shots is not shots and shots.timer not in m.node.timers
+    assert [t for t in m.node.timers if isinstance(getattr(t.callback, '__self__', None),
+                                                   OneShots)] == [m.node.shots.timer]
     m.inputs()
     m.poses(3)
     h.spin_until(lambda: len(m.wheels) >= 3, what='commands after a second configure')

@@ -5,12 +5,13 @@ from __future__ import annotations
 from rclpy.clock import Clock, ClockType
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.markers import ObstacleMarkers
+from vfo_avoid_ros.nodes.timers import OneShots
 from visualization_msgs.msg import MarkerArray
 
 
 def _markers(h, rate: float, asked: list) -> ObstacleMarkers:
-    return ObstacleMarkers(h.node, Clock(clock_type=ClockType.STEADY_TIME), lambda: rate,
-                           lambda: asked.append(1))
+    return ObstacleMarkers(h.node, OneShots(h.node, Clock(clock_type=ClockType.STEADY_TIME)),
+                           lambda: rate, lambda: asked.append(1))
 
 
 def test_markers_are_asked_for_once_a_listener_comes(h):

@@ -1,4 +1,4 @@
-"""nodes.timers.one_shots: a node's one-shot deadlines on one shared timer."""
+"""nodes.timers.OneShots: a node's one-shot deadlines on one shared timer."""
 
 from __future__ import annotations
 
@@ -7,10 +7,16 @@ import time
 from rclpy.clock import Clock, ClockType
 from vfo_avoid_ros.nodes.after_step import AfterStep
 from vfo_avoid_ros.nodes.command_spacing import CommandSpacing
+from vfo_avoid_ros.nodes.controller import ControllerNode
 from vfo_avoid_ros.nodes.markers import ObstacleMarkers
-from vfo_avoid_ros.nodes.timers import one_shots, OneShots
+from vfo_avoid_ros.nodes.timers import OneShots
 
 STEADY = Clock(clock_type=ClockType.STEADY_TIME)
+
+
+def one_shot_timers(node):
+    """Return the timers of ``node`` that belong to a OneShots."""
+    return [t for t in node.timers if isinstance(getattr(t.callback, '__self__', None), OneShots)]
 
 
 def test_each_callback_runs_once_in_deadline_order_and_a_cancelled_one_never(h):
@@ -43,13 +49,14 @@ def test_arming_again_moves_the_deadline_and_a_callback_may_arm_itself(h):
     assert ran[0] - start < 5.0 and not shots.armed(again)
 
 
-def test_the_controllers_one_shots_share_one_timer(h):
+def test_the_users_handed_one_one_shots_share_its_timer(h):
     before = len(list(h.node.timers))
-    spacing = CommandSpacing(h.node, STEADY, lambda: None)
-    AfterStep(h.node, STEADY, lambda: 1.0, lambda kind, prepared: None)
-    ObstacleMarkers(h.node, STEADY, lambda: 2.0, lambda: None)
+    shots = OneShots(h.node, STEADY)
+    spacing = CommandSpacing(shots, lambda: None)
+    AfterStep(shots, lambda: 1.0, lambda kind, prepared: None)
+    ObstacleMarkers(h.node, shots, lambda: 2.0, lambda: None)
     assert len(list(h.node.timers)) == before + 2   # the shared one-shot, the markers' check
-    assert one_shots(h.node, STEADY).timer in h.node.timers
+    assert one_shot_timers(h.node) == [shots.timer]
     ran = []
     spacing._run = lambda: ran.append('step')
     spacing.defer(0.01)
@@ -57,18 +64,15 @@ def test_the_controllers_one_shots_share_one_timer(h):
     assert ran == ['step'] and not spacing.pending
 
 
-def test_a_destroyed_shared_timer_is_made_anew(h):
-    shots = one_shots(h.node, STEADY)
-    assert one_shots(h.node, STEADY) is shots
-    h.node.destroy_timer(shots.timer)
-    assert one_shots(h.node, STEADY) is not shots
+def test_the_controller_node_makes_one_steady_one_shots_for_all_its_users(h):
+    node = h.add(ControllerNode, trigger='pose')
+    assert one_shot_timers(node) == [node.shots.timer]
+    assert node.shots.clock.clock_type == ClockType.STEADY_TIME
 
 
-def test_each_clock_type_has_its_own_shared_timer(h):
-    from rclpy.clock import Clock, ClockType
-
-    steady = one_shots(h.node, STEADY)
-    ros = one_shots(h.node, Clock(clock_type=ClockType.ROS_TIME))
-    assert ros is not steady
-    assert one_shots(h.node, STEADY) is steady   # not replaced by the other clock's
-    assert one_shots(h.node, Clock(clock_type=ClockType.ROS_TIME)) is ros
+def test_a_one_shots_timer_runs_on_the_clock_it_was_given(h):
+    ros = OneShots(h.node, Clock(clock_type=ClockType.ROS_TIME))
+    steady = OneShots(h.node, STEADY)
+    assert ros.timer is not steady.timer
+    assert ros.timer.clock.clock_type == ClockType.ROS_TIME
+    assert steady.timer.clock.clock_type == ClockType.STEADY_TIME

@@ -6,6 +6,7 @@ import math
 import time
 
 from geometry_msgs.msg import PoseStamped
+import pytest
 from rclpy.clock import Clock, ClockType
 from vfo_avoid_ros.config.nodes import ControllerNodeParams
 from vfo_avoid_ros.config.params import ControllerParams
@@ -15,7 +16,7 @@ from vfo_avoid_ros.nodes.command_spacing import CommandSpacing
 from vfo_avoid_ros.nodes.loop_stats import LoopStatistics
 from vfo_avoid_ros.nodes.pose_intake import POSE_TOPICS, PoseIntake
 from vfo_avoid_ros.nodes.pose_trigger import PoseTrigger
-from vfo_avoid_ros.nodes.timers import period_ns
+from vfo_avoid_ros.nodes.timers import OneShots, period_ns
 
 #: long enough that the watchdog never fires by itself in these tests [s]
 LONG = 600.0
@@ -30,7 +31,8 @@ class Rig:
         self.intake, self.stats = PoseIntake(POSE_TOPICS['pose'][2]), LoopStatistics()
         self.steps, self.refusals = [], []
         self.timeout = LONG
-        self.spacing = CommandSpacing(h.node, steady, lambda: self.trigger.deferred_step())
+        self.spacing = CommandSpacing(OneShots(h.node, steady),
+                                      lambda: self.trigger.deferred_step())
         self.trigger = PoseTrigger(
             h.node, on_each_pose, 'pose', PoseStamped, steady, self.intake, self.stats,
             self.spacing, self.steps.append,
@@ -126,3 +128,26 @@ def test_a_refused_pose_is_counted_as_arrived(h):
     rig.trigger.on_pose(rig.pose(0.4, frame='odom'), {'received_timestamp': time.time_ns()})
     assert len(rig.refusals) == 1
     assert rig.stats.rates(time.monotonic(), 1.0)['pose_rate_hz'] == 1.0
+
+
+class StepError(Exception):
+    """What the failing step of the test below raises."""
+
+
+@pytest.mark.parametrize('start', ['on_pose', 'deferred_step', 'on_tick'])
+def test_the_poses_taken_are_noted_also_when_the_step_raises(h, start):
+    rig = Rig(h, on_each_pose=start != 'on_tick')
+    noted = []
+    rig.stats.poses_dropped = lambda at, count: noted.append(count)
+
+    def fail(pose) -> None:
+        raise StepError()
+    rig.trigger._control = fail
+    with pytest.raises(StepError):
+        if start == 'on_pose':
+            rig.trigger.on_pose(rig.pose(0.4), {'received_timestamp': time.time_ns()})
+        else:
+            getattr(rig.trigger, start)()
+    assert noted == [0]
+    if start == 'on_pose':   # its pose was counted as arrived
+        assert rig.stats.rates(time.monotonic(), 1.0)['pose_rate_hz'] == 1.0

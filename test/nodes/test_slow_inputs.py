@@ -19,6 +19,7 @@ from vfo_avoid_ros.conversion.messages import obstacles_msg
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.input_worker import InputWorker
 from vfo_avoid_ros.nodes.slow_inputs import in_force_values, SlowInputs
+from vfo_avoid_ros.nodes.timers import OneShots
 from visualization_msgs.msg import MarkerArray
 
 #: one control period a second: steps count as running for STEP_WAIT = 1.5 s
@@ -28,8 +29,9 @@ SLOW = replace(ControllerParams(), control_rate=1.0)
 @pytest.fixture
 def inputs(h):
     """Yield SlowInputs on the harness node (law: a VfoController with SLOW)."""
-    made = SlowInputs(h.node, VfoController(SLOW), Clock(clock_type=ClockType.STEADY_TIME),
-                      lambda: SLOW, lambda: 10.0, lambda: 'map', lambda: None)
+    made = SlowInputs(h.node, VfoController(SLOW),
+                      OneShots(h.node, Clock(clock_type=ClockType.STEADY_TIME)), lambda: SLOW,
+                      lambda: 10.0, lambda: 'map', lambda: None)
     yield made
     made.stop()
 

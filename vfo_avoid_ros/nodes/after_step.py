@@ -11,9 +11,7 @@ from __future__ import annotations
 import time
 from typing import Any, Callable, List, Optional, Tuple
 
-from rclpy.clock import Clock
-from rclpy.node import Node
-from vfo_avoid_ros.nodes.timers import one_shots
+from vfo_avoid_ros.nodes.timers import OneShots
 
 #: (kind, (serialized message, prepared result, its stages since arrival)) waiting for a step
 Prepared = Tuple[str, Tuple[Any, Any, Any]]
@@ -22,15 +20,18 @@ Prepared = Tuple[str, Tuple[Any, Any, Any]]
 class AfterStep:
     """The prepared inputs waiting for a step's end, put in force in their order."""
 
-    def __init__(self, node: Node, steady: Clock, step_wait: Callable[[], float],
+    def __init__(self, shots: OneShots, step_wait: Callable[[], float],
                  put: Callable[[str, Tuple[Any, Any, Any]], None]) -> None:
-        """``step_wait``: how long steps count as running after one [s]; ``put``: in force."""
+        """``step_wait``: how long steps count as running after one [s]; ``put``: in force.
+
+        ``shots``: the node's steady one-shots (nodes.timers), for the inputs overdue.
+        """
         self._step_wait, self._put = step_wait, put
         self.waiting: List[Prepared] = []
         self._last_step: Optional[float] = None   # steady time of the last step's end
         # its one-shot (shared, nodes.timers): a step wait after an input was prepared
         # while steps ran
-        self._shots = one_shots(node, steady)
+        self._shots = shots
 
     def take(self, kind: str, prepared: Tuple[Any, Any, Any]) -> None:
         """Take a prepared input: in force at the end of the next step, or now if none runs."""

@@ -15,9 +15,7 @@ from __future__ import annotations
 
 from typing import Callable, Optional
 
-from rclpy.clock import Clock
-from rclpy.node import Node
-from vfo_avoid_ros.nodes.timers import one_shots
+from vfo_avoid_ros.nodes.timers import OneShots
 
 #: the least time between two commands [control periods]
 MIN_SPACING = 0.5
@@ -26,12 +24,15 @@ MIN_SPACING = 0.5
 class CommandSpacing:
     """The node-clock time of the last command and the one-shot timer of a step put off."""
 
-    def __init__(self, node: Node, steady: Clock, run: Callable[[], None]) -> None:
-        """``run``: the step put off, run once the spacing is over ('pose' trigger)."""
+    def __init__(self, shots: OneShots, run: Callable[[], None]) -> None:
+        """``run``: the step put off, run once the spacing is over ('pose' trigger).
+
+        ``shots``: the node's steady one-shots (nodes.timers), where it waits.
+        """
         self._run = run
         self.last_sent: Optional[float] = None   # node-clock time of the last command [s]
         self.deferred = 0                         # steps put off or skipped
-        self._shots = one_shots(node, steady)   # the one-shot of a step put off
+        self._shots = shots   # the one-shot of a step put off
         self.pending = False
 
     def wait(self, now: float, control_rate: float) -> float:

@@ -116,6 +116,7 @@ from vfo_avoid_ros.nodes.safety_gate import safety_gate
 from vfo_avoid_ros.nodes.slow_inputs import SlowInputs
 from vfo_avoid_ros.nodes.stall_report import StallReport
 from vfo_avoid_ros.nodes.stop_log import StopLog
+from vfo_avoid_ros.nodes.timers import OneShots
 
 NODE_NAME = CONTROLLER_NODE
 #: throttle period of failed-step errors [s]
@@ -130,10 +131,12 @@ class ControllerNode(Node):
     Collaborators (public): ``intake`` (PoseIntake), ``inputs`` (SlowInputs),
     ``outputs`` (CommandOutputs), ``pose_trigger`` (PoseTrigger) with its
     ``control_timer`` (ControlTimer), ``stats`` (LoopStatistics), ``diagnostics``
-    (ControllerDiagnostics); the law is ``controller``. A lifecycle variant switches
-    ``outputs.enabled``; an action server or a progress monitor reads ``inputs.reference``,
-    ``controller.schedule``, ``outputs.last`` and ``stats``; the pose policy of the 'timer'
-    tick and of the 'pose' callback is ``intake.take_newest``.
+    (ControllerDiagnostics), ``shots`` (nodes.timers.OneShots: the one steady timer of
+    the spacing's, the inputs' and the markers' deadlines); the law is ``controller``. A
+    lifecycle variant switches ``outputs.enabled``; an action server or a progress monitor
+    reads ``inputs.reference``, ``controller.schedule``, ``outputs.last`` and ``stats``;
+    the pose policy of the 'timer' tick and of the 'pose' callback is
+    ``intake.take_newest``.
     """
 
     def __init__(self, **kwargs: Any) -> None:
@@ -160,13 +163,16 @@ class ControllerNode(Node):
         self.activity.watch_gc()
         self._stall = StallReport(self.get_logger(), self.stats, self.activity,
                                   lambda: self.get_clock().ros_time_is_active)
-        # its one-shot timer first, as ever; the step it puts off is the trigger's (below)
-        self.spacing = CommandSpacing(self, steady, lambda: self.pose_trigger.deferred_step())
+        # the one-shot deadlines of the spacing, the inputs and the markers share one
+        # steady timer (nodes.timers), made first as ever; anew at each wiring (configure)
+        self.shots = OneShots(self, steady)
+        # the step the spacing puts off is the trigger's (below)
+        self.spacing = CommandSpacing(self.shots, lambda: self.pose_trigger.deferred_step())
         self.outputs = CommandOutputs(self, n.command_output, self._now_ns)
         self._stop_log = StopLog(self.get_logger(), ReasonThrottle(n.log_period))
         self.progress = ProgressWatch(self.get_logger())
         self.intake = PoseIntake(POSE_TOPICS[n.pose_source][2])
-        self.inputs = SlowInputs(self, self.controller, steady, lambda: self.params.value,
+        self.inputs = SlowInputs(self, self.controller, self.shots, lambda: self.params.value,
                                  lambda: self.node_params.value.markers_rate,
                                  lambda: self.node_params.value.frame_id, self._position,
                                  n.log_period, caps=self._input_caps,

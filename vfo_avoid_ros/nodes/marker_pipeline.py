@@ -19,11 +19,11 @@ from __future__ import annotations
 from typing import Callable, Optional, Tuple
 
 import numpy as np
-from rclpy.clock import Clock
 from rclpy.node import Node
 from vfo_avoid_ros.nodes.input_prep import PreparerProcess, Stages
 from vfo_avoid_ros.nodes.input_worker import Apply, InputWorker, Refuse
 from vfo_avoid_ros.nodes.markers import ObstacleMarkers
+from vfo_avoid_ros.nodes.timers import OneShots
 
 #: the prepared markers, as the node's swap takes any prepared input: (frame, the
 #: serialized MarkerArray, the Stages since the request)
@@ -33,17 +33,19 @@ Prepared = Tuple[str, bytes, Stages]
 class MarkerPipeline:
     """Ask for markers (nodes.markers), build them in a normal child, publish them."""
 
-    def __init__(self, node: Node, steady: Clock, rate: Callable[[], float],
+    def __init__(self, node: Node, shots: OneShots, rate: Callable[[], float],
                  frame_id: Callable[[], str], table: Callable[[], np.ndarray],
                  take: Apply, refuse: Refuse) -> None:
         """``table``: the obstacle rows in force [x, y, r, R]; ``take``: the node's swap.
+
+        ``shots``: the node's steady one-shots (nodes.markers holds a list back on them).
 
         ``take('markers', prepared)`` runs on the executor's thread (see Prepared);
         ``refuse('markers', err)`` on the markers thread when they could not be built.
         """
         self._frame_id, self._table = frame_id, table
         self._process = PreparerProcess(f'{node.get_name()}-markers')
-        self._markers = ObstacleMarkers(node, steady, rate, self._ask)
+        self._markers = ObstacleMarkers(node, shots, rate, self._ask)
         #: the latched obstacle_markers publisher
         self.publisher = self._markers.publisher
         self._worker = InputWorker(node, self._build, take, refuse,

@@ -13,10 +13,9 @@ import math
 import time
 from typing import Any, Callable
 
-from rclpy.clock import Clock
 from rclpy.node import Node
 from vfo_avoid_ros.nodes import qos
-from vfo_avoid_ros.nodes.timers import one_shots
+from vfo_avoid_ros.nodes.timers import OneShots
 from visualization_msgs.msg import MarkerArray
 
 #: how often the controller looks for a first listener of obstacle_markers [s]
@@ -26,18 +25,22 @@ MARKER_CHECK_PERIOD = 0.5
 class ObstacleMarkers:
     """Ask for the markers of the list in force at markers_rate; publish them latched."""
 
-    def __init__(self, node: Node, steady: Clock, rate: Callable[[], float],
+    def __init__(self, node: Node, shots: OneShots, rate: Callable[[], float],
                  ask: Callable[[], None]) -> None:
-        """``rate``: markers_rate [1/s]; ``ask``: submit the markers' preparation."""
+        """``rate``: markers_rate [1/s]; ``ask``: submit the markers' preparation.
+
+        ``shots``: the node's steady one-shots (nodes.timers), for a list that came too
+        soon; the periodic check runs on their clock.
+        """
         self._rate, self._ask = rate, ask
         self.publisher = node.create_publisher(MarkerArray, 'obstacle_markers', qos.LATCHED,
                                                event_callbacks=qos.no_events())
         self.wanted = False           # the list in force has no markers out yet
         self._asked = -math.inf       # steady time markers were last asked for
-        node.create_timer(MARKER_CHECK_PERIOD, self._if_due, clock=steady)
+        node.create_timer(MARKER_CHECK_PERIOD, self._if_due, clock=shots.clock)
         # its one-shot (shared, nodes.timers): when markers_rate allows the markers of a
         # list that came too soon
-        self._shots = one_shots(node, steady)
+        self._shots = shots
 
     def request(self) -> None:
         """Ask for the markers of the list in force (once someone listens, at markers_rate)."""

@@ -15,8 +15,9 @@ intake (nodes.pose_intake: no message objects). The pose travels as an argument:
 
 from __future__ import annotations
 
+from contextlib import contextmanager
 import time
-from typing import Any, Callable, List, NamedTuple, Optional, Tuple
+from typing import Any, Callable, Iterator, List, NamedTuple, Optional, Tuple
 
 from rclpy.clock import Clock
 from rclpy.node import Node
@@ -93,9 +94,8 @@ class PoseTrigger:
         The older ones are dropped and counted (newest pose only: never stepped one after
         another); None: no good pose among them.
         """
-        taken = self._take(first)
-        self._note(taken)
-        return taken.pose
+        with self._taking(first) as taken:
+            return taken.pose
 
     def _take(self, first: List[Tuple[Any, float]]) -> Taken:
         """Take the newest good pose of ``first`` and those waiting; note nothing yet."""
@@ -105,6 +105,15 @@ class PoseTrigger:
                                                  self._reference_frame(), self._log_refused,
                                                  n.expected_child_frame, n.obstacles_frame)
         return Taken(pose, messages, dropped)
+
+    @contextmanager
+    def _taking(self, first: List[Tuple[Any, float]]) -> Iterator[Taken]:
+        """Take as ``_take``; note the poses once the block is over, also if it raises."""
+        taken = self._take(first)
+        try:
+            yield taken
+        finally:
+            self._note(taken)
 
     def _note(self, taken: Taken) -> None:
         """Note the poses taken and those dropped in the loop statistics."""
@@ -119,11 +128,8 @@ class PoseTrigger:
         for them.
         """
         arrived = monotonic_of(int(info.get('received_timestamp', 0)))
-        taken = self._take([(msg, arrived)])
-        try:
+        with self._taking([(msg, arrived)]) as taken:
             self._answer(msg, taken.pose)
-        finally:
-            self._note(taken)
 
     def _answer(self, msg: Any, pose: Optional[ReceivedPose]) -> None:
         """Step on ``pose``, put it off for the spacing, or refuse ``msg`` (None: no pose)."""
@@ -150,11 +156,8 @@ class PoseTrigger:
 
     def deferred_step(self) -> None:
         """'pose' trigger: the step put off by the spacing, on the newest pose."""
-        taken = self._take([])
-        try:
+        with self._taking([]) as taken:
             self._pose_step(taken.pose or self._intake.latest)
-        finally:
-            self._note(taken)
 
     def _pose_step(self, pose: ReceivedPose) -> None:
         self._control(pose)
@@ -164,14 +167,11 @@ class PoseTrigger:
     def on_tick(self) -> None:
         """'timer' trigger: take the poses that came since the last tick; step on the newest."""
         self.control_timer.tick(self._node.get_clock().ros_time_is_active)
-        taken = self._take([])
-        try:
+        with self._taking([]):
             if self._spacing_wait() > 0.0:
                 self._spacing.skip()   # a late tick's command was just sent: skip this one
                 return
             self._control(self._intake.latest)
-        finally:
-            self._note(taken)
 
     def watchdog(self) -> None:
         """Send zeros at control_rate while the pose is stale ('pose' trigger; steady clock)."""

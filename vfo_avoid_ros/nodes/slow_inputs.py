@@ -32,7 +32,6 @@ import time
 from typing import Any, Callable, Dict, List, Optional, Tuple
 
 import numpy as np
-from rclpy.clock import Clock
 from rclpy.node import Node
 from vfo_avoid_ros.config.params import ControllerParams
 from vfo_avoid_ros.control.controller import VfoController
@@ -54,6 +53,7 @@ from vfo_avoid_ros.nodes.input_worker import InputWorker
 from vfo_avoid_ros.nodes.log_throttle import LOG_PERIOD, reason_of, ReasonThrottle, ThrottledLog
 from vfo_avoid_ros.nodes.marker_pipeline import MarkerPipeline
 from vfo_avoid_ros.nodes.runtime import SceneLog
+from vfo_avoid_ros.nodes.timers import OneShots
 
 #: throttle period of refused-input warnings [s]
 THROTTLE = 1.0
@@ -80,7 +80,7 @@ def in_force_values(in_force_s: Dict[str, float],
 class SlowInputs:
     """Prepare references, obstacle lists and markers in a child; swap them in between steps."""
 
-    def __init__(self, node: Node, controller: VfoController, steady: Clock,
+    def __init__(self, node: Node, controller: VfoController, shots: OneShots,
                  params: Callable[[], ControllerParams], markers_rate: Callable[[], float],
                  frame_id: Callable[[], str],
                  position: Callable[[], Optional[Tuple[float, float]]],
@@ -89,11 +89,13 @@ class SlowInputs:
                  activity: Optional[ActivityLog] = None) -> None:
         """Wire the inputs to the law ``controller`` of ``node``.
 
-        ``params``: the controller parameters in force; ``markers_rate`` [1/s] and
-        ``frame_id`` (of the markers): the node's; ``position``: the robot's latest;
-        ``log_period``: each reason of a refusal is logged once per period [s];
-        ``caps``: the most poses and rows (max_path_poses, max_obstacles); ``activity``:
-        where the swaps and markers count their time.
+        ``shots``: the node's steady one-shots (nodes.timers: the inputs overdue for a
+        step, the markers held back by markers_rate); ``params``: the controller
+        parameters in force; ``markers_rate`` [1/s] and ``frame_id`` (of the markers):
+        the node's; ``position``: the robot's latest; ``log_period``: each reason of a
+        refusal is logged once per period [s]; ``caps``: the most poses and rows
+        (max_path_poses, max_obstacles); ``activity``: where the swaps and markers count
+        their time.
         """
         self._node, self._controller = node, controller
         self._log = ThrottledLog(node.get_logger(), ReasonThrottle(log_period))
@@ -124,10 +126,10 @@ class SlowInputs:
         #: the last refused message of each kind (serialized) and why
         self.last_refused: Dict[str, Tuple[Any, BaseException]] = {}
         self._withdrawn: Optional[bytes] = None   # a reference not to put in force
-        self.markers = MarkerPipeline(node, steady, markers_rate, frame_id,
+        self.markers = MarkerPipeline(node, shots, markers_rate, frame_id,
                                       lambda: self._controller.obstacles.as_array(),
                                       self._take_prepared, self._refuse)
-        self._after_step = AfterStep(node, steady, self._step_wait, self._put_in_force)
+        self._after_step = AfterStep(shots, self._step_wait, self._put_in_force)
         self._process = PreparerProcess(f'{node.get_name()}-inputs', self._in_force)
         self._warm()
         self._worker = InputWorker(node, lambda kind, item: self.prepare(kind, item),

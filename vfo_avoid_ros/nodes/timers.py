@@ -5,13 +5,13 @@ polls it and (nodes.executor) takes its triggers at every wake, also while it is
 cancelled, between a pose and its command as well as right after it. A node's one-shot
 deadlines (the step the command spacing put off, the inputs overdue for a step, the
 markers held back by markers_rate) are rarely armed, so they share one timer
-(``one_shots``), armed for the earliest deadline.
+(``OneShots``), armed for the earliest deadline: the node makes one per clock type and
+hands it to the collaborators that arm deadlines (nodes.controller).
 """
 
 from __future__ import annotations
 
-from typing import Any, Callable, Dict
-import weakref
+from typing import Callable, Dict
 
 from rclpy.clock import Clock
 from rclpy.node import Node
@@ -30,7 +30,11 @@ def arm_once(timer: Timer, seconds: float) -> None:
 
 
 class OneShots:
-    """One-shot deadlines on one timer of ``clock``: each callback runs once when due."""
+    """One-shot deadlines on one timer of ``clock``: each callback runs once when due.
+
+    A node makes one per clock type and hands it to every collaborator that arms a
+    deadline on that clock (the timer is the node's: a lifecycle cleanup destroys it).
+    """
 
     def __init__(self, node: Node, clock: Clock) -> None:
         self.clock = clock
@@ -70,20 +74,3 @@ class OneShots:
         self._schedule()
         for callback in ready:
             callback()
-
-
-#: each node's OneShots, per clock type (the node owns them: gone with it)
-_SHARED: 'weakref.WeakKeyDictionary[Node, Dict[Any, OneShots]]' = weakref.WeakKeyDictionary()
-
-
-def one_shots(node: Node, clock: Clock) -> OneShots:
-    """Return the OneShots of ``node`` on ``clock``'s type, made at the first call.
-
-    One per node and clock type; made anew once its timer was destroyed (a lifecycle
-    node's cleanup releases it).
-    """
-    per_clock = _SHARED.setdefault(node, {})
-    shots = per_clock.get(clock.clock_type)
-    if shots is None or shots.timer not in node.timers:
-        shots = per_clock[clock.clock_type] = OneShots(node, clock)
-    return shots
