@@ -6,12 +6,12 @@ that the probe can tell which pose an answer belongs to. With ``--timer-rate`` i
 on a timer instead, as the controller's trigger 'timer' does: at each tick the newest
 pose received since the tick before (none: no answer), the floor of that trigger's gaps.
 It subscribes and publishes with the controller's own QoS profiles (nodes.qos.SENSOR and
-RELIABLE, imported so that the two cannot drift apart), spins as the package's nodes do (one SingleThreadedExecutor,
-spin_once with a 0.1 s timeout) and stops on SIGINT or SIGTERM. With ``--priority`` the
-spinning thread runs under SCHED_FIFO, set by the controller's own call
-(nodes.runtime.realtime_priority), so that the floor is measured with the controller's
-scheduling. Nothing else of the package is used: the path from pose to answer is rclpy
-alone.
+RELIABLE, imported so that the two cannot drift apart), spins as the package's nodes do
+(one SingleThreadedExecutor, spin_once with a 0.1 s timeout) and stops on SIGINT or
+SIGTERM. With ``--priority`` the spinning thread runs under SCHED_FIFO, set by the
+controller's own call (nodes.runtime.realtime_priority), so that the floor is measured
+with the controller's scheduling. Nothing else of the package is used: the path from
+pose to answer is rclpy alone.
 
 Run: python -m benchmarks.nodes.echo [--priority 50] [--timer-rate 45]
 [--ros-args -r __ns:=/ns]

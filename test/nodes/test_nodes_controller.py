@@ -9,6 +9,7 @@ import subprocess
 import sys
 import threading
 import time
+from types import SimpleNamespace
 
 from controller_rig import lissajous_path, OBSTACLE, Rig, SEC, stopped
 from geometry_msgs.msg import PoseStamped
@@ -39,7 +40,7 @@ from vfo_avoid_ros.conversion.messages import (
     state_labels,
     time_msg,
 )
-from vfo_avoid_ros.nodes import qos
+from vfo_avoid_ros.nodes import after_step, qos
 from vfo_avoid_ros.nodes.controller import ControllerNode
 from visualization_msgs.msg import Marker, MarkerArray
 
@@ -475,14 +476,19 @@ def test_markers_rate_holds_markers_back_then_draws_the_newest_list(h):
     assert sorted(points) == [OBSTACLE[0], 6.0]
 
 
-def test_inputs_and_markers_go_in_at_the_end_of_a_control_step_while_steps_run(h):
-    """A prepared obstacle list and its markers go in right after a command.
+@pytest.mark.parametrize('in_slack', [False, True])
+def test_inputs_and_markers_go_in_after_a_command_while_steps_run(h, monkeypatch, in_slack):
+    """A prepared obstacle list and its markers go in after a command, by the executor.
 
-    By the executor's thread, in the callback of the step; not at any moment between
-    steps (the swap rebuilds the screening's short list, and rclpy holds the interpreter
-    lock while DDS writes a large message), and not by the input thread. With no step
-    running they go at once (the tests above).
+    Late in a control period, in the callback of the next step, right after its command;
+    within half a period of a step's end (``in_slack``), at once. Never by the input
+    thread (the swap rebuilds the screening's short list, and rclpy holds the interpreter
+    lock while DDS writes a large message). With no step running they go at once (the
+    tests above). The steps' time (nodes.after_step) is faked: it stands still in the
+    slack, or moves past the slack after each step.
     """
+    now = [100.0]
+    monkeypatch.setattr(after_step, 'time', SimpleNamespace(monotonic=lambda: now[0]))
     rig = Rig(h, control_rate=1.0)   # steps count as running for 1.5 s after the last
     markers = h.collect(MarkerArray, 'obstacle_markers', qos.LATCHED)
     rig.setup(rig.now_ns())
@@ -499,19 +505,28 @@ def test_inputs_and_markers_go_in_at_the_end_of_a_control_step_while_steps_run(h
         publisher.publish = logged(name, publisher.publish)
     controller = rig.node.controller
     controller.set_obstacles = logged('set_obstacles', controller.set_obstacles)
-    rig.step(rig.now_ns(), 0.0, 0.2, 0.0)
+
+    def step() -> None:
+        rig.step(rig.now_ns(), 0.0, 0.2, 0.0)
+        if not in_slack:
+            now[0] += 0.5 * (after_step.SLACK + after_step.STEP_WAIT)   # 0.75 s
+
+    step()
     rig.obs_pub.publish(obstacles_msg(np.array([OBSTACLE, [5.0, 5.0, 0.05, 0.3]])))
     n = len(markers)
     for _ in range(2000):
         if len(markers) > n:
             break
-        rig.step(rig.now_ns(), 0.0, 0.2, 0.0)
+        step()
     assert len(markers) > n and len(controller.obstacles) == 2
     assert sum(len(m.points) for m in markers[-1].markers if m.ns == 'obstacle_r') == 2
     late = [k for k, (name, _, _) in enumerate(log) if name != 'wheels']
-    # each in the callback of a step, after its command
-    assert len(late) >= 2 and all(log[k][2] for k in late), log
-    assert all(log[k - 1][0] in ('wheels', 'set_obstacles') for k in late), log
+    assert len(late) >= 2, log
+    if in_slack:   # as they were handed over, between two steps
+        assert not any(log[k][2] for k in late), log
+    else:          # each in the callback of a step, after its command
+        assert all(log[k][2] for k in late), log
+        assert all(log[k - 1][0] in ('wheels', 'set_obstacles') for k in late), log
     assert {thread for _, thread, _ in log} == {threading.get_ident()}   # the executor's
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import signal
 import threading
+from types import SimpleNamespace
 
 from controller_rig import lissajous_path, OBSTACLE
 from nodes_harness import HANG
@@ -16,13 +17,14 @@ from vfo_avoid_ros.config.params import ControllerParams
 from vfo_avoid_ros.config.schema import replace
 from vfo_avoid_ros.control.controller import VfoController
 from vfo_avoid_ros.conversion.messages import obstacles_msg
-from vfo_avoid_ros.nodes import qos
+from vfo_avoid_ros.nodes import after_step, qos
 from vfo_avoid_ros.nodes.input_worker import InputWorker
 from vfo_avoid_ros.nodes.slow_inputs import in_force_values, SlowInputs
 from vfo_avoid_ros.nodes.timers import OneShots
 from visualization_msgs.msg import MarkerArray
 
-#: one control period a second: steps count as running for STEP_WAIT = 1.5 s
+#: one control period a second: an input within 0.5 s of a step's end goes in at once,
+#: steps count as running for 1.5 s (nodes.after_step)
 SLOW = replace(ControllerParams(), control_rate=1.0)
 
 
@@ -50,16 +52,33 @@ def test_while_no_step_runs_a_prepared_input_goes_in_at_once(h, inputs):
     assert inputs.process_pid is not None
 
 
-def test_while_steps_run_an_input_waits_for_the_end_of_the_next_step(h, inputs):
+def test_late_in_a_period_an_input_waits_for_the_next_step(h, inputs, monkeypatch):
+    now = [100.0]
+    monkeypatch.setattr(after_step, 'time', SimpleNamespace(monotonic=lambda: now[0]))
     inputs.submit('obstacles', _obstacles(OBSTACLE))
     h.spin_until(lambda: inputs.obstacles_received, what='the first list')
-    inputs.end_of_step()                            # a step ran just now
+    inputs.end_of_step()                            # a step ran ...
+    now[0] += 0.5 * (after_step.SLACK + after_step.STEP_WAIT)   # ... past its slack
     inputs.submit('obstacles', _obstacles([OBSTACLE, [5.0, 5.0, 0.1, 0.3]]))
     h.spin_until(lambda: inputs.worker.idle, what='the preparation')
     h.spin_for(0.3)
     assert inputs.applied['obstacles'] == 1 and not inputs.idle   # waiting for a step
     inputs.end_of_step()
     assert inputs.applied['obstacles'] == 2 and inputs.idle
+    stages = inputs.in_force_stages['obstacles']
+    assert stages['waited'] >= 0.3
+
+
+def test_in_the_slack_after_a_step_an_input_goes_in_at_once(h, inputs, monkeypatch):
+    now = [100.0]   # the steps' time stands still: the input comes right after a step
+    monkeypatch.setattr(after_step, 'time', SimpleNamespace(monotonic=lambda: now[0]))
+    inputs.submit('obstacles', _obstacles(OBSTACLE))
+    h.spin_until(lambda: inputs.obstacles_received, what='the first list')
+    inputs.end_of_step()
+    inputs.submit('obstacles', _obstacles([OBSTACLE, [5.0, 5.0, 0.1, 0.3]]))
+    h.spin_until(lambda: inputs.applied['obstacles'] == 2, what='the second list')
+    # put in force as it was handed over: not after the step wait (1.5 s) of the timer
+    assert inputs.in_force_stages['obstacles']['waited'] < 1.0
 
 
 def test_the_list_in_force_is_not_prepared_again_and_a_refused_one_changes_nothing(h, inputs):

@@ -1,9 +1,12 @@
-"""Prepared inputs held for the end of the next control step (nodes.slow_inputs).
+"""Prepared inputs put in force in the slack after a control step (nodes.slow_inputs).
 
-An input prepared while steps run waits for the end of the next step (``end_of_step``),
-so that its swap uses the slack after a command; while no step runs (none for the step
-wait, STEP_WAIT control periods) it goes in at once, and a one-shot timer puts the
-waiting ones in should the next step not come.
+An input prepared while steps run goes in at once if the last step ended less than SLACK
+control periods ago (the next step is then at least half a period away: the swap uses
+the slack after a command, not the moments before a tick); later in the period it waits
+for the end of the next step (``end_of_step``). While no step runs (none for STEP_WAIT
+control periods) it goes in at once, and a one-shot timer puts the waiting ones in should
+the next step not come. Issue 25: an input waited up to a whole period (22 ms at 45 Hz)
+for a step's end; now at most half a period.
 """
 
 from __future__ import annotations
@@ -15,18 +18,26 @@ from vfo_avoid_ros.nodes.timers import OneShots
 
 #: (kind, (serialized message, prepared result, its stages since arrival)) waiting for a step
 Prepared = Tuple[str, Tuple[Any, Any, Any]]
+#: an input prepared within this many control periods of a step's end goes in at once
+SLACK = 0.5
+#: steps count as running for this many control periods after one: an input prepared
+#: later goes in at once (no pose yet, poses stopped)
+STEP_WAIT = 1.5
 
 
 class AfterStep:
     """The prepared inputs waiting for a step's end, put in force in their order."""
 
-    def __init__(self, shots: OneShots, step_wait: Callable[[], float],
-                 put: Callable[[str, Tuple[Any, Any, Any]], None]) -> None:
-        """``step_wait``: how long steps count as running after one [s]; ``put``: in force.
+    def __init__(self, shots: OneShots, period: Callable[[], float],
+                 put: Callable[[str, Tuple[Any, Any, Any]], None],
+                 now: Optional[Callable[[], float]] = None) -> None:
+        """``period``: the control period [s]; ``put``: puts one input in force.
 
-        ``shots``: the node's steady one-shots (nodes.timers), for the inputs overdue.
+        ``shots``: the node's steady one-shots (nodes.timers), for the inputs overdue;
+        ``now``: the steady time [s] the steps' ends are measured on (None: time.monotonic).
         """
-        self._step_wait, self._put = step_wait, put
+        self._period, self._put = period, put
+        self._now = now if now is not None else lambda: time.monotonic()
         self.waiting: List[Prepared] = []
         self._last_step: Optional[float] = None   # steady time of the last step's end
         # its one-shot (shared, nodes.timers): a step wait after an input was prepared
@@ -34,18 +45,20 @@ class AfterStep:
         self._shots = shots
 
     def take(self, kind: str, prepared: Tuple[Any, Any, Any]) -> None:
-        """Take a prepared input: in force at the end of the next step, or now if none runs."""
+        """Take a prepared input: in force now, or at the end of the next step (see above)."""
         self.waiting.append((kind, prepared))
-        if self._steps_stopped():
-            self._put_waiting()   # no step to wait for
+        period = self._period()
+        since = None if self._last_step is None else self._now() - self._last_step
+        if since is None or since < SLACK * period or since > STEP_WAIT * period:
+            self._put_waiting()   # the next step is far enough, or none to wait for
             return
         if len(self.waiting) == 1:   # should no step come; not later for the next ones
-            self._shots.arm(self._overdue, self._step_wait())
+            self._shots.arm(self._overdue, STEP_WAIT * period)
 
     def end_of_step(self) -> None:
         """Put the waiting inputs in force, in order: a step's command is out."""
         self._put_waiting()
-        self._last_step = time.monotonic()
+        self._last_step = self._now()
 
     def drop(self, kind: str) -> None:
         """Drop the waiting inputs of ``kind``."""
@@ -59,8 +72,3 @@ class AfterStep:
         waiting, self.waiting = self.waiting, []
         for kind, prepared in waiting:
             self._put(kind, prepared)
-
-    def _steps_stopped(self) -> bool:
-        """Tell whether no control step ran for the step wait."""
-        last = self._last_step
-        return last is None or time.monotonic() - last > self._step_wait()

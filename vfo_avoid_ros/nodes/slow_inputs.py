@@ -3,12 +3,12 @@
 Obstacle lists and Paths are taken serialized (``submit``), handed to one input thread
 (nodes.input_worker: latest wins) that has them parsed and checked (A1, A3, margins) in
 a child process (nodes.input_prep; the markers in another, at normal scheduling: nodes.
-marker_pipeline), and put in force right after
-a control step (``end_of_step``; nodes.after_step holds them): the swap, the rebuild of
-the screening's short list and the publication of a large message then use the slack
-after a command, not the moments before a tick. While no step runs (none for STEP_WAIT
-control periods) they go in at once; a one-shot timer puts them in should the next step
-not come. A message byte for byte the one in force is not prepared again; a refused one
+marker_pipeline), and put in force in the slack after a control step (nodes.after_step:
+at once within half a period of a step's end, else at the end of the next step): the
+swap, the rebuild of the screening's short list and the publication of a large message
+then use the slack after a command, not the moments before a tick. While no step runs
+they go in at once; a one-shot timer puts them in should the next step not come. A
+message byte for byte the one in force is not prepared again; a refused one
 changes nothing.
 
 Issue 25: the child is started and warmed before the node spins (nodes.input_prep,
@@ -57,9 +57,6 @@ from vfo_avoid_ros.nodes.timers import OneShots
 
 #: throttle period of refused-input warnings [s]
 THROTTLE = 1.0
-#: prepared inputs and markers wait for the end of the next control step unless none has
-#: run for this many control periods (no pose yet, poses stopped): then they go at once
-STEP_WAIT = 1.5
 #: no caps (a SlowInputs built without them)
 UNCAPPED = InputCaps(path_poses=2 ** 62, obstacles=2 ** 62)
 
@@ -129,7 +126,7 @@ class SlowInputs:
         self.markers = MarkerPipeline(node, shots, markers_rate, frame_id,
                                       lambda: self._controller.obstacles.as_array(),
                                       self._take_prepared, self._refuse)
-        self._after_step = AfterStep(shots, self._step_wait, self._put_in_force)
+        self._after_step = AfterStep(shots, self._period, self._put_in_force)
         self._process = PreparerProcess(f'{node.get_name()}-inputs', self._in_force)
         self._warm()
         self._worker = InputWorker(node, lambda kind, item: self.prepare(kind, item),
@@ -265,9 +262,9 @@ class SlowInputs:
         """Put the prepared inputs in force, in order: a step's command is out."""
         self._after_step.end_of_step()
 
-    def _step_wait(self) -> float:
-        """Return STEP_WAIT control periods [s]."""
-        return STEP_WAIT / self._params().control_rate
+    def _period(self) -> float:
+        """Return the control period [s]."""
+        return 1.0 / self._params().control_rate
 
     def _put_in_force(self, kind: str, prepared: Tuple[Any, Any, Stages]) -> None:
         data, result, stages = prepared
