@@ -5,58 +5,18 @@ and rclpy's serialization converts each one again: for 10,000 obstacles (20,000 
 that took the markers' process about 80 ms of CPU per MarkerArray, markers_rate times a
 second, beside the machine's other normal processes (the robot's pose source among
 them). ``obstacle_markers_cdr`` writes the same bytes as
-``serialize_message(obstacle_markers(table, frame_id))``: XCDR1 little endian (the
-encapsulation header, then each field aligned to its size counted from the end of that
-header, as rmw_fastrtps and rmw_cyclonedds write it), the points as one block of float64
-[x, y, z] rows.
+``serialize_message(obstacle_markers(table, frame_id))`` with a ``conversion.cdr``
+writer (XCDR1 little endian), the points as one block of float64 [x, y, z] rows.
 """
 
 from __future__ import annotations
 
-import struct
-from typing import List, Tuple
+from typing import Tuple
 
 import numpy as np
+from vfo_avoid_ros.conversion.cdr import CdrWriter
 from vfo_avoid_ros.conversion.messages import disk_groups, DiskGroup
 from visualization_msgs.msg import Marker
-
-#: XCDR1, little endian (CDR_LE), no options
-ENCAPSULATION = b'\x00\x01\x00\x00'
-
-
-class CdrWriter:
-    """Append fields to a serialized message, each aligned to its size (at most 8)."""
-
-    def __init__(self) -> None:
-        self._parts: List[bytes] = [ENCAPSULATION]
-        self._size = 0   # bytes after the encapsulation header
-
-    def _put(self, data: bytes, alignment: int) -> None:
-        pad = -self._size % alignment
-        if pad:
-            self._parts.append(bytes(pad))
-        self._parts.append(data)
-        self._size += pad + len(data)
-
-    def values(self, fmt: str, *values: float) -> None:
-        """Write ``values`` of one struct type (``fmt``: 'i', 'I', 'f', 'd' or '?')."""
-        self._put(struct.pack(f'<{len(values)}{fmt}', *values), struct.calcsize(fmt))
-
-    def string(self, text: str) -> None:
-        """Write a string: its length with the NUL, UTF-8 bytes, NUL."""
-        data = text.encode() + b'\0'
-        self.values('I', len(data))
-        self._put(data, 1)
-
-    def float64_rows(self, rows: np.ndarray) -> None:
-        """Write a sequence of structs of float64 fields: the count, then the values."""
-        self.values('I', len(rows))
-        if len(rows):   # an empty sequence has no padding for its first element
-            self._put(np.ascontiguousarray(rows, dtype='<f8').tobytes(), 8)
-
-    def getvalue(self) -> bytes:
-        """Return the serialized message."""
-        return b''.join(self._parts)
 
 
 def _marker(w: CdrWriter, frame_id: str, head: Tuple[str, int, int, int],

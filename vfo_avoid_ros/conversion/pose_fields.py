@@ -6,8 +6,7 @@ covariances too): about 50 us per pose warm and three times that at the controll
 45 Hz, where its caches are cold, all of it between the pose's arrival and its command.
 The controller's pose subscription takes the serialized message instead, and
 ``fields_from_cdr`` reads the stamp, the frames and the pose's seven float64 from it
-(XCDR1, either byte order: each field aligned to its size counted from the end of the
-encapsulation header, as rmw_fastrtps and rmw_cyclonedds write it). The values are the
+with a ``conversion.cdr`` reader (XCDR1, either byte order). The values are the
 message's own doubles, bit for bit; ``fields_from_msg`` reads the same fields from a
 message object. Any other encapsulation raises ``UnsupportedEncodingError`` (the caller
 deserializes the message instead).
@@ -16,41 +15,31 @@ deserializes the message instead).
 from __future__ import annotations
 
 import enum
-import struct
 from typing import Any, NamedTuple, Optional, Tuple
 
-from vfo_avoid_ros.conversion.messages import (
-    InvalidMessageError,
-    planar_from_values,
-    pose_values,
-    stamp_ns,
-)
-
-#: XCDR1 representation identifiers (the encapsulation's first two bytes)
-CDR_BE, CDR_LE = b'\x00\x00', b'\x00\x01'
-#: the encapsulation header's size; alignment counts from its end
-HEADER = 4
+from vfo_avoid_ros.control.records import record
+from vfo_avoid_ros.conversion.cdr import CdrReader, XCDR1
+from vfo_avoid_ros.conversion.messages import planar_from_values, pose_values, stamp_ns
 
 #: (x, y, z, qx, qy, qz, qw)
 PoseValues = Tuple[float, float, float, float, float, float, float]
 
 
 class PoseLayout(enum.Enum):
-    """Where a pose message type keeps its pose: (a child frame first, the pose nested)."""
+    """Where a pose message type keeps its pose: (a child frame first, the pose nested).
+
+    ``child_frame``: a child_frame_id follows the header; ``nested``: the pose is
+    ``pose.pose`` (a PoseWithCovariance), not ``pose``. Plain attributes, not properties:
+    ``fields_from_cdr`` reads one per pose.
+    """
 
     POSE_STAMPED = (False, False)              # geometry_msgs/PoseStamped: header, pose
     ODOMETRY = (True, True)                    # nav_msgs/Odometry: header, child, pose.pose
     POSE_WITH_COVARIANCE = (False, True)       # PoseWithCovarianceStamped: header, pose.pose
 
-    @property
-    def child_frame(self) -> bool:
-        """Tell whether a child_frame_id follows the header."""
-        return self.value[0]
-
-    @property
-    def nested(self) -> bool:
-        """Tell whether the pose is ``pose.pose`` (a PoseWithCovariance), not ``pose``."""
-        return self.value[1]
+    def __init__(self, child_frame: bool, nested: bool) -> None:
+        self.child_frame = child_frame
+        self.nested = nested
 
 
 class PoseFields(NamedTuple):
@@ -70,48 +59,19 @@ class UnsupportedEncodingError(ValueError):
     """Serialized bytes in an encapsulation other than XCDR1."""
 
 
-class _Reader:
-    """Unpack XCDR1 fields in one byte order (struct formats compiled once)."""
-
-    def __init__(self, order: str) -> None:
-        self.stamp = struct.Struct(order + 'iI')
-        self.length = struct.Struct(order + 'I')
-        self.pose = struct.Struct(order + '7d')
-
-    def string(self, data: bytes, offset: int) -> Tuple[str, int]:
-        """Return the string at ``offset`` (4-aligned) and the offset after it."""
-        offset += -(offset - HEADER) % 4
-        (size,) = self.length.unpack_from(data, offset)   # with its terminating NUL
-        start = offset + 4
-        end = start + size
-        if size == 0 or end > len(data):
-            raise InvalidMessageError('malformed message: bad string length')
-        return data[start:end - 1].decode('utf-8'), end
-
-
-_READERS = {CDR_LE: _Reader('<'), CDR_BE: _Reader('>')}
-
-
 def fields_from_cdr(data: bytes, layout: PoseLayout) -> PoseFields:
     """Read the PoseFields of a serialized pose message of ``layout``.
 
     Raises UnsupportedEncodingError for an encapsulation other than XCDR1 and
     InvalidMessageError for bytes too short for the message.
     """
-    reader = _READERS.get(bytes(data[:2]))
-    if reader is None:
+    if data[:2] not in XCDR1:
         raise UnsupportedEncodingError(f'encapsulation {bytes(data[:2]).hex()} is not XCDR1')
-    try:
-        sec, nanosec = reader.stamp.unpack_from(data, HEADER)
-        frame_id, offset = reader.string(data, HEADER + 8)
-        child = None
-        if layout.child_frame:
-            child, offset = reader.string(data, offset)
-        offset += -(offset - HEADER) % 8
-        values = reader.pose.unpack_from(data, offset)
-    except (struct.error, UnicodeDecodeError) as err:
-        raise InvalidMessageError(f'malformed message: {err}') from None
-    return PoseFields(sec * 1_000_000_000 + nanosec, frame_id, child, values)
+    reader = CdrReader(data)
+    stamp = reader.stamp_ns()
+    frame_id = reader.string()
+    child = reader.string() if layout.child_frame else None
+    return record(PoseFields, (stamp, frame_id, child, reader.float64s(7)))
 
 
 def fields_from_msg(msg: Any, layout: PoseLayout) -> PoseFields:
