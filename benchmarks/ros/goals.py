@@ -15,6 +15,9 @@ JITTER_P99_GOAL_MS = 1.0
 CPU_GOAL = 0.10                  # of one core, controller with 1 obstacle
 RATE_TOLERANCE_HZ = 0.5         # issue 12: 45 +- 0.5 Hz of commands from fresh poses
 IN_FORCE_GOAL_S = 0.1            # issue 25: the first inputs in force within 100 ms
+#: derived, normal scheduling only (issue 25: where SCHED_FIFO cannot be had, what is
+#: achievable): the largest gap / that of the bare rclpy node of the same trigger
+FLOOR_RATIO_GOAL = 1.1
 
 
 def goal(name: str, measured: Optional[float], op: str, limit: float, unit: str,
@@ -112,6 +115,14 @@ def contention_goals(contention: Mapping[str, Any], big: int) -> List[Dict[str, 
             f'echo node ({"on a timer" if echo == "echo_timer" else "each pose"}) under the '
             f'same contention: {floor_gap} ms; stale poses dropped in '
             f'the minute: {d.get("dropped_poses_minute")}'))
+        if NORMAL_SUFFIX in suffix:
+            out.append(goal(
+                f'contention_gap_vs_floor_{key}',
+                rounded(stream['largest_gap_ms'] / floor_gap) if floor_gap else None, '<=',
+                FLOOR_RATIO_GOAL, 'x', f'largest gap at the subscriber / that of the echo node '
+                f'({"on a timer" if echo == "echo_timer" else "each pose"}), {run["target"]}, '
+                f'{run["scheduling"]}, {load}: what a bare rclpy node achieves without '
+                f'SCHED_FIFO, {stream["largest_gap_ms"]} / {floor_gap} ms', derived=True))
         in_force = [v for v in (d.get('reference_in_force_s'), d.get('obstacles_in_force_s'))
                     if v is not None]
         out.append(goal(

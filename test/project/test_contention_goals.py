@@ -28,7 +28,11 @@ def test_each_controller_run_has_a_gap_and_an_in_force_goal_beside_its_echo_floo
     assert set(goals) == {'contention_largest_gap_pose_100_obstacles',
                           'contention_in_force_pose_100_obstacles',
                           f'contention_largest_gap_timer_100_obstacles{NORMAL_SUFFIX}',
+                          f'contention_gap_vs_floor_timer_100_obstacles{NORMAL_SUFFIX}',
                           f'contention_in_force_timer_100_obstacles{NORMAL_SUFFIX}'}
+    # under normal scheduling, beside what the bare node of the same trigger achieves
+    vs_floor = goals[f'contention_gap_vs_floor_timer_100_obstacles{NORMAL_SUFFIX}']
+    assert vs_floor['derived'] and vs_floor['measured'] == 1.2 and not vs_floor['met']
     pose_gap = goals['contention_largest_gap_pose_100_obstacles']
     assert pose_gap['met']
     assert 'echo node (each pose) under the same contention: 30.0 ms' in pose_gap['what']
@@ -122,3 +126,20 @@ def test_the_timer_echo_answers_the_newest_pose_on_its_timer():
     assert target_name('echo_timer') == 'echo node, timer'
     assert target_name('echo') == 'echo node'
     assert target_name('timer') == 'controller, trigger timer'
+
+
+def test_under_normal_scheduling_a_gap_within_a_tenth_of_its_floor_is_what_is_achievable():
+    runs = {'echo_timer_100_obstacles' + NORMAL_SUFFIX: _run('echo node, timer', 64.0),
+            'timer_100_obstacles' + NORMAL_SUFFIX: _run('controller, trigger timer', 56.0),
+            'echo_100_obstacles' + NORMAL_SUFFIX: _run('echo node', 40.0),
+            'pose_100_obstacles' + NORMAL_SUFFIX: _run('controller, trigger pose', 45.0),
+            'echo_100_obstacles': _run('echo node', 22.0),
+            'pose_100_obstacles': _run('controller, trigger pose', 30.0)}
+    goals = {g['name']: g for g in contention_goals(runs, 100)}
+    timer = goals[f'contention_gap_vs_floor_timer_100_obstacles{NORMAL_SUFFIX}']
+    pose = goals[f'contention_gap_vs_floor_pose_100_obstacles{NORMAL_SUFFIX}']
+    assert timer['measured'] == 0.875 and timer['met']          # better than its floor
+    assert pose['measured'] == 1.125 and not pose['met']        # 5 ms over 40
+    assert not goals[f'contention_largest_gap_timer_100_obstacles{NORMAL_SUFFIX}']['met']
+    assert 'contention_largest_gap_pose_100_obstacles' in goals
+    assert 'contention_gap_vs_floor_pose_100_obstacles' not in goals   # realtime: none
