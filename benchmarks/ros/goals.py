@@ -99,8 +99,10 @@ def contention_goals(contention: Mapping[str, Any], big: int) -> List[Dict[str, 
         if run['target'].startswith('echo node') or key.endswith(SHARED_MEMORY_SUFFIX):
             continue
         suffix = key.split('_obstacles', 1)[1]   # the configuration: the echo's is the same
-        echo = 'echo_timer' if key.startswith('timer_') else 'echo'   # the same trigger's
-        floor = contention.get(f'{echo}_{big}_obstacles{suffix}', {})
+        timed = key.startswith('timer_')   # its floor: the echo node of the same trigger
+        floor = contention.get(f'{"echo_timer" if timed else "echo"}_{big}_obstacles{suffix}',
+                               {})
+        answering = 'on a timer' if timed else 'each pose'
         floor_gap = floor.get('stream', {}).get('largest_gap_ms')
         d, stream = run.get('diagnostics', {}), run['stream']
         load = ('the mixed load (vfo_avoid experiment and simulate loops, nodes joining)'
@@ -112,7 +114,7 @@ def contention_goals(contention: Mapping[str, Any], big: int) -> List[Dict[str, 
             f'subscriber [ms], {run["target"]}, {run["scheduling"]}, {load}; at the '
             f'controller (source stamps): {stream.get("largest_gap_at_controller_ms")} ms; '
             f'the pose source paused up to {stream.get("source_largest_gap_ms")} ms; the '
-            f'echo node ({"on a timer" if echo == "echo_timer" else "each pose"}) under the '
+            f'echo node ({answering}) under the '
             f'same contention: {floor_gap} ms; stale poses dropped in '
             f'the minute: {d.get("dropped_poses_minute")}'))
         if NORMAL_SUFFIX in suffix:
@@ -120,7 +122,7 @@ def contention_goals(contention: Mapping[str, Any], big: int) -> List[Dict[str, 
                 f'contention_gap_vs_floor_{key}',
                 rounded(stream['largest_gap_ms'] / floor_gap) if floor_gap else None, '<=',
                 FLOOR_RATIO_GOAL, 'x', f'largest gap at the subscriber / that of the echo node '
-                f'({"on a timer" if echo == "echo_timer" else "each pose"}), {run["target"]}, '
+                f'({answering}), {run["target"]}, '
                 f'{run["scheduling"]}, {load}: what a bare rclpy node achieves without '
                 f'SCHED_FIFO, {stream["largest_gap_ms"]} / {floor_gap} ms', derived=True))
         in_force = [v for v in (d.get('reference_in_force_s'), d.get('obstacles_in_force_s'))
