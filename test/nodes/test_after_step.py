@@ -82,8 +82,26 @@ def test_should_no_step_come_the_timer_puts_the_waiting_inputs_in(h):
     _late_in_the_period(held, now, 0.1)
     held.take('obstacles', (b'o', 2, 1.0))   # within the step wait of the last step
     assert put == []
+    now.t += STEP_WAIT * 0.1   # past the step wait: no step came
     h.spin_until(lambda: put, what='the overdue input')
     assert [kind for kind, _ in put] == ['obstacles'] and held.waiting == []
+
+
+def test_the_overdue_check_goes_by_the_steps_time_not_the_timer_alone(h):
+    """The timer woke while the steps' time says steps still run: it waits again.
+
+    (A busy machine can hold a step back longer than the timer's wait; the steps' ends
+    are what count, on one steady time.)
+    """
+    now = Steady()
+    held, put = _held(h, 0.1, now)
+    _late_in_the_period(held, now, 0.1)
+    held.take('obstacles', (b'o', 2, 1.0))
+    h.spin_for(1.0)   # the timer fired several times over; the steps' time stood still
+    assert put == [] and [kind for kind, _ in held.waiting] == ['obstacles']
+    assert held._shots.armed(held._overdue)
+    held.end_of_step()
+    assert [kind for kind, _ in put] == ['obstacles'] and not held.waiting
 
 
 def test_a_second_input_waiting_for_a_step_does_not_put_the_first_off(h, monkeypatch):
@@ -94,7 +112,7 @@ def test_a_second_input_waiting_for_a_step_does_not_put_the_first_off(h, monkeyp
     _late_in_the_period(held, now, 400.0)
     held.take('reference', (b'r', 1, 1.0))
     held.take('obstacles', (b'o', 2, 1.0))
-    wait = STEP_WAIT * 400.0
+    wait = STEP_WAIT * 400.0 - 0.5 * (SLACK + STEP_WAIT) * 400.0   # from the step's end
     assert put == [] and armed == [wait]   # armed by the first only: not later for it
     _late_in_the_period(held, now, 400.0)
     held.take('markers', (None, 3, 2.0))

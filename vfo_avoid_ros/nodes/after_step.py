@@ -5,7 +5,8 @@ control periods ago (the next step is then at least half a period away: the swap
 the slack after a command, not the moments before a tick); later in the period it waits
 for the end of the next step (``end_of_step``). While no step runs (none for STEP_WAIT
 control periods) it goes in at once, and a one-shot timer puts the waiting ones in should
-the next step not come. Issue 25: an input waited up to a whole period (22 ms at 45 Hz)
+the next step not come: STEP_WAIT periods after the last step's end, measured on the
+same steady time as the steps' ends (the timer only wakes the check). Issue 25: an input waited up to a whole period (22 ms at 45 Hz)
 for a step's end; now at most half a period.
 """
 
@@ -53,7 +54,7 @@ class AfterStep:
             self._put_waiting()   # the next step is far enough, or none to wait for
             return
         if len(self.waiting) == 1:   # should no step come; not later for the next ones
-            self._shots.arm(self._overdue, STEP_WAIT * period)
+            self._shots.arm(self._overdue, STEP_WAIT * period - since)
 
     def end_of_step(self) -> None:
         """Put the waiting inputs in force, in order: a step's command is out."""
@@ -65,8 +66,13 @@ class AfterStep:
         self.waiting = [item for item in self.waiting if item[0] != kind]
 
     def _overdue(self) -> None:
-        if self.waiting:   # no step came since
-            self._put_waiting()
+        if not self.waiting or self._last_step is None:
+            return   # a step came since and put them in
+        left = STEP_WAIT * self._period() - (self._now() - self._last_step)
+        if left > 0.0:   # the steps' time says they still run: check again then
+            self._shots.arm(self._overdue, left)
+            return
+        self._put_waiting()
 
     def _put_waiting(self) -> None:
         waiting, self.waiting = self.waiting, []
