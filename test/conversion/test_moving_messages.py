@@ -43,7 +43,7 @@ def test_a_layout_that_does_not_describe_the_rows_is_refused(fields, size):
 def test_a_moving_list_is_anchored_at_its_arrival_and_warned_of_when_too_fast():
     prep = InputPreparer()
     arrival = Situation(ControllerParams(), now_ns=12_500_000_000)
-    result = prep.prepare('obstacles', serialize_message(obstacles_msg(MOVING)), arrival)
+    result = prep.prepare_obstacles(serialize_message(obstacles_msg(MOVING)), arrival)
     assert result.received == 12.5
     np.testing.assert_array_equal(result.velocity, MOVING[:, 4:])
     motion = moving_obstacles(result)
@@ -52,7 +52,7 @@ def test_a_moving_list_is_anchored_at_its_arrival_and_warned_of_when_too_fast():
     assert 'faster-obstacle' not in [i.code for i in result.issues]
     fast = MOVING.copy()
     fast[0, 4] = 100.0   # beyond omega_wheel_max * wheel_radius
-    result = prep.prepare('obstacles', serialize_message(obstacles_msg(fast)), arrival)
+    result = prep.prepare_obstacles(serialize_message(obstacles_msg(fast)), arrival)
     assert 'faster-obstacle' in [i.code for i in result.issues]
 
 
@@ -61,5 +61,5 @@ def test_a_static_list_stays_the_static_obstacles():
     static = MOVING.copy()
     static[:, 4:] = 0.0
     arrival = Situation(ControllerParams(), now_ns=1)
-    result = prep.prepare('obstacles', serialize_message(obstacles_msg(static)), arrival)
+    result = prep.prepare_obstacles(serialize_message(obstacles_msg(static)), arrival)
     assert result.velocity is None and moving_obstacles(result) is result.obstacles

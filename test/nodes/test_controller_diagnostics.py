@@ -9,6 +9,7 @@ from types import SimpleNamespace
 from diagnostic_msgs.msg import DiagnosticArray
 import pytest
 from rclpy.clock import Clock, ClockType
+from rclpy.logging import get_logger
 from vfo_avoid_ros.conversion.messages import pose_msg
 from vfo_avoid_ros.nodes import qos
 from vfo_avoid_ros.nodes.activity import Activity, ActivityLog
@@ -17,11 +18,19 @@ from vfo_avoid_ros.nodes.controller_diagnostics import (
     refused_counts,
     status_values,
 )
+from vfo_avoid_ros.nodes.in_force_times import InForceTimes
 from vfo_avoid_ros.nodes.loop_stats import LoopStatistics
 from vfo_avoid_ros.nodes.pose_intake import POSE_TOPICS, PoseIntake
 from vfo_avoid_ros.nodes.progress_watch import ProgressWatch
 
 SEC = 10**9
+
+
+def _timing() -> InForceTimes:
+    timing = InForceTimes(get_logger('test_controller_diagnostics'))
+    timing.seconds['reference'] = 0.25
+    timing.stages['reference'] = {'parsed': 0.2, 'swap': 0.05}
+    return timing
 
 
 def _sources(pose_refused: int = 0) -> dict:
@@ -30,8 +39,7 @@ def _sources(pose_refused: int = 0) -> dict:
     intake.refused = pose_refused
     inputs = SimpleNamespace(reference=SimpleNamespace(duration=12.5),
                              refused=Counter({'obstacles': 2}), scene_issues=['one'],
-                             in_force_s={'reference': 0.25},
-                             in_force_stages={'reference': {'parsed': 0.2, 'swap': 0.05}})
+                             timing=_timing())
     return {'outputs': SimpleNamespace(last=None, guard_interventions=1), 'inputs': inputs,
             'intake': intake, 'stats': LoopStatistics(),
             'controller': SimpleNamespace(obstacles=[1, 2, 3]),

@@ -36,8 +36,21 @@ class Rig(NodeRig):
 
 
 def _hold(node: ControllerNode, kind: str) -> threading.Event:
-    """Make the node's input thread wait on the returned event before preparing ``kind``."""
+    """Make the thread that prepares ``kind`` wait on the returned event before it does.
+
+    Obstacle lists: the obstacle thread (nodes.obstacle_intake); the others: the input
+    thread.
+    """
     release = threading.Event()
+    if kind == 'obstacles':
+        parse = node.inputs.intake.parse
+
+        def held_list(item):
+            assert release.wait(30.0)
+            return parse(item)
+
+        node.inputs.intake.parse = held_list
+        return release
     prepare = node.inputs.prepare
 
     def held(k, item):
@@ -71,8 +84,8 @@ def test_latest_obstacle_list_wins_and_a_refused_one_changes_nothing(h):
     rig.setup(rig.now())
     release = _hold(rig.node, 'obstacles')
     first = np.array([[1.0, 1.0, 0.1, 0.3]])
-    rig.obs_pub.publish(obstacles_msg(first))             # being prepared, held
-    worker = rig.node.inputs.worker
+    rig.obs_pub.publish(obstacles_msg(first))             # being parsed, held
+    worker = rig.node.inputs.intake.worker
     h.spin_until(lambda: not worker.waiting, what='the worker to take it')
     for k in range(3):                                     # these queue: the last one wins
         rig.obs_pub.publish(obstacles_msg(np.array([[2.0 + k, 2.0, 0.1, 0.3]])))
@@ -162,5 +175,6 @@ def test_the_inputs_are_prepared_in_a_child_process_that_is_replaced_if_it_dies(
     moved = np.array([OBSTACLE, [5.0, 5.0, 0.1, 0.3]])
     rig.obs_pub.publish(obstacles_msg(moved))           # the next list: a new child
     h.spin_until(lambda: len(rig.node.controller.obstacles) == 2, what='the new list applied')
+    h.spin_until(lambda: rig.node.inputs.idle, what='its checks, in the child')
     assert rig.node.inputs.process_pid != first and rig.node.refused['obstacles'] == 0
     assert rig.answer()[IN_GAMMA_FIELD] == 1.0

@@ -108,7 +108,8 @@ def test_inputs_above_their_caps_are_refused_unparsed_with_an_error(h, capfd):
     rig.obs_pub.publish(obstacles_msg(np.zeros((3, 4)) + 0.5))       # 3 rows
     h.spin_until(lambda: inputs.refused['reference'] and inputs.refused['obstacles'],
                  what='the refusals')
-    assert inputs.worker.prepared == 0 and not inputs.applied   # never sent to the child
+    assert inputs.worker.prepared == inputs.intake.worker.prepared == 0   # never parsed
+    assert not inputs.applied
     err = capfd.readouterr().err
     assert 'a Path of 1001 poses, more than max_path_poses (50)' in err
     assert 'an obstacle list of 3 rows, more than max_obstacles (2)' in err
@@ -130,7 +131,7 @@ def test_a_gap_over_two_periods_is_logged_with_what_the_node_did(h, capfd):
 
 
 def test_the_input_and_middleware_threads_run_below_the_control_thread(h, monkeypatch):
-    """Neither the input thread (the interpreter lock) nor DDS (the poses) waits off-CPU.
+    """Neither the input threads (the interpreter lock) nor DDS (the poses) wait off-CPU.
 
     At normal scheduling either could keep the control thread waiting while other
     processes run: both run one level below. The input process shares no lock: two
@@ -147,7 +148,8 @@ def test_the_input_and_middleware_threads_run_below_the_control_thread(h, monkey
     assert node.take_realtime_priority() is True
     dds = runtime.middleware_threads()
     assert dds, 'the rmw (Fast DDS) names its threads dds.*'
-    assert calls == ([(0, 30), (node.inputs.worker.thread_id, 29)] + [(t, 29) for t in dds]
+    assert calls == ([(0, 30)] + [(t, 29) for t in node.inputs.thread_ids]
+                     + [(t, 29) for t in dds]
                      + [(node.inputs.process_pid, 28)])
     calls.clear()
     assert Rig(h, realtime_priority=0).node.take_realtime_priority() is False

@@ -394,6 +394,7 @@ def test_scene_issues_are_logged_once(h, capfd):
     rig.setup(start, obstacles=obstacle)
     rig.obs_pub.publish(obstacles_msg(np.array([obstacle, [5.0, 5.0, 0.1, 0.9]])))
     h.spin_until(lambda: rig.node.inputs.applied['obstacles'] == 2, what='a new obstacle list')
+    h.spin_until(lambda: rig.node.inputs.idle, what='its checks (they follow it)')
     err = capfd.readouterr().err
     assert err.count('scene check A1') == 1
     assert err.count('scene check margin') == 1
@@ -405,11 +406,13 @@ def test_a_republished_unchanged_list_is_not_prepared_again(h):
     table = np.array([OBSTACLE, [5.0, 5.0, 0.1, 0.3]])
     rig.setup(rig.now_ns(), obstacles=table)
     inputs = rig.node.inputs
-    prepared = inputs.worker.prepared
+    h.spin_until(lambda: inputs.idle, what='the checks of the list')
+    prepared = inputs.intake.worker.prepared, inputs.worker.prepared
     for k in range(3):
         rig.obs_pub.publish(obstacles_msg(table))
         h.spin_until(lambda n=k + 1: inputs.unchanged['obstacles'] == n, what='the republished')
-    assert inputs.worker.prepared == prepared and inputs.applied['obstacles'] == 1
+    assert (inputs.intake.worker.prepared, inputs.worker.prepared) == prepared
+    assert inputs.applied['obstacles'] == 1
     moved = table + [[0.0, 0.0, 0.0, 0.0], [0.1, 0.0, 0.0, 0.0]]
     rig.obs_pub.publish(obstacles_msg(moved))           # one row moved: prepared, applied
     h.spin_until(lambda: inputs.applied['obstacles'] == 2, what='the moved list')
@@ -616,9 +619,9 @@ def test_signal_publishes_a_last_zero_command(h, sig, priority):
     if f'control steps under SCHED_FIFO, priority {asked}' in stderr:
         fifo = {tid for tid, (_, policy) in policies.items() if policy == os.SCHED_FIFO}
         dds = {tid for tid, (name, _) in policies.items() if name.startswith('dds.')}
-        # the spinning thread and the input thread (one level below; it takes the GIL),
-        # and every DDS thread (one level below; they deliver the poses)
-        assert (proc.pid in fifo and len(fifo - dds) == 2 and dds and dds <= fifo
+        # the spinning thread, the input and obstacle threads (one level below; they take
+        # the GIL), and every DDS thread (one level below; they deliver the poses)
+        assert (proc.pid in fifo and len(fifo - dds) == 3 and dds and dds <= fifo
                 ) if policies else True, policies
     else:   # no CAP_SYS_NICE here: refused with a warning, and the node runs on
         assert f'realtime_priority {asked} refused' in stderr, stderr

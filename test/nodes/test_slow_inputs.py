@@ -19,7 +19,7 @@ from vfo_avoid_ros.control.controller import VfoController
 from vfo_avoid_ros.conversion.messages import obstacles_msg
 from vfo_avoid_ros.nodes import after_step, qos
 from vfo_avoid_ros.nodes.input_worker import InputWorker
-from vfo_avoid_ros.nodes.slow_inputs import in_force_values, SlowInputs
+from vfo_avoid_ros.nodes.slow_inputs import SlowInputs
 from vfo_avoid_ros.nodes.timers import OneShots
 from visualization_msgs.msg import MarkerArray
 
@@ -47,7 +47,8 @@ def test_while_no_step_runs_a_prepared_input_goes_in_at_once(h, inputs):
     inputs.submit('obstacles', _obstacles(OBSTACLE))
     inputs.submit('reference', serialize_message(lissajous_path(0)))
     h.spin_until(lambda: inputs.ready, what='both inputs in force')
-    assert inputs.applied == {'obstacles': 1, 'reference': 1} and inputs.idle
+    h.spin_until(lambda: inputs.idle, what='the checks of the list')   # they follow it
+    assert inputs.applied == {'obstacles': 1, 'reference': 1}
     assert inputs.reference_frame == 'map' and inputs.new_missions == 1
     assert inputs.process_pid is not None
 
@@ -60,12 +61,12 @@ def test_late_in_a_period_an_input_waits_for_the_next_step(h, inputs, monkeypatc
     inputs.end_of_step()                            # a step ran ...
     now[0] += 0.5 * (after_step.SLACK + after_step.STEP_WAIT)   # ... past its slack
     inputs.submit('obstacles', _obstacles([OBSTACLE, [5.0, 5.0, 0.1, 0.3]]))
-    h.spin_until(lambda: inputs.worker.idle, what='the preparation')
+    h.spin_until(lambda: inputs.intake.idle, what='the preparation')
     h.spin_for(0.3)
     assert inputs.applied['obstacles'] == 1 and not inputs.idle   # waiting for a step
     inputs.end_of_step()
-    assert inputs.applied['obstacles'] == 2 and inputs.idle
-    stages = inputs.in_force_stages['obstacles']
+    assert inputs.applied['obstacles'] == 2
+    stages = inputs.timing.stages['obstacles']
     assert stages['waited'] >= 0.3
 
 
@@ -78,16 +79,16 @@ def test_in_the_slack_after_a_step_an_input_goes_in_at_once(h, inputs, monkeypat
     inputs.submit('obstacles', _obstacles([OBSTACLE, [5.0, 5.0, 0.1, 0.3]]))
     h.spin_until(lambda: inputs.applied['obstacles'] == 2, what='the second list')
     # put in force as it was handed over: not after the step wait (1.5 s) of the timer
-    assert inputs.in_force_stages['obstacles']['waited'] < 1.0
+    assert inputs.timing.stages['obstacles']['waited'] < 1.0
 
 
 def test_the_list_in_force_is_not_prepared_again_and_a_refused_one_changes_nothing(h, inputs):
     table = _obstacles(OBSTACLE)
     inputs.submit('obstacles', table)
     h.spin_until(lambda: inputs.obstacles_received, what='the list')
-    prepared = inputs.worker.prepared
+    prepared = inputs.intake.worker.prepared
     inputs.submit('obstacles', table)
-    assert inputs.unchanged['obstacles'] == 1 and inputs.worker.prepared == prepared
+    assert inputs.unchanged['obstacles'] == 1 and inputs.intake.worker.prepared == prepared
     inputs.submit('obstacles', _obstacles([0.5, 0.5, 0.3, 0.1]))   # R < r
     h.spin_until(lambda: inputs.refused['obstacles'] == 1, what='the refusal')
     assert inputs.applied['obstacles'] == 1
@@ -96,11 +97,10 @@ def test_the_list_in_force_is_not_prepared_again_and_a_refused_one_changes_nothi
 def test_where_the_time_to_in_force_went_is_kept_per_kind(h, inputs):
     inputs.submit('obstacles', _obstacles(OBSTACLE))
     h.spin_until(lambda: inputs.obstacles_received, what='the list')
-    stages = inputs.in_force_stages['obstacles']
-    assert list(stages) == ['queued', 'parsed', 'checked', 'tree', 'pipe', 'handed',
-                            'waited', 'swap']
-    assert sum(stages.values()) == pytest.approx(inputs.in_force_s['obstacles'])
-    report = in_force_values(inputs.in_force_s, inputs.in_force_stages)
+    stages = inputs.timing.stages['obstacles']
+    assert list(stages) == ['queued', 'parsed', 'tree', 'handed', 'waited', 'swap']
+    assert sum(stages.values()) == pytest.approx(inputs.timing.seconds['obstacles'])
+    report = inputs.timing.values()
     assert report['obstacles_in_force_stages'].startswith('queued ')
     assert report['reference_in_force_stages'] == '' and np.isnan(
         report['reference_in_force_s'])

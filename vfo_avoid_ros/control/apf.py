@@ -132,6 +132,11 @@ class Obstacles:
                                                       compact_nodes=False))
         return self._tree
 
+    def prepare_search(self) -> None:
+        """Build the k-d tree now if ``around`` asks it (off the control path)."""
+        if self.R_ball is not None:
+            self.centre_tree()
+
     def around(self, x: float, y: float, extra: float) -> Optional[np.ndarray]:
         """Return the indices (ascending) of every obstacle that may have l_i < R_i + extra.
 

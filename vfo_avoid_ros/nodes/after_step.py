@@ -6,8 +6,8 @@ the slack after a command, not the moments before a tick); later in the period i
 for the end of the next step (``end_of_step``). While no step runs (none for STEP_WAIT
 control periods) it goes in at once, and a one-shot timer puts the waiting ones in should
 the next step not come: STEP_WAIT periods after the last step's end, measured on the
-same steady time as the steps' ends (the timer only wakes the check). Issue 25: an input waited up to a whole period (22 ms at 45 Hz)
-for a step's end; now at most half a period.
+same steady time as the steps' ends (the timer only wakes the check). Issue 25: an input
+waited up to a whole period (22 ms at 45 Hz) for a step's end; now at most half a period.
 """
 
 from __future__ import annotations

@@ -331,14 +331,14 @@ class ControllerNode(Node):
     def take_realtime_priority(self) -> bool:
         """Run the calling thread (the one that spins this node) at realtime_priority.
 
-        Called by main() once the input thread and process run; the input thread (it
-        takes the interpreter lock) and the DDS threads (they deliver the poses) run one
-        level below, the input process two levels below. Return whether the thread now
-        runs under SCHED_FIFO.
+        Called by main() once the input threads and process run; the input and obstacle
+        threads (they take the interpreter lock) and the DDS threads (they deliver the
+        poses) run one level below, the input process two levels below. Return whether
+        the thread now runs under SCHED_FIFO.
         """
         granted = take_realtime_priority(self.get_logger(),
                                          self.node_params.value.realtime_priority,
-                                         gil_threads=[self.inputs.worker.thread_id])
+                                         gil_threads=self.inputs.thread_ids)
         refused = (self.inputs.process_below(self.node_params.value.realtime_priority)
                    if granted else None)
         if refused:

@@ -32,7 +32,7 @@ from vfo_avoid_ros.nodes.controller_status import (
 from vfo_avoid_ros.nodes.loop_stats import LoopStatistics
 from vfo_avoid_ros.nodes.pose_intake import PoseIntake
 from vfo_avoid_ros.nodes.progress_watch import ProgressWatch
-from vfo_avoid_ros.nodes.slow_inputs import in_force_values, SlowInputs
+from vfo_avoid_ros.nodes.slow_inputs import SlowInputs
 
 
 def refused_counts(inputs: SlowInputs, intake: PoseIntake) -> Counter:
@@ -68,7 +68,7 @@ def status_values(now: float, pose_timeout: float, period: float, *,
         'scene_issues': len(inputs.scene_issues),
         **progress.values(),
         'commands_deferred': spacing.deferred,
-        **in_force_values(inputs.in_force_s, inputs.in_force_stages),
+        **inputs.timing.values(),
     }
 
 

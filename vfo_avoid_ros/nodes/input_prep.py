@@ -5,9 +5,12 @@ per message: the scene checks (A1 along the reference, A3 pairs, margins) and th
 markers of RViz. In a thread of the controller's interpreter that work competes with
 the control step for the GIL: measured, it put 16 ms of jitter on a 45 Hz loop. So the
 controller's subscriptions take the inputs serialized (``raw``: a copy of bytes, no
-Python message objects) and one child process deserializes, checks and draws them; the
-controller's input thread only moves bytes and arrays through a pipe, which releases the
-GIL while it waits.
+Python message objects) and one child process deserializes and checks them (the markers
+are drawn in another, nodes.marker_pipeline); the controller's input thread only moves
+bytes and arrays through a pipe, which releases the GIL while it waits. An obstacle
+list's zones are parsed in the controller too (``parse_obstacles``, vectorised: nodes.
+obstacle_intake), so that the list is in force without the round trip; the child gets
+it afterwards for its mirror and answers with the checks only.
 
 The child keeps a mirror of what is in force (the obstacles and the reference it last
 prepared), because checking one input needs the other: the controller applies every
@@ -26,7 +29,7 @@ normal scheduling, and under SCHED_FIFO two levels below it once that runs under
 SCHED_FIFO (``PreparerProcess.realtime``): beside CPU-bound programs a child niced by 10
 took 0.3-5 s to prepare the first Path or list (issue 25, the benchmark's contention), one
 at normal priority 0.2 s for a list of 10,000 obstacles. Each answer carries the job's
-stages (``Stages``: parsed, checked, tree), so the controller can tell where the time
+stages (``Stages``: parsed, checked), so the controller can tell where the time
 from an input's arrival to its being in force went. It ignores SIGINT (a Ctrl-C in a terminal
 reaches the whole process group; the controller decides when it stops) and ends when the
 controller's end of the pipe closes, also when the controller is killed.
@@ -34,7 +37,7 @@ controller's end of the pipe closes, also when the controller is killed.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 import multiprocessing
 from multiprocessing.connection import Connection
 import signal
@@ -119,15 +122,33 @@ class InForce:
 
 @dataclass(frozen=True)
 class ObstaclesResult:
-    """A prepared list: the zones as received, and their velocities (None: static).
+    """A parsed list: the zones as received, and their velocities (None: static).
 
-    ``received``: the clock time the list arrived [s], when its positions are valid.
+    ``received``: the clock time the list arrived [s], when its positions are valid;
+    ``issues``: its scene checks (empty until checked: InputPreparer.prepare_obstacles).
     """
 
     obstacles: Obstacles
-    issues: List[SceneIssue]
     velocity: Optional[np.ndarray] = None   # (M, 2) [vx, vy]
     received: float = 0.0
+    issues: List[SceneIssue] = field(default_factory=list)
+
+
+def parse_obstacles(data: bytes, situation: Situation) -> ObstaclesResult:
+    """Parse a serialized Float64MultiArray of rows (InvalidMessageError: refused).
+
+    Rows [x, y, r, R] or [x, y, r, R, vx, vy] (control.moving: positions valid when the
+    list arrived, ``situation.now_ns``; without that time the list is static). Every r
+    and R grows by the robot_radius in force (control.footprint). Vectorised: the
+    controller's obstacle thread runs it (nodes.obstacle_intake), the child too.
+    """
+    rows = inflate(obstacle_rows_from_msg(deserialize_message(data, Float64MultiArray)),
+                   situation.params.robot_radius)
+    velocity = rows[:, 4:] if rows.shape[1] > 4 and np.any(rows[:, 4:] != 0.0) else None
+    if situation.now_ns is None:
+        velocity = None   # no arrival time to anchor the motion: static
+    received = 0.0 if situation.now_ns is None else situation.now_ns * 1e-9
+    return ObstaclesResult(Obstacles.from_array(rows[:, :4]), velocity, received)
 
 
 def moving_obstacles(result: ObstaclesResult) -> Union[Obstacles, MovingObstacles]:
@@ -199,8 +220,8 @@ class InputPreparer:
     def prepare(self, kind: str, data: Any, situation: Optional[Situation]) -> Any:
         """Prepare one job; raises (InvalidMessageError: refused) and then changes nothing."""
         self.stages = Stages()
-        if kind == 'obstacles':
-            return self.prepare_obstacles(data, situation)
+        if kind == 'obstacles':   # parsed in the controller already: the checks go back
+            return self.prepare_obstacles(data, situation).issues
         if kind == 'reference':
             return self.prepare_reference(data, situation)
         if kind == 'check':
@@ -216,31 +237,20 @@ class InputPreparer:
         raise ValueError(f'unknown input kind {kind!r}')
 
     def prepare_obstacles(self, data: bytes, situation: Situation) -> ObstaclesResult:
-        """Parse a serialized Float64MultiArray of rows and check the scene.
-
-        Rows [x, y, r, R] or [x, y, r, R, vx, vy] (control.moving: positions valid when
-        the list arrived, ``situation.now_ns``). Every r and R grows by the robot_radius
-        in force (control.footprint).
-        """
-        rows = inflate(obstacle_rows_from_msg(deserialize_message(data, Float64MultiArray)),
-                       situation.params.robot_radius)
-        obstacles = Obstacles.from_array(rows[:, :4])
+        """Parse a list (``parse_obstacles``), take it as the mirror and check the scene."""
+        result = parse_obstacles(data, situation)
+        obstacles = result.obstacles
         self.stages.mark('parsed')
         issues = self.check(obstacles, self.reference, situation, not situation.running)
-        self.stages.mark('checked')
-        velocity = rows[:, 4:] if rows.shape[1] > 4 and np.any(rows[:, 4:] != 0.0) else None
-        if velocity is not None and situation.now_ns is not None:
+        if result.velocity is not None:
             p = situation.params
-            issues += check_moving(obstacles, np.hypot(velocity[:, 0], velocity[:, 1]),
+            issues += check_moving(obstacles, np.hypot(result.velocity[:, 0],
+                                                       result.velocity[:, 1]),
                                    p.omega_wheel_max * p.wheel_radius,
                                    p.expected_delay + 1.0 / p.control_rate)
-        else:
-            velocity = None   # no arrival time to anchor the motion: static
-        obstacles.centre_tree()   # built here, not in a control step: it travels pickled
-        self.stages.mark('tree')
+        self.stages.mark('checked')
         self.obstacles = obstacles
-        received = 0.0 if situation.now_ns is None else situation.now_ns * 1e-9
-        return ObstaclesResult(obstacles, issues, velocity, received)
+        return replace(result, issues=issues)
 
     def prepare_reference(self, data: bytes, situation: Situation) -> ReferenceResult:
         """Parse a serialized Path; a continuation keeps the old samples still needed."""

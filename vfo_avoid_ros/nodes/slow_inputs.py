@@ -1,19 +1,21 @@
 """The controller's slow inputs: references and obstacle lists, prepared off the control path.
 
-Obstacle lists and Paths are taken serialized (``submit``), handed to one input thread
-(nodes.input_worker: latest wins) that has them parsed and checked (A1, A3, margins) in
-a child process (nodes.input_prep; the markers in another, at normal scheduling: nodes.
-marker_pipeline), and put in force in the slack after a control step (nodes.after_step:
-at once within half a period of a step's end, else at the end of the next step): the
-swap, the rebuild of the screening's short list and the publication of a large message
-then use the slack after a command, not the moments before a tick. While no step runs
-they go in at once; a one-shot timer puts them in should the next step not come. A
-message byte for byte the one in force is not prepared again; a refused one
-changes nothing.
+Obstacle lists and Paths are taken serialized (``submit``). A Path is handed to the
+input thread (nodes.input_worker: latest wins) that has it parsed and checked (A1,
+margins) in a child process (nodes.input_prep; the markers in another, at normal
+scheduling: nodes.marker_pipeline). An obstacle list is parsed by a thread of its own
+(nodes.obstacle_intake), and once in force the child takes it as its mirror and checks
+it (A1, A3, margins, moving zones): the report follows the list. Both are put in
+force in the slack after a control step (nodes.after_step: at once within half a period
+of a step's end, else at the end of the next step): the swap, the rebuild of the
+screening's short list and the publication of a large message then use the slack after
+a command, not the moments before a tick. While no step runs they go in at once; a
+one-shot timer puts them in should the next step not come. A message byte for byte the
+one in force is not prepared again; a refused one changes nothing.
 
 Issue 25: the child is started and warmed before the node spins (nodes.input_prep,
 ``warm``), so the first inputs come into force as fast as later ones; the time from an
-input's arrival to its being in force is kept per kind (``in_force_s``, reported in
+input's arrival to its being in force is kept per kind (``timing``, reported in
 /diagnostics). A Path or obstacle list above its cap (nodes.input_caps) is refused with
 an error from its serialized header, before anything proportional to its size runs.
 
@@ -27,7 +29,6 @@ failed, nodes.follow_path).
 from __future__ import annotations
 
 from collections import Counter
-import math
 import time
 from typing import Any, Callable, Dict, List, Optional, Tuple
 
@@ -40,6 +41,7 @@ from vfo_avoid_ros.control.scene import SceneIssue
 from vfo_avoid_ros.conversion.messages import InvalidMessageError
 from vfo_avoid_ros.nodes.activity import Activity, ActivityLog
 from vfo_avoid_ros.nodes.after_step import AfterStep
+from vfo_avoid_ros.nodes.in_force_times import InForceTimes
 from vfo_avoid_ros.nodes.input_caps import InputCaps, too_large
 from vfo_avoid_ros.nodes.input_prep import (
     InForce,
@@ -47,31 +49,17 @@ from vfo_avoid_ros.nodes.input_prep import (
     PreparerProcess,
     Situation,
     Stages,
-    stages_text,
 )
+from vfo_avoid_ros.nodes.input_refusals import InputRefusals
 from vfo_avoid_ros.nodes.input_worker import InputWorker
-from vfo_avoid_ros.nodes.log_throttle import LOG_PERIOD, reason_of, ReasonThrottle, ThrottledLog
+from vfo_avoid_ros.nodes.log_throttle import LOG_PERIOD
 from vfo_avoid_ros.nodes.marker_pipeline import MarkerPipeline
+from vfo_avoid_ros.nodes.obstacle_intake import ObstacleIntake
 from vfo_avoid_ros.nodes.runtime import SceneLog
 from vfo_avoid_ros.nodes.timers import OneShots
 
-#: throttle period of refused-input warnings [s]
-THROTTLE = 1.0
 #: no caps (a SlowInputs built without them)
 UNCAPPED = InputCaps(path_poses=2 ** 62, obstacles=2 ** 62)
-
-
-def in_force_values(in_force_s: Dict[str, float],
-                    stages: Dict[str, Dict[str, float]]) -> Dict[str, Any]:
-    """Return, per kind, '<kind>_in_force_s' (nan: none yet) and '<kind>_in_force_stages'.
-
-    ``in_force_s`` and ``stages``: a SlowInputs' ``in_force_s`` and ``in_force_stages``.
-    """
-    out: Dict[str, Any] = {}
-    for kind in ('reference', 'obstacles'):
-        out[f'{kind}_in_force_s'] = in_force_s.get(kind, math.nan)
-        out[f'{kind}_in_force_stages'] = stages_text(stages.get(kind, {}))
-    return out
 
 
 class SlowInputs:
@@ -95,33 +83,29 @@ class SlowInputs:
         their time.
         """
         self._node, self._controller = node, controller
-        self._log = ThrottledLog(node.get_logger(), ReasonThrottle(log_period))
+        self.refusals = InputRefusals(node, log_period)
+        #: refused messages per kind; the last refused message of each kind and why
+        self.refused, self.last_refused = self.refusals.refused, self.refusals.last
         self._params, self._position, self._caps = params, position, caps
         self._activity = ActivityLog() if activity is None else activity
-        #: seconds from arrival to in force of the last input of each kind
-        self.in_force_s: Dict[str, float] = {}
-        #: where they went: queued (for the input thread), the child's stages (parsed,
-        #: checked, tree), pipe (the rest of the round trip), handed (to the executor),
-        #: waited (for the end of a step), swap [s]
-        self.in_force_stages: Dict[str, Dict[str, float]] = {}
+        #: from arrival to in force, and where it went: queued (for the input or obstacle
+        #: thread), parsed (a Path: in the child, with checked and pipe, the rest of the
+        #: round trip; a list: in the obstacle thread, with tree), handed (to the
+        #: executor), waited (for the end of a step), swap
+        self.timing = InForceTimes(node.get_logger())
         self._scene = SceneLog(node)
-        self._loggers = {kind: node.get_logger().get_child(kind)
-                         for kind in ('reference', 'obstacles')}
         self.reference: Optional[SampledReference] = None
         self.reference_frame = ''
         self._reference_start = 0.0
         self._reference_samples: Optional[Tuple[np.ndarray, ...]] = None
         self.obstacles_received = False
         self.scene_issues: List[SceneIssue] = []
-        #: refused and applied messages per kind; inputs equal to the one in force (skipped)
-        self.refused: Counter = Counter()
+        #: applied messages per kind; inputs equal to the one in force (skipped)
         self.applied: Counter = Counter()
         self.unchanged: Counter = Counter()
         self.new_missions = 0
         self.mission_running = False   # a fresh command sent since the mission began
         self._in_force_bytes: Dict[str, bytes] = {}
-        #: the last refused message of each kind (serialized) and why
-        self.last_refused: Dict[str, Tuple[Any, BaseException]] = {}
         self._withdrawn: Optional[bytes] = None   # a reference not to put in force
         self.markers = MarkerPipeline(node, shots, markers_rate, frame_id,
                                       lambda: self._controller.obstacles.as_array(),
@@ -130,8 +114,9 @@ class SlowInputs:
         self._process = PreparerProcess(f'{node.get_name()}-inputs', self._in_force)
         self._warm()
         self._worker = InputWorker(node, lambda kind, item: self.prepare(kind, item),
-                                   self._take_prepared, self._refuse,
+                                   self._take_answer, self._refuse,
                                    interrupt=self._process.stop, later=('check',))
+        self._intake = ObstacleIntake(node, self._take_prepared, self._refuse)
 
     # -- public state -------------------------------------------------------------------
     @property
@@ -142,12 +127,22 @@ class SlowInputs:
     @property
     def idle(self) -> bool:
         """Tell whether every received reference and obstacle list has been handled."""
-        return self._worker.idle and not self._after_step.waiting
+        return self._worker.idle and self._intake.idle and not self._after_step.waiting
 
     @property
     def worker(self) -> InputWorker:
         """Return the input thread (its counts: prepared, superseded)."""
         return self._worker
+
+    @property
+    def intake(self) -> ObstacleIntake:
+        """Return the obstacle thread."""
+        return self._intake
+
+    @property
+    def thread_ids(self) -> List[int]:
+        """Return the native ids of the input and obstacle threads (they take the GIL)."""
+        return [self._worker.thread_id, self._intake.thread_id]
 
     @property
     def process_pid(self) -> Optional[int]:
@@ -164,17 +159,14 @@ class SlowInputs:
     def process_below(self, priority: int) -> Optional[str]:
         """Run the input process under SCHED_FIFO two levels below ``priority`` (at least 1).
 
-        The control thread runs at ``priority``, the input thread one level below: the
-        child's work comes after theirs, and before the machine's normal processes (issue
-        25: beside CPU-bound programs at normal priority a list of 10,000 obstacles took
-        0.2 s to come into force). Return why it was refused (it stays at normal
-        priority), or None.
+        Below the control thread and the input threads, above the machine's normal
+        processes. Return why it was refused (it stays at normal priority), or None.
         """
         return self._process.realtime(max(1, priority - 2))
 
     # -- in -----------------------------------------------------------------------------
     def submit(self, kind: str, data: Any) -> None:
-        """Hand an input (serialized) to the input thread, with the situation it meets.
+        """Hand an input (serialized) to its thread, with the situation it meets.
 
         ``kind``: 'reference', 'obstacles' (serialized messages), 'check' (the scene
         checks again, data None); markers have their own (nodes.marker_pipeline).
@@ -183,15 +175,16 @@ class SlowInputs:
         if kind in ('reference', 'obstacles'):
             problem = too_large(kind, data, self._caps())
             if problem:
-                self.refused[kind] += 1
-                # a logger per kind: rclpy throttles per call site and logger
-                self._loggers[kind].error(f'{kind} refused: {problem}',
-                                          throttle_duration_sec=THROTTLE)
+                self.refusals.too_large(kind, problem)
                 return
         if data is not None and data == self._in_force_bytes.get(kind):
             self.unchanged[kind] += 1
             return
-        self._worker.submit(kind, (data, self._situation(), Stages(arrived)))
+        item = (data, self._situation(), Stages(arrived))
+        if kind == 'obstacles':
+            self._intake.submit(item)
+        else:
+            self._worker.submit(kind, item)
 
     def _situation(self) -> Situation:
         schedule = self._controller.schedule
@@ -218,7 +211,7 @@ class SlowInputs:
             stages.extend(self._process.stages)
             return data, result, stages
         except Exception as err:
-            self.last_refused[kind] = (data, err)
+            self.last_refused[kind] = (data, err)   # refused by the worker (_refuse)
             raise
 
     def in_force(self, kind: str) -> Optional[bytes]:
@@ -244,15 +237,13 @@ class SlowInputs:
         self._refuse(kind, InvalidMessageError(reason))
 
     def _refuse(self, kind: str, err: BaseException) -> None:
-        self.refused[kind] += 1
-        log = self._node.get_logger()
-        if not isinstance(err, InvalidMessageError):
-            log.error(f'{kind} could not be prepared ({err!r}): ignored',
-                      throttle_duration_sec=THROTTLE)
-            return
-        self._log.warning((kind, reason_of(str(err))), f'{kind} refused: {err}')
+        self.refusals.refuse(kind, err)
 
     # -- the swap -----------------------------------------------------------------------
+    def _take_answer(self, kind: str, prepared: Tuple[Any, Any, Stages]) -> None:
+        """Take the child's answer: a list's checks (kind 'obstacles') are a scene report."""
+        self._take_prepared('check' if kind == 'obstacles' else kind, prepared)
+
     def _take_prepared(self, kind: str, prepared: Tuple[Any, Any, Stages]) -> None:
         """Take a prepared input (executor's thread): in force at the end of the next step."""
         prepared[2].mark('handed')
@@ -276,7 +267,7 @@ class SlowInputs:
             if kind in ('obstacles', 'reference'):
                 self._in_force_bytes[kind] = data
             if kind == 'obstacles':
-                self._put_obstacles(result)
+                self._put_obstacles(data, result)
             elif kind == 'reference':
                 self._put_reference(result)
             elif kind == 'check':
@@ -284,13 +275,9 @@ class SlowInputs:
             elif kind == 'markers':
                 self.markers.publish(result)
         if kind in ('obstacles', 'reference'):
-            stages.mark('swap')
-            self.in_force_s[kind] = sum(stages.seconds.values())
-            self.in_force_stages[kind] = stages.seconds
-            self._loggers[kind].debug(f'in force {1e3 * self.in_force_s[kind]:.1f} ms after '
-                                      f'arrival: {stages.text()}')
+            self.timing.note(kind, stages)
 
-    def _put_obstacles(self, result: Any) -> None:
+    def _put_obstacles(self, data: bytes, result: Any) -> None:
         changed = len(result.obstacles) != len(self._controller.obstacles)
         self._controller.set_obstacles(moving_obstacles(result))
         self.applied['obstacles'] += 1
@@ -299,7 +286,8 @@ class SlowInputs:
             self._node.get_logger().info(f'obstacles: {len(result.obstacles)}')
         self.obstacles_received = True
         self.markers.request()
-        self._report_scene(result.issues)
+        # the child's mirror, and the checks: reported when they come (kind 'check')
+        self._worker.submit('obstacles', (data, self._situation(), Stages()))
 
     def _put_reference(self, result: Any) -> None:
         reference = result.reference
@@ -320,6 +308,7 @@ class SlowInputs:
         self._scene.report(issues)
 
     def stop(self) -> None:
-        """Stop the input and markers threads and their children (pending: dropped)."""
+        """Stop the input, obstacle and markers threads and the children (pending: dropped)."""
+        self._intake.stop()
         self._worker.stop()
         self.markers.stop()
