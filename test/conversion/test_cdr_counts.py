@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from cdr_padding import with_padding
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path
 import numpy as np
@@ -12,6 +13,7 @@ from vfo_avoid_ros.conversion.cdr_counts import (
     float64_array_length,
     path_arrays,
     path_pose_count,
+    same_float64_array,
 )
 from vfo_avoid_ros.conversion.messages import InvalidMessageError, path_arrays_of
 
@@ -78,3 +80,23 @@ def test_path_arrays_leave_irregular_or_truncated_paths_to_the_deserializer():
     assert path_arrays(serialization.serialize_message(msg)) is None
     data = serialization.serialize_message(_random_path('map', 3, seed=1))
     assert path_arrays(data[:-8]) is None
+
+
+@pytest.mark.parametrize('labels', [['obstacles', 'fields'], ['a', 'bcdef'], []])
+def test_same_float64_array_ignores_the_padding_and_sees_every_value(labels):
+    msg = Float64MultiArray(data=[0.5, -1.0, 2.0, 3.25])
+    msg.layout.dim = [MultiArrayDimension(label=label, size=2, stride=4) for label in labels]
+    data = serialization.serialize_message(msg)
+    padded = with_padding(data, 0xFF)
+    assert same_float64_array(data, padded) and same_float64_array(padded, data)
+    if any(len(label) % 4 != 3 for label in labels):   # there is padding to differ in
+        assert padded != data
+    for k in range(4):   # any value changed: not the same
+        other = Float64MultiArray(data=list(msg.data), layout=msg.layout)
+        other.data[k] += 1e-12 if k else 1.0
+        assert not same_float64_array(data, serialization.serialize_message(other))
+    if labels:
+        relabelled = Float64MultiArray(data=list(msg.data), layout=msg.layout)
+        relabelled.layout.dim[0].label += 'x'
+        assert not same_float64_array(data, serialization.serialize_message(relabelled))
+    assert not same_float64_array(data, data[:-8]) and not same_float64_array(b'', data)

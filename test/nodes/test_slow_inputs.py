@@ -7,6 +7,7 @@ import signal
 import threading
 from types import SimpleNamespace
 
+from cdr_padding import with_padding
 from controller_rig import lissajous_path, OBSTACLE
 from nodes_harness import HANG
 import numpy as np
@@ -82,13 +83,46 @@ def test_in_the_slack_after_a_step_an_input_goes_in_at_once(h, inputs, monkeypat
     assert inputs.timing.stages['obstacles']['waited'] < 1.0
 
 
+def test_a_list_is_in_force_before_the_child_checks_it_and_the_report_follows(h, inputs):
+    """The child is off a list's path to in force; its checks come after (A3 here)."""
+    release, prepare = threading.Event(), inputs.prepare
+
+    def held(kind, item):
+        if kind == 'obstacles':
+            assert release.wait(HANG)
+        return prepare(kind, item)
+
+    inputs.prepare = held
+    overlapping = [[0.0, 0.0, 0.1, 0.3], [0.2, 0.0, 0.1, 0.3]]
+    data = _obstacles(overlapping)
+    inputs.submit('obstacles', data)
+    h.spin_until(lambda: inputs.obstacles_received, what='the list in force')
+    assert inputs.in_force('obstacles') == data and inputs.scene_issues == []
+    release.set()
+    h.spin_until(lambda: inputs.idle, what='its checks')
+    assert 'A3' in [issue.code for issue in inputs.scene_issues]
+    assert inputs.refused['obstacles'] == 0
+
+
+def test_failed_checks_of_a_list_in_force_are_no_refusal(h, inputs, capfd):
+    def failing(kind, item):
+        raise RuntimeError('the child is gone')
+
+    inputs.prepare = failing
+    inputs.submit('obstacles', _obstacles(OBSTACLE))
+    h.spin_until(lambda: inputs.obstacles_received and inputs.idle, what='the list')
+    assert inputs.refused['obstacles'] == 0 and inputs.applied['obstacles'] == 1
+    assert 'the scene checks of the obstacle list in force failed' in capfd.readouterr().err
+
+
 def test_the_list_in_force_is_not_prepared_again_and_a_refused_one_changes_nothing(h, inputs):
     table = _obstacles(OBSTACLE)
     inputs.submit('obstacles', table)
     h.spin_until(lambda: inputs.obstacles_received, what='the list')
     prepared = inputs.intake.worker.prepared
     inputs.submit('obstacles', table)
-    assert inputs.unchanged['obstacles'] == 1 and inputs.intake.worker.prepared == prepared
+    inputs.submit('obstacles', with_padding(table, 0xAB))   # serialized again: same values
+    assert inputs.unchanged['obstacles'] == 2 and inputs.intake.worker.prepared == prepared
     inputs.submit('obstacles', _obstacles([0.5, 0.5, 0.3, 0.1]))   # R < r
     h.spin_until(lambda: inputs.refused['obstacles'] == 1, what='the refusal')
     assert inputs.applied['obstacles'] == 1

@@ -105,3 +105,34 @@ def _path_arrays(reader: CdrReader) -> Optional[PathArrays]:
         stamps[1:] = field('i4', 0).astype(np.int64) * 1_000_000_000 + field('u4', 4)
         values[1:] = poses
     return PathArrays(header_ns, frame_id, stamps, values)
+
+
+def same_float64_array(data: bytes, other: bytes) -> bool:
+    """Tell whether two serialized Float64MultiArray hold the same layout and values.
+
+    Not a byte compare: the serializer leaves the padding after a dimension's label
+    uninitialized, so one message serialized twice can differ in those bytes (seen with
+    rclpy's serialize_message; a publisher's middleware may do the same). False when
+    either does not read as one.
+    """
+    try:
+        ours, theirs = _float64_array_fields(data), _float64_array_fields(other)
+    except InvalidMessageError:
+        return False
+    (head, start, end), (other_head, other_start, other_end) = ours, theirs
+    return head == other_head and data[start:end] == other[other_start:other_end]
+
+
+def _float64_array_fields(data: bytes) -> Tuple[tuple, int, int]:
+    """Return (byte order, dims, data_offset, count) and where the values lie in ``data``."""
+    if len(data) < HEADER:
+        raise InvalidMessageError(f'a serialized message of {len(data)} bytes')
+    reader = CdrReader(data)
+    dims = tuple((reader.string(), reader.uint32(), reader.uint32())
+                 for _ in range(reader.uint32()))
+    data_offset, count = reader.uint32(), reader.uint32()
+    start = HEADER + _align(reader.offset, 8)
+    end = start + 8 * count
+    if end > len(data):
+        raise InvalidMessageError('the values run past the end')
+    return (reader.little_endian, dims, data_offset, count), start, end

@@ -3,13 +3,15 @@
 A Path or obstacle list is refused above its cap (an error from its header, nodes.
 input_caps), when it does not parse or check (InvalidMessageError: a warning once per
 reason and period, nodes.log_throttle), or when its preparation failed otherwise (an
-error, throttled). A refused input changes nothing in force (nodes.slow_inputs).
+error, throttled). A refused input changes nothing in force (nodes.slow_inputs). The
+scene checks of an obstacle list already in force that failed are an error, not a
+refusal (``unchecked``).
 """
 
 from __future__ import annotations
 
 from collections import Counter
-from typing import Any, Dict, Optional, Tuple
+from typing import Any, Dict, Tuple
 
 from rclpy.node import Node
 from vfo_avoid_ros.conversion.messages import InvalidMessageError
@@ -30,7 +32,7 @@ class InputRefusals:
         self._loggers = {kind: self._logger.get_child(kind)
                          for kind in ('reference', 'obstacles')}
         self.refused: Counter = Counter()
-        #: the last refused message of each kind (serialized) and why
+        #: the last refused message of each kind (serialized) and why (kept by the caller)
         self.last: Dict[str, Tuple[Any, BaseException]] = {}
 
     def too_large(self, kind: str, problem: str) -> None:
@@ -38,16 +40,17 @@ class InputRefusals:
         self.refused[kind] += 1
         self._loggers[kind].error(f'{kind} refused: {problem}', throttle_duration_sec=THROTTLE)
 
-    def refuse(self, kind: str, err: BaseException, data: Optional[Any] = None) -> None:
-        """Refuse an input: invalid (InvalidMessageError) or its preparation failed.
-
-        ``data``: the refused message (kept as ``last``; None: not kept).
-        """
+    def refuse(self, kind: str, err: BaseException) -> None:
+        """Refuse an input: invalid (InvalidMessageError) or its preparation failed."""
         self.refused[kind] += 1
-        if data is not None:
-            self.last[kind] = (data, err)
         if not isinstance(err, InvalidMessageError):
             self._logger.error(f'{kind} could not be prepared ({err!r}): ignored',
                                throttle_duration_sec=THROTTLE)
             return
         self._log.warning((kind, reason_of(str(err))), f'{kind} refused: {err}')
+
+    def unchecked(self, err: BaseException) -> None:
+        """Say that the scene checks of the obstacle list in force failed (it stays)."""
+        self._loggers['obstacles'].error(f'the scene checks of the obstacle list in force '
+                                         f'failed ({err!r}); the list stays in force',
+                                         throttle_duration_sec=THROTTLE)

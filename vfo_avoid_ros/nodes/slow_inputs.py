@@ -38,6 +38,7 @@ from vfo_avoid_ros.config.params import ControllerParams
 from vfo_avoid_ros.control.controller import VfoController
 from vfo_avoid_ros.control.references import SampledReference
 from vfo_avoid_ros.control.scene import SceneIssue
+from vfo_avoid_ros.conversion.cdr_counts import same_float64_array
 from vfo_avoid_ros.conversion.messages import InvalidMessageError
 from vfo_avoid_ros.nodes.activity import Activity, ActivityLog
 from vfo_avoid_ros.nodes.after_step import AfterStep
@@ -60,6 +61,17 @@ from vfo_avoid_ros.nodes.timers import OneShots
 
 #: no caps (a SlowInputs built without them)
 UNCAPPED = InputCaps(path_poses=2 ** 62, obstacles=2 ** 62)
+
+
+def unchanged(kind: str, data: Any, in_force: Optional[bytes]) -> bool:
+    """Tell whether a serialized input is the one in force (``in_force``; None: none).
+
+    An obstacle list by its layout and values (its padding bytes may differ: conversion.
+    cdr_counts.same_float64_array); a Path byte for byte.
+    """
+    if data is None or in_force is None:
+        return False
+    return same_float64_array(data, in_force) if kind == 'obstacles' else data == in_force
 
 
 class SlowInputs:
@@ -109,14 +121,17 @@ class SlowInputs:
         self._withdrawn: Optional[bytes] = None   # a reference not to put in force
         self.markers = MarkerPipeline(node, shots, markers_rate, frame_id,
                                       lambda: self._controller.obstacles.as_array(),
-                                      self._take_prepared, self._refuse)
+                                      self._take_prepared, self.refusals.refuse)
         self._after_step = AfterStep(shots, self._period, self._put_in_force)
         self._process = PreparerProcess(f'{node.get_name()}-inputs', self._in_force)
-        self._warm()
+        try:   # started and warmed before the node spins
+            self._process.warm()
+        except Exception as err:  # the first input will try to start it again
+            node.get_logger().warning(f'the input process did not warm up ({err!r})')
         self._worker = InputWorker(node, lambda kind, item: self.prepare(kind, item),
-                                   self._take_answer, self._refuse,
+                                   self._take_answer, self._refuse_answer,
                                    interrupt=self._process.stop, later=('check',))
-        self._intake = ObstacleIntake(node, self._take_prepared, self._refuse)
+        self._intake = ObstacleIntake(node, self._take_prepared, self.refusals.refuse)
 
     # -- public state -------------------------------------------------------------------
     @property
@@ -149,13 +164,6 @@ class SlowInputs:
         """Return the pid of the child process that prepares the inputs (None: none yet)."""
         return self._process.pid
 
-    def _warm(self) -> None:
-        """Start the child and warm it, before the node spins (one thread calls it yet)."""
-        try:
-            self._process.warm()
-        except Exception as err:  # the first input will try to start it again
-            self._node.get_logger().warning(f'the input process did not warm up ({err!r})')
-
     def process_below(self, priority: int) -> Optional[str]:
         """Run the input process under SCHED_FIFO two levels below ``priority`` (at least 1).
 
@@ -177,7 +185,7 @@ class SlowInputs:
             if problem:
                 self.refusals.too_large(kind, problem)
                 return
-        if data is not None and data == self._in_force_bytes.get(kind):
+        if unchanged(kind, data, self._in_force_bytes.get(kind)):
             self.unchanged[kind] += 1
             return
         item = (data, self._situation(), Stages(arrived))
@@ -211,7 +219,7 @@ class SlowInputs:
             stages.extend(self._process.stages)
             return data, result, stages
         except Exception as err:
-            self.last_refused[kind] = (data, err)   # refused by the worker (_refuse)
+            self.last_refused[kind] = (data, err)   # refused by the worker (_refuse_answer)
             raise
 
     def in_force(self, kind: str) -> Optional[bytes]:
@@ -234,10 +242,14 @@ class SlowInputs:
 
     def refuse(self, kind: str, reason: str) -> None:
         """Refuse an input before it is prepared (the node's own checks: its frame)."""
-        self._refuse(kind, InvalidMessageError(reason))
+        self.refusals.refuse(kind, InvalidMessageError(reason))
 
-    def _refuse(self, kind: str, err: BaseException) -> None:
-        self.refusals.refuse(kind, err)
+    def _refuse_answer(self, kind: str, err: BaseException) -> None:
+        """Say the child failed: the checks of a list in force (no refusal), or an input."""
+        if kind == 'obstacles':
+            self.refusals.unchecked(err)
+        else:
+            self.refusals.refuse(kind, err)
 
     # -- the swap -----------------------------------------------------------------------
     def _take_answer(self, kind: str, prepared: Tuple[Any, Any, Stages]) -> None:
