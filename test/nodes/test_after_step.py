@@ -117,3 +117,13 @@ def test_a_second_input_waiting_for_a_step_does_not_put_the_first_off(h, monkeyp
     _late_in_the_period(held, now, 400.0)
     held.take('markers', (None, 3, 2.0))
     assert armed == [wait, wait]          # the first after a step's end arms it again
+
+
+def test_holds_tells_which_kinds_wait_for_a_step(h):
+    now = Steady()
+    held, _ = _held(h, 400.0, now)
+    _late_in_the_period(held, now, 400.0)
+    held.take('obstacles', (b'o', 2, 1.0))
+    assert held.holds('obstacles') and not held.holds('reference')
+    held.end_of_step()
+    assert not held.holds('obstacles')

@@ -115,6 +115,27 @@ def test_failed_checks_of_a_list_in_force_are_no_refusal(h, inputs, capfd):
     assert 'the scene checks of the obstacle list in force failed' in capfd.readouterr().err
 
 
+def test_the_list_in_force_sent_again_behind_another_one_is_the_latest_and_wins(h, inputs):
+    """A, then B (being parsed), then A again: A ends in force, not B (latest wins)."""
+    first, second = _obstacles(OBSTACLE), _obstacles([[5.0, 5.0, 0.1, 0.3]])
+    inputs.submit('obstacles', first)
+    h.spin_until(lambda: inputs.idle, what='the first list')
+    release, parse = threading.Event(), inputs.intake.parse
+
+    def held(item):
+        assert release.wait(HANG)
+        return parse(item)
+
+    inputs.intake.parse = held
+    inputs.submit('obstacles', second)
+    h.spin_until(lambda: not inputs.intake.worker.waiting, what='the second being parsed')
+    inputs.submit('obstacles', first)   # equal to the list in force, but B is on its way
+    assert inputs.unchanged['obstacles'] == 0
+    release.set()
+    h.spin_until(lambda: inputs.idle, what='both lists')
+    assert inputs.in_force('obstacles') == first and inputs.applied['obstacles'] == 3
+
+
 def test_the_list_in_force_is_not_prepared_again_and_a_refused_one_changes_nothing(h, inputs):
     table = _obstacles(OBSTACLE)
     inputs.submit('obstacles', table)
@@ -138,6 +159,27 @@ def test_where_the_time_to_in_force_went_is_kept_per_kind(h, inputs):
     assert report['obstacles_in_force_stages'].startswith('queued ')
     assert report['reference_in_force_stages'] == '' and np.isnan(
         report['reference_in_force_s'])
+
+
+def test_a_kind_is_pending_while_it_waits_is_prepared_or_waits_to_be_applied(h):
+    gate, done = threading.Event(), []
+
+    def prepare(kind, msg):
+        assert gate.wait(HANG)
+        return msg
+
+    worker = InputWorker(h.node, prepare, lambda kind, result: done.append(kind),
+                         lambda kind, err: None)
+    try:
+        assert not worker.pending('obstacles')
+        worker.submit('obstacles', 1)
+        worker.submit('reference', 2)
+        assert worker.pending('obstacles') and worker.pending('reference')   # begun, waits
+        gate.set()
+        h.spin_until(lambda: len(done) == 2, what='both applied')
+        assert not worker.pending('obstacles') and not worker.pending('reference')
+    finally:
+        worker.stop()
 
 
 def test_markers_and_checks_are_begun_only_when_no_input_waits(h):

@@ -61,6 +61,10 @@ class AfterStep:
         self._put_waiting()
         self._last_step = self._now()
 
+    def holds(self, kind: str) -> bool:
+        """Tell whether an input of ``kind`` waits for a step."""
+        return any(item[0] == kind for item in self.waiting)
+
     def drop(self, kind: str) -> None:
         """Drop the waiting inputs of ``kind``."""
         self.waiting = [item for item in self.waiting if item[0] != kind]

@@ -5,7 +5,7 @@ input_caps), when it does not parse or check (InvalidMessageError: a warning onc
 reason and period, nodes.log_throttle), or when its preparation failed otherwise (an
 error, throttled). A refused input changes nothing in force (nodes.slow_inputs). The
 scene checks of an obstacle list already in force that failed are an error, not a
-refusal (``unchecked``).
+refusal (``answer_failed``).
 """
 
 from __future__ import annotations
@@ -49,8 +49,15 @@ class InputRefusals:
             return
         self._log.warning((kind, reason_of(str(err))), f'{kind} refused: {err}')
 
-    def unchecked(self, err: BaseException) -> None:
-        """Say that the scene checks of the obstacle list in force failed (it stays)."""
+    def answer_failed(self, kind: str, err: BaseException) -> None:
+        """Say the child failed: an input (refused), or the checks of a list in force.
+
+        The child answers kind 'obstacles' with the checks of the list in force, which
+        stays in force: not a refusal (nodes.slow_inputs).
+        """
+        if kind != 'obstacles':
+            self.refuse(kind, err)
+            return
         self._loggers['obstacles'].error(f'the scene checks of the obstacle list in force '
                                          f'failed ({err!r}); the list stays in force',
                                          throttle_duration_sec=THROTTLE)

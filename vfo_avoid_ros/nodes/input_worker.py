@@ -45,7 +45,7 @@ class InputWorker:
         self._inbox: Dict[str, Any] = {}
         self._order: list = []
         self._done: list = []
-        self._busy = False
+        self._busy: Optional[str] = None   # the kind being prepared
         self._stopping = False
         self.prepared = 0
         self.superseded = 0
@@ -81,6 +81,12 @@ class InputWorker:
         with self._cond:
             return not (self._inbox or self._busy or self._done)
 
+    def pending(self, kind: str) -> bool:
+        """Tell whether a message of ``kind`` waits, is being prepared or waits to be applied."""
+        with self._cond:
+            return (kind in self._inbox or self._busy == kind
+                    or any(done == kind for done, _ in self._done))
+
     def _next(self) -> Optional[Tuple[str, Any]]:
         with self._cond:
             while not self._inbox and not self._stopping:
@@ -89,7 +95,7 @@ class InputWorker:
                 return None
             kind = next((k for k in self._order if k not in self._later), self._order[0])
             self._order.remove(kind)
-            self._busy = True
+            self._busy = kind
             return kind, self._inbox.pop(kind)
 
     def _run(self) -> None:
@@ -102,14 +108,14 @@ class InputWorker:
                 result = self._prepare(kind, msg)
             except Exception as err:  # any failure refuses this input, and only it
                 with self._cond:
-                    self._busy = False
+                    self._busy = None
                     if self._stopping:
                         return   # interrupted by stop(): nothing to report
                 self._refuse(kind, err)
                 continue
             with self._cond:
                 self._done.append((kind, result))
-                self._busy = False
+                self._busy = None
                 self.prepared += 1
             self._guard.trigger()
 

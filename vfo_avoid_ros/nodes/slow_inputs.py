@@ -10,8 +10,9 @@ force in the slack after a control step (nodes.after_step: at once within half a
 of a step's end, else at the end of the next step): the swap, the rebuild of the
 screening's short list and the publication of a large message then use the slack after
 a command, not the moments before a tick. While no step runs they go in at once; a
-one-shot timer puts them in should the next step not come. A message byte for byte the
-one in force is not prepared again; a refused one changes nothing.
+one-shot timer puts them in should the next step not come. A message that is the one in
+force (``unchanged``) is not prepared again, unless one of its kind is on its way to in
+force (the latest wins); a refused one changes nothing.
 
 Issue 25: the child is started and warmed before the node spins (nodes.input_prep,
 ``warm``), so the first inputs come into force as fast as later ones; the time from an
@@ -129,7 +130,7 @@ class SlowInputs:
         except Exception as err:  # the first input will try to start it again
             node.get_logger().warning(f'the input process did not warm up ({err!r})')
         self._worker = InputWorker(node, lambda kind, item: self.prepare(kind, item),
-                                   self._take_answer, self._refuse_answer,
+                                   self._take_answer, self.refusals.answer_failed,
                                    interrupt=self._process.stop, later=('check',))
         self._intake = ObstacleIntake(node, self._take_prepared, self.refusals.refuse)
 
@@ -185,7 +186,7 @@ class SlowInputs:
             if problem:
                 self.refusals.too_large(kind, problem)
                 return
-        if unchanged(kind, data, self._in_force_bytes.get(kind)):
+        if not self._pending(kind) and unchanged(kind, data, self._in_force_bytes.get(kind)):
             self.unchanged[kind] += 1
             return
         item = (data, self._situation(), Stages(arrived))
@@ -219,7 +220,7 @@ class SlowInputs:
             stages.extend(self._process.stages)
             return data, result, stages
         except Exception as err:
-            self.last_refused[kind] = (data, err)   # refused by the worker (_refuse_answer)
+            self.last_refused[kind] = (data, err)   # the worker refuses it (answer_failed)
             raise
 
     def in_force(self, kind: str) -> Optional[bytes]:
@@ -244,12 +245,10 @@ class SlowInputs:
         """Refuse an input before it is prepared (the node's own checks: its frame)."""
         self.refusals.refuse(kind, InvalidMessageError(reason))
 
-    def _refuse_answer(self, kind: str, err: BaseException) -> None:
-        """Say the child failed: the checks of a list in force (no refusal), or an input."""
-        if kind == 'obstacles':
-            self.refusals.unchecked(err)
-        else:
-            self.refusals.refuse(kind, err)
+    def _pending(self, kind: str) -> bool:
+        """Tell whether an input of ``kind`` is on its way to in force (then none is skipped)."""
+        worker = self._intake.worker if kind == 'obstacles' else self._worker
+        return worker.pending(kind) or self._after_step.holds(kind)
 
     # -- the swap -----------------------------------------------------------------------
     def _take_answer(self, kind: str, prepared: Tuple[Any, Any, Stages]) -> None:
