@@ -1,8 +1,11 @@
 """Benchmark of the control core: one control step and an offline experiment.
 
 Prints a table and writes benchmarks/results/core.json with
-step_us_m1, step_us_m10000: median microseconds of one control step (controller.step on a
-    pose of experiment 1 in Gamma of its obstacle) with 1 and 10,000 obstacles;
+step_us_m1, step_us_m10000: microseconds of one control step (controller.step on a
+    pose of experiment 1 in Gamma of its obstacle) with 1 and 10,000 obstacles: the
+    lowest of ROUNDS medians, each over batches of 100 steps (the machine's other work
+    only adds to a step's time: one stamp's single median was 18.8 us, the next three
+    12.8-13.0, on the same commit);
 sim_s_30s: seconds to simulate 30 s of experiment 1 offline (best of 5).
 Run: python -m benchmarks.core [--out FILE]
 """
@@ -21,9 +24,16 @@ from vfo_avoid_ros.config.params_file import load_experiment
 from vfo_avoid_ros.plant.simulator import build_controller, simulate
 
 CONFIG = CONFIGS / 'experiment1.yaml'
+#: rounds of the step time, each its own median: the lowest is reported
+ROUNDS = 5
 
 
 def step_time_us(count: int, repeats: int = 20000) -> float:
+    """Return the lowest of ROUNDS step-time medians [us] (``step_median_us``)."""
+    return min(step_median_us(count, repeats) for _ in range(ROUNDS))
+
+
+def step_median_us(count: int, repeats: int) -> float:
     """Median time of one control step over ``repeats`` calls, in microseconds."""
     experiment = load_experiment(CONFIG)
     controller = build_controller(experiment)
