@@ -144,9 +144,10 @@ def robustness() -> str:
         ['... min clearance over all scenes [m]', mc.get('montecarlo_min_clearance_m'), '> 0'],
         ['... converged (true pose within 1 cm of the held reference, 20 s after Gamma)',
          mc.get('montecarlo_converged_fraction'), '>= 0.99'],
-        ['one control step, 1 obstacle (lowest of 5 medians) [µs]', core.get('step_us_m1'), '<= 15'],
-        ['one control step, 10,000 obstacles packed round the path (median) [µs]',
-         core.get('step_us_m10000'), '<= 500'],
+        ['one control step, 1 obstacle (lowest of 5 medians) [µs]', core.get('step_us_m1'),
+         '<= 15'],
+        ['one control step, 10,000 obstacles packed round the path (lowest of 5 medians) '
+         '[µs]', core.get('step_us_m10000'), '<= 500'],
         ['offline simulator, 30 s of experiment 1 [s]', core.get('sim_s_30s'), '<= 0.2'],
     ]
     return table(['measure', 'value', 'goal'], rows) + '\n\n' + source('core', 'montecarlo')
