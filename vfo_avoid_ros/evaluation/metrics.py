@@ -117,7 +117,8 @@ def turns_in_place(t: np.ndarray, x: np.ndarray, y: np.ndarray, theta: np.ndarra
     ok = dt > 0.0
     if not ok.any():
         return 0.0
-    v = np.hypot(np.diff(x), np.diff(y))[ok] / dt[ok]
+    with np.errstate(over='ignore'):   # a vanishing dt: an infinite speed, no turn in place
+        v = np.hypot(np.diff(x), np.diff(y))[ok] / dt[ok]
     turn = np.abs(np.diff(np.unwrap(np.asarray(theta, dtype=float))))[ok]
     return float(np.sum(turn[v < speed]) / (2.0 * math.pi))
 
