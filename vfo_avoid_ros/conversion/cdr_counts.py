@@ -12,7 +12,7 @@ Path took to come into force.
 
 from __future__ import annotations
 
-from typing import Callable, Optional, Tuple
+from typing import Any, Callable, Optional, Tuple
 
 import numpy as np
 from vfo_avoid_ros.conversion.cdr import CdrReader, HEADER
@@ -32,7 +32,7 @@ def float64_array_length(data: bytes) -> int:
     return _header_count(data, _value_count)
 
 
-def _header_count(data: bytes, count: Callable[[CdrReader], int]) -> int:
+def _header_count(data: bytes, count: Callable[[CdrReader], Any]) -> Any:
     """Return ``count`` read from ``data``; InvalidMessageError if the bytes end first."""
     if len(data) < HEADER:
         raise InvalidMessageError(f'a serialized message of {len(data)} bytes')
@@ -49,12 +49,18 @@ def _pose_count(reader: CdrReader) -> int:
 
 
 def _value_count(reader: CdrReader) -> int:
-    for _ in range(reader.uint32()):   # layout.dim
-        reader.skip(reader.uint32())   # label
-        reader.uint32()                # size
-        reader.uint32()                # stride
-    reader.uint32()                    # layout.data_offset
-    return reader.uint32()
+    return _float64_array_header(reader)[3]
+
+
+def _float64_array_header(reader: CdrReader) -> Tuple[bool, tuple, int, int]:
+    """Read a Float64MultiArray up to its values: (byte order, dims, data_offset, count).
+
+    dims: (label bytes with their NUL, size, stride) of each layout.dim.
+    """
+    dims = tuple((reader.octets(reader.uint32()), reader.uint32(), reader.uint32())
+                 for _ in range(reader.uint32()))
+    data_offset, count = reader.uint32(), reader.uint32()
+    return reader.little_endian, dims, data_offset, count
 
 
 def _align(offset: int, size: int) -> int:
@@ -124,15 +130,13 @@ def same_float64_array(data: bytes, other: bytes) -> bool:
 
 
 def _float64_array_fields(data: bytes) -> Tuple[tuple, int, int]:
-    """Return (byte order, dims, data_offset, count) and where the values lie in ``data``."""
-    if len(data) < HEADER:
-        raise InvalidMessageError(f'a serialized message of {len(data)} bytes')
-    reader = CdrReader(data)
-    dims = tuple((reader.string(), reader.uint32(), reader.uint32())
-                 for _ in range(reader.uint32()))
-    data_offset, count = reader.uint32(), reader.uint32()
-    start = HEADER + _align(reader.offset, 8)
-    end = start + 8 * count
+    """Return ``_float64_array_header`` and where the values lie in ``data``."""
+    def fields(reader: CdrReader) -> Tuple[tuple, int, int]:
+        head = _float64_array_header(reader)
+        start = HEADER + _align(reader.offset, 8)
+        return head, start, start + 8 * head[3]
+
+    head, start, end = _header_count(data, fields)
     if end > len(data):
         raise InvalidMessageError('the values run past the end')
-    return (reader.little_endian, dims, data_offset, count), start, end
+    return head, start, end
