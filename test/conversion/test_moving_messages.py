@@ -14,7 +14,12 @@ from vfo_avoid_ros.conversion.messages import (
     obstacles_from_msg,
     obstacles_msg,
 )
-from vfo_avoid_ros.nodes.input_prep import InputPreparer, moving_obstacles, Situation
+from vfo_avoid_ros.nodes.input_prep import (
+    InputPreparer,
+    moving_obstacles,
+    parse_obstacles,
+    Situation,
+)
 
 MOVING = np.array([[0.5, 0.0, 0.1, 0.3, 0.2, -0.1], [3.0, 3.0, 0.1, 0.3, 0.0, 0.0]])
 
@@ -43,23 +48,23 @@ def test_a_layout_that_does_not_describe_the_rows_is_refused(fields, size):
 def test_a_moving_list_is_anchored_at_its_arrival_and_warned_of_when_too_fast():
     prep = InputPreparer()
     arrival = Situation(ControllerParams(), now_ns=12_500_000_000)
-    result = prep.prepare_obstacles(serialize_message(obstacles_msg(MOVING)), arrival)
+    result = parse_obstacles(serialize_message(obstacles_msg(MOVING)), arrival)
+    issues = prep.prepare_obstacles(serialize_message(obstacles_msg(MOVING)), arrival)
     assert result.received == 12.5
     np.testing.assert_array_equal(result.velocity, MOVING[:, 4:])
     motion = moving_obstacles(result)
     assert isinstance(motion, MovingObstacles) and motion.t0 == 12.5
     assert motion.at(14.5).x[0] == pytest.approx(0.9)
-    assert 'faster-obstacle' not in [i.code for i in result.issues]
+    assert 'faster-obstacle' not in [i.code for i in issues]
     fast = MOVING.copy()
     fast[0, 4] = 100.0   # beyond omega_wheel_max * wheel_radius
-    result = prep.prepare_obstacles(serialize_message(obstacles_msg(fast)), arrival)
-    assert 'faster-obstacle' in [i.code for i in result.issues]
+    issues = prep.prepare_obstacles(serialize_message(obstacles_msg(fast)), arrival)
+    assert 'faster-obstacle' in [i.code for i in issues]
 
 
 def test_a_static_list_stays_the_static_obstacles():
-    prep = InputPreparer()
     static = MOVING.copy()
     static[:, 4:] = 0.0
     arrival = Situation(ControllerParams(), now_ns=1)
-    result = prep.prepare_obstacles(serialize_message(obstacles_msg(static)), arrival)
+    result = parse_obstacles(serialize_message(obstacles_msg(static)), arrival)
     assert result.velocity is None and moving_obstacles(result) is result.obstacles

@@ -49,22 +49,22 @@ def codes(issues) -> list:
 
 def test_obstacles_are_parsed_checked_and_mirrored():
     prep = InputPreparer()
-    result = prep.prepare_obstacles(obstacles_bytes(TABLE), AT_REST)
-    np.testing.assert_array_equal(result.obstacles.as_array(), TABLE)
-    assert 'start-in-Gamma' in codes(result.issues)          # the position, at the start
+    issues = prep.prepare_obstacles(obstacles_bytes(TABLE), AT_REST)
+    assert 'start-in-Gamma' in codes(issues)                 # the position, at the start
     np.testing.assert_array_equal(prep.obstacles.as_array(), TABLE)
     running = Situation(ControllerParams(), position=(0.3, 0.0), running=True)
     again = prep.prepare_obstacles(obstacles_bytes(TABLE[::-1]), running)
-    assert 'start-in-Gamma' not in codes(again.issues)       # avoidance, not a start
+    assert 'start-in-Gamma' not in codes(again)              # avoidance, not a start
 
 
 def test_the_controller_side_parse_is_the_childs_without_the_checks():
     """parse_obstacles (the obstacle thread, nodes.obstacle_intake) gives the same zones."""
     footprint = Situation(ControllerParams(robot_radius=0.1), position=(0.3, 0.0))
     parsed = parse_obstacles(obstacles_bytes(TABLE), footprint)
-    checked = InputPreparer().prepare_obstacles(obstacles_bytes(TABLE), footprint)
-    np.testing.assert_array_equal(parsed.obstacles.as_array(), checked.obstacles.as_array())
-    assert parsed.issues == [] and checked.issues and parsed.velocity is None
+    prep = InputPreparer()
+    checked = prep.prepare_obstacles(obstacles_bytes(TABLE), footprint)
+    np.testing.assert_array_equal(parsed.obstacles.as_array(), prep.obstacles.as_array())
+    assert checked and parsed.velocity is None
     with pytest.raises(InvalidMessageError):
         parse_obstacles(obstacles_bytes([[1.0, 1.0, 0.3, 0.1]]), footprint)   # R < r
 
@@ -117,7 +117,7 @@ def child():
 def test_the_child_prepares_in_another_process_and_reports_refusals(child):
     issues = child.call('obstacles', obstacles_bytes(TABLE), AT_REST)   # its checks
     assert child.pid not in (None, os.getpid())
-    assert issues == InputPreparer().prepare_obstacles(obstacles_bytes(TABLE), AT_REST).issues
+    assert issues == InputPreparer().prepare_obstacles(obstacles_bytes(TABLE), AT_REST)
     assert 'start-in-Gamma' in codes(issues)
     with pytest.raises(InvalidMessageError):
         child.call('obstacles', obstacles_bytes([[1.0, 1.0, 0.0, 0.1]]), AT_REST)   # r = 0
@@ -208,14 +208,15 @@ def test_a_path_that_reverses_is_refused_as_a_cusp():
 
 def test_robot_radius_inflates_r_and_R_of_every_obstacle_for_the_checks():
     footprint = Situation(ControllerParams(robot_radius=0.105), position=(0.15, 0.0))
-    result = InputPreparer().prepare_obstacles(obstacles_bytes(TABLE), footprint)
-    np.testing.assert_allclose(result.obstacles.as_array(),
+    prep = InputPreparer()
+    issues = prep.prepare_obstacles(obstacles_bytes(TABLE), footprint)
+    np.testing.assert_allclose(prep.obstacles.as_array(),
                                TABLE + np.array([0.0, 0.0, 0.105, 0.105]))
     # the centre is 0.35 m from obstacle 0: outside its R = 0.3, inside the inflated 0.405
-    assert 'start-in-Gamma' in codes(result.issues)
+    assert 'start-in-Gamma' in codes(issues)
     point = Situation(ControllerParams(), position=(0.15, 0.0))
     bare = InputPreparer().prepare_obstacles(obstacles_bytes(TABLE), point)
-    assert 'start-in-Gamma' not in codes(bare.issues)
+    assert 'start-in-Gamma' not in codes(bare)
 
 
 def test_the_child_reports_its_stages_and_under_fifo_so_does_a_new_child(child):
@@ -241,8 +242,8 @@ def test_lists_checked_against_one_reference_share_its_a1_samples():
     prep.prepare('reference', line_bytes(100 * SEC, seconds=5.0), AT_REST)
     samples = prep.a1_samples
     for table in (TABLE, TABLE[::-1], TABLE + 0.01):
-        result = prep.prepare_obstacles(obstacles_bytes(table), AT_REST)
-        assert 'A1' in codes(result.issues) and prep.a1_samples is samples
+        issues = prep.prepare_obstacles(obstacles_bytes(table), AT_REST)
+        assert 'A1' in codes(issues) and prep.a1_samples is samples
     prep.prepare('reference', line_bytes(200 * SEC, seconds=5.0), AT_REST)
     assert prep.a1_samples is not samples and prep.a1_samples.serves(
         prep.reference, prep.reference.duration, 0.01)

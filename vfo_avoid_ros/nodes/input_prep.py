@@ -37,7 +37,7 @@ controller's end of the pipe closes, also when the controller is killed.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass
 import multiprocessing
 from multiprocessing.connection import Connection
 import signal
@@ -124,14 +124,12 @@ class InForce:
 class ObstaclesResult:
     """A parsed list: the zones as received, and their velocities (None: static).
 
-    ``received``: the clock time the list arrived [s], when its positions are valid;
-    ``issues``: its scene checks (empty until checked: InputPreparer.prepare_obstacles).
+    ``received``: the clock time the list arrived [s], when its positions are valid.
     """
 
     obstacles: Obstacles
     velocity: Optional[np.ndarray] = None   # (M, 2) [vx, vy]
     received: float = 0.0
-    issues: List[SceneIssue] = field(default_factory=list)
 
 
 def parse_obstacles(data: bytes, situation: Situation) -> ObstaclesResult:
@@ -221,7 +219,7 @@ class InputPreparer:
         """Prepare one job; raises (InvalidMessageError: refused) and then changes nothing."""
         self.stages = Stages()
         if kind == 'obstacles':   # parsed in the controller already: the checks go back
-            return self.prepare_obstacles(data, situation).issues
+            return self.prepare_obstacles(data, situation)
         if kind == 'reference':
             return self.prepare_reference(data, situation)
         if kind == 'check':
@@ -236,8 +234,8 @@ class InputPreparer:
             return None
         raise ValueError(f'unknown input kind {kind!r}')
 
-    def prepare_obstacles(self, data: bytes, situation: Situation) -> ObstaclesResult:
-        """Parse a list (``parse_obstacles``), take it as the mirror and check the scene."""
+    def prepare_obstacles(self, data: bytes, situation: Situation) -> List[SceneIssue]:
+        """Parse a list (``parse_obstacles``), take it as the mirror; return its checks."""
         result = parse_obstacles(data, situation)
         obstacles = result.obstacles
         self.stages.mark('parsed')
@@ -250,7 +248,7 @@ class InputPreparer:
                                    p.expected_delay + 1.0 / p.control_rate)
         self.stages.mark('checked')
         self.obstacles = obstacles
-        return replace(result, issues=issues)
+        return issues
 
     def prepare_reference(self, data: bytes, situation: Situation) -> ReferenceResult:
         """Parse a serialized Path; a continuation keeps the old samples still needed."""
